@@ -1,0 +1,1 @@
+"""Build-time code generator: CasADi model of the per-axis jerk MPC -> C in generated/."""

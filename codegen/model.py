@@ -1,0 +1,225 @@
+"""The per-axis jerk MPC, defined once in CasADi: the single source of truth.
+
+Everything numeric that the generated C, the Python runtime and the tests use is derived
+from the symbolic definitions here:
+
+* ``zoh(dt)``          exact zero-order-hold discretization of the triple integrator
+                       (p, v, a; input jerk), built from the nilpotent matrix exponential.
+* ``AxisModel``        the condensed QP of one axis over horizon N, in jerk coordinates,
+                       and its well-conditioned reformulation ("d-coordinates") that the
+                       generated solver actually solves.
+
+Why a reformulation: in jerk coordinates the report's cost sum_i (target - p_i)^2 has a
+Hessian 2 S_p^T S_p with cond ~ 1.6e9 (p depends on jerk through dt^3/6 and a triple sum).
+We factor the stacked, weighted residual matrix W = Q R (thin QR, numerically stable, no
+squaring) and solve in d = R u + Q^T c, where the cost is exactly ||d||^2 + const. The
+Hessian in d is the identity for *any* positive weights, so the dual active-set method in the
+C never forms or factors an ill-conditioned matrix. Constraint rows are normalized to unit
+length in d so all tolerances share one scale.
+
+Positions are shifted by p0 (translation invariance of the integrator) before anything else,
+so the float32 solver never subtracts two large absolute coordinates inside the QP.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+# Parameter vector layout shared by every generated map (documented in the C header).
+PARAM_NAMES = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
+N_PARAM = len(PARAM_NAMES)
+ROW_KINDS = ("position", "velocity", "acceleration", "jerk")
+
+
+def zoh(dt: float | ca.SX) -> tuple[ca.SX, ca.SX]:
+    """Exact ZOH of x' = Ac x + Bc j for x = (p, v, a): A = expm(Ac dt), B = int_0^dt expm(Ac s) Bc ds.
+
+    Ac is nilpotent (Ac^3 = 0), so the exponential series terminates and is exact.
+    """
+    Ac = ca.SX(3, 3)
+    Ac[0, 1] = 1
+    Ac[1, 2] = 1
+    Bc = ca.SX(3, 1)
+    Bc[2] = 1
+    eye = ca.SX.eye(3)
+    A = eye + Ac * dt + ca.mtimes(Ac, Ac) * dt**2 / 2
+    # int_0^dt (I + Ac s + Ac^2 s^2 / 2) ds Bc
+    B = ca.mtimes(eye * dt + Ac * dt**2 / 2 + ca.mtimes(Ac, Ac) * dt**3 / 6, Bc)
+    return A, B
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Cost sum_{i=1..N} [w_p (target - p_i)^2 + w_v v_i^2 + w_a a_i^2 + w_j j_{i-1}^2]."""
+
+    position: float = 1.0
+    velocity: float = 0.0
+    acceleration: float = 0.0
+    jerk: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {"position": self.position, "velocity": self.velocity,
+                "acceleration": self.acceleration, "jerk": self.jerk}
+
+
+@dataclass(frozen=True)
+class SlackPenalty:
+    """Phase-2 (relaxed) problem: state bounds of each kind may be violated by sigma >= 0,
+    at cost (rho * sigma)^2 in the units of the tracking cost. The jerk bound is never relaxed."""
+
+    position: float = 1.0e2
+    velocity: float = 1.0e2
+    acceleration: float = 1.0e3
+
+
+@dataclass
+class AxisModel:
+    """Symbolic per-axis MPC and its numeric reformulation."""
+
+    horizon: int = 5
+    dt: float = 0.08
+    weights: Weights = field(default_factory=Weights)
+    slack: SlackPenalty = field(default_factory=SlackPenalty)
+
+    def __post_init__(self) -> None:
+        if self.horizon < 1 or self.horizon > 50:
+            raise ValueError(f"horizon must be in 1..50, got {self.horizon}")
+        if not self.dt > 0:
+            raise ValueError(f"dt must be > 0, got {self.dt}")
+        w = self.weights
+        if min(w.position, w.velocity, w.acceleration, w.jerk) < 0:
+            raise ValueError(f"weights must be >= 0, got {w}")
+        self._build()
+
+    # ------------------------------------------------------------------ symbolic model
+    def _build(self) -> None:
+        n = self.horizon
+        self.param = ca.SX.sym("param", N_PARAM)
+        P = {name: self.param[i] for i, name in enumerate(PARAM_NAMES)}
+        self.u = ca.SX.sym("jerk", n)
+
+        A, B = zoh(self.dt)
+        # Shifted coordinates: the state starts at position 0 (translation invariance).
+        x = ca.vertcat(0, P["v0"], P["a0"])
+        ps, vs, as_ = [], [], []
+        for k in range(n):
+            x = ca.mtimes(A, x) + B * self.u[k]
+            ps.append(x[0])
+            vs.append(x[1])
+            as_.append(x[2])
+        self.pred_p = ca.vertcat(*ps)   # relative to p0
+        self.pred_v = ca.vertcat(*vs)
+        self.pred_a = ca.vertcat(*as_)
+
+        w = self.weights
+        rel_target = P["target"] - P["p0"]
+        residual = ca.vertcat(
+            np.sqrt(w.position) * (self.pred_p - rel_target),
+            np.sqrt(w.velocity) * self.pred_v,
+            np.sqrt(w.acceleration) * self.pred_a,
+            np.sqrt(w.jerk) * self.u,
+        )
+        self.cost = ca.sumsqr(residual)
+
+        # Constraint rows C u + e in [lo, hi] (rows: p_1..p_N, v_1..v_N, a_1..a_N, j_0..j_{N-1}).
+        rows = ca.vertcat(self.pred_p, self.pred_v, self.pred_a, self.u)
+        ones = ca.SX.ones(n)
+        self.row_lo = ca.vertcat((P["p_min"] - P["p0"]) * ones, -P["v_max"] * ones,
+                                 P["a_min"] * ones, -P["j_max"] * ones)
+        self.row_hi = ca.vertcat((P["p_max"] - P["p0"]) * ones, P["v_max"] * ones,
+                                 P["a_max"] * ones, P["j_max"] * ones)
+
+        # Affine pieces, extracted symbolically (no hand-copied matrices).
+        zero_u = ca.DM.zeros(n)
+        self._W = ca.Function("W", [self.param], [ca.jacobian(residual, self.u)])
+        self._c = ca.Function("c", [self.param], [ca.substitute(residual, self.u, zero_u)])
+        self._C = ca.Function("C", [self.param], [ca.jacobian(rows, self.u)])
+        self._e = ca.Function("e", [self.param], [ca.substitute(rows, self.u, zero_u)])
+        p0 = np.zeros(N_PARAM)
+        W = np.array(self._W(p0))
+        C = np.array(self._C(p0))
+        if np.linalg.matrix_rank(W) < n:
+            raise ValueError("weights leave the cost singular in jerk: need w_p > 0 or w_j > 0")
+
+        # ------------------------------------------------------------ reformulation
+        Q, R = np.linalg.qr(W)                       # W = Q R, R upper triangular N x N
+        signs = np.sign(np.diag(R))
+        Q, R = Q * signs, (R.T * signs).T            # positive diagonal: unique factor
+        R_inv = np.linalg.solve(R, np.eye(n))
+        G = C @ R_inv                                # constraint rows in d
+        row_norm = np.linalg.norm(G, axis=1)
+        self.Q, self.R, self.R_inv = Q, R, R_inv
+        self.G_hat = G / row_norm[:, None]
+        self.row_norm = row_norm
+        self.C_mat = C
+        self.hessian_jerk = 2.0 * W.T @ W
+
+        # d = R u + Q^T c  =>  u = R^{-1} (d - Q^T c)
+        c_sym = self._c(self.param)
+        e_sym = self._e(self.param)
+        qtc = ca.mtimes(ca.DM(Q.T), c_sym)
+        offset = ca.mtimes(ca.DM(G), qtc)            # C u + e = G d - G Q^T c + e
+        inv_norm = ca.DM(1.0 / row_norm)
+        self.bounds_lo = (self.row_lo - e_sym + offset) * inv_norm
+        self.bounds_hi = (self.row_hi - e_sym + offset) * inv_norm
+        # Phase-B rows: the same constraints in jerk space, unit-normalized (well conditioned).
+        c_norm = np.linalg.norm(C, axis=1)
+        self.C_hat = C / c_norm[:, None]
+        inv_c_norm = ca.DM(1.0 / c_norm)
+        self.jerk_bounds_lo = (self.row_lo - e_sym) * inv_c_norm
+        self.jerk_bounds_hi = (self.row_hi - e_sym) * inv_c_norm
+        d_sym = ca.SX.sym("d", n)
+        self.jerk_from_d = ca.mtimes(ca.DM(R_inv), d_sym - qtc)
+        self.d_sym = d_sym
+
+        # Slack coefficient of each row in the relaxed problem (jerk rows: 0, never relaxed).
+        rho = np.concatenate([np.full(n, self.slack.position), np.full(n, self.slack.velocity),
+                              np.full(n, self.slack.acceleration), np.full(n, np.inf)])
+        self.slack_coef = 1.0 / (rho * row_norm)
+        self.slack_coef[3 * n:] = 0.0
+
+    # ------------------------------------------------------------------ generated maps
+    def casadi_functions(self, prefix: str) -> list[ca.Function]:
+        """The numeric maps CasADi generates C for (names carry the instance prefix)."""
+        x0 = ca.SX.sym("x0", 3)
+        u = ca.SX.sym("u", self.horizon)
+        A, B = zoh(self.dt)
+        x = x0
+        traj = []
+        for k in range(self.horizon):
+            x = ca.mtimes(A, x) + B * u[k]
+            traj.append(x)
+        pred = ca.horzcat(*traj)                    # 3 x N: rows p, v, a
+        return [
+            ca.Function(f"{prefix}qp_bounds", [self.param], [self.bounds_lo, self.bounds_hi],
+                        ["param"], ["lo", "hi"]),
+            ca.Function(f"{prefix}jerk_bounds", [self.param],
+                        [self.jerk_bounds_lo, self.jerk_bounds_hi], ["param"], ["lo", "hi"]),
+            ca.Function(f"{prefix}jerk_from_d", [self.d_sym, self.param], [self.jerk_from_d],
+                        ["d", "param"], ["jerk"]),
+            ca.Function(f"{prefix}predict", [x0, u], [pred[0, :].T, pred[1, :].T, pred[2, :].T],
+                        ["x0", "jerk"], ["p", "v", "a"]),
+        ]
+
+    # ------------------------------------------------------------------ numeric helpers
+    def zoh_numeric(self) -> tuple[np.ndarray, np.ndarray]:
+        A, B = zoh(self.dt)
+        return np.array(ca.evalf(A)), np.array(ca.evalf(B)).ravel()
+
+    def cost_of(self, jerk: np.ndarray, param: np.ndarray) -> float:
+        f = ca.Function("cost", [self.u, self.param], [self.cost])
+        return float(f(jerk, param))
+
+    def metadata(self) -> dict:
+        cond_jerk = float(np.linalg.cond(self.hessian_jerk))
+        return {
+            "horizon": self.horizon,
+            "dt": self.dt,
+            "weights": self.weights.as_dict(),
+            "slack_penalty": {"position": self.slack.position, "velocity": self.slack.velocity,
+                              "acceleration": self.slack.acceleration},
+            "hessian_cond_jerk_coordinates": cond_jerk,
+            "hessian_cond_d_coordinates": 1.0,
+        }

@@ -1,0 +1,1 @@
+"""Simulated plant (quadrotor dynamics, wind, sensor noise) for closed-loop tests."""

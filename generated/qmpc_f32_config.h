@@ -1,0 +1,26 @@
+/* generated — do not edit. Written by `make codegen` (python -m codegen) from
+ * codegen/model.py and codegen/templates/; edit those and regenerate. */
+/* Build configuration of the f32 instance: real type and horizon fixed at codegen. */
+#ifndef QMPC_F32_CONFIG_H
+#define QMPC_F32_CONFIG_H
+
+#include <math.h>
+
+typedef float qmpc_f32_real;
+
+#define QMPC_F32_N 5
+#define QMPC_F32_NPARAM 10
+#define QMPC_F32_LIT(x) ((float)(x))
+#define QMPC_F32_SQRT(x) sqrtf(x)
+#define QMPC_F32_FABS(x) fabsf(x)
+#define QMPC_F32_SIN(x) sinf(x)
+#define QMPC_F32_COS(x) cosf(x)
+#define QMPC_F32_ATAN2(y, x) atan2f(y, x)
+#define QMPC_F32_FLOOR(x) floorf(x)
+#define QMPC_F32_FMOD(x, y) fmodf(x, y)
+#define QMPC_F32_ISFINITE(x) isfinite(x)
+#define QMPC_F32_ISNAN(x) isnan(x)
+#define QMPC_F32_INF ((qmpc_f32_real)INFINITY)
+#define QMPC_F32_PI QMPC_F32_LIT(3.14159265358979323846)
+
+#endif

@@ -1,0 +1,144 @@
+"""Python face of the generated per-axis solver (float32 and float64 instances)."""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from ._native import ffi, lib
+from .limits import AxisLimits
+
+PRECISIONS = {"float64": ("f64", np.float64), "float32": ("f32", np.float32)}
+
+
+class Status(enum.IntEnum):
+    """Mirrors qmpc_status_t in generated/qmpc_status.h."""
+
+    SOLVED = lib.QMPC_SOLVED
+    INFEASIBLE = lib.QMPC_INFEASIBLE
+    MAX_ITER = lib.QMPC_MAX_ITER
+    INVALID_INPUT = lib.QMPC_INVALID_INPUT
+
+
+@dataclass(frozen=True)
+class AxisSolution:
+    status: Status
+    jerk: np.ndarray           # (N,) planned jerk; jerk[0] is applied
+    position: np.ndarray       # (N,) predicted p_1..p_N
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    iterations: int
+
+
+@dataclass(frozen=True)
+class BatchSolution:
+    jerk: np.ndarray           # (M, N)
+    status: np.ndarray         # (M,) int, values of Status
+    iterations: np.ndarray     # (M,)
+
+
+def _native_instance(precision: str):
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
+    tag, dtype = PRECISIONS[precision]
+    return tag, dtype
+
+
+def limits_struct(tag: str, limits: AxisLimits):
+    """Fill a qmpc_<tag>_axis_limits_t from validated AxisLimits."""
+    if not isinstance(limits, AxisLimits):
+        raise ValueError(f"limits must be an AxisLimits, got {type(limits).__name__}")
+    c = ffi.new(f"qmpc_{tag}_axis_limits_t *")
+    c.p_min, c.p_max, c.v_max, c.a_min, c.a_max, c.j_max = limits.as_tuple()
+    return c
+
+
+def _scalar(name: str, value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+
+
+class AxisMPC:
+    """The generated jerk MPC of one decoupled axis.
+
+    >>> mpc = AxisMPC()
+    >>> sol = mpc.solve(0.0, 0.0, 0.0, 1.0, AxisLimits(-10, 10, 3, -5, 5, 60))
+    """
+
+    def __init__(self, precision: str = "float64") -> None:
+        self._tag, self._dtype = _native_instance(precision)
+        self._precision = precision
+        self._solve = getattr(lib, f"qmpc_{self._tag}_axis_solve")
+        self._batch = getattr(lib, f"qmpc_{self._tag}_axis_solve_batch")
+        self._horizon = int(getattr(lib, f"qmpc_{self._tag}_horizon"))
+        self._dt = float(getattr(lib, f"qmpc_{self._tag}_dt"))
+        w = getattr(lib, f"qmpc_{self._tag}_weights")
+        self._weights = MappingProxyType({"position": float(w[0]), "velocity": float(w[1]),
+                                          "acceleration": float(w[2]), "jerk": float(w[3])})
+        self._ctype = f"qmpc_{self._tag}_real"
+
+    @property
+    def precision(self) -> str:
+        return self._precision
+
+    @property
+    def horizon(self) -> int:
+        return self._horizon
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @property
+    def weights(self) -> Mapping[str, float]:
+        return self._weights
+
+    @property
+    def max_iter(self) -> int:
+        return int(getattr(lib, f"qmpc_{self._tag}_max_iter"))
+
+    def solve(self, p0: float, v0: float, a0: float, target: float,
+              limits: AxisLimits) -> AxisSolution:
+        """One solve. NaN/Inf state or target -> Status.INVALID_INPUT with zero jerk."""
+        state = [_scalar("p0", p0), _scalar("v0", v0), _scalar("a0", a0)]
+        tgt = _scalar("target", target)
+        c_lim = limits_struct(self._tag, limits)
+        out = ffi.new(f"qmpc_{self._tag}_axis_result_t *")
+        c_state = ffi.new(f"{self._ctype}[3]", state)
+        status = self._solve(c_state, tgt, c_lim, out)
+        n = self._horizon
+        as_array = lambda field: np.frombuffer(ffi.buffer(field), dtype=self._dtype, count=n).astype(float)  # noqa: E731
+        return AxisSolution(Status(status), as_array(out.jerk), as_array(out.position),
+                            as_array(out.velocity), as_array(out.acceleration), int(out.iterations))
+
+    def solve_batch(self, states, targets, limits: AxisLimits) -> BatchSolution:
+        """Solve M problems in one C loop. states: (M, 3) of (p0, v0, a0); targets: (M,)."""
+        states = np.asarray(states, dtype=float)
+        targets = np.asarray(targets, dtype=float)
+        if states.ndim != 2 or states.shape[1] != 3:
+            raise ValueError(f"states must have shape (M, 3), got {states.shape}")
+        if targets.shape != (states.shape[0],):
+            raise ValueError(f"targets must have shape ({states.shape[0]},), got {targets.shape}")
+        m = states.shape[0]
+        c_states = np.ascontiguousarray(states, dtype=self._dtype)
+        c_targets = np.ascontiguousarray(targets, dtype=self._dtype)
+        jerk = np.zeros((m, self._horizon), dtype=self._dtype)
+        status = np.zeros(m, dtype=np.intc)
+        iters = np.zeros(m, dtype=np.intc)
+        ptr = lambda a, t: ffi.cast(f"{t} *", ffi.from_buffer(a))  # noqa: E731
+        self._batch(m, ptr(c_states, self._ctype), ptr(c_targets, self._ctype),
+                    limits_struct(self._tag, limits), ptr(jerk, self._ctype),
+                    ptr(status, "int"), ptr(iters, "int"))
+        return BatchSolution(jerk.astype(float), status.astype(int), iters.astype(int))
+
+
+def status_name(status: int) -> str:
+    return ffi.string(lib.qmpc_status_name(int(status))).decode()
+
+
+__all__ = ["AxisMPC", "AxisSolution", "BatchSolution", "Status", "status_name"]

@@ -1,0 +1,264 @@
+"""Vehicle parameters -> per-axis box limits (report Sec. II.B, eqs. 5-11).
+
+The derivation, the thrust-split rule and the jerk bound are written up in
+docs/vehicle-limits.md.  Summary, with t = a - g_vec = (a_x, a_y, a_z + g) the
+mass-normalized thrust vector and f = |t|:
+
+* z box       a_min_z = f_min - g  <=  a_z  <=  a_max_z
+* x, y boxes  |a_x|, |a_y| <= a_h
+* split       2 a_h^2 = s (F^2 - g^2),  (a_max_z + g)^2 = g^2 + (1 - s)(F^2 - g^2)
+              where s = horizontal_share and F = f_max (minus a tiny margin), so
+              2 a_h^2 + (a_max_z + g)^2 = F^2 <= f_max^2.
+* jerk box    |j_i| <= j_max = omega_max * f_min * 2 / (sqrt(3) + sqrt(2)),
+              the exact worst case of sqrt(w1^2 + w2^2) = |j x t| / |t|^2
+              over the jerk cube and all thrust vectors with t_z >= f_min.
+
+Every derived bound is shrunk by a relative margin of 1e-9 so that the
+guarantees survive floating-point rounding, not only exact arithmetic.
+"""
+from __future__ import annotations
+
+import json
+import math
+import numbers
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+from quadmpc.limits import AxisLimits
+
+__all__ = ["Vehicle", "JERK_RATE_GAIN", "SAFETY_MARGIN"]
+
+#: sup of |j x t| / |t|^2 * f_min / j_max over the unit jerk cube and all t with
+#: t_z >= f_min; attained at t = f_min * (-(sqrt(1.5) - 1), -(sqrt(1.5) - 1), 1),
+#: j = j_max * (1, 1, 1).  See docs/vehicle-limits.md.  (The cruder bound
+#: |j_perp| <= |j| <= sqrt(3) j_max gives sqrt(3) = 1.732 instead.)
+JERK_RATE_GAIN: float = (math.sqrt(3.0) + math.sqrt(2.0)) / 2.0
+
+#: relative shrink applied to the derived bounds to absorb rounding error.
+SAFETY_MARGIN: float = 1e-9
+
+_INF = math.inf
+
+
+def _real(name: str, value: Any) -> float:
+    # numbers.Real admits int/float/numpy scalars; bools and strings are config mistakes
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"Vehicle.{name} must be a real number, got {value!r}")
+    value = float(value)
+    if math.isnan(value):
+        raise ValueError(f"Vehicle.{name} is NaN")
+    return value
+
+
+def _finite(name: str, value: Any) -> float:
+    value = _real(name, value)
+    if math.isinf(value):
+        raise ValueError(f"Vehicle.{name} must be finite, got {value}")
+    return value
+
+
+def _triple(name: str, value: Any) -> tuple[float, float, float]:
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+        raise ValueError(f"Vehicle.{name} must be a sequence of 3 numbers (x, y, z), got {value!r}")
+    return tuple(_real(f"{name}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Physical limits of the quadrotor; `axis_limits()` turns them into MPC boxes.
+
+    f_min, f_max     mass-normalized thrust limits [m/s^2]; f_min > 0 (fixed-pitch
+                     props), f_min < g < f_max.
+    omega_max        limit on the roll/pitch body rate sqrt(w1^2 + w2^2) [rad/s].
+    g                gravity [m/s^2], g_vec = (0, 0, -g).
+    v_max_xy         speed limit per horizontal axis, |v_x|, |v_y| <= v_max_xy [m/s].
+    v_max_z          vertical speed limit |v_z| <= v_max_z [m/s].
+    p_min, p_max     position box per axis (x, y, z) [m]; +-inf means unbounded.
+    horizontal_share s in (0, 1): fraction of the thrust budget left over after
+                     hover, F^2 - g^2 (F ~= f_max), that is given to the horizontal
+                     axes: 2 a_h^2 = s (F^2 - g^2).  The rest, (1 - s)(F^2 - g^2),
+                     raises the climb limit: (a_max_z + g)^2 = g^2 + (1 - s)(F^2 - g^2).
+                     s -> 1 trades climb for lateral agility, s -> 0 the reverse.
+    """
+
+    f_min: float = 2.0
+    f_max: float = 20.0
+    omega_max: float = 6.0
+    g: float = 9.81
+    v_max_xy: float = 5.0
+    v_max_z: float = 3.0
+    p_min: tuple[float, float, float] = (-_INF, -_INF, -_INF)
+    p_max: tuple[float, float, float] = (_INF, _INF, _INF)
+    horizontal_share: float = 0.5
+
+    # ------------------------------------------------------------------ checks
+    def __post_init__(self) -> None:
+        for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z", "horizontal_share"):
+            object.__setattr__(self, name, _finite(name, getattr(self, name)))
+        object.__setattr__(self, "p_min", _triple("p_min", self.p_min))
+        object.__setattr__(self, "p_max", _triple("p_max", self.p_max))
+
+        if self.g <= 0:
+            raise ValueError(f"Vehicle.g must be > 0 (gravity points along -z), got {self.g}")
+        if self.f_min <= 0:
+            raise ValueError(
+                f"Vehicle.f_min must be > 0, got {self.f_min}: fixed-pitch propellers "
+                "cannot produce zero or reverse thrust, and f_min > 0 is what keeps the "
+                "thrust direction (attitude) defined"
+            )
+        if self.f_max <= self.f_min:
+            raise ValueError(
+                f"Vehicle.f_max ({self.f_max}) must be > f_min ({self.f_min}): the thrust range is empty"
+            )
+        if self.f_min >= self.g:
+            raise ValueError(
+                f"Vehicle.f_min ({self.f_min}) must be < g ({self.g}): with f_min >= g the "
+                "minimum thrust already cancels gravity, so the vehicle cannot hover or "
+                "accelerate downward (a_min_z = f_min - g >= 0)"
+            )
+        if self.f_max <= self.g:
+            raise ValueError(
+                f"Vehicle.f_max ({self.f_max}) must be > g ({self.g}): the vehicle cannot "
+                "hover, let alone climb or accelerate sideways"
+            )
+        if self.omega_max <= 0:
+            raise ValueError(
+                f"Vehicle.omega_max must be > 0, got {self.omega_max}: with no body rate the "
+                "thrust direction cannot change, so the jerk limit would be 0"
+            )
+        for name in ("v_max_xy", "v_max_z"):
+            if getattr(self, name) <= 0:
+                raise ValueError(
+                    f"Vehicle.{name} must be > 0, got {getattr(self, name)}: a zero speed "
+                    "limit pins the vehicle in place"
+                )
+        if not 0.0 < self.horizontal_share < 1.0:
+            raise ValueError(
+                f"Vehicle.horizontal_share must be strictly between 0 and 1, got "
+                f"{self.horizontal_share}: 0 leaves no horizontal acceleration, 1 leaves "
+                "no climb acceleration"
+            )
+        for i, axis in enumerate("xyz"):
+            lo, hi = self.p_min[i], self.p_max[i]
+            if lo == _INF or hi == -_INF:
+                raise ValueError(f"Vehicle position box on {axis} [{lo}, {hi}] is empty")
+            if lo > hi:
+                raise ValueError(f"Vehicle.p_min[{i}] ({lo}) > p_max[{i}] ({hi}): position box on {axis} is empty")
+        self._derive()  # rejects parameter sets that leave no room after the margin
+
+    # --------------------------------------------------------------- derivation
+    def _derive(self) -> tuple[float, float, float, float]:
+        """Return (a_h, a_min_z, a_max_z, j_max); raise ValueError if no room."""
+        g, s = self.g, self.horizontal_share
+        delta = SAFETY_MARGIN * self.f_max  # absolute thrust margin [m/s^2]
+        f_hi = self.f_max - delta
+        f_lo = self.f_min + delta
+        excess = (f_hi - g) * (f_hi + g)  # F^2 - g^2, thrust^2 left after hover
+        a_min_z = f_lo - g
+        if a_min_z >= 0:
+            raise ValueError(
+                f"Vehicle.f_min ({self.f_min}) is too close to g ({g}): after the "
+                f"{SAFETY_MARGIN:g} safety margin a_min_z = {a_min_z} >= 0, so the z box "
+                "allows no downward acceleration (cannot descend from hover)"
+            )
+        if excess <= 0:
+            raise ValueError(
+                f"Vehicle.f_max ({self.f_max}) is too close to g ({g}): after the "
+                f"{SAFETY_MARGIN:g} safety margin no thrust is left over hover, so there is "
+                "no room for horizontal or climb acceleration (a_h = a_max_z = 0)"
+            )
+        a_h = math.sqrt(s * excess / 2.0)
+        z_excess = (1.0 - s) * excess
+        a_max_z = z_excess / (math.sqrt(g * g + z_excess) + g)  # sqrt(g^2 + x) - g, no cancellation
+        j_max = self.omega_max * self.f_min / JERK_RATE_GAIN * (1.0 - SAFETY_MARGIN)
+        if not (a_h > 0 and a_max_z > 0 and j_max > 0):
+            raise ValueError(
+                f"Vehicle limits leave no room: a_h = {a_h}, a_max_z = {a_max_z}, "
+                f"j_max = {j_max} (all must be > 0); widen f_max - g or move horizontal_share "
+                "away from 0 and 1"
+            )
+        # float self-check of the guarantee at the box corners (cheap, 2 distinct cases)
+        top = math.sqrt(2.0 * a_h * a_h + (a_max_z + g) ** 2)
+        if not (a_min_z + g >= self.f_min and top <= self.f_max):
+            raise ValueError(
+                f"Vehicle limits fail the thrust guarantee in floating point "
+                f"(min {a_min_z + g} vs f_min {self.f_min}, max {top} vs f_max {self.f_max})"
+            )
+        return a_h, a_min_z, a_max_z, j_max
+
+    def axis_limits(self) -> tuple[AxisLimits, AxisLimits, AxisLimits]:
+        """Box limits (x, y, z).  Any a inside the three acceleration boxes has
+        f_min <= |a - g_vec| <= f_max; any jerk inside the jerk boxes, at any such a,
+        gives sqrt(w1^2 + w2^2) <= omega_max."""
+        a_h, a_min_z, a_max_z, j_max = self._derive()
+        x = AxisLimits(self.p_min[0], self.p_max[0], self.v_max_xy, -a_h, a_h, j_max)
+        y = AxisLimits(self.p_min[1], self.p_max[1], self.v_max_xy, -a_h, a_h, j_max)
+        z = AxisLimits(self.p_min[2], self.p_max[2], self.v_max_z, a_min_z, a_max_z, j_max)
+        return x, y, z
+
+    # ------------------------------------------------------------------- humans
+    def describe(self) -> str:
+        a_h, a_min_z, a_max_z, j_max = self._derive()
+        tilt = math.degrees(math.atan2(math.hypot(a_h, a_h), a_max_z + self.g))
+        lines = [
+            f"Vehicle: thrust {self.f_min:g}..{self.f_max:g} m/s^2, g = {self.g:g} m/s^2, "
+            f"omega_max = {self.omega_max:g} rad/s, horizontal_share = {self.horizontal_share:g}",
+            f"  accel x, y : |a| <= {a_h:.4f} m/s^2",
+            f"  accel z    : {a_min_z:.4f} <= a <= {a_max_z:.4f} m/s^2",
+            f"  jerk x,y,z : |j| <= {j_max:.4f} m/s^3  (= omega_max * f_min / {JERK_RATE_GAIN:.4f})",
+            f"  vel        : |v_xy| <= {self.v_max_xy:g}, |v_z| <= {self.v_max_z:g} m/s",
+            f"  pos min    : {self.p_min}",
+            f"  pos max    : {self.p_max}",
+            f"  max tilt at the acceleration box corner: {tilt:.1f} deg",
+        ]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.describe()
+
+    # ------------------------------------------------------------------- config
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe dict; infinite position bounds are written as null."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("p_min", "p_max"):
+                v = [None if math.isinf(c) else c for c in v]
+            out[f.name] = v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Vehicle":
+        """Build from a config mapping.  Missing keys take the defaults; unknown keys
+        are rejected.  In p_min / p_max a null (None) entry means unbounded."""
+        if not isinstance(d, Mapping):
+            raise ValueError(f"vehicle config must be a mapping (JSON object), got {type(d).__name__}")
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(str(k) for k in d if k not in known)
+        if unknown:
+            raise ValueError(
+                f"unknown vehicle config key(s): {', '.join(unknown)}; "
+                f"allowed keys: {', '.join(sorted(known))}"
+            )
+        kwargs = dict(d)
+        for name, fill in (("p_min", -_INF), ("p_max", _INF)):
+            if name in kwargs:
+                v = kwargs[name]
+                if isinstance(v, (list, tuple)):
+                    kwargs[name] = tuple(fill if c is None else c for c in v)
+        return cls(**kwargs)
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike[str]) -> "Vehicle":
+        """Load a vehicle config file (a JSON object, see `from_dict`)."""
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from exc
+        try:
+            return cls.from_dict(data)
+        except ValueError as exc:
+            raise ValueError(f"{os.fspath(path)}: {exc}") from exc
