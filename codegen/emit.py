@@ -77,6 +77,7 @@ def config_header(model: AxisModel, inst: Instance) -> str:
 typedef {inst.real} qmpc_x_real;
 
 #define QMPC_X_N {model.horizon}
+#define QMPC_X_DT {c_literal(model.dt, "double")}   /* s; QMPC_X_LIT(QMPC_X_DT) in real math */
 #define QMPC_X_NPARAM {N_PARAM}
 #define QMPC_X_LIT(x) {lit}
 #define QMPC_X_SQRT(x) sqrt{f}(x)
@@ -112,7 +113,6 @@ def data_header(model: AxisModel, inst: Instance, max_iter: int, sz_w: int) -> s
 #define QMPC_X_M {m}                 /* constraint rows: p, v, a at steps 1..N; j at 0..N-1 */
 #define QMPC_X_NS 3                  /* phase-2 slacks: position, velocity, acceleration */
 #define QMPC_X_MAX_ITER {max_iter}
-#define QMPC_X_DT {c_literal(model.dt, "double")}
 #define QMPC_X_W_POSITION {c_literal(w.position, "double")}
 #define QMPC_X_W_VELOCITY {c_literal(w.velocity, "double")}
 #define QMPC_X_W_ACCELERATION {c_literal(w.acceleration, "double")}

@@ -6,6 +6,10 @@
 
 #include "qmpc_status.h"
 #include "qmpc_f64_axis.h"
+#include "qmpc_f64_guidance.h"
+#include "qmpc_f64_flight.h"
 #include "qmpc_f32_axis.h"
+#include "qmpc_f32_guidance.h"
+#include "qmpc_f32_flight.h"
 
 #endif

@@ -9,6 +9,7 @@
 typedef float qmpc_f32_real;
 
 #define QMPC_F32_N 5
+#define QMPC_F32_DT 0.080000000000000002   /* s; QMPC_F32_LIT(QMPC_F32_DT) in real math */
 #define QMPC_F32_NPARAM 10
 #define QMPC_F32_LIT(x) ((float)(x))
 #define QMPC_F32_SQRT(x) sqrtf(x)

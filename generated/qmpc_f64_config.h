@@ -9,6 +9,7 @@
 typedef double qmpc_f64_real;
 
 #define QMPC_F64_N 5
+#define QMPC_F64_DT 0.080000000000000002   /* s; QMPC_F64_LIT(QMPC_F64_DT) in real math */
 #define QMPC_F64_NPARAM 10
 #define QMPC_F64_LIT(x) (x)
 #define QMPC_F64_SQRT(x) sqrt(x)

@@ -1,0 +1,55 @@
+/* quadmpc: the flight step that runs on the autopilot (template; the generator copies it
+ * into generated/ once per instance).
+ *
+ *   NLGL guidance -> VTP -> 3 x axis MPC -> first jerk -> thrust f and body rates w.
+ *
+ * Pure function over explicit, caller-owned structs (only the guidance progress is state).
+ */
+#ifndef QMPC_X_FLIGHT_H
+#define QMPC_X_FLIGHT_H
+
+#include "qmpc_status.h"
+#include "qmpc_x_axis.h"
+#include "qmpc_x_config.h"
+#include "qmpc_x_guidance.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    qmpc_x_axis_limits_t axis[3];  /* x, y, z boxes (e.g. from the Vehicle derivation) */
+    qmpc_x_real g;                 /* gravity, m/s^2 (> 0) */
+    qmpc_x_real lookahead;         /* NLGL sphere radius L, m (> 0) */
+    qmpc_x_real attitude_gain;     /* 1/s: thrust-axis error correction added to the rates */
+} qmpc_x_flight_config_t;
+
+typedef struct {
+    qmpc_x_real p[3], v[3], a[3];  /* estimated position, velocity, acceleration (world, z up) */
+    qmpc_x_real R[3][3];           /* estimated attitude, body -> world (row-major) */
+} qmpc_x_flight_state_t;
+
+typedef struct {
+    qmpc_x_real thrust;            /* mass-normalised collective thrust f = ||a_c - g_vec|| */
+    qmpc_x_real body_rates[3];     /* w1, w2 (roll, pitch, body frame); w3 = 0: yaw held */
+    qmpc_x_real jerk[3];           /* first planned jerk of each axis */
+    qmpc_x_real acc_cmd[3];        /* acceleration the thrust realises (mid-step of the plan) */
+    qmpc_x_vtp_t vtp;              /* guidance output (target, cross-track, progress, mode) */
+    qmpc_x_axis_result_t axis[3];  /* full plans */
+    qmpc_status_t status;          /* worst axis status (INVALID_INPUT > MAX_ITER > INFEASIBLE) */
+    int guidance_code;             /* 0, or the negative qmpc_x_guidance_update() code */
+} qmpc_x_flight_command_t;
+
+/* One control step. On invalid input (NaN state, bad config, guidance error) returns
+ * QMPC_INVALID_INPUT, leaves *guidance untouched and writes a safe command: hover thrust g
+ * along the current thrust axis, zero rates. */
+qmpc_status_t qmpc_x_flight_step(qmpc_x_guidance_t *guidance, const qmpc_x_path_t *path,
+                                 const qmpc_x_flight_config_t *config,
+                                 const qmpc_x_flight_state_t *state,
+                                 qmpc_x_flight_command_t *command);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QMPC_X_FLIGHT_H */

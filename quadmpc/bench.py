@@ -1,0 +1,1104 @@
+"""`make bench` / `quadmpc bench`: time the generated per-axis MPC against the report's solver.
+
+One process run, one seeded problem set (``quadmpc.problem_set``), and for every solver the
+same problems:
+
+1. the generated C (float64, float32) timed in C by ``firmware_sim/c/bench_axis.c``;
+2. the Python API (``AxisMPC.solve`` per call, ``solve_batch`` throughput);
+3. reference solvers from Python on a random subsample: CVXOPT (the report's solver) on the
+   report's jerk-coordinate QP and on a well-conditioned state-space QP, OSQP (tight and
+   default settings), DAQP (jerk coordinates and predicted-position coordinates), and OSQP's
+   own generated C (embedded mode 2) if it builds; each answer is checked against ours by
+   exact forward simulation of its jerk (constraint violation, relative cost difference);
+4. ``solve_batch`` throughput in one vs two worker processes;
+5. speed-up ratios within this run;
+6. instruction counts per solve with ``valgrind --tool=callgrind`` on a fixed problem subset.
+
+Outputs in ``out_dir``: ``bench.json``, ``bench.md`` (printed too), ``latency.png``.
+See docs/benchmark.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing as mp
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import problem_set as pset
+from .axis import AxisMPC, Status
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED = ROOT / "generated"
+HARNESS_SRC = ROOT / "firmware_sim" / "c" / "bench_axis.c"
+CFLAGS = ["-O2", "-std=c99", "-ffp-contract=off"]
+
+#: the report's timing (seed report): CVXOPT from Python IDLE, Core i3-330M, per iteration
+REPORT_MS_PER_ITERATION = 60.0
+#: goals from the project brief (reported, never asserted)
+TARGETS = {"c_f64_median_us": 1.0, "c_f64_worst_us": 5.0, "speedup_vs_cvxopt": 1.0e4}
+#: the fixed problem subset for instruction counts: CALLGRIND_SUBSET problems spread evenly over
+#: generate(CALLGRIND_SOURCE_PROBLEMS, CALLGRIND_SEED)
+CALLGRIND_SUBSET = 256
+CALLGRIND_SOURCE_PROBLEMS = 100_000
+CALLGRIND_SEED = 0
+#: floor of the cost in the relative cost difference (J_solver - J_ours) / max(J_ours, floor)
+COST_FLOOR = 1.0e-6
+#: a reference answer counts as feasible if its simulated violation is below this [m, m/s, ...]
+FEAS_TOL = 1.0e-6
+INF_CLIP = 1.0e30
+#: "ours beaten": a feasible (<= FEAS_TOL) reference answer with a cost lower than ours by this
+BETTER_REL = 1.0e-5
+STATUS_NAMES = {int(s): s.name.lower() for s in Status}
+
+
+# ============================================================================ machine
+def machine_info() -> dict:
+    cpu = "unknown"
+    mhz = None
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+        m = re.search(r"^model name\s*:\s*(.+)$", text, flags=re.M)
+        cpu = m.group(1).strip() if m else cpu
+        m = re.search(r"^cpu MHz\s*:\s*([\d.]+)$", text, flags=re.M)
+        mhz = float(m.group(1)) if m else None
+    except OSError:
+        pass
+    gcc = "unknown"
+    try:
+        gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True,
+                             check=True).stdout.splitlines()[0]
+    except (OSError, subprocess.CalledProcessError):
+        pass
+    return {"cpu_model": cpu, "cpu_mhz": mhz, "logical_cpus": os.cpu_count(),
+            "platform": platform.platform(), "python": platform.python_version(), "gcc": gcc}
+
+
+# ============================================================================ reference model
+class Condensed:
+    """Exact ZOH triple integrator over N steps, condensed: rows p_1..p_N, v_1..v_N, a_1..a_N.
+
+    x_rows = Sx @ x0 + Su @ u. Built here independently of codegen/ (an independent check)."""
+
+    def __init__(self, horizon: int, dt: float) -> None:
+        n = horizon
+        self.n, self.dt = n, dt
+        self.A = np.array([[1.0, dt, dt * dt / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+        self.B = np.array([dt ** 3 / 6.0, dt * dt / 2.0, dt])
+        Sx = np.zeros((3 * n, 3))
+        Su = np.zeros((3 * n, n))
+        powers = [np.eye(3)]
+        for _ in range(n):
+            powers.append(self.A @ powers[-1])
+        for k in range(1, n + 1):
+            for r in range(3):
+                Sx[r * n + k - 1] = powers[k][r]
+                for i in range(k):
+                    Su[r * n + k - 1, i] = (powers[k - 1 - i] @ self.B)[r]
+        self.Sx, self.Su = Sx, Su
+        self.Sp, self.Sv, self.Sa = Su[:n], Su[n:2 * n], Su[2 * n:]
+
+    def simulate(self, state: np.ndarray, jerk: np.ndarray):
+        """Forward simulation x <- A x + B u (vectorized over M): p, v, a of shape (M, N)."""
+        x = np.array(state, dtype=float, copy=True)
+        out = np.empty((3, x.shape[0], self.n))
+        for k in range(self.n):
+            x = x @ self.A.T + np.outer(jerk[:, k], self.B)
+            out[:, :, k] = x.T
+        return out[0], out[1], out[2]
+
+    def evaluate(self, state, target, limits, jerk):
+        """(cost, max violation) per problem; NaN jerk rows give (inf, inf)."""
+        jerk = np.asarray(jerk, dtype=float)
+        bad = ~np.all(np.isfinite(jerk), axis=1)
+        j = np.where(bad[:, None], 0.0, jerk)
+        p, v, a = self.simulate(state, j)
+        cost = np.sum((target[:, None] - p) ** 2, axis=1)
+        lim = limits
+        with np.errstate(invalid="ignore"):
+            viol = np.max(np.stack([
+                np.max(lim[:, 0:1] - p, axis=1), np.max(p - lim[:, 1:2], axis=1),
+                np.max(np.abs(v) - lim[:, 2:3], axis=1),
+                np.max(lim[:, 3:4] - a, axis=1), np.max(a - lim[:, 4:5], axis=1),
+                np.max(np.abs(j) - lim[:, 5:6], axis=1)]), axis=0)
+        viol = np.maximum(viol, 0.0)
+        cost[bad] = np.inf
+        viol[bad] = np.inf
+        return cost, viol
+
+
+# ============================================================================ C harness
+def build_harness(build_dir: Path) -> Path:
+    build_dir.mkdir(parents=True, exist_ok=True)
+    exe = build_dir / "bench_axis"
+    srcs = sorted(str(p) for p in GENERATED.glob("*.c"))
+    cmd = ["gcc", *CFLAGS, "-g", f"-I{GENERATED}", *srcs, str(HARNESS_SRC), "-lm", "-o", str(exe)]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"building the C harness failed:\n{' '.join(cmd)}\n{proc.stderr}")
+    return exe
+
+
+def read_solutions(path: Path, m: int, n: int, count: int):
+    """Parse the harness --solutions file: per precision jerk (m, n), status (m,), iters (m,)."""
+    raw = path.read_bytes()
+    out, off = [], 0
+    for _ in range(count):
+        jerk = np.frombuffer(raw, dtype="<f8", count=m * n, offset=off).reshape(m, n).copy()
+        off += 8 * m * n
+        status = np.frombuffer(raw, dtype="<i4", count=m, offset=off).astype(int)
+        off += 4 * m
+        iters = np.frombuffer(raw, dtype="<i4", count=m, offset=off).astype(int)
+        off += 4 * m
+        out.append((jerk, status, iters))
+    return out
+
+
+def run_harness(exe: Path, problems_bin: Path, work: Path, m: int, n: int, quick: bool) -> dict:
+    timings, solutions = work / "timings.bin", work / "solutions.bin"
+    reps = "1" if quick else "3"
+    cmd = [str(exe), str(problems_bin), "--reps", reps, "--batch-reps", reps, "--warmup", "1",
+           "--worst", "10", "--timings", str(timings), "--solutions", str(solutions)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    data = json.loads(proc.stdout)
+    t = np.frombuffer(timings.read_bytes(), dtype="<f8").reshape(2, 2, m)   # prec, (single, min)
+    sols = read_solutions(solutions, m, n, 2)
+    return {"json": data, "cmd": " ".join(cmd),
+            "single_ns": {"f64": t[0, 0].copy(), "f32": t[1, 0].copy()},
+            "min_ns": {"f64": t[0, 1].copy(), "f32": t[1, 1].copy()},
+            "solutions": {"f64": sols[0], "f32": sols[1]}}
+
+
+# ============================================================================ callgrind
+def callgrind_problems() -> pset.ProblemSet:
+    """The fixed instruction-count subset (deterministic, independent of --problems)."""
+    full = pset.generate(CALLGRIND_SOURCE_PROBLEMS, CALLGRIND_SEED)
+    idx = np.linspace(0, len(full) - 1, CALLGRIND_SUBSET).round().astype(int)
+    return full.subset(idx)
+
+
+def _callgrind_summary(path: Path) -> int:
+    for line in path.read_text(errors="replace").splitlines():
+        if line.startswith("summary:") or line.startswith("totals:"):
+            return int(line.split()[1])
+    raise RuntimeError(f"{path}: no summary line")
+
+
+def callgrind_counts(exe: Path, work: Path, problems: pset.ProblemSet | None = None,
+                     per_call: bool = True, label: str | None = None) -> dict:
+    """Instructions per axis solve (float64, float32) under valgrind --tool=callgrind.
+
+    Only instructions executed inside qmpc_<tag>_axis_solve are collected (--toggle-collect).
+    With per_call, a second run dumps after every solve (--dump-after) for per-problem counts."""
+    if shutil.which("valgrind") is None:
+        return {"available": False, "reason": "valgrind not found"}
+    if problems is None:
+        problems = callgrind_problems()
+        label = (f"{CALLGRIND_SUBSET} problems evenly spaced over "
+                 f"generate({CALLGRIND_SOURCE_PROBLEMS}, seed={CALLGRIND_SEED})")
+    horizon = AxisMPC("float64").horizon
+    work.mkdir(parents=True, exist_ok=True)
+    pbin = pset.write_binary(work / "callgrind_problems.bin", problems)
+    m = len(problems)
+    result: dict = {"available": True, "problems": m, "problem_set": label or "custom",
+                    "flight_step": None}
+    for tag in ("f64", "f32"):
+        out = work / f"cg_{tag}.out"
+        sol = work / f"cg_{tag}_solutions.bin"
+        cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+               f"--toggle-collect=qmpc_{tag}_axis_solve", str(exe), str(pbin), "--mode", "count",
+               "--precision", tag, "--solutions", str(sol)]
+        subprocess.run(cmd, capture_output=True, text=True, check=True)
+        total = _callgrind_summary(out)
+        _, status, iters = read_solutions(sol, m, horizon, 1)[0]
+        entry = {"total_instructions": total, "per_solve_mean": total / m,
+                 "iterations_mean": float(iters.mean()), "iterations_max": int(iters.max()),
+                 "status_counts": _status_counts(status)}
+        # self cost per function (where the instructions go)
+        try:
+            ann = subprocess.run(["callgrind_annotate", "--inclusive=no", str(out)],
+                                 capture_output=True, text=True, check=True).stdout
+            funcs = []
+            for line in ann.splitlines():
+                mm = re.match(r"^\s*([\d,]+)\s+\(\s*([\d.]+)%\)\s+(\S+):(\w+)", line)
+                if mm and mm.group(4) != "TOTALS":
+                    funcs.append({"function": mm.group(4), "file": Path(mm.group(3)).name,
+                                  "instructions": int(mm.group(1).replace(",", "")),
+                                  "percent": float(mm.group(2))})
+            entry["self_cost_by_function"] = funcs[:12]
+        except (OSError, subprocess.CalledProcessError):
+            entry["self_cost_by_function"] = None
+        if per_call:
+            dump_dir = work / f"cg_{tag}_calls"
+            shutil.rmtree(dump_dir, ignore_errors=True)
+            dump_dir.mkdir()
+            base = dump_dir / "call.out"
+            cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={base}",
+                   f"--toggle-collect=qmpc_{tag}_axis_solve", f"--dump-after=qmpc_{tag}_axis_solve",
+                   str(exe), str(pbin), "--mode", "count", "--precision", tag]
+            subprocess.run(cmd, capture_output=True, text=True, check=True)
+            counts = np.array([_callgrind_summary(dump_dir / f"call.out.{i}")
+                               for i in range(1, m + 1)], dtype=float)
+            shutil.rmtree(dump_dir, ignore_errors=True)
+            slope, icept = np.polyfit(iters.astype(float), counts, 1) if np.ptp(iters) > 0 else (0.0, counts.mean())
+            worst = int(np.argmax(counts))
+            entry.update({
+                "per_solve_min": int(counts.min()), "per_solve_median": float(np.median(counts)),
+                "per_solve_max": int(counts.max()),
+                "per_solve_max_problem": {"subset_index": worst, "iterations": int(iters[worst]),
+                                          "status": STATUS_NAMES.get(int(status[worst]), "?")},
+                "per_call_sum_matches_total": bool(abs(counts.sum() - total) <= 0.001 * total),
+                "fit_instructions_per_iteration": float(slope),
+                "fit_instructions_fixed": float(icept),
+            })
+        result[tag] = entry
+    return result
+
+
+def _status_counts(status: np.ndarray) -> dict:
+    return {STATUS_NAMES.get(int(k), str(int(k))): int(v)
+            for k, v in zip(*np.unique(status, return_counts=True))}
+
+
+# ============================================================================ stats helpers
+def dist_us(ns) -> dict:
+    us = np.asarray(ns, dtype=float) * 1e-3
+    if us.size == 0:
+        return {"n": 0}
+    return {"n": int(us.size), "mean_us": float(us.mean()), "median_us": float(np.median(us)),
+            "p99_us": float(np.percentile(us, 99)), "p999_us": float(np.percentile(us, 99.9)),
+            "max_us": float(us.max())}
+
+
+def agreement(cond: Condensed, probs: pset.ProblemSet, jerk, ok, ours_jerk, ours_status) -> dict:
+    """Compare a solver's jerk with ours by exact forward simulation (float64)."""
+    cost, viol = cond.evaluate(probs.state, probs.target, probs.limits, jerk)
+    ocost, oviol = cond.evaluate(probs.state, probs.target, probs.limits, ours_jerk)
+    solved = ours_status == int(Status.SOLVED)
+    both = solved & ok
+    rel = (cost - ocost) / np.maximum(ocost, COST_FLOOR)
+    out = {
+        "ours_solved": int(solved.sum()),
+        "solver_ok_on_ours_solved": int(both.sum()),
+        "solver_not_ok_on_ours_solved": int((solved & ~ok).sum()),
+    }
+    if both.any():
+        v, r = viol[both], rel[both]
+        out.update({
+            "max_violation": float(v.max()), "p99_violation": float(np.percentile(v, 99)),
+            "n_violation_gt_1e-6": int((v > FEAS_TOL).sum()),
+            "rel_cost_diff_median": float(np.median(r)), "rel_cost_diff_max": float(r.max()),
+            "rel_cost_diff_min": float(r.min()),
+            "rel_cost_abs_p99": float(np.percentile(np.abs(r), 99)),
+            "abs_cost_diff_max": float(np.max(np.abs(cost[both] - ocost[both]))),
+            # solver clearly better while feasible: evidence that ours is suboptimal
+            "n_solver_better": int(((r < -BETTER_REL) & (v <= FEAS_TOL)).sum()),
+            "n_solver_worse_1e-3": int((r > 1e-3).sum()),
+        })
+    returned = solved & ~ok & np.isfinite(viol)
+    out["returned_not_ok_on_ours_solved"] = int(returned.sum())
+    if returned.any():
+        out["returned_not_ok_max_violation"] = float(viol[returned].max())
+        out["returned_not_ok_rel_cost_diff_max"] = float(rel[returned].max())
+    infeas = ours_status == int(Status.INFEASIBLE)
+    out["ours_infeasible"] = int(infeas.sum())
+    # ours says infeasible but the solver returned a point that is feasible after simulation
+    out["feasible_point_where_ours_infeasible"] = int((infeas & np.isfinite(viol) & (viol <= FEAS_TOL)).sum())
+    out["ours_max_violation_on_solved"] = float(oviol[solved].max()) if solved.any() else None
+    return out
+
+
+# ============================================================================ reference solvers
+def _cvxopt_call(qp, *args):
+    """solvers.qp, with its exceptions (e.g. ValueError "domain error" when the KKT system is
+    numerically singular, as on the report's cond ~1.6e9 Hessian) turned into a status."""
+    try:
+        return qp(*args)
+    except (ValueError, ArithmeticError) as exc:
+        return {"status": f"exception: {exc}", "x": None}
+
+
+def _cvxopt_jerk(cond: Condensed, probs: pset.ProblemSet):
+    """The report's QP: variables = jerk, cost sum (target - p_i)^2 (condensed, cond ~1.6e9)."""
+    from cvxopt import matrix, solvers
+    solvers.options.update({"show_progress": False})
+    n = cond.n
+    P = matrix(2.0 * cond.Sp.T @ cond.Sp)
+    Gfull = np.vstack([cond.Sp, -cond.Sp, cond.Sv, -cond.Sv, cond.Sa, -cond.Sa, np.eye(n), -np.eye(n)])
+    Gs = {True: matrix(Gfull), False: matrix(Gfull[2 * n:])}
+    m = len(probs)
+    jerk = np.full((m, n), np.nan)
+    ok = np.zeros(m, bool)
+    times = np.zeros(m)
+    statuses = []
+    prep = np.zeros(m)
+    for i in range(m):
+        tp = time.perf_counter_ns()
+        x0, tg, lim = probs.state[i], probs.target[i], probs.limits[i]
+        sx = cond.Sx @ x0
+        sp, sv, sa = sx[:n], sx[n:2 * n], sx[2 * n:]
+        q = matrix(2.0 * cond.Sp.T @ (sp - tg))
+        pbox = bool(np.isfinite(lim[0]) and np.isfinite(lim[1]))
+        h = [lim[1] - sp, -(lim[0] - sp)] if pbox else []
+        h += [lim[2] - sv, lim[2] + sv, lim[4] - sa, -(lim[3] - sa), np.full(n, lim[5]), np.full(n, lim[5])]
+        h = matrix(np.concatenate(h))
+        t0 = time.perf_counter_ns()
+        sol = _cvxopt_call(solvers.qp, P, q, Gs[pbox], h)
+        t1 = time.perf_counter_ns()
+        times[i], prep[i] = t1 - t0, t1 - tp
+        statuses.append(sol["status"])
+        if sol["x"] is not None:
+            jerk[i] = np.array(sol["x"]).ravel()
+        ok[i] = sol["status"] == "optimal"
+    return jerk, ok, times, statuses, {"time_with_data_prep": dist_us(prep)}
+
+
+def _statespace(cond: Condensed):
+    """z = [u_0..u_{N-1}, (p, v, a)_1..N] in deviation coordinates (p - target)."""
+    n = cond.n
+    nz = 4 * n
+    Aeq = np.zeros((3 * n, nz))
+    for k in range(n):
+        r = 3 * k
+        Aeq[r:r + 3, n + 3 * k:n + 3 * k + 3] = np.eye(3)
+        Aeq[r:r + 3, k] = -cond.B
+        if k > 0:
+            Aeq[r:r + 3, n + 3 * (k - 1):n + 3 * k] = -cond.A
+    pidx = n + 3 * np.arange(n)
+    Pdiag = np.zeros(nz)
+    Pdiag[pidx] = 2.0
+    return Aeq, Pdiag, pidx
+
+
+def _ss_bounds(cond: Condensed, x0, tg, lim):
+    """beq and variable bounds (lb, ub) of the state-space QP."""
+    n = cond.n
+    dev = np.array([x0[0] - tg, x0[1], x0[2]])
+    beq = np.zeros(3 * n)
+    beq[:3] = cond.A @ dev
+    lb = np.empty(4 * n)
+    ub = np.empty(4 * n)
+    lb[:n], ub[:n] = -lim[5], lim[5]
+    for k in range(n):
+        b = n + 3 * k
+        lb[b:b + 3] = (lim[0] - tg, -lim[2], lim[3])
+        ub[b:b + 3] = (lim[1] - tg, lim[2], lim[4])
+    return beq, lb, ub
+
+
+def _cvxopt_statespace(cond: Condensed, probs: pset.ProblemSet):
+    from cvxopt import matrix, solvers
+    solvers.options.update({"show_progress": False})
+    n = cond.n
+    Aeq, Pdiag, _ = _statespace(cond)
+    P, q, A = matrix(np.diag(Pdiag)), matrix(np.zeros(4 * n)), matrix(Aeq)
+    cache: dict = {}
+    m = len(probs)
+    jerk = np.full((m, n), np.nan)
+    ok = np.zeros(m, bool)
+    times = np.zeros(m)
+    statuses = []
+    prep = np.zeros(m)
+    for i in range(m):
+        tp = time.perf_counter_ns()
+        beq, lb, ub = _ss_bounds(cond, probs.state[i], probs.target[i], probs.limits[i])
+        up, lo = np.flatnonzero(np.isfinite(ub)), np.flatnonzero(np.isfinite(lb))
+        key = (tuple(up), tuple(lo))
+        if key not in cache:
+            E = np.eye(4 * n)
+            cache[key] = matrix(np.vstack([E[up], -E[lo]]))
+        h = matrix(np.concatenate([ub[up], -lb[lo]]))
+        b = matrix(beq)
+        t0 = time.perf_counter_ns()
+        sol = _cvxopt_call(solvers.qp, P, q, cache[key], h, A, b)
+        t1 = time.perf_counter_ns()
+        times[i], prep[i] = t1 - t0, t1 - tp
+        statuses.append(sol["status"])
+        if sol["x"] is not None:
+            jerk[i] = np.array(sol["x"]).ravel()[:n]
+        ok[i] = sol["status"] == "optimal"
+    return jerk, ok, times, statuses, {"time_with_data_prep": dist_us(prep)}
+
+
+def _osqp_problem(cond: Condensed):
+    import scipy.sparse as sp
+    n = cond.n
+    Aeq, Pdiag, _ = _statespace(cond)
+    P = sp.triu(sp.diags(Pdiag), format="csc")
+    A = sp.vstack([sp.csc_matrix(Aeq), sp.eye(4 * n)], format="csc")
+    return P, np.zeros(4 * n), A
+
+
+def _osqp_lu(cond: Condensed, x0, tg, lim, clip=False):
+    beq, lb, ub = _ss_bounds(cond, x0, tg, lim)
+    lo, hi = np.concatenate([beq, lb]), np.concatenate([beq, ub])
+    if clip:
+        lo, hi = np.clip(lo, -INF_CLIP, INF_CLIP), np.clip(hi, -INF_CLIP, INF_CLIP)
+    return lo, hi
+
+
+def _osqp_settings(tight: bool) -> dict:
+    if tight:
+        return {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "verbose": False}
+    return {"verbose": False}
+
+
+def _osqp(cond: Condensed, probs: pset.ProblemSet, tight: bool):
+    import osqp
+    n = cond.n
+    P, q, A = _osqp_problem(cond)
+    lo, hi = _osqp_lu(cond, probs.state[0], probs.target[0], probs.limits[0])
+    solver = osqp.OSQP()
+    solver.setup(P, q, A, lo, hi, **_osqp_settings(tight))
+    m = len(probs)
+    jerk = np.full((m, n), np.nan)
+    ok = np.zeros(m, bool)
+    times = np.zeros(m)
+    statuses, iters, polish = [], np.zeros(m, int), []
+    prep = np.zeros(m)
+    for i in range(m):
+        tp = time.perf_counter_ns()
+        lo, hi = _osqp_lu(cond, probs.state[i], probs.target[i], probs.limits[i])
+        t0 = time.perf_counter_ns()
+        solver.update(l=lo, u=hi)
+        res = solver.solve()
+        t1 = time.perf_counter_ns()
+        times[i], prep[i] = t1 - t0, t1 - tp
+        sv = int(res.info.status_val)
+        statuses.append(str(res.info.status))
+        iters[i] = int(res.info.iter)
+        polish.append(int(res.info.status_polish))
+        if res.x is not None and sv in (1, 2, 7):
+            jerk[i] = np.asarray(res.x)[:n]
+        ok[i] = sv == 1
+    return jerk, ok, times, statuses, {"iterations_mean": float(iters.mean()),
+                                       "iterations_max": int(iters.max()),
+                                       "polish_status_counts": {str(k): int(v) for k, v in
+                                                                zip(*np.unique(polish, return_counts=True))},
+                                       "warm_starting": True,
+                                       "time_with_data_prep": dist_us(prep)}
+
+
+def _daqp(cond: Condensed, probs: pset.ProblemSet, form: str):
+    """DAQP via daqp.solve; form 'jerk' (report's condensed QP) or 'position'
+    (variables y = p - target, H = 2 I, rows normalized: the coordinates our C solver uses)."""
+    import daqp
+    n = cond.n
+    Minv = np.linalg.inv(cond.Sp)
+    if form == "jerk":
+        H = np.ascontiguousarray(2.0 * cond.Sp.T @ cond.Sp)
+        Arows = np.ascontiguousarray(np.vstack([cond.Sp, cond.Sv, cond.Sa]))
+        scale = np.ones(3 * n)
+    else:
+        H = np.ascontiguousarray(2.0 * np.eye(n))
+        G = np.vstack([Minv, cond.Sv @ Minv, cond.Sa @ Minv])
+        scale = np.linalg.norm(G, axis=1)
+        Arows = np.ascontiguousarray(G / scale[:, None])
+    sense = np.zeros(n + 3 * n, dtype=np.intc)
+    m = len(probs)
+    jerk = np.full((m, n), np.nan)
+    ok = np.zeros(m, bool)
+    times = np.zeros(m)
+    statuses = []
+    prep = np.zeros(m)
+    for i in range(m):
+        tp = time.perf_counter_ns()
+        x0, tg, lim = probs.state[i], probs.target[i], probs.limits[i]
+        sx = cond.Sx @ x0
+        sp_, sv, sa = sx[:n], sx[n:2 * n], sx[2 * n:]
+        c = sp_ - tg
+        if form == "jerk":
+            f = np.ascontiguousarray(2.0 * cond.Sp.T @ c)
+            blo = np.concatenate([np.full(n, -lim[5]), lim[0] - sp_, -lim[2] - sv, lim[3] - sa])
+            bup = np.concatenate([np.full(n, lim[5]), lim[1] - sp_, lim[2] - sv, lim[4] - sa])
+        else:
+            f = np.zeros(n)
+            mc = Minv @ c
+            ev, ea = sv - cond.Sv @ mc, sa - cond.Sa @ mc
+            glo = np.concatenate([-lim[5] + mc, -lim[2] - ev, lim[3] - ea]) / scale
+            ghi = np.concatenate([lim[5] + mc, lim[2] - ev, lim[4] - ea]) / scale
+            blo = np.concatenate([np.full(n, lim[0] - tg), glo])
+            bup = np.concatenate([np.full(n, lim[1] - tg), ghi])
+        blo = np.ascontiguousarray(np.clip(blo, -INF_CLIP, INF_CLIP))
+        bup = np.ascontiguousarray(np.clip(bup, -INF_CLIP, INF_CLIP))
+        t0 = time.perf_counter_ns()
+        x, _, flag, _ = daqp.solve(H, f, Arows, bup, blo, sense)
+        t1 = time.perf_counter_ns()
+        times[i], prep[i] = t1 - t0, t1 - tp
+        statuses.append(int(flag))
+        x = np.asarray(x, dtype=float)
+        if x.shape == (n,) and np.all(np.isfinite(x)):
+            jerk[i] = x if form == "jerk" else Minv @ (x - c)
+        ok[i] = flag == 1
+    return jerk, ok, times, [str(s) for s in statuses], {"time_with_data_prep": dist_us(prep)}
+
+
+# ---------------------------------------------------------------------------- OSQP codegen
+_OSQP_DRIVER = r"""
+/* written by quadmpc.bench: times the OSQP-generated embedded solver on a vector file */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <stdint.h>
+#include <time.h>
+#include "osqp.h"
+#include "PREFIXworkspace.h"
+static int64_t now_ns(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t);
+    return (int64_t)t.tv_sec * 1000000000LL + t.tv_nsec; }
+int main(int argc, char **argv) {
+    FILE *f = fopen(argv[1], "rb"), *g;
+    uint32_t hdr[3]; double *l, *u, *out; int32_t *st, *it; double *ns; uint32_t i, k;
+    if (!f || fread(hdr, 4, 3, f) != 3) return 2;
+    l = malloc(8 * hdr[1]); u = malloc(8 * hdr[1]);
+    out = malloc(8 * (size_t)hdr[0] * hdr[2]); st = malloc(4 * hdr[0]); it = malloc(4 * hdr[0]);
+    ns = malloc(8 * hdr[0]);
+    for (i = 0; i < hdr[0]; ++i) {
+        int64_t t0, t1;
+        if (fread(l, 8, hdr[1], f) != hdr[1] || fread(u, 8, hdr[1], f) != hdr[1]) return 3;
+        t0 = now_ns();
+        osqp_update_data_vec(&PREFIXsolver, NULL, l, u);
+        osqp_solve(&PREFIXsolver);
+        t1 = now_ns();
+        ns[i] = (double)(t1 - t0);
+        st[i] = (int32_t)PREFIXsolver.info->status_val; it[i] = (int32_t)PREFIXsolver.info->iter;
+        for (k = 0; k < hdr[2]; ++k) out[(size_t)i * hdr[2] + k] = PREFIXsolver.solution->x[k];
+    }
+    g = fopen(argv[2], "wb");
+    fwrite(out, 8, (size_t)hdr[0] * hdr[2], g); fwrite(st, 4, hdr[0], g); fwrite(it, 4, hdr[0], g);
+    fwrite(ns, 8, hdr[0], g); fclose(g); fclose(f);
+    return 0;
+}
+"""
+
+
+def _osqp_codegen(cond: Condensed, probs: pset.ProblemSet, work: Path, tight: bool):
+    """OSQP 1.x `codegen` (embedded mode 2, 'matrices'), compiled with gcc -O2 and timed in C.
+
+    Returns (jerk, ok, times, statuses, info) or raises RuntimeError with the reason."""
+    import osqp
+    n = cond.n
+    name = "tight" if tight else "default"
+    folder = work / f"osqp_codegen_{name}"
+    shutil.rmtree(folder, ignore_errors=True)
+    P, q, A = _osqp_problem(cond)
+    lo, hi = _osqp_lu(cond, probs.state[0], probs.target[0], probs.limits[0], clip=True)
+    solver = osqp.OSQP()
+    settings = _osqp_settings(tight)
+    solver.setup(P, q, A, lo, hi, **settings)
+    prefix = "qb_"
+    solver.codegen(str(folder), parameters="matrices", extension_name=None, prefix=prefix,
+                   force_rewrite=True)
+    (folder / "bench_driver.c").write_text(_OSQP_DRIVER.replace("PREFIX", prefix))
+    srcs = [str(p) for p in sorted((folder / "src").glob("*.c"))]
+    srcs += [str(folder / f"{prefix}workspace.c"), str(folder / "bench_driver.c")]
+    exe = folder / "osqp_bench"
+    cmd = ["gcc", *CFLAGS, f"-I{folder}", f"-I{folder / 'inc' / 'public'}",
+           f"-I{folder / 'inc' / 'private'}", *srcs, "-lm", "-o", str(exe)]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"gcc failed on the OSQP generated code: {proc.stderr[-2000:]}")
+    m = len(probs)
+    mrows = A.shape[0]
+    vec = work / f"osqp_codegen_{name}_vectors.bin"
+    with open(vec, "wb") as fh:
+        fh.write(np.array([m, mrows, n], dtype="<u4").tobytes())
+        for i in range(m):
+            lo, hi = _osqp_lu(cond, probs.state[i], probs.target[i], probs.limits[i], clip=True)
+            fh.write(lo.astype("<f8").tobytes())
+            fh.write(hi.astype("<f8").tobytes())
+    outp = work / f"osqp_codegen_{name}_out.bin"
+    subprocess.run([str(exe), str(vec), str(outp)], check=True, capture_output=True)
+    raw = outp.read_bytes()
+    x = np.frombuffer(raw, "<f8", m * n, 0).reshape(m, n).copy()
+    off = 8 * m * n
+    st = np.frombuffer(raw, "<i4", m, off).astype(int)
+    it = np.frombuffer(raw, "<i4", m, off + 4 * m).astype(int)
+    ns = np.frombuffer(raw, "<f8", m, off + 8 * m).copy()
+    jerk = np.where(np.isin(st, (1, 2, 7))[:, None], x, np.nan)
+    names = {1: "solved", 2: "solved inaccurate", 3: "primal infeasible",
+             4: "primal infeasible inaccurate", 7: "maximum iterations reached"}
+    info = {"embedded_mode": 2, "settings": {k: v for k, v in settings.items() if k != "verbose"},
+            "polishing_in_embedded": False, "iterations_mean": float(it.mean()),
+            "iterations_max": int(it.max()), "build": " ".join(cmd[:4]) + " ...",
+            "warm_starting": True}
+    return jerk, st == 1, ns, [names.get(int(s), str(int(s))) for s in st], info
+
+
+# ============================================================================ Python API
+def python_api(probs: pset.ProblemSet, n_calls: int, batch_reps: int) -> dict:
+    mpc = AxisMPC("float64")
+    m = len(probs)
+    idx = np.arange(m) if n_calls >= m else np.linspace(0, m - 1, n_calls).round().astype(int)
+    st = probs.state[idx].tolist()
+    tg = probs.target[idx].tolist()
+    lims = [probs.limit_table[k] for k in probs.limit_id[idx]]
+    for i in range(min(200, len(idx))):        # warm-up
+        mpc.solve(*st[i], tg[i], lims[i])
+    ns = np.empty(len(idx))
+    clock = time.perf_counter_ns
+    for i in range(len(idx)):
+        s = st[i]
+        t0 = clock()
+        mpc.solve(s[0], s[1], s[2], tg[i], lims[i])
+        ns[i] = clock() - t0
+    groups = list(probs.groups())
+    jerk = np.empty((m, mpc.horizon))
+    status = np.empty(m, int)
+    for lim, gidx in groups:                  # warm-up + the answers for the C comparison
+        sol = mpc.solve_batch(probs.state[gidx], probs.target[gidx], lim)
+        jerk[gidx], status[gidx] = sol.jerk, sol.status
+    t0 = time.perf_counter()
+    for _ in range(batch_reps):
+        for lim, gidx in groups:
+            mpc.solve_batch(probs.state[gidx], probs.target[gidx], lim)
+    elapsed = time.perf_counter() - t0
+    return {"solve_per_call": dist_us(ns), "solve_per_call_ns": ns,
+            "solve_batch": {"problems": m, "passes": batch_reps, "total_s": elapsed,
+                            "mean_us": elapsed / (m * batch_reps) * 1e6,
+                            "solves_per_s": m * batch_reps / elapsed},
+            "batch_jerk": jerk, "batch_status": status}
+
+
+def _throughput_worker(args):
+    state, target, lim_rows, lid, reps, barrier = args
+    from .limits import AxisLimits
+    mpc = AxisMPC("float64")
+    table = [AxisLimits(*row) for row in lim_rows]
+    groups = [(table[k], np.flatnonzero(lid == k)) for k in range(len(table))]
+    groups = [(l, g, np.ascontiguousarray(state[g]), np.ascontiguousarray(target[g]))
+              for l, g in groups if g.size]
+    barrier.wait()
+    t0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(reps):
+        for lim, _, s, t in groups:
+            mpc.solve_batch(s, t, lim)
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def throughput(probs: pset.ProblemSet, reps: int) -> dict:
+    """solve_batch throughput in 1 and 2 worker processes (each does the full set `reps` times)."""
+    ctx = mp.get_context("fork")
+    rows = [l.as_tuple() for l in probs.limit_table]
+    m = len(probs)
+    out = {"problems_per_worker": m * reps, "start_method": "fork"}
+    for workers in (1, 2):
+        with ctx.Manager() as manager:
+            barrier = manager.Barrier(workers)
+            with ctx.Pool(workers) as pool:
+                args = [(probs.state, probs.target, rows, probs.limit_id, reps, barrier)] * workers
+                times = pool.map(_throughput_worker, args)
+        wall = max(t[0] for t in times)
+        out[f"workers_{workers}"] = {"elapsed_s": [t[0] for t in times], "cpu_s": [t[1] for t in times],
+                                     "solves_per_s": workers * m * reps / wall,
+                                     "solves_per_cpu_s": m * reps / float(np.mean([t[1] for t in times]))}
+    out["speedup_2_vs_1"] = out["workers_2"]["solves_per_s"] / out["workers_1"]["solves_per_s"]
+    return out
+
+
+# ============================================================================ report
+def _fmt(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    if isinstance(x, (int, np.integer)):
+        return f"{x:,}"
+    ax = abs(x)
+    if ax == 0:
+        return "0"
+    if ax >= 1e5 or ax < 1e-3:
+        return f"{x:.2e}"
+    if ax >= 100:
+        return f"{x:,.0f}"
+    return f"{x:.{digits}g}"
+
+
+def markdown(res: dict) -> str:
+    mach = res["machine"]
+    c64 = res["c"]["f64"]
+    c64_med = c64["single"]["median_us"]
+    c64_mean = c64["batch"]["mean_us"]
+    sub_med = res["reference_subsample"]["c_f64_median_us_on_subsample"]
+    lines = [
+        f"# quadmpc benchmark ({res['problems']['count']:,} per-axis problems, seed {res['problems']['seed']}"
+        f"{', quick' if res['quick'] else ''})",
+        "",
+        f"Machine: {mach['cpu_model']}, {mach['logical_cpus']} logical CPUs, {mach['gcc']}; "
+        f"C built with `gcc {' '.join(CFLAGS)}`. Timer overhead (clock_gettime pair, included in "
+        f"every single-solve time, not subtracted): {res['c']['timer']['overhead_median_ns']:.0f} ns.",
+        "",
+        "| solver | n | median µs | p99 µs | p99.9 µs | max µs | × C f64 | status | "
+        "ok on ours-solved | max violation | rel. cost diff median / max | ours beaten |",
+        "|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|",
+    ]
+
+    def agree_cells(a: dict) -> str:
+        if not a:
+            return "| | | |"
+        beaten = a.get("n_solver_better", 0) + a.get("feasible_point_where_ours_infeasible", 0)
+        return (f"{a['solver_ok_on_ours_solved']:,} / {a['ours_solved']:,} | {_fmt(a.get('max_violation'))} | "
+                f"{_fmt(a.get('rel_cost_diff_median'))} / {_fmt(a.get('rel_cost_diff_max'))} | {beaten} |")
+
+    for tag, name in (("f64", "quadmpc C float64"), ("f32", "quadmpc C float32")):
+        c = res["c"][tag]
+        s = c["single"]
+        sc = ", ".join(f"{k} {v:,}" for k, v in c["status_counts"].items() if v)
+        agree = res["agreement"].get(f"c_{tag}", {}) if tag == "f32" else {}
+        lines.append(
+            f"| {name}, C timer per solve | {s['n']:,} | {_fmt(s['median_us'])} | {_fmt(s['p99_us'])} | "
+            f"{_fmt(s['p999_us'])} | {_fmt(s['max_us'])} (slowest problem: "
+            f"{_fmt(c['per_problem_min']['max_us'])}) | {_fmt(s['median_us'] / c64_med)} | {sc} | "
+            + (agree_cells(agree) if agree else "reference | 0 (own) | – | – |"))
+    for tag, name in (("f64", "quadmpc C float64"), ("f32", "quadmpc C float32")):
+        b = res["c"][tag]["batch"]
+        lines.append(f"| {name}, batch loop (mean, no timer) | {res['problems']['count']:,} × {b['passes']} | "
+                     f"{_fmt(b['mean_us'])} (mean wall; CPU {_fmt(b.get('mean_cpu_us'))}) | | | | "
+                     f"{_fmt(b['mean_us'] / c64_mean)} (of means) | | | | | |")
+    py = res["python_api"]
+    s = py["solve_per_call"]
+    lines.append(f"| Python `AxisMPC.solve` (float64) | {s['n']:,} | {_fmt(s['median_us'])} | "
+                 f"{_fmt(s['p99_us'])} | {_fmt(s['p999_us'])} | {_fmt(s['max_us'])} | "
+                 f"{_fmt(s['median_us'] / c64_med)} | | | | | |")
+    b = py["solve_batch"]
+    lines.append(f"| Python `solve_batch` (float64, mean) | {b['problems']:,} × {b['passes']} | "
+                 f"{_fmt(b['mean_us'])} (mean) | | | | {_fmt(b['mean_us'] / c64_mean)} (of means) | | | | | |")
+    for key, r in res["references"].items():
+        if "error" in r:
+            lines.append(f"| {r['label']} | – | – | – | – | – | – | not run: {r['error'][:160]} | | | | |")
+            continue
+        t = r["time"]
+        sc = ", ".join(f"{k} {v:,}" for k, v in sorted(r["status_counts"].items(), key=lambda kv: -kv[1]))
+        lines.append(
+            f"| {r['label']} | {t['n']:,} | {_fmt(t['median_us'])} | {_fmt(t['p99_us'])} | "
+            f"{_fmt(t['p999_us'])} | {_fmt(t['max_us'])} | {_fmt(t['median_us'] / sub_med)} | {sc} | "
+            + agree_cells(r["agreement"]))
+    lines.append(f"| report (seed): CVXOPT from Python IDLE, i3-330M | – | "
+                 f"{REPORT_MS_PER_ITERATION * 1e3:,.0f} (mean) | | | | "
+                 f"{_fmt(REPORT_MS_PER_ITERATION * 1e3 / c64_med)} | other machine | | | | |")
+    lines += [
+        "",
+        "× C f64: this row's median over the C float64 median on the same problems (reference "
+        f"solvers: the {res['reference_subsample']['n']:,}-problem subsample, C f64 median there "
+        f"{_fmt(sub_med)} µs). Violation: largest exceedance of the p/v/a/j boxes after exact "
+        "forward simulation of the solver's jerk (m, m/s, m/s², m/s³) over the problems our float64 "
+        "solver reports `solved` and the solver reports ok. Relative cost difference: "
+        f"(J_solver − J_ours) / max(J_ours, {COST_FLOOR:g}); negative = lower cost than ours. "
+        f"Ours beaten: problems where the solver's answer is feasible (≤ {FEAS_TOL:g}) with a cost lower "
+        f"than ours by > {BETTER_REL:g} relative, or feasible where ours reports infeasible.",
+        ""]
+
+    it = c64["iterations"]
+    lines += ["## Iterations (float64 C, active-set changes, both phases)", "",
+              f"mean {it['mean']:.1f}, median {it['median']:.0f}, p99 {it['p99']:.0f}, p99.9 "
+              f"{it['p999']:.0f}, max {it['max']} (cap {c64['max_iter_cap']}); "
+              f"float32: mean {res['c']['f32']['iterations']['mean']:.1f}, max "
+              f"{res['c']['f32']['iterations']['max']}.", ""]
+    bs = res["c"].get("f64_by_status")
+    if bs:
+        lines += ["| C f64 by status | problems | median µs | p99 µs | max µs | iterations mean / max |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        for name, d in bs.items():
+            lines.append(f"| {name} | {d['count']:,} | {_fmt(d['median_us'])} | {_fmt(d['p99_us'])} | "
+                         f"{_fmt(d['max_us'])} | {d['iterations_mean']:.1f} / {d['iterations_max']} |")
+        lines += ["", "(per-problem minimum over the timed passes)", ""]
+    by = res["problems"].get("by_source")
+    if by:
+        lines += ["| source | problems | solved | infeasible | max_iter | iterations mean / max | C f64 median µs |",
+                  "|---|---:|---:|---:|---:|---:|---:|"]
+        for name, d in by.items():
+            lines.append(f"| {name} | {d['count']:,} | {d['solved']:,} | {d['infeasible']:,} | "
+                         f"{d['max_iter']:,} | {d['iterations_mean']:.1f} / {d['iterations_max']} | "
+                         f"{_fmt(d['c_f64_median_us'])} |")
+        lines.append("")
+
+    tp = res["throughput"]
+    lines += ["## Throughput (`solve_batch`, float64)", "",
+              f"1 process: {tp['workers_1']['solves_per_s']:,.0f} solves/s; 2 processes: "
+              f"{tp['workers_2']['solves_per_s']:,.0f} solves/s total ({tp['speedup_2_vs_1']:.2f}×). "
+              f"Per CPU-second of each worker: {tp['workers_1']['solves_per_cpu_s']:,.0f} (1 process), "
+              f"{tp['workers_2']['solves_per_cpu_s']:,.0f} (2 processes). Load average at start / end of "
+              f"the run: {res['load_average_at_start'][0]:.2f} / {res['load_average_at_end'][0]:.2f} "
+              "(other work on the machine shares the two cores).", ""]
+
+    cg = res["callgrind"]
+    if cg.get("available"):
+        lines += ["## Instructions per axis solve (callgrind, fixed subset of "
+                  f"{cg['problems']} problems)", "",
+                  "| instance | mean | median | max | instr. / iteration (fit) | fixed (fit) |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        for tag in ("f64", "f32"):
+            e = cg[tag]
+            lines.append(f"| {tag} | {e['per_solve_mean']:,.0f} | {_fmt(e.get('per_solve_median'))} | "
+                         f"{_fmt(e.get('per_solve_max'))} | {_fmt(e.get('fit_instructions_per_iteration'))} | "
+                         f"{_fmt(e.get('fit_instructions_fixed'))} |")
+        top = cg["f64"].get("self_cost_by_function") or []
+        if top:
+            lines += ["", "f64 self cost: " + ", ".join(f"`{f['function']}` {f['percent']:.0f} %"
+                                                        for f in top[:6]) + "."]
+        lines += ["", "Flight step: not measured yet (`flight_step: null`).", ""]
+    else:
+        lines += [f"callgrind: not run ({cg.get('reason')})", ""]
+
+    lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
+    for t in res["targets"]:
+        lines.append(f"| {t['target']} | {t['measured']} | {'yes' if t['met'] else 'no'} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def plot_latency(path: Path, series: dict) -> None:
+    """Two panels, log x: the empirical CDF of every solver, and histograms of the fast ones."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    data = {k: np.sort(np.asarray(v, float) * 1e-3) for k, v in series.items() if len(v)}
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 9))
+    cmap = plt.get_cmap("tab10")
+    styles = ["-", "--", "-.", ":"]
+    for i, (label, us) in enumerate(data.items()):
+        y = np.arange(1, us.size + 1) / us.size
+        ax1.step(us, y, where="post", color=cmap(i % 10), linestyle=styles[(i // 10) % 4],
+                 linewidth=1.5, label=f"{label} (n={us.size:,}, median {np.median(us):.3g} µs)")
+    ax1.set_xscale("log")
+    ax1.set_xlabel("latency per axis solve [µs] (log)")
+    ax1.set_ylabel("fraction of solves ≤ latency")
+    ax1.set_title("Per-axis solve latency, empirical CDF (same problem set; references on a subsample)")
+    ax1.grid(True, which="both", alpha=0.3)
+    ax1.legend(fontsize=7, loc="lower right")
+    fast = [k for k, us in data.items() if np.median(us) < 30.0]
+    allfast = np.concatenate([data[k] for k in fast]) if fast else np.array([1.0])
+    bins = np.logspace(np.log10(max(allfast.min() * 0.8, 1e-2)), np.log10(max(allfast.max(), 1.0) * 1.2), 90)
+    for i, (label, us) in enumerate(data.items()):
+        if label in fast:
+            ax2.hist(us, bins=bins, weights=np.full(us.size, 1.0 / us.size), histtype="step",
+                     linewidth=1.5, color=cmap(i % 10), linestyle=styles[(i // 10) % 4], label=label)
+    ax2.set_xscale("log")
+    ax2.set_xlabel("latency per axis solve [µs] (log)")
+    ax2.set_ylabel("fraction of solves per bin")
+    ax2.set_title("Histogram of the solvers with median < 30 µs")
+    ax2.grid(True, which="both", alpha=0.3)
+    ax2.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _json_clean(obj):
+    if isinstance(obj, dict):
+        return {str(k): _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _json_clean(obj.tolist())
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    return obj
+
+
+# ============================================================================ run
+def run(out_dir: Path, n_problems: int = 100_000, seed: int = 0, quick: bool = False) -> dict:
+    """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    work = out_dir / "build"
+    work.mkdir(exist_ok=True)
+    t_start = time.perf_counter()
+    log = lambda msg: print(f"[bench {time.perf_counter() - t_start:6.1f} s] {msg}", file=sys.stderr, flush=True)  # noqa: E731
+
+    res: dict = {"quick": bool(quick), "machine": machine_info(), "flight_step": None,
+                 "load_average_at_start": list(os.getloadavg())}
+    log(f"generating {n_problems:,} problems (seed {seed})")
+    t0 = time.perf_counter()
+    probs = pset.generate(n_problems, seed)
+    gen_s = time.perf_counter() - t0
+    m = len(probs)
+    pbin = pset.write_binary(work / "problems.bin", probs)
+    mpc = AxisMPC("float64")
+    n = mpc.horizon
+    cond = Condensed(n, mpc.dt)
+
+    log("building and running the C harness")
+    exe = build_harness(work)
+    h = run_harness(exe, pbin, work, m, n, quick)
+    hj = h["json"]
+    res["c"] = {"harness_cmd": h["cmd"], "build": f"gcc {' '.join(CFLAGS)} -g -Igenerated generated/*.c "
+                f"firmware_sim/c/bench_axis.c -lm", "timer": hj["timer"], "passes": hj["passes"],
+                "f64": hj["f64"], "f32": hj["f32"]}
+    for tag in ("f64", "f32"):                       # annotate the worst cases with their problem
+        for entry in hj[tag]["iterations"]["worst"] + hj[tag].get("slowest", []):
+            i = entry["index"]
+            entry.update({"source": pset.SOURCE_NAMES[probs.source[i]], "axis": pset.AXIS_NAMES[probs.axis[i]],
+                          "state": probs.state[i].tolist(), "target": float(probs.target[i]),
+                          "limits": probs.limits[i].tolist()})
+    jerk64, status64, iters64 = h["solutions"]["f64"]
+    jerk32, status32, iters32 = h["solutions"]["f32"]
+
+    by_source = {}
+    for k, name in enumerate(pset.SOURCE_NAMES):
+        sel = probs.source == k
+        if not sel.any():
+            continue
+        by_source[name] = {"count": int(sel.sum()),
+                           "solved": int((status64[sel] == 0).sum()),
+                           "infeasible": int((status64[sel] == 1).sum()),
+                           "max_iter": int((status64[sel] == 2).sum()),
+                           "iterations_mean": float(iters64[sel].mean()),
+                           "iterations_max": int(iters64[sel].max()),
+                           "c_f64_median_us": float(np.median(h["min_ns"]["f64"][sel]) * 1e-3)}
+    f64_by_status = {}
+    for code in sorted(set(status64.tolist())):
+        sel = status64 == code
+        us = h["min_ns"]["f64"][sel] * 1e-3
+        f64_by_status[STATUS_NAMES.get(code, str(code))] = {
+            "count": int(sel.sum()), "median_us": float(np.median(us)),
+            "p99_us": float(np.percentile(us, 99)), "max_us": float(us.max()),
+            "iterations_mean": float(iters64[sel].mean()), "iterations_max": int(iters64[sel].max())}
+    res["c"]["f64_by_status"] = f64_by_status
+    state_out_v = np.abs(probs.state[:, 1]) > probs.limits[:, 2]
+    res["problems"] = {"count": m, "seed": seed, "generation_s": gen_s,
+                       "by_source": by_source, "by_axis": {a: int((probs.axis == i).sum())
+                                                           for i, a in enumerate(pset.AXIS_NAMES)},
+                       "flight_states_outside_velocity_box": int((state_out_v & (probs.source < 3)).sum()),
+                       "flight_problems": int((probs.source < 3).sum()),
+                       "file_format": "see quadmpc/problem_set.py (magic QMPCPRB1, M x 10 float64)"}
+
+    # f32 vs f64 and our own feasibility
+    agree: dict = {}
+    agree["c_f64"] = agreement(cond, probs, jerk64, status64 == 0, jerk64, status64)
+    agree["c_f32"] = agreement(cond, probs, jerk32, status32 == 0, jerk64, status64)
+    agree["c_f32"]["status_differs_from_f64"] = int((status32 != status64).sum())
+
+    log("Python API")
+    py = python_api(probs, m if not quick else min(m, 5000), 1 if quick else 3)
+    agree["python_batch_vs_c_f64_max_abs_jerk_diff"] = float(np.max(np.abs(py["batch_jerk"] - jerk64)))
+    agree["python_batch_vs_c_f64_status_differs"] = int((py["batch_status"] != status64).sum())
+    res["python_api"] = {k: v for k, v in py.items() if k not in ("batch_jerk", "batch_status", "solve_per_call_ns")}
+    res["agreement"] = agree
+
+    # reference solvers on a seeded subsample
+    n_ref = min(m, 100 if quick else 2000)
+    rng = np.random.default_rng(seed + 1)
+    ridx = np.sort(rng.choice(m, size=n_ref, replace=False))
+    sub = probs.subset(ridx)
+    ours_j, ours_s = jerk64[ridx], status64[ridx]
+    refs: dict = {}
+    latency_series = {"quadmpc C float64": h["single_ns"]["f64"], "quadmpc C float32": h["single_ns"]["f32"],
+                      "Python AxisMPC.solve (float64)": py["solve_per_call_ns"]}
+    solvers = [
+        ("cvxopt_jerk", "CVXOPT `qp`, report's jerk-coordinate QP (Python)", lambda: _cvxopt_jerk(cond, sub)),
+        ("cvxopt_statespace", "CVXOPT `qp`, state-space QP (u + states, Python)",
+         lambda: _cvxopt_statespace(cond, sub)),
+        ("osqp_tight", "OSQP Python, state-space, eps 1e-9 + polish", lambda: _osqp(cond, sub, True)),
+        ("osqp_default", "OSQP Python, state-space, default settings", lambda: _osqp(cond, sub, False)),
+        ("daqp_jerk", "DAQP `daqp.solve`, jerk-coordinate QP", lambda: _daqp(cond, sub, "jerk")),
+        ("daqp_position", "DAQP `daqp.solve`, position coordinates (H = 2I, rows normalized)",
+         lambda: _daqp(cond, sub, "position")),
+        ("osqp_codegen_default", "OSQP generated C (embedded mode 2), default eps, timed in C",
+         lambda: _osqp_codegen(cond, sub, work, False)),
+        ("osqp_codegen_tight", "OSQP generated C (embedded mode 2), eps 1e-9, timed in C",
+         lambda: _osqp_codegen(cond, sub, work, True)),
+    ]
+    for key, label, fn in solvers:
+        log(f"reference solver {key} on {n_ref} problems")
+        try:
+            out = fn()
+        except Exception as exc:  # noqa: BLE001 - report, don't abort the benchmark
+            refs[key] = {"label": label, "error": f"{type(exc).__name__}: {exc}"}
+            continue
+        jerk, ok, times, statuses = out[:4]
+        entry = {"label": label, "n": n_ref, "time": dist_us(times),
+                 "status_counts": {k: int(v) for k, v in zip(*np.unique(statuses, return_counts=True))},
+                 "agreement": agreement(cond, sub, jerk, ok, ours_j, ours_s)}
+        if len(out) > 4:
+            entry["info"] = out[4]
+        refs[key] = entry
+        latency_series[key] = times
+    res["references"] = refs
+    res["reference_subsample"] = {"n": n_ref, "rng_seed": seed + 1,
+                                  "ours_status_counts": _status_counts(ours_s),
+                                  "c_f64_median_us_on_subsample": float(np.median(h["single_ns"]["f64"][ridx]) * 1e-3),
+                                  "timing_scope": "CVXOPT: the solvers.qp call only (matrices prebuilt); "
+                                                  "OSQP: update(l, u) + solve; DAQP: the daqp.solve call; "
+                                                  "OSQP codegen: osqp_update_data_vec + osqp_solve timed in C"}
+
+    log("throughput on 1 and 2 processes")
+    res["throughput"] = throughput(probs, 1 if quick else 3)
+
+    log("callgrind instruction counts")
+    try:
+        res["callgrind"] = callgrind_counts(exe, work / "callgrind")
+    except (OSError, subprocess.CalledProcessError, RuntimeError) as exc:
+        res["callgrind"] = {"available": False, "reason": f"{type(exc).__name__}: {exc}"}
+
+    # ratios and targets
+    c_med = res["c"]["f64"]["single"]["median_us"]
+    ratios = {"python_solve_over_c_f64": res["python_api"]["solve_per_call"]["median_us"] / c_med,
+              "c_f32_over_c_f64": res["c"]["f32"]["single"]["median_us"] / c_med,
+              "report_60ms_over_c_f64 (different machine)": REPORT_MS_PER_ITERATION * 1e3 / c_med}
+    c_sub_med = res["reference_subsample"]["c_f64_median_us_on_subsample"]
+    c_sub_mean = float(np.mean(h["min_ns"]["f64"][ridx]) * 1e-3)
+    res["reference_subsample"]["c_f64_mean_us_on_subsample (per-problem min)"] = c_sub_mean
+    for key, r in refs.items():
+        if "time" in r:
+            ratios[f"{key}_over_c_f64"] = r["time"]["median_us"] / c_sub_med
+            ratios[f"{key}_over_c_f64_means"] = r["time"]["mean_us"] / c_sub_mean
+    res["speedup_median_ratios"] = ratios
+    worst = res["c"]["f64"]["per_problem_min"]["max_us"]
+    targets = [
+        {"target": "C float64 median ≤ 1 µs", "measured": f"{c_med:.3f} µs", "met": c_med <= TARGETS["c_f64_median_us"]},
+        {"target": "C float64 worst ≤ 5 µs", "measured": f"{worst:.2f} µs (slowest problem, min of passes); "
+         f"raw single-shot max {res['c']['f64']['single']['max_us']:.1f} µs", "met": worst <= TARGETS["c_f64_worst_us"]},
+    ]
+    if "time" in refs.get("cvxopt_jerk", {}):
+        sp = ratios["cvxopt_jerk_over_c_f64"]
+        spm = ratios["cvxopt_jerk_over_c_f64_means"]
+        targets.append({"target": "≥ 10,000× faster than CVXOPT, same machine",
+                        "measured": f"{sp:,.0f}× (medians), {spm:,.0f}× (means)",
+                        "met": sp >= TARGETS["speedup_vs_cvxopt"]})
+    rep = REPORT_MS_PER_ITERATION * 1e3 / c_med
+    targets.append({"target": "≥ 10,000× faster than the report's 60 ms (other machine)",
+                    "measured": f"{rep:,.0f}×", "met": rep >= TARGETS["speedup_vs_cvxopt"]})
+    for key in ("daqp_position", "daqp_jerk", "osqp_default", "osqp_codegen_default"):
+        if "time" in refs.get(key, {}):
+            sp = ratios[f"{key}_over_c_f64"]
+            targets.append({"target": f"faster than {key} (median)", "measured": f"{sp:.2f}×", "met": sp > 1.0})
+    res["targets"] = targets
+    res["wall_s"] = time.perf_counter() - t_start
+    res["load_average_at_end"] = list(os.getloadavg())
+
+    log("writing bench.json, bench.md, latency.png")
+    plot_latency(out_dir / "latency.png", latency_series)
+    md = markdown(res)
+    (out_dir / "bench.md").write_text(md)
+    (out_dir / "bench.json").write_text(json.dumps(_json_clean(res), indent=2))
+    print(md)
+    return _json_clean(res)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m quadmpc.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, required=True, help="output directory")
+    ap.add_argument("--problems", type=int, default=None,
+                    help="problem count (default 100,000; quick: 5,000)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--quick", action="store_true", help="small subsamples, single passes (< 30 s)")
+    args = ap.parse_args(argv)
+    n = args.problems if args.problems is not None else (5_000 if args.quick else 100_000)
+    run(args.out, n_problems=n, seed=args.seed, quick=args.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

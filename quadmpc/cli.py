@@ -1,0 +1,117 @@
+"""`quadmpc` command line: `quadmpc sim` (closed-loop flight with plots), `quadmpc bench`.
+
+The CLI is the composition root: it is the one place in quadmpc/ that imports the simulator
+in firmware_sim/ (lazily), so the runtime library itself never depends on the simulation.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+PATHS = ("line", "circle", "sine", "waypoints")
+
+
+def build_path(kind: str, radius: float, waypoints: Path | None, altitude: float):
+    from . import paths
+
+    if kind == "line":
+        return paths.Line((0.0, 0.0, altitude), (1.0, 0.0, 0.0), 60.0), (0.0, 3.0, altitude)
+    if kind == "circle":
+        return paths.Circle((0.0, 0.0, altitude), radius), (radius - 5.0, 0.0, altitude)
+    if kind == "sine":
+        return (paths.Sine((0.0, 0.0, altitude), (1.0, 0.0, 0.0), 5.0, 40.0, 120.0),
+                (0.0, -3.0, altitude))
+    if waypoints is None:
+        raise click.BadParameter("--path waypoints needs --waypoints FILE.csv")
+    try:
+        poly = paths.load_waypoints_csv(waypoints)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    start = np.asarray(poly.point_at(0.0)) + np.array([0.0, 2.0, 0.0])
+    return poly, tuple(start)
+
+
+@click.group()
+def main() -> None:
+    """quadmpc: code-generated jerk MPC path following for quadrotors."""
+
+
+@main.command()
+@click.option("--path", "kind", type=click.Choice(PATHS), default="circle", show_default=True)
+@click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--radius", type=float, default=50.0, show_default=True, help="circle radius, m")
+@click.option("--lookahead", type=float, default=5.0, show_default=True, help="NLGL L, m")
+@click.option("--duration", type=float, default=60.0, show_default=True, help="s")
+@click.option("--wind", type=float, default=0.0, show_default=True, help="gust std, m/s")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
+              show_default=True, help="solver instance (float32 is what flies)")
+@click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
+              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
+              show_default=True)
+def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, vehicle_file, out):
+    """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
+    from tqdm import tqdm
+
+    from firmware_sim.closed_loop import COLUMNS, fly
+    from firmware_sim.quadrotor import SensorNoise, Wind
+
+    from .plots import plot_flight
+    from .vehicle import Vehicle
+
+    if not (np.isfinite(duration) and duration > 0):
+        raise click.BadParameter(f"--duration must be > 0, got {duration}")
+    if not (np.isfinite(radius) and radius > 0):
+        raise click.BadParameter(f"--radius must be > 0, got {radius}")
+    if not (np.isfinite(lookahead) and lookahead > 0):
+        raise click.BadParameter(f"--lookahead must be > 0, got {lookahead}")
+    try:
+        vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else DEFAULT_VEHICLE()
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    path, start = build_path(kind, radius, waypoints, 2.0)
+    gusts = Wind(gust_std=wind, seed=seed) if wind > 0 else None
+    noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed)
+    steps = int(round(duration / 0.08))
+    with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
+        flight = fly(path, vehicle, start, L=lookahead, duration=duration, precision=precision,
+                     wind=gusts, noise=noise, progress=bar)
+    out.mkdir(parents=True, exist_ok=True)
+    np.savetxt(out / "trajectory.csv", flight.rows, delimiter=",", header=",".join(COLUMNS),
+               comments="", fmt="%.9g")
+    summary = dict(flight.summary, path=kind, lookahead_m=lookahead, precision=precision,
+                   seed=seed, vehicle=vehicle.to_dict())
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    figures = plot_flight(flight, path, vehicle, out, title=f"{kind}, L = {lookahead:g} m")
+    s = flight.summary
+    click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
+               f"{s['cross_track_max_m']:.3f} m after capture at {s['capture_time_s']} s; "
+               f"statuses {s['solver_status_counts']}; real-time factor "
+               f"{s['real_time_factor']:.0f}x")
+    click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, "
+               + ", ".join(str(f) for f in figures))
+
+
+def DEFAULT_VEHICLE():
+    """The simulation's default airframe: agile enough that the 0.4 s horizon can brake
+    (j_max = 63.6 m/s^3 from omega_max = 20 rad/s at f_min = 5 m/s^2); see README."""
+    from .vehicle import Vehicle
+
+    return Vehicle(f_min=5.0, f_max=20.0, omega_max=20.0, v_max_xy=3.0, v_max_z=2.0)
+
+
+@main.command(context_settings={"ignore_unknown_options": True})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def bench(args):
+    """Solver benchmark (same options as python -m quadmpc.bench)."""
+    from .bench import main as bench_main
+
+    raise SystemExit(bench_main(list(args)))
+
+
+if __name__ == "__main__":
+    main()

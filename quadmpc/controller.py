@@ -1,0 +1,122 @@
+"""`Controller`: the Python face of the C flight step (generated/qmpc_<tag>_flight.c).
+
+Guidance, the three axis solves and the thrust/body-rate map all run in C — the same code a
+firmware build links. This module only marshals structs; it holds no control logic.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._native import ffi, lib
+from .axis import PRECISIONS, AxisSolution, Status
+from .paths import Path
+from .vehicle import Vehicle
+
+
+@dataclass(frozen=True)
+class Command:
+    thrust: float                 # mass-normalised collective thrust, m/s^2
+    body_rates: np.ndarray        # (3,) rad/s, body frame; w3 = 0 (yaw held)
+    jerk: np.ndarray              # (3,) first planned jerk per axis
+    acc_cmd: np.ndarray           # (3,) acceleration the thrust realises
+    target: np.ndarray            # (3,) virtual target point
+    cross_track: float            # m
+    progress: float               # m along the path (monotonic)
+    guidance_mode: int            # 0 intersect, 1 no intersection, 2 end (hover), 3 enclosed
+    axes: tuple[AxisSolution, AxisSolution, AxisSolution]
+    status: Status                # worst of the three axes
+
+
+class Controller:
+    """NLGL + per-axis jerk MPC for one vehicle on one path (default: float32, what flies)."""
+
+    def __init__(self, vehicle: Vehicle, path: Path, L: float = 5.0, precision: str = "float32",
+                 attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0)) -> None:
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
+        if not isinstance(vehicle, Vehicle):
+            raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
+        if not isinstance(path, Path):
+            raise ValueError(f"path must be a quadmpc.paths Path, got {type(path).__name__}")
+        L = float(L)
+        if not (math.isfinite(L) and L > 0):
+            raise ValueError(f"L (lookahead) must be finite and > 0, got {L}")
+        if not (math.isfinite(attitude_gain) and attitude_gain >= 0):
+            raise ValueError(f"attitude_gain must be finite and >= 0, got {attitude_gain}")
+        self._tag, self._dtype = PRECISIONS[precision]
+        self.precision, self.vehicle, self.path, self.L = precision, vehicle, path, L
+        t = self._tag
+        self._step_fn = getattr(lib, f"qmpc_{t}_flight_step")
+        self._real = f"qmpc_{t}_real"
+        self._path = ffi.new(f"qmpc_{t}_path_t *")
+        fields = path.c_fields()
+        self._points = ffi.new(f"{self._real}[{max(len(fields['points']), 1)}][3]",
+                               [list(map(float, p)) for p in fields["points"]] or [[0, 0, 0]])
+        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
+                     "count", "closed"):
+            setattr(self._path, name, fields[name])
+        self._path.origin = list(map(float, fields["origin"]))
+        self._path.direction = list(map(float, fields["direction"]))
+        self._path.points = self._points if fields["count"] else ffi.NULL
+        code = getattr(lib, f"qmpc_{t}_path_check")(self._path)
+        if code != 0:
+            raise ValueError(f"invalid path: {self._error_name(code)}")
+        self._cfg = ffi.new(f"qmpc_{t}_flight_config_t *")
+        for k, lim in enumerate(vehicle.axis_limits()):
+            ax = self._cfg.axis[k]
+            ax.p_min, ax.p_max, ax.v_max, ax.a_min, ax.a_max, ax.j_max = lim.as_tuple()
+        self._cfg.g = vehicle.g
+        self._cfg.lookahead = L
+        self._cfg.attitude_gain = attitude_gain
+        self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
+        self.reset(initial_position)
+
+    def _error_name(self, code: int) -> str:
+        return ffi.string(getattr(lib, f"qmpc_{self._tag}_path_error_name")(code)).decode()
+
+    def reset(self, position) -> None:
+        pos = np.asarray(position, dtype=float)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            raise ValueError(f"position must be 3 finite numbers, got {position!r}")
+        c_pos = ffi.new(f"{self._real}[3]", list(pos))
+        code = getattr(lib, f"qmpc_{self._tag}_guidance_init")(self._guidance, self._path, c_pos)
+        if code != 0:
+            raise ValueError(f"guidance init failed: {self._error_name(code)}")
+
+    def step(self, p, v, a, R) -> Command:
+        """One control period from the estimated state (p, v, a world frame; R body->world).
+
+        Invalid state (NaN/Inf, wrong shape) -> ValueError, guidance progress unchanged."""
+        arrays = {}
+        for name, value, shape in (("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)),
+                                   ("R", R, (3, 3))):
+            arr = np.asarray(value, dtype=float)
+            if arr.shape != shape:
+                raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} contains NaN or Inf")
+            arrays[name] = arr
+        st = ffi.new(f"qmpc_{self._tag}_flight_state_t *")
+        st.p, st.v, st.a = (list(arrays[k]) for k in "pva")
+        st.R = [list(row) for row in arrays["R"]]
+        cmd = ffi.new(f"qmpc_{self._tag}_flight_command_t *")
+        status = self._step_fn(self._guidance, self._path, self._cfg, st, cmd)
+        if cmd.guidance_code != 0:
+            raise ValueError(f"guidance rejected the state: {self._error_name(cmd.guidance_code)}")
+        return self._command(cmd, Status(status))
+
+    def _command(self, cmd, status: Status) -> Command:
+        vec = lambda field, n=3: np.array([field[i] for i in range(n)], dtype=float)  # noqa: E731
+        axes = []
+        for k in range(3):
+            r = cmd.axis[k]
+            n = len(r.jerk)
+            axes.append(AxisSolution(Status(r.status), vec(r.jerk, n), vec(r.position, n),
+                                     vec(r.velocity, n), vec(r.acceleration, n),
+                                     int(r.iterations)))
+        return Command(float(cmd.thrust), vec(cmd.body_rates), vec(cmd.jerk), vec(cmd.acc_cmd),
+                       vec(cmd.vtp.vtp), float(cmd.vtp.cross_track), float(cmd.vtp.progress),
+                       int(cmd.vtp.mode), tuple(axes), status)

@@ -1,0 +1,466 @@
+"""Path descriptions followed by the NLGL guidance (docs/guidance.md).
+
+Each class validates its arguments (``ValueError`` naming the argument) with the
+same limits the C guidance enforces, and ``c_fields()`` returns plain Python
+values mirroring the C struct ``qmpc_x_path_t`` field for field, so a binding
+can fill it directly::
+
+    kind        int     KIND_LINE / KIND_CIRCLE / KIND_SINE / KIND_POLYLINE
+    origin      [3 floats]  line start, circle centre, sine start (else zeros)
+    direction   [3 floats]  unit direction of travel (line, sine; else zeros)
+    length      float   line length (math.inf = ray) or sine along-track length
+    radius      float   circle radius
+    clockwise   int     circle: 1 = clockwise seen from +z
+    amplitude   float   sine amplitude
+    wavelength  float   sine wavelength
+    points      (n, 3) float64 C-contiguous array (empty (0, 3) unless polyline)
+    count       int     number of points
+    closed      int     1 for closed paths (the C reads it for polylines only)
+
+``progress`` is arc length from the path start (as reported by the C guidance);
+``length`` is the total arc length (``math.inf`` for an infinite line) and
+``point_at(progress)`` gives the path point for plotting. Closed paths wrap
+progress modulo their length; open paths clamp it to ``[0, length]``.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import warnings
+from typing import Callable, Sequence
+
+import numpy as np
+
+KIND_LINE = 1
+KIND_CIRCLE = 2
+KIND_SINE = 3
+KIND_POLYLINE = 4
+
+#: Limits shared with the C guidance (QMPC_X_GUIDANCE_MAX_COORD, _MIN_SIZE,
+#: QMPC_X_SINE_MAX_SLOPE in qmpc_x_guidance.h).
+MAX_COORD = 1.0e6
+MIN_SIZE = 1.0e-3
+SINE_MAX_SLOPE = 20.0
+
+__all__ = [
+    "KIND_LINE", "KIND_CIRCLE", "KIND_SINE", "KIND_POLYLINE",
+    "MAX_COORD", "MIN_SIZE", "SINE_MAX_SLOPE",
+    "Path", "Line", "Circle", "Sine", "Polyline", "Parametric", "load_waypoints_csv",
+]
+
+
+# --------------------------------------------------------------------------- validation
+
+def _real(name: str, value) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    if math.isnan(x):
+        raise ValueError(f"{name} is NaN")
+    return x
+
+
+def _finite(name: str, value) -> float:
+    x = _real(name, value)
+    if math.isinf(x):
+        raise ValueError(f"{name} must be finite, got {x}")
+    return x
+
+
+def _size(name: str, value, allow_inf: bool = False) -> float:
+    x = _real(name, value)
+    if x <= 0:
+        raise ValueError(f"{name} must be > 0, got {x}")
+    if math.isinf(x):
+        if allow_inf:
+            return x
+        raise ValueError(f"{name} must be finite, got {x}")
+    if not MIN_SIZE <= x <= MAX_COORD:
+        raise ValueError(f"{name} must lie in [{MIN_SIZE}, {MAX_COORD}] m, got {x}")
+    return x
+
+
+def _vec3(name: str, value) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 3-vector of real numbers, got {value!r}") from None
+    if arr.shape != (3,):
+        raise ValueError(f"{name} must be a 3-vector, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    if np.any(np.abs(arr) > MAX_COORD):
+        raise ValueError(f"{name} components must satisfy |x| <= {MAX_COORD}, got {arr.tolist()}")
+    return arr.copy()
+
+
+def _unit(name: str, value, horizontal: bool = False) -> np.ndarray:
+    d = _vec3(name, value)
+    n = float(np.linalg.norm(d))
+    if n == 0.0:
+        raise ValueError(f"{name} must be non-zero")
+    if horizontal:
+        nh = math.hypot(d[0], d[1])
+        if nh == 0.0 or abs(d[2]) > 1e-9 * n:
+            raise ValueError(f"{name} must be horizontal (z component 0), got {d.tolist()}")
+        return np.array([d[0] / nh, d[1] / nh, 0.0])
+    return d / n
+
+
+def _fields(kind: int, **kw) -> dict:
+    fields = {
+        "kind": int(kind),
+        "origin": [0.0, 0.0, 0.0],
+        "direction": [0.0, 0.0, 0.0],
+        "length": 0.0,
+        "radius": 0.0,
+        "clockwise": 0,
+        "amplitude": 0.0,
+        "wavelength": 0.0,
+        "points": np.zeros((0, 3), dtype=np.float64),
+        "count": 0,
+        "closed": 0,
+    }
+    fields.update(kw)
+    return fields
+
+
+# --------------------------------------------------------------------------- classes
+
+class Path:
+    """Common interface: ``kind``, ``closed``, ``length``, ``point_at``, ``c_fields``."""
+
+    kind: int = 0
+    closed: bool = False
+
+    @property
+    def length(self) -> float:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def point_at(self, progress):
+        """Path point(s) at arc length ``progress`` (scalar -> (3,), array -> (n, 3))."""
+        s = np.asarray(progress, dtype=np.float64)
+        if not np.all(np.isfinite(s)):
+            raise ValueError("progress must be finite")
+        s = self._wrap(s)
+        pts = self._points(np.atleast_1d(s))
+        return pts[0] if s.ndim == 0 else pts.reshape(s.shape + (3,))
+
+    def sample(self, n: int = 200, span: float | None = None) -> np.ndarray:
+        """``n`` points evenly spaced in progress over the path (or over ``[0, span]``)."""
+        total = self.length if span is None else float(span)
+        if not math.isfinite(total):
+            raise ValueError("span must be given for an infinite path")
+        return self.point_at(np.linspace(0.0, total, int(n)))
+
+    def _wrap(self, s: np.ndarray) -> np.ndarray:
+        if self.closed:
+            return np.mod(s, self.length)
+        return np.clip(s, 0.0, self.length)
+
+    def _points(self, s: np.ndarray) -> np.ndarray:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def c_fields(self) -> dict:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+
+class Line(Path):
+    """Segment ``start + u * direction``, ``u in [0, length]``; ``length=inf`` is a ray.
+
+    Open: the guidance hovers at the end point of a finite line.
+    """
+
+    kind = KIND_LINE
+
+    def __init__(self, start, direction, length: float = math.inf):
+        self.start = _vec3("start", start)
+        self.direction = _unit("direction", direction)
+        self._length = _size("length", length, allow_inf=True)
+
+    @property
+    def length(self) -> float:
+        return self._length
+
+    def _points(self, s):
+        return self.start[None, :] + s[:, None] * self.direction[None, :]
+
+    def c_fields(self) -> dict:
+        return _fields(KIND_LINE, origin=self.start.tolist(), direction=self.direction.tolist(),
+                       length=float(self._length))
+
+
+class Circle(Path):
+    """Loiter circle in the horizontal plane through ``center``; closed.
+
+    Progress 0 is at ``center + (radius, 0, 0)``; travel is counter-clockwise seen
+    from +z unless ``clockwise``.
+    """
+
+    kind = KIND_CIRCLE
+    closed = True
+
+    def __init__(self, center, radius: float, clockwise: bool = False):
+        self.center = _vec3("center", center)
+        self.radius = _size("radius", radius)
+        if not isinstance(clockwise, (bool, np.bool_, int)) or clockwise not in (0, 1):
+            raise ValueError(f"clockwise must be a bool, got {clockwise!r}")
+        self.clockwise = bool(clockwise)
+
+    @property
+    def length(self) -> float:
+        return 2.0 * math.pi * self.radius
+
+    def _points(self, s):
+        th = s / self.radius * (-1.0 if self.clockwise else 1.0)
+        out = np.empty((s.size, 3))
+        out[:, 0] = self.center[0] + self.radius * np.cos(th)
+        out[:, 1] = self.center[1] + self.radius * np.sin(th)
+        out[:, 2] = self.center[2]
+        return out
+
+    def c_fields(self) -> dict:
+        return _fields(KIND_CIRCLE, origin=self.center.tolist(), radius=float(self.radius),
+                       clockwise=int(self.clockwise), closed=1)
+
+
+class Sine(Path):
+    """``start + u*along + A sin(2 pi u / wavelength) * (z x along)``, ``u in [0, length]``.
+
+    ``length`` passed to the constructor is the along-track length (stored as
+    ``along_length`` and passed to C); the ``length`` property is the arc length.
+    """
+
+    kind = KIND_SINE
+
+    def __init__(self, start, direction, amplitude: float, wavelength: float, length: float):
+        self.start = _vec3("start", start)
+        self.direction = _unit("direction", direction, horizontal=True)
+        self.amplitude = _finite("amplitude", amplitude)
+        if abs(self.amplitude) > MAX_COORD:
+            raise ValueError(f"amplitude must satisfy |A| <= {MAX_COORD}, got {self.amplitude}")
+        self.wavelength = _size("wavelength", wavelength)
+        self.along_length = _size("length", length)
+        self.k = 2.0 * math.pi / self.wavelength
+        self.slope = abs(self.amplitude) * self.k
+        if self.slope > SINE_MAX_SLOPE:
+            raise ValueError(
+                f"amplitude/wavelength: slope |A|*2*pi/wavelength = {self.slope:.6g} exceeds "
+                f"{SINE_MAX_SLOPE}")
+        self.lateral = np.array([-self.direction[1], self.direction[0], 0.0])
+        self._fourier()
+        self._length = float(self.arc_length(self.along_length))
+
+    def _fourier(self, n: int = 2048) -> None:
+        # integrand sqrt(1 + a^2 cos^2(k t)) has period wavelength/2; its Fourier
+        # cosine series (trapezoid rule = spectrally accurate for periodic data)
+        # integrates term by term.
+        t = np.arange(n) * (0.5 * self.wavelength / n)
+        g = np.sqrt(1.0 + (self.slope * np.cos(self.k * t)) ** 2)
+        coef = np.fft.rfft(g).real / n
+        self._c0 = float(coef[0])
+        m = np.arange(1, n // 2)
+        self._cn = 2.0 * coef[1:n // 2]
+        self._wn = 2.0 * self.k * m  # angular frequency of term m
+
+    def arc_length(self, u):
+        """Arc length from the start to along-track distance ``u`` (vectorised)."""
+        u = np.asarray(u, dtype=np.float64)
+        uu = np.atleast_1d(u)
+        ph = np.mod(uu, self.wavelength)[:, None] * self._wn[None, :]
+        s = self._c0 * uu + (np.sin(ph) * (self._cn / self._wn)[None, :]).sum(axis=1)
+        return s[0] if u.ndim == 0 else s.reshape(u.shape)
+
+    def along_at(self, progress):
+        """Inverse of ``arc_length`` (safeguarded Newton, ds/du >= 1)."""
+        s = np.atleast_1d(np.asarray(progress, dtype=np.float64))
+        lo = np.zeros_like(s)
+        hi = np.full_like(s, self.along_length)
+        u = np.clip(s / self._c0, lo, hi)
+        for _ in range(60):
+            f = self.arc_length(u) - s
+            lo = np.where(f < 0, u, lo)
+            hi = np.where(f > 0, u, hi)
+            g = np.sqrt(1.0 + (self.slope * np.cos(self.k * np.mod(u, self.wavelength))) ** 2)
+            un = u - f / g
+            bad = (un <= lo) | (un >= hi)
+            u = np.where(bad, 0.5 * (lo + hi), un)
+        return u
+
+    @property
+    def length(self) -> float:
+        return self._length
+
+    def _points(self, s):
+        u = self.along_at(s)
+        y = self.amplitude * np.sin(self.k * np.mod(u, self.wavelength))
+        return (self.start[None, :] + u[:, None] * self.direction[None, :]
+                + y[:, None] * self.lateral[None, :])
+
+    def c_fields(self) -> dict:
+        return _fields(KIND_SINE, origin=self.start.tolist(), direction=self.direction.tolist(),
+                       length=float(self.along_length), amplitude=float(self.amplitude),
+                       wavelength=float(self.wavelength))
+
+
+class Polyline(Path):
+    """Waypoints joined by straight (3-D) segments; ``closed`` joins the last to the first.
+
+    Consecutive duplicate points are kept (the C guidance skips zero-length
+    segments); at least two distinct points are required.
+    """
+
+    kind = KIND_POLYLINE
+    dropped_duplicates = 0
+
+    def __init__(self, points, closed: bool = False):
+        try:
+            pts = np.array(points, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError("points must be an (n, 3) array of real numbers") from None
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise ValueError(f"points must have shape (n, 3), got {pts.shape}")
+        if pts.shape[0] < 2:
+            raise ValueError(f"points must hold at least 2 points, got {pts.shape[0]}")
+        bad = ~np.all(np.isfinite(pts), axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"points[{i}] is not finite: {pts[i].tolist()}")
+        big = np.any(np.abs(pts) > MAX_COORD, axis=1)
+        if big.any():
+            i = int(np.argmax(big))
+            raise ValueError(f"points[{i}] exceeds |x| <= {MAX_COORD}: {pts[i].tolist()}")
+        if np.all(pts == pts[0]):
+            raise ValueError("points must contain at least 2 distinct points")
+        if not isinstance(closed, (bool, np.bool_, int)) or closed not in (0, 1):
+            raise ValueError(f"closed must be a bool, got {closed!r}")
+        self.points = np.ascontiguousarray(pts)
+        self.closed = bool(closed)
+        ends = np.roll(self.points, -1, axis=0) if self.closed else self.points[1:]
+        self._a = self.points[: len(ends)]
+        self._b = ends
+        seg = np.linalg.norm(self._b - self._a, axis=1)
+        self._seg = seg
+        self._cum = np.concatenate([[0.0], np.cumsum(seg)])
+        if self._cum[-1] < MIN_SIZE:
+            raise ValueError(f"points: total length {self._cum[-1]} is below {MIN_SIZE} m")
+
+    @property
+    def length(self) -> float:
+        return float(self._cum[-1])
+
+    def _points(self, s):
+        keep = np.nonzero(self._seg > 0)[0]
+        cum0 = self._cum[keep]
+        i = np.clip(np.searchsorted(cum0, s, side="right") - 1, 0, len(keep) - 1)
+        j = keep[i]
+        t = np.clip((s - self._cum[j]) / self._seg[j], 0.0, 1.0)
+        return self._a[j] + t[:, None] * (self._b[j] - self._a[j])
+
+    def c_fields(self) -> dict:
+        return _fields(KIND_POLYLINE, points=self.points.copy(), count=int(len(self.points)),
+                       closed=int(self.closed))
+
+
+class Parametric(Polyline):
+    """Samples ``func: R -> R^3`` at ``samples`` evenly spaced ``t in [t0, t1]`` into a polyline.
+
+    Closed when ``func(t0)`` and ``func(t1)`` coincide (within 1e-9 of the path
+    extent); the duplicate closing sample is then dropped.
+    """
+
+    def __init__(self, func: Callable[[float], Sequence[float]], t0: float, t1: float,
+                 samples: int = 256):
+        if not callable(func):
+            raise ValueError(f"func must be callable, got {func!r}")
+        t0 = _finite("t0", t0)
+        t1 = _finite("t1", t1)
+        if not t1 > t0:
+            raise ValueError(f"t1 must be > t0, got t0={t0}, t1={t1}")
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+            raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+        ts = np.linspace(t0, t1, int(samples))
+        pts = np.empty((len(ts), 3))
+        for i, t in enumerate(ts):
+            try:
+                p = np.asarray(func(float(t)), dtype=np.float64)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"func({t!r}) did not return a real 3-vector: {exc}") from None
+            if p.shape != (3,) or not np.all(np.isfinite(p)):
+                raise ValueError(f"func({t!r}) must return a finite 3-vector, got {p!r}")
+            pts[i] = p
+        extent = float(np.max(np.ptp(pts, axis=0)))
+        closed = bool(np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(extent, 1.0))
+        if closed:
+            pts = pts[:-1]
+        self.func, self.t0, self.t1, self.samples = func, t0, t1, int(samples)
+        super().__init__(pts, closed=closed)
+
+
+def load_waypoints_csv(path, closed: bool = False) -> Polyline:
+    """Read waypoints from a CSV with header columns ``x,y,z`` (any order, extra columns ignored).
+
+    Consecutive duplicate points are dropped; their number is stored in the
+    returned polyline's ``dropped_duplicates`` and reported with a warning.
+    Raises ``ValueError`` naming the file, the row (1-based line number) and the problem.
+    """
+    name = os.fspath(path)
+    try:
+        with open(name, newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot read: {exc}") from None
+    if not rows or not any(c.strip() for c in rows[0]):
+        raise ValueError(f"{name}: row 1: missing header (expected columns x,y,z)")
+    header = [c.strip().lower() for c in rows[0]]
+    missing = [c for c in ("x", "y", "z") if c not in header]
+    if missing:
+        raise ValueError(f"{name}: row 1: header lacks column(s) {', '.join(missing)} "
+                         f"(got {rows[0]})")
+    cols = [header.index(c) for c in ("x", "y", "z")]
+    pts: list[list[float]] = []
+    lines: list[int] = []
+    for lineno, row in enumerate(rows[1:], start=2):
+        if not any(c.strip() for c in row):
+            continue  # blank line
+        p = []
+        for axis, col in zip("xyz", cols):
+            if col >= len(row) or not row[col].strip():
+                raise ValueError(f"{name}: row {lineno}: missing value for column '{axis}'")
+            text = row[col].strip()
+            try:
+                x = float(text)
+            except ValueError:
+                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not a number: "
+                                 f"{text!r}") from None
+            if not math.isfinite(x):
+                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not finite: {text!r}")
+            if abs(x) > MAX_COORD:
+                raise ValueError(f"{name}: row {lineno}: column '{axis}' exceeds |x| <= "
+                                 f"{MAX_COORD}: {text!r}")
+            p.append(x)
+        pts.append(p)
+        lines.append(lineno)
+    kept: list[list[float]] = []
+    dropped = 0
+    for p in pts:
+        if kept and p == kept[-1]:
+            dropped += 1
+        else:
+            kept.append(p)
+    if len(kept) < 2:
+        raise ValueError(f"{name}: fewer than 2 distinct points ({len(pts)} data rows, "
+                         f"{len(kept)} distinct)")
+    try:
+        poly = Polyline(kept, closed=closed)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+    poly.dropped_duplicates = dropped
+    poly.source = name
+    if dropped:
+        warnings.warn(f"{name}: dropped {dropped} duplicate consecutive point(s)", stacklevel=2)
+    return poly

@@ -1,0 +1,61 @@
+"""Figures of one flight (the report's Figs. 3-7 and the inputs against their limits)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from firmware_sim.closed_loop import COLUMNS
+
+    col = {name: flight.rows[:, i] for i, name in enumerate(COLUMNS)}
+    t = col["t"]
+    fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))
+    ref = path.sample(600)
+    a = ax[0, 0]
+    a.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    a.plot(col["x"], col["y"], lw=1.5, label="flown")
+    a.plot(col["vtp_x"][::5], col["vtp_y"][::5], ".", ms=3, label="VTP (every 5th)")
+    a.plot(col["x"][0], col["y"][0], "go", label="start")
+    a.set_aspect("equal", adjustable="datalim")
+    a.set_xlabel("x [m]"), a.set_ylabel("y [m]"), a.set_title("XY path")
+    a.legend(fontsize=8)
+    a = ax[0, 1]
+    a.plot(col["x"], col["vx"], lw=1)
+    a.set_xlabel("x [m]"), a.set_ylabel("vx [m/s]"), a.set_title("x axis: position vs velocity")
+    a = ax[0, 2]
+    a.plot(col["x"], col["ax"], lw=1)
+    a.set_xlabel("x [m]"), a.set_ylabel("ax [m/s²]")
+    a.set_title("x axis: position vs acceleration")
+    a = ax[1, 0]
+    a.plot(t, col["thrust"], lw=1, label="thrust f")
+    a.axhline(vehicle.f_min, color="r", ls=":", lw=1, label="f_min / f_max")
+    a.axhline(vehicle.f_max, color="r", ls=":", lw=1)
+    a.set_xlabel("t [s]"), a.set_ylabel("m/s²"), a.set_title("commanded thrust")
+    a.legend(fontsize=8)
+    a = ax[1, 1]
+    a.plot(t, np.hypot(col["wx"], col["wy"]), lw=1, label="‖(ω1, ω2)‖")
+    a.plot(t, col["wx"], lw=0.7, alpha=0.7, label="ω1")
+    a.plot(t, col["wy"], lw=0.7, alpha=0.7, label="ω2")
+    a.axhline(vehicle.omega_max, color="r", ls=":", lw=1, label="ω_max")
+    a.set_xlabel("t [s]"), a.set_ylabel("rad/s"), a.set_title("commanded body rates")
+    a.legend(fontsize=8)
+    a = ax[1, 2]
+    a.plot(t, col["cross_track"], lw=1, label="cross-track [m]")
+    a2 = a.twinx()
+    a2.semilogy(t, col["solve_us"], "C1.", ms=2, label="flight step [µs]")
+    a.set_xlabel("t [s]"), a.set_ylabel("cross-track [m]"), a2.set_ylabel("µs (Python call)")
+    a.set_title("cross-track error and per-step time")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.suptitle(f"quadmpc closed loop: {title}")
+    fig.tight_layout()
+    png = out / "flight.png"
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+    return [png]
