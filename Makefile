@@ -3,7 +3,7 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim demo bench clean
+.PHONY: help install codegen check-codegen test sim demo bench firmware sil clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
@@ -13,6 +13,8 @@ help:
 	@echo "make demo           solve one axis with both instances and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"
 	@echo "make bench          solver benchmark (bench-out/)"
+	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
+	@echo "make sil            replay recorded inputs under QEMU mps2-an386, compare bit-exactly"
 
 install:
 	$(PYTHON) -m pip install -e '.[test]'
@@ -35,5 +37,12 @@ test: check-codegen
 bench:
 	$(PYTHON) -m quadmpc.bench --out bench-out
 
+# PYTHON must be on PATH or absolute: the sub-make runs in firmware_sim/arm.
+firmware:
+	$(MAKE) -C firmware_sim/arm firmware PYTHON="$(PYTHON)"
+
+sil:
+	$(MAKE) -C firmware_sim/arm sil PYTHON="$(PYTHON)"
+
 clean:
-	rm -rf build *.egg-info quadmpc/_native*.so quadmpc/_native.c $(OUT) bench-out
+	rm -rf build build/firmware *.egg-info quadmpc/_native*.so quadmpc/_native.c $(OUT) bench-out

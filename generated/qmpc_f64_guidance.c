@@ -12,6 +12,7 @@
  *  - The new state and the output are built in locals and copied out only on
  *    success, so a failing call leaves *g and *out untouched.
  */
+#include <float.h>
 #include <limits.h>
 #include <stddef.h>
 
@@ -30,6 +31,9 @@
 /* sine arc length: panels per quarter wavelength, 8-point Gauss-Legendre each */
 #define QMPC_F64_G_ARC_PANELS 16
 #define QMPC_F64_G_GOLDEN QMPC_F64_LIT(0.61803398874989484820)
+/* machine epsilon of qmpc_f64_real */
+#define QMPC_F64_G_EPS                                                                       \
+    ((sizeof(qmpc_f64_real) == sizeof(float)) ? (qmpc_f64_real)FLT_EPSILON : (qmpc_f64_real)DBL_EPSILON)
 
 /* ------------------------------------------------------------------------ */
 /* small helpers                                                            */
@@ -1138,6 +1142,16 @@ static qmpc_f64_real path_arc(const qmpc_f64_gview_t *v, qmpc_f64_real u)
 /* guidance                                                                 */
 /* ------------------------------------------------------------------------ */
 
+/* open finite path: a projection within 64 ulps of the end counts as the end */
+static qmpc_f64_real snap_end(const qmpc_f64_gview_t *v, qmpc_f64_real u)
+{
+    if (!v->closed && !v->infinite &&
+        v->total - u <= QMPC_F64_LIT(64.0) * QMPC_F64_G_EPS * r_max(QMPC_F64_G_ONE, v->total)) {
+        return v->total;
+    }
+    return u;
+}
+
 static int check_position(const qmpc_f64_real pos[3])
 {
     if (!v_finite(pos) || !v_in_range(pos)) {
@@ -1185,7 +1199,7 @@ int qmpc_f64_guidance_init(qmpc_f64_guidance_t *g, const qmpc_f64_path_t *path,
     if (v.infinite) {
         u = r_max(line_along(&v, pos), QMPC_F64_G_ZERO);
     } else {
-        u = path_nearest(&v, pos, QMPC_F64_G_ZERO, v.total);
+        u = snap_end(&v, path_nearest(&v, pos, QMPC_F64_G_ZERO, v.total));
     }
     if (v.closed && u >= v.total) {
         u = QMPC_F64_G_ZERO;
@@ -1242,7 +1256,7 @@ int qmpc_f64_guidance_update(qmpc_f64_guidance_t *g, const qmpc_f64_path_t *path
     } else {
         b = r_min(a + win, v.total);
     }
-    u = r_clamp(path_nearest(&v, pos, a, b), a, b);
+    u = snap_end(&v, r_clamp(path_nearest(&v, pos, a, b), a, b));
     if (v.closed && u >= v.total) {
         if (ng.lap == LONG_MAX) {
             return QMPC_F64_GUIDANCE_ERR_NUMERIC;

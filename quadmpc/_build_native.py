@@ -58,7 +58,8 @@ ffibuilder.set_source(
     '#include "qmpc.h"\n',
     sources=sorted(str(p.relative_to(ROOT)) for p in GENERATED.glob("*.c")),
     include_dirs=["generated"],
-    extra_compile_args=["-std=c99", "-O2", "-fno-fast-math"],
+    # -ffp-contract=off: no FMA fusion, so the binding is bit-identical to the firmware build
+    extra_compile_args=["-std=c99", "-O2", "-fno-fast-math", "-ffp-contract=off"],
     libraries=["m"],
 )
 

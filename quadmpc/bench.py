@@ -464,6 +464,7 @@ def _osqp(cond: Condensed, probs: pset.ProblemSet, tight: bool):
     ok = np.zeros(m, bool)
     times = np.zeros(m)
     statuses, iters, polish = [], np.zeros(m, int), []
+    internal = np.zeros(m)
     prep = np.zeros(m)
     for i in range(m):
         tp = time.perf_counter_ns()
@@ -473,6 +474,7 @@ def _osqp(cond: Condensed, probs: pset.ProblemSet, tight: bool):
         res = solver.solve()
         t1 = time.perf_counter_ns()
         times[i], prep[i] = t1 - t0, t1 - tp
+        internal[i] = (res.info.update_time + res.info.solve_time + res.info.polish_time) * 1e9
         sv = int(res.info.status_val)
         statuses.append(str(res.info.status))
         iters[i] = int(res.info.iter)
@@ -485,7 +487,8 @@ def _osqp(cond: Condensed, probs: pset.ProblemSet, tight: bool):
                                        "polish_status_counts": {str(k): int(v) for k, v in
                                                                 zip(*np.unique(polish, return_counts=True))},
                                        "warm_starting": True,
-                                       "time_with_data_prep": dist_us(prep)}
+                                       "time_with_data_prep": dist_us(prep),
+                                       "internal_time_update_solve_polish": dist_us(internal)}
 
 
 def _daqp(cond: Condensed, probs: pset.ProblemSet, form: str):
@@ -509,7 +512,7 @@ def _daqp(cond: Condensed, probs: pset.ProblemSet, form: str):
     ok = np.zeros(m, bool)
     times = np.zeros(m)
     statuses = []
-    prep = np.zeros(m)
+    prep, internal, d_iters = np.zeros(m), np.zeros(m), np.zeros(m, int)
     for i in range(m):
         tp = time.perf_counter_ns()
         x0, tg, lim = probs.state[i], probs.target[i], probs.limits[i]
@@ -531,15 +534,20 @@ def _daqp(cond: Condensed, probs: pset.ProblemSet, form: str):
         blo = np.ascontiguousarray(np.clip(blo, -INF_CLIP, INF_CLIP))
         bup = np.ascontiguousarray(np.clip(bup, -INF_CLIP, INF_CLIP))
         t0 = time.perf_counter_ns()
-        x, _, flag, _ = daqp.solve(H, f, Arows, bup, blo, sense)
+        x, _, flag, dinfo = daqp.solve(H, f, Arows, bup, blo, sense)
         t1 = time.perf_counter_ns()
         times[i], prep[i] = t1 - t0, t1 - tp
+        internal[i] = (dinfo["setup_time"] + dinfo["solve_time"]) * 1e9
+        d_iters[i] = dinfo["iterations"]
         statuses.append(int(flag))
         x = np.asarray(x, dtype=float)
         if x.shape == (n,) and np.all(np.isfinite(x)):
             jerk[i] = x if form == "jerk" else Minv @ (x - c)
         ok[i] = flag == 1
-    return jerk, ok, times, [str(s) for s in statuses], {"time_with_data_prep": dist_us(prep)}
+    return jerk, ok, times, [str(s) for s in statuses], {
+        "time_with_data_prep": dist_us(prep),
+        "internal_time_setup_plus_solve": dist_us(internal),   # DAQP's own C timer, no Python
+        "iterations_mean": float(d_iters.mean()), "iterations_max": int(d_iters.max())}
 
 
 # ---------------------------------------------------------------------------- OSQP codegen
@@ -755,7 +763,8 @@ def markdown(res: dict) -> str:
             f"| {name}, C timer per solve | {s['n']:,} | {_fmt(s['median_us'])} | {_fmt(s['p99_us'])} | "
             f"{_fmt(s['p999_us'])} | {_fmt(s['max_us'])} (slowest problem: "
             f"{_fmt(c['per_problem_min']['max_us'])}) | {_fmt(s['median_us'] / c64_med)} | {sc} | "
-            + (agree_cells(agree) if agree else "reference | 0 (own) | – | – |"))
+            + (agree_cells(agree) if agree else
+               f"(reference) | {_fmt(res['agreement']['c_f64']['ours_max_violation_on_solved'])} | – | – |"))
     for tag, name in (("f64", "quadmpc C float64"), ("f32", "quadmpc C float32")):
         b = res["c"][tag]["batch"]
         lines.append(f"| {name}, batch loop (mean, no timer) | {res['problems']['count']:,} × {b['passes']} | "
@@ -779,6 +788,13 @@ def markdown(res: dict) -> str:
             f"| {r['label']} | {t['n']:,} | {_fmt(t['median_us'])} | {_fmt(t['p99_us'])} | "
             f"{_fmt(t['p999_us'])} | {_fmt(t['max_us'])} | {_fmt(t['median_us'] / sub_med)} | {sc} | "
             + agree_cells(r["agreement"]))
+        for ikey, what in (("internal_time_setup_plus_solve", "setup + solve"),
+                           ("internal_time_update_solve_polish", "update + solve + polish")):
+            it_ = r.get("info", {}).get(ikey)
+            if it_:
+                lines.append(f"| ↳ same, solver's own C timer ({what}, no Python) | {it_['n']:,} | "
+                             f"{_fmt(it_['median_us'])} | {_fmt(it_['p99_us'])} | {_fmt(it_['p999_us'])} | "
+                             f"{_fmt(it_['max_us'])} | {_fmt(it_['median_us'] / sub_med)} | | | | | |")
     lines.append(f"| report (seed): CVXOPT from Python IDLE, i3-330M | – | "
                  f"{REPORT_MS_PER_ITERATION * 1e3:,.0f} (mean) | | | | "
                  f"{_fmt(REPORT_MS_PER_ITERATION * 1e3 / c64_med)} | other machine | | | | |")
@@ -1048,8 +1064,8 @@ def run(out_dir: Path, n_problems: int = 100_000, seed: int = 0, quick: bool = F
               "c_f32_over_c_f64": res["c"]["f32"]["single"]["median_us"] / c_med,
               "report_60ms_over_c_f64 (different machine)": REPORT_MS_PER_ITERATION * 1e3 / c_med}
     c_sub_med = res["reference_subsample"]["c_f64_median_us_on_subsample"]
-    c_sub_mean = float(np.mean(h["min_ns"]["f64"][ridx]) * 1e-3)
-    res["reference_subsample"]["c_f64_mean_us_on_subsample (per-problem min)"] = c_sub_mean
+    c_sub_mean = float(np.mean(h["single_ns"]["f64"][ridx]) * 1e-3)
+    res["reference_subsample"]["c_f64_mean_us_on_subsample"] = c_sub_mean
     for key, r in refs.items():
         if "time" in r:
             ratios[f"{key}_over_c_f64"] = r["time"]["median_us"] / c_sub_med
@@ -1073,7 +1089,16 @@ def run(out_dir: Path, n_problems: int = 100_000, seed: int = 0, quick: bool = F
     for key in ("daqp_position", "daqp_jerk", "osqp_default", "osqp_codegen_default"):
         if "time" in refs.get(key, {}):
             sp = ratios[f"{key}_over_c_f64"]
-            targets.append({"target": f"faster than {key} (median)", "measured": f"{sp:.2f}×", "met": sp > 1.0})
+            how = "timed in C" if "codegen" in key else "its Python call"
+            targets.append({"target": f"faster than {key} (median, {how})",
+                            "measured": f"{sp:.2f}×", "met": sp > 1.0})
+            for ikey in ("internal_time_setup_plus_solve", "internal_time_update_solve_polish"):
+                it_ = refs[key].get("info", {}).get(ikey)
+                if it_:
+                    spi = it_["median_us"] / c_sub_med
+                    ratios[f"{key}_internal_over_c_f64"] = spi
+                    targets.append({"target": f"faster than {key} (median, its own C timer)",
+                                    "measured": f"{spi:.2f}×", "met": spi > 1.0})
     res["targets"] = targets
     res["wall_s"] = time.perf_counter() - t_start
     res["load_average_at_end"] = list(os.getloadavg())

@@ -208,14 +208,19 @@ def o_nearest(op: OPath, p, a: float, b: float) -> float:
         return a
     us = op.grid(a, b)
     d2 = ((op.c(us) - p) ** 2).sum(axis=1)
-    i = int(np.argmin(d2))
+    # ties go to the earliest point (e.g. s and s + P on a one-lap window)
+    i = int(np.nonzero(d2 <= d2.min() + 1e-10 * (1.0 + d2.min()))[0][0])
     best_u, best_f = float(us[i]), float(d2[i])
     lo, hi = us[max(i - 1, 0)], us[min(i + 1, len(us) - 1)]
     if hi > lo:
-        r = minimize_scalar(lambda u: float(((op.point(u) - p) ** 2).sum()), bounds=(lo, hi),
-                            method="bounded", options={"xatol": 1e-12})
+        # minimise over the offset from the grid point: the bounded Brent tolerance
+        # is sqrt(eps) * |x|, so a small variable keeps it at the xatol level
+        u_i = float(us[i])
+        r = minimize_scalar(lambda du: float(((op.point(u_i + du) - p) ** 2).sum()),
+                            bounds=(lo - u_i, hi - u_i), method="bounded",
+                            options={"xatol": 1e-13})
         if r.fun < best_f:
-            best_u = float(r.x)
+            best_u = u_i + float(r.x)
     return best_u
 
 
@@ -248,10 +253,11 @@ def o_farthest(op: OPath, p, u0: float) -> float:
     best = float(us[i])
     lo, hi = us[max(i - 1, 0)], us[min(i + 1, len(us) - 1)]
     if op.kind == "circle" and hi > lo:
-        r = minimize_scalar(lambda u: -float(np.linalg.norm(op.point(u) - p)), bounds=(lo, hi),
-                            method="bounded", options={"xatol": 1e-12})
+        r = minimize_scalar(lambda du: -float(np.linalg.norm(op.point(best + du) - p)),
+                            bounds=(lo - best, hi - best), method="bounded",
+                            options={"xatol": 1e-13})
         if -r.fun > D[i]:
-            best = float(r.x)
+            best = best + float(r.x)
     return best
 
 
@@ -272,7 +278,7 @@ def o_update(op: OPath, st: dict, pos, L: float):
     W = WINDOW_FACTOR * L + float(np.linalg.norm(pos - st["last"]))
     a = st["s"]
     if op.closed:
-        b = a + min(W, op.U)
+        b = a + min(W, op.U * (1.0 - 1e-12))  # at most one lap, half-open [s, s + P)
     elif op.infinite:
         b = a + W
     else:

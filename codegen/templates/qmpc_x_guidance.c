@@ -10,6 +10,7 @@
  *  - The new state and the output are built in locals and copied out only on
  *    success, so a failing call leaves *g and *out untouched.
  */
+#include <float.h>
 #include <limits.h>
 #include <stddef.h>
 
@@ -28,6 +29,9 @@
 /* sine arc length: panels per quarter wavelength, 8-point Gauss-Legendre each */
 #define QMPC_X_G_ARC_PANELS 16
 #define QMPC_X_G_GOLDEN QMPC_X_LIT(0.61803398874989484820)
+/* machine epsilon of qmpc_x_real */
+#define QMPC_X_G_EPS                                                                       \
+    ((sizeof(qmpc_x_real) == sizeof(float)) ? (qmpc_x_real)FLT_EPSILON : (qmpc_x_real)DBL_EPSILON)
 
 /* ------------------------------------------------------------------------ */
 /* small helpers                                                            */
@@ -1136,6 +1140,16 @@ static qmpc_x_real path_arc(const qmpc_x_gview_t *v, qmpc_x_real u)
 /* guidance                                                                 */
 /* ------------------------------------------------------------------------ */
 
+/* open finite path: a projection within 64 ulps of the end counts as the end */
+static qmpc_x_real snap_end(const qmpc_x_gview_t *v, qmpc_x_real u)
+{
+    if (!v->closed && !v->infinite &&
+        v->total - u <= QMPC_X_LIT(64.0) * QMPC_X_G_EPS * r_max(QMPC_X_G_ONE, v->total)) {
+        return v->total;
+    }
+    return u;
+}
+
 static int check_position(const qmpc_x_real pos[3])
 {
     if (!v_finite(pos) || !v_in_range(pos)) {
@@ -1183,7 +1197,7 @@ int qmpc_x_guidance_init(qmpc_x_guidance_t *g, const qmpc_x_path_t *path,
     if (v.infinite) {
         u = r_max(line_along(&v, pos), QMPC_X_G_ZERO);
     } else {
-        u = path_nearest(&v, pos, QMPC_X_G_ZERO, v.total);
+        u = snap_end(&v, path_nearest(&v, pos, QMPC_X_G_ZERO, v.total));
     }
     if (v.closed && u >= v.total) {
         u = QMPC_X_G_ZERO;
@@ -1240,7 +1254,7 @@ int qmpc_x_guidance_update(qmpc_x_guidance_t *g, const qmpc_x_path_t *path,
     } else {
         b = r_min(a + win, v.total);
     }
-    u = r_clamp(path_nearest(&v, pos, a, b), a, b);
+    u = snap_end(&v, r_clamp(path_nearest(&v, pos, a, b), a, b));
     if (v.closed && u >= v.total) {
         if (ng.lap == LONG_MAX) {
             return QMPC_X_GUIDANCE_ERR_NUMERIC;

@@ -34,7 +34,7 @@ QEMU_FLAGS := -M mps2-an386 -nographic -monitor none -serial none \
 FWTOOL := $(PYTHON) $(HERE)/fwtool.py
 RECORDER := $(PYTHON) $(REPO)/firmware_sim/host/record_inputs.py
 
-ARM_DIR := $(BUILD)/arm
+ARM_DIR ?= $(BUILD)/arm
 HOST_DIR := $(BUILD)/host
 SIL_DIR := $(BUILD)/sil
 
@@ -42,7 +42,7 @@ ifeq ($(TARGET),)
 # ------------------------------------------------------------------------------------------
 # Orchestration (no TARGET given)
 # ------------------------------------------------------------------------------------------
-.PHONY: firmware firmware-lib firmware-reports firmware-cmake sil sil-run icount host clean
+.PHONY: firmware firmware-lib firmware-reports firmware-cmake firmware-f64 cmake-demo sil sil-run icount host clean
 
 firmware: firmware-reports firmware-cmake
 
@@ -54,13 +54,25 @@ firmware-reports: firmware-lib
 	$(FWTOOL) size --size $(CROSS)size $(ARM_DIR)/qmpc/libqmpc.a \
 	    --footprint $(ARM_DIR)/footprint.elf --baseline $(ARM_DIR)/footprint_baseline.elf
 	$(FWTOOL) stack --objdump $(CROSS)objdump --entry qmpc_f32_axis_solve \
-	    --elf $(ARM_DIR)/replay.elf $(ARM_DIR)/qmpc/*.ci
+	    --also qmpc_f32_guidance_update --also qmpc_f32_flight_step \
+	    --elf $(ARM_DIR)/whole_lib.elf $(ARM_DIR)/qmpc/*.ci
 
 # The CMake fragment, cross-compiled through add_subdirectory(generated) (cmake_example/).
 firmware-cmake:
 	$(CMAKE) -S $(HERE)/cmake_example -B $(BUILD)/cmake -DQMPC_GENERATED_DIR=$(GENERATED) \
-	    -DCMAKE_TOOLCHAIN_FILE=$(HERE)/arm-none-eabi.cmake -DCMAKE_BUILD_TYPE=Release
+	    -DCMAKE_TOOLCHAIN_FILE=$(HERE)/arm-none-eabi.cmake
 	$(CMAKE) --build $(BUILD)/cmake
+
+# The float64 instance on the Cortex-M4F: compiles -Werror clean, but every double operation
+# is a software call (__aeabi_dadd, ...). Shown for information; `symbols` is expected to fail.
+firmware-f64:
+	$(MAKE) -f $(HERE)/Makefile TARGET=arm ARM_DIR=$(BUILD)/arm-f64 QMPC_PRECISIONS=f64 lib
+	$(FWTOOL) size --size $(CROSS)size $(BUILD)/arm-f64/qmpc/libqmpc.a
+	-$(FWTOOL) symbols --nm $(CROSS)nm $(BUILD)/arm-f64/qmpc/libqmpc.a
+
+# Run the CMake-built demo image (one ctrl_update) under QEMU.
+cmake-demo: firmware-cmake
+	timeout 60 $(QEMU) $(QEMU_FLAGS) -kernel $(BUILD)/cmake/controller_demo.elf
 
 host:
 	$(MAKE) -f $(HERE)/Makefile TARGET=host replay
@@ -110,7 +122,7 @@ APP_CFLAGS := $(ARM_ARCH) $(OPT_FLAGS) $(WARN_FLAGS) $(SECTION_FLAGS) $(QMPC_INC
 lib: $(QMPC_LIB)
 elf: $(ARM_DIR)/replay.elf
 example: $(ARM_DIR)/example_controller.o
-footprint: $(ARM_DIR)/footprint.elf $(ARM_DIR)/footprint_baseline.elf
+footprint: $(ARM_DIR)/footprint.elf $(ARM_DIR)/footprint_baseline.elf $(ARM_DIR)/whole_lib.elf
 
 $(ARM_DIR)/%.o: $(HERE)/%.c $(QMPC_HEADERS) $(wildcard $(HERE)/*.h)
 	@mkdir -p $(@D)
@@ -134,6 +146,12 @@ $(ARM_DIR)/footprint.elf: $(ARM_DIR)/footprint.o $(QMPC_LIB) $(HERE)/mps2_an386.
 	$(FOOTPRINT_LINK)
 $(ARM_DIR)/footprint_baseline.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
 	$(FOOTPRINT_LINK)
+
+# Every library function kept (no --gc-sections): the stack analysis reads the libm/libc
+# functions any qmpc entry point may call (memset, sqrtf, sinf, ...) from this image.
+$(ARM_DIR)/whole_lib.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+	$(CC) $(ARM_ARCH) -nostartfiles -nostdlib -T $(HERE)/mps2_an386.ld -o $@ $< \
+	    -Wl,--whole-archive $(QMPC_LIB) -Wl,--no-whole-archive -lm -lc -lgcc
 
 else ifeq ($(TARGET),host)
 # ------------------------------------------------------------------------------------------

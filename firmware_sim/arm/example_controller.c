@@ -14,11 +14,10 @@ static int severity(qmpc_status_t s)
 int ctrl_update(const ctrl_config_t *config, const ctrl_state_t *state,
                 const ctrl_setpoint_t *setpoint, ctrl_command_t *command)
 {
-    qmpc_f32_axis_result_t plan;      /* ~100 bytes; reused for each axis */
+    qmpc_f32_axis_result_t plan;      /* 88 bytes; reused for each axis */
     qmpc_status_t worst = QMPC_SOLVED;
-    int k;
+    int k, iterations = 0;
 
-    command->iterations = 0;
     for (k = 0; k < 3; ++k) {
         float x0[3];
         qmpc_status_t s;
@@ -26,13 +25,14 @@ int ctrl_update(const ctrl_config_t *config, const ctrl_state_t *state,
         x0[1] = state->velocity[k];
         x0[2] = state->acceleration[k];
         s = qmpc_f32_axis_solve(x0, setpoint->position[k], &config->axis[k], &plan);
-        command->jerk[k] = plan.jerk[0];
+        command->jerk[k] = plan.jerk[0];                 /* always written, 0 if invalid */
         command->acceleration[k] = plan.acceleration[0];
-        command->iterations += plan.iterations;
+        iterations += plan.iterations;
         if (severity(s) > severity(worst)) {
             worst = s;
         }
     }
+    command->iterations = iterations;
     command->status = (int)worst;
     return command->status;
 }

@@ -198,11 +198,15 @@ def cmd_size(args) -> int:
         result["linked_solve"] = {"text": dt, "data": dd, "bss": db, "flash": dt + dd,
                                   "ram": dd + db}
         if dd + db:
-            syms = [line for line in run([args.nm, "-S", "--size-sort", args.footprint])
-                    .splitlines() if re.search(r"\s[dDbB]\s", line)]
-            print("  static RAM in the image (not the solver's: newlib state reached through "
-                  "sqrtf's errno path, and the footprint program's own volatiles):")
-            for line in syms:
+            def ram_symbols(elf: str) -> dict[str, str]:
+                return {line.split()[-1]: line for line in
+                        run([args.nm, "-S", "--size-sort", elf]).splitlines()
+                        if re.search(r"\s[dDbB]\s", line)}
+            base = ram_symbols(args.baseline)
+            extra = [line for name, line in ram_symbols(args.footprint).items() if name not in base]
+            print("  static RAM it adds to the image (libc/libm state, e.g. newlib's reentrancy "
+                  "struct reached through sqrtf's errno path; see docs/firmware.md):")
+            for line in extra:
                 print("   ", line)
     emit_json(args.json, result)
     return rc
@@ -303,6 +307,8 @@ def branch_targets(funcs: dict[str, Func], f: Func) -> tuple[set[str], list[str]
                     calls.add(starts.get(addr) or containing(funcs, addr))
         elif m in ("blx", "bx") and ins.operands != "lr":
             indirect.append(f"{ins.mnemonic} {ins.operands} at 0x{ins.addr:x}")
+        elif m == "ldr" and re.match(r"^pc,\s*\[sp\],\s*#4$", ins.operands):
+            continue                                      # pop {pc}: a return
         elif m in ("mov", "ldr", "add") and ins.operands.startswith("pc,"):
             indirect.append(f"{ins.mnemonic} {ins.operands} at 0x{ins.addr:x}")
     return calls, indirect
@@ -406,24 +412,34 @@ def cmd_stack(args) -> int:
         memo[title] = (size + best, [(names[title], size, qualifier)] + path)
         return memo[title]
 
-    entry = args.entry if args.entry in nodes else next(
-        (t for t in nodes if names.get(t) == args.entry and nodes[t] is not None), None)
-    if entry is None:
-        raise CheckFailed(f"{args.entry} not found in the call graph")
-    total, path = worst(entry, ())
-    print(f"worst-case stack of {args.entry}: {total} bytes")
-    print("  deepest call chain (frame bytes, source of the number):")
-    for name, size, how in path:
-        print(f"    {name:32s} {size:6d}  {how}")
-    emit_json(args.json, {"entry": args.entry, "bytes": total,
-                          "path": [{"function": n, "bytes": s, "source": h} for n, s, h in path]})
+    def find(name: str) -> str | None:
+        if name in nodes and nodes[name] is not None:
+            return name
+        return next((t for t in nodes if names.get(t) == name and nodes[t] is not None), None)
+
+    entries = [(e, True) for e in args.entry] + [(e, False) for e in args.also]
+    results, rc = [], 0
+    for name, required in entries:
+        title = find(name)
+        if title is None:
+            if required:
+                raise CheckFailed(f"{name} not found in the call graph")
+            continue
+        total, path = worst(title, ())
+        print(f"worst-case stack of {name}: {total} bytes")
+        print("  deepest call chain (frame bytes, source of the number):")
+        for fn, size, how in path:
+            print(f"    {fn:32s} {size:6d}  {how}")
+        results.append({"entry": name, "bytes": total,
+                        "path": [{"function": n, "bytes": s, "source": h} for n, s, h in path]})
+        if args.max_bytes is not None and total > args.max_bytes and required:
+            print(f"FAIL: {name}: {total} bytes > allowed {args.max_bytes}", file=sys.stderr)
+            rc = 1
+    emit_json(args.json, {"entries": results})
     if problems:
         print("FAIL: frames that are not static:", *problems, sep="\n  ", file=sys.stderr)
         return 1
-    if args.max_bytes is not None and total > args.max_bytes:
-        print(f"FAIL: {total} bytes > allowed {args.max_bytes}", file=sys.stderr)
-        return 1
-    return 0
+    return rc
 
 
 # ------------------------------------------------------------------------------------------
@@ -732,7 +748,9 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sub.add_parser("stack")
     p.add_argument("ci", nargs="+", help=".ci files from -fcallgraph-info=su")
-    p.add_argument("--entry", required=True)
+    p.add_argument("--entry", action="append", required=True, help="function (repeatable)")
+    p.add_argument("--also", action="append", default=[],
+                   help="function reported only if it exists (e.g. a later module)")
     p.add_argument("--elf", help="linked ELF, for library functions (memset, sqrtf, ...)")
     p.add_argument("--objdump", default="arm-none-eabi-objdump")
     p.add_argument("--max-bytes", type=int)

@@ -190,7 +190,7 @@ int main(int argc, char **argv)
     }
     /* Calibration window for the instruction counter: the bracket with no call inside. */
     {
-        uint32_t dummy;
+        uint32_t dummy = 0;
         REPLAY_MEASURE((void)0, &dummy);
         (void)dummy;
     }

@@ -83,16 +83,18 @@ static int get_args(void)
 
 void Reset_Handler(void)
 {
-    uint32_t *src, *dst;
+    const uint32_t *src = &_sidata;
+    uint32_t *dst;
     int rc;
 
     SCB_CPACR |= (0xFu << 20);           /* CP10, CP11: full access */
     __asm__ volatile("dsb\n\tisb" ::: "memory");
 
-    for (src = &_sidata, dst = &_sdata; dst < &_edata;) {
+    /* Linker-script symbols delimit the sections; compare them as addresses. */
+    for (dst = &_sdata; (uintptr_t)dst < (uintptr_t)&_edata;) {
         *dst++ = *src++;
     }
-    for (dst = &_sbss; dst < &_ebss;) {
+    for (dst = &_sbss; (uintptr_t)dst < (uintptr_t)&_ebss;) {
         *dst++ = 0;
     }
     initialise_monitor_handles();
