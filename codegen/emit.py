@@ -102,6 +102,7 @@ def data_header(model: AxisModel, inst: Instance, max_iter: int, sz_w: int) -> s
     tol_feas, tol_dep = TOLERANCES[inst.real]
     g_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.G_hat)
     c_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.C_hat)
+    u0_rows = [r for r in range(m) if np.allclose(model.C_hat[r], np.eye(n)[0], rtol=0, atol=0)]
     kinds = ", ".join(str(min(r // n, 3)) for r in range(m))
     w = model.weights
     return f"""{BANNER}/* Constant data of the {inst.tag} solver, derived from the CasADi model (private header). */
@@ -130,6 +131,12 @@ static const qmpc_x_real QMPC_X_G_HAT[QMPC_X_M][QMPC_X_N] = {{
 static const qmpc_x_real QMPC_X_C_HAT[QMPC_X_M][QMPC_X_N] = {{
 {c_rows}
 }};
+
+/* Rows that depend on the first jerk alone (step-1 p, v, a and j_0): their jerk-space rows
+ * are +e_0, so their bounds intersect to an interval for j_0 and an empty one proves the
+ * problem infeasible before any iteration. */
+#define QMPC_X_N_U0_ROWS {len(u0_rows)}
+static const unsigned char QMPC_X_U0_ROWS[QMPC_X_N_U0_ROWS] = {{{", ".join(map(str, u0_rows))}}};
 
 /* Row kind: 0 position, 1 velocity, 2 acceleration, 3 jerk (never relaxed). */
 static const unsigned char QMPC_X_ROW_KIND[QMPC_X_M] = {{{kinds}}};

@@ -65,6 +65,12 @@ static const qmpc_f32_real QMPC_F32_C_HAT[QMPC_F32_M][QMPC_F32_N] = {
     {0.0f, 0.0f, 0.0f, 0.0f, 1.0f}
 };
 
+/* Rows that depend on the first jerk alone (step-1 p, v, a and j_0): their jerk-space rows
+ * are +e_0, so their bounds intersect to an interval for j_0 and an empty one proves the
+ * problem infeasible before any iteration. */
+#define QMPC_F32_N_U0_ROWS 4
+static const unsigned char QMPC_F32_U0_ROWS[QMPC_F32_N_U0_ROWS] = {0, 5, 10, 15};
+
 /* Row kind: 0 position, 1 velocity, 2 acceleration, 3 jerk (never relaxed). */
 static const unsigned char QMPC_F32_ROW_KIND[QMPC_F32_M] = {0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 2, 2, 2, 2, 2, 3, 3, 3, 3, 3};
 

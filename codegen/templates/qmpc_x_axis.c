@@ -34,6 +34,8 @@ typedef struct {
     qmpc_x_real u[NV_MAX + 1];       /* multipliers of the active set (+ the one being added) */
     int act[NV_MAX];                 /* active constraint ids: 2 * row + side */
     signed char side_of_row[QMPC_X_M]; /* -1 inactive, else SIDE_LO / SIDE_HI */
+    unsigned char rows[QMPC_X_M];      /* rows with a finite bound: the only ones to scan */
+    int n_rows;
     const qmpc_x_real (*normal)[QMPC_X_N]; /* unit-norm constraint rows of this space */
     const qmpc_x_real *lo, *hi;
 } gi_t;
@@ -172,27 +174,43 @@ static void gi_init(gi_t *s, int nv, const qmpc_x_real (*normal)[QMPC_X_N], cons
         s->x[i] = x0[i];
     }
     s->u[NV_MAX] = QMPC_X_LIT(0.0);
+    s->n_rows = 0;
     for (i = 0; i < QMPC_X_M; ++i) {
         s->side_of_row[i] = -1;
+        if (lo[i] != -QMPC_X_INF || hi[i] != QMPC_X_INF) {  /* e.g. p_min/p_max = -+INF */
+            s->rows[s->n_rows++] = (unsigned char)i;
+        }
     }
 }
 
-/* Most violated inactive constraint, or -1 if all hold within tolerance. */
+/* Most violated inactive constraint, or -1 if all hold within tolerance. One dot product per
+ * row serves both of its sides (this scan is most of the solver's work). */
 static int most_violated(const gi_t *s)
 {
-    int row, best = -1;
+    int i, k, best = -1;
     qmpc_x_real worst = -QMPC_X_TOL_FEAS;
-    for (row = 0; row < QMPC_X_M; ++row) {
-        int side;
+    const int relaxed = s->nv > QMPC_X_N;
+    for (i = 0; i < s->n_rows; ++i) {
+        const int row = s->rows[i];
+        qmpc_x_real gx = QMPC_X_LIT(0.0), relax = QMPC_X_LIT(0.0), lo_slack, hi_slack;
         if (s->side_of_row[row] >= 0) {
             continue;
         }
-        for (side = 0; side < 2; ++side) {
-            const qmpc_x_real v = constraint_slack(s, 2 * row + side);
-            if (v < worst) {
-                worst = v;
-                best = 2 * row + side;
-            }
+        for (k = 0; k < QMPC_X_N; ++k) {
+            gx += s->normal[row][k] * s->x[k];
+        }
+        if (relaxed && QMPC_X_ROW_KIND[row] < QMPC_X_NS) {
+            relax = QMPC_X_SLACK_COEF[row] * s->x[QMPC_X_N + QMPC_X_ROW_KIND[row]];
+        }
+        lo_slack = gx - s->lo[row] + relax;
+        hi_slack = s->hi[row] - gx + relax;
+        if (lo_slack < worst) {
+            worst = lo_slack;
+            best = 2 * row + SIDE_LO;
+        }
+        if (hi_slack < worst) {
+            worst = hi_slack;
+            best = 2 * row + SIDE_HI;
         }
     }
     return best;
@@ -364,6 +382,19 @@ static int bounds_finite(const qmpc_x_real *lo, const qmpc_x_real *hi)
     return 1;
 }
 
+/* Cheap certificate of infeasibility from the rows that involve j_0 only. */
+static int first_jerk_interval_empty(const qmpc_x_real *plo, const qmpc_x_real *phi)
+{
+    qmpc_x_real lo = -QMPC_X_INF, hi = QMPC_X_INF;
+    int i;
+    for (i = 0; i < QMPC_X_N_U0_ROWS; ++i) {
+        const int r = QMPC_X_U0_ROWS[i];
+        lo = plo[r] > lo ? plo[r] : lo;
+        hi = phi[r] < hi ? phi[r] : hi;
+    }
+    return lo > hi + QMPC_X_TOL_FEAS * (QMPC_X_LIT(1.0) + QMPC_X_FABS(hi));
+}
+
 qmpc_status_t qmpc_x_axis_solve(const qmpc_x_real state[3], qmpc_x_real target,
                                 const qmpc_x_axis_limits_t *limits, qmpc_x_axis_result_t *out)
 {
@@ -407,8 +438,11 @@ qmpc_status_t qmpc_x_axis_solve(const qmpc_x_real state[3], qmpc_x_real target,
     }
 
     /* Phase A: the report's problem in d-coordinates (cost-accurate). */
-    gi_init(&s, QMPC_X_N, QMPC_X_G_HAT, lo, hi, 0);
-    status = gi_solve(&s, &iterations);
+    status = first_jerk_interval_empty(plo, phi) ? QMPC_INFEASIBLE : QMPC_SOLVED;
+    if (status == QMPC_SOLVED) {
+        gi_init(&s, QMPC_X_N, QMPC_X_G_HAT, lo, hi, 0);
+        status = gi_solve(&s, &iterations);
+    }
     if (status == QMPC_INFEASIBLE) {
         gi_init(&s, QMPC_X_N + QMPC_X_NS, QMPC_X_G_HAT, lo, hi, 0);
         if (gi_solve(&s, &iterations) == QMPC_MAX_ITER) {
