@@ -7,7 +7,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .emit import F32_JERK_REGULARIZATION, copy_build_files, generate
+from .emit import F32_JERK_REGULARIZATION, SMOOTH_JERK_WEIGHT, copy_build_files, generate
 from .model import Weights
 
 
@@ -23,12 +23,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--w-jerk", type=float, default=0.0)
     ap.add_argument("--f32-jerk-regularization", type=float, default=F32_JERK_REGULARIZATION,
                     help="minimum jerk weight of the float32 instance (its numerics need it)")
+    ap.add_argument("--smooth-jerk-weight", type=float, default=SMOOTH_JERK_WEIGHT,
+                    help="jerk weight of the 'smooth' (flight) instances s32/s64")
     ap.add_argument("--check", action="store_true",
                     help="regenerate into a temp dir and fail if --out differs (CI drift check)")
     args = ap.parse_args(argv)
     weights = Weights(args.w_position, args.w_velocity, args.w_acceleration, args.w_jerk)
     opts = dict(horizon=args.horizon, dt=args.dt, max_iter=args.max_iter, weights=weights,
-                f32_jerk_regularization=args.f32_jerk_regularization)
+                f32_jerk_regularization=args.f32_jerk_regularization,
+                smooth_jerk_weight=args.smooth_jerk_weight)
     if not args.check:
         files = generate(args.out, **opts)
         copy_build_files(args.out)

@@ -28,13 +28,20 @@ UNUSED_PRAGMA = ("#if defined(__GNUC__)\n#pragma GCC diagnostic ignored \"-Wunus
 class Instance:
     tag: str          # "f64" -> symbols qmpc_f64_*
     real: str         # C type
+    cost: str         # "report": the report's cost; "smooth": plus the flight jerk weight
 
     @property
     def prefix(self) -> str:
         return f"qmpc_{self.tag}_"
 
 
-INSTANCES = (Instance("f64", "double"), Instance("f32", "float"))
+# The report's cost in both precisions, and a "smooth" variant with a small jerk weight: at a
+# velocity bound the report's cost is flat in jerk and its optimum alternates the acceleration
+# sign every step (a_{i+1} = -a_i keeps v_i = v_max at every sample), which in closed loop is
+# a period-2 chatter of the thrust axis. The smooth instances are what the flight step uses
+# by default; see README "Closed loop".
+INSTANCES = (Instance("f64", "double", "report"), Instance("f32", "float", "report"),
+             Instance("s64", "double", "smooth"), Instance("s32", "float", "smooth"))
 
 # Template files whose qmpc_x_ prefix is renamed per instance.
 INSTANCE_TEMPLATES = ("qmpc_x_axis.h", "qmpc_x_axis.c", "qmpc_x_guidance.h", "qmpc_x_guidance.c",
@@ -186,18 +193,26 @@ def umbrella_header() -> str:
 F32_JERK_REGULARIZATION = 1e-9
 
 
-def instance_weights(weights: Weights, inst: Instance, f32_jerk: float) -> Weights:
-    if inst.real != "float":
-        return weights
-    return replace(weights, jerk=max(weights.jerk, f32_jerk))
+SMOOTH_JERK_WEIGHT = 1e-4
+
+
+def instance_weights(weights: Weights, inst: Instance, f32_jerk: float,
+                     smooth_jerk: float = SMOOTH_JERK_WEIGHT) -> Weights:
+    if inst.cost == "smooth":
+        weights = replace(weights, jerk=max(weights.jerk, smooth_jerk))
+    if inst.real == "float":
+        weights = replace(weights, jerk=max(weights.jerk, f32_jerk))
+    return weights
 
 
 def generate(out_dir: Path, horizon: int = 5, dt: float = 0.08, max_iter: int = 60,
              weights: Weights | None = None,
-             f32_jerk_regularization: float = F32_JERK_REGULARIZATION) -> list[Path]:
+             f32_jerk_regularization: float = F32_JERK_REGULARIZATION,
+             smooth_jerk_weight: float = SMOOTH_JERK_WEIGHT) -> list[Path]:
     weights = weights or Weights()
     models = {inst.tag: AxisModel(horizon=horizon, dt=dt,
-                                  weights=instance_weights(weights, inst, f32_jerk_regularization))
+                                  weights=instance_weights(weights, inst, f32_jerk_regularization,
+                                                           smooth_jerk_weight))
               for inst in INSTANCES}
     out_dir.mkdir(parents=True, exist_ok=True)
     for old in out_dir.glob("*"):
@@ -218,7 +233,8 @@ def generate(out_dir: Path, horizon: int = 5, dt: float = 0.08, max_iter: int = 
                 target.write_text(rename(BANNER + src.read_text(), inst))
     (out_dir / "qmpc.h").write_text(umbrella_header())
     meta = {"max_iter": max_iter, "param_names": list(PARAM_NAMES),
-            "instances": {i.tag: dict(models[i.tag].metadata(), real=i.real) for i in INSTANCES},
+            "instances": {i.tag: dict(models[i.tag].metadata(), real=i.real, cost=i.cost)
+                          for i in INSTANCES},
             "casadi_version": ca.__version__}
     (out_dir / "qmpc_model.json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
     return sorted(out_dir.iterdir())

@@ -28,12 +28,12 @@ class Flight:
 
 
 def fly(path: Path, vehicle: Vehicle, start, L: float = 5.0, duration: float = 60.0,
-        precision: str = "float32", wind: Wind | None = None, noise: SensorNoise | None = None,
+        precision: str = "float32", cost: str = "smooth", wind: Wind | None = None, noise: SensorNoise | None = None,
         params: QuadrotorParams | None = None, progress=None) -> Flight:
     params = params or QuadrotorParams(f_min=vehicle.f_min, f_max=vehicle.f_max,
                                        omega_max=vehicle.omega_max, g=vehicle.g)
     quad = Quadrotor(params, p0=start, wind=wind, noise=noise)
-    ctrl = Controller(vehicle, path, L=L, precision=precision, initial_position=start)
+    ctrl = Controller(vehicle, path, L=L, precision=precision, cost=cost, initial_position=start)
     dt = 0.08
     steps = int(round(duration / dt))
     rows, statuses, modes = [], [], []

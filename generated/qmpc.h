@@ -11,5 +11,11 @@
 #include "qmpc_f32_axis.h"
 #include "qmpc_f32_guidance.h"
 #include "qmpc_f32_flight.h"
+#include "qmpc_s64_axis.h"
+#include "qmpc_s64_guidance.h"
+#include "qmpc_s64_flight.h"
+#include "qmpc_s32_axis.h"
+#include "qmpc_s32_guidance.h"
+#include "qmpc_s32_flight.h"
 
 #endif

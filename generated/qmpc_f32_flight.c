@@ -67,12 +67,37 @@ static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_f
     cmd->thrust = f;
 }
 
+/* Per-axis limits of this step: the configured boxes with direction-aware |v| bounds. */
+static void step_limits(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real pos[3],
+                        const qmpc_f32_real vtp[3], qmpc_f32_axis_limits_t lim[3])
+{
+    qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        lim[k] = cfg->axis[k];
+        d[k] = vtp[k] - pos[k];
+        n2 += d[k] * d[k];
+    }
+    n = QMPC_F32_SQRT(n2);
+    if (!(cfg->cruise_speed > QMPC_F32_LIT(0.0)) || n < QMPC_F32_LIT(1e-6)) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        const qmpc_f32_real vmax = cfg->axis[k].v_max;
+        qmpc_f32_real v = cfg->cruise_speed * QMPC_F32_FABS(d[k]) / n;
+        const qmpc_f32_real floor_v = cfg->speed_floor * vmax;
+        v = v < floor_v ? floor_v : v;
+        lim[k].v_max = v > vmax ? vmax : v;
+    }
+}
+
 qmpc_status_t qmpc_f32_flight_step(qmpc_f32_guidance_t *guidance, const qmpc_f32_path_t *path,
                                  const qmpc_f32_flight_config_t *config,
                                  const qmpc_f32_flight_state_t *state,
                                  qmpc_f32_flight_command_t *command)
 {
     qmpc_f32_guidance_t next;
+    qmpc_f32_axis_limits_t lim[3];
     qmpc_f32_real a_c[3], j[3];
     qmpc_status_t worst = QMPC_SOLVED;
     int k;
@@ -85,7 +110,9 @@ qmpc_status_t qmpc_f32_flight_step(qmpc_f32_guidance_t *guidance, const qmpc_f32
         || !all_finite(state->v, 3) || !all_finite(state->a, 3)
         || !all_finite(&state->R[0][0], 9) || !QMPC_F32_ISFINITE(config->g)
         || !(config->g > QMPC_F32_LIT(0.0)) || !QMPC_F32_ISFINITE(config->attitude_gain)
-        || !(config->attitude_gain >= QMPC_F32_LIT(0.0))) {
+        || !(config->attitude_gain >= QMPC_F32_LIT(0.0)) || !QMPC_F32_ISFINITE(config->cruise_speed)
+        || !(config->cruise_speed >= QMPC_F32_LIT(0.0)) || !(config->speed_floor >= QMPC_F32_LIT(0.0))
+        || !(config->speed_floor <= QMPC_F32_LIT(1.0))) {
         safe_command(state, config != 0 ? config->g : QMPC_F32_LIT(9.81), command);
         return QMPC_INVALID_INPUT;
     }
@@ -96,13 +123,14 @@ qmpc_status_t qmpc_f32_flight_step(qmpc_f32_guidance_t *guidance, const qmpc_f32
         safe_command(state, config->g, command);
         return QMPC_INVALID_INPUT;
     }
+    step_limits(config, state->p, command->vtp.vtp, lim);
     for (k = 0; k < 3; ++k) {
         qmpc_f32_real x0[3];
         qmpc_status_t s;
         x0[0] = state->p[k];
         x0[1] = state->v[k];
         x0[2] = state->a[k];
-        s = qmpc_f32_axis_solve(x0, command->vtp.vtp[k], &config->axis[k], &command->axis[k]);
+        s = qmpc_f32_axis_solve(x0, command->vtp.vtp[k], &lim[k], &command->axis[k]);
         worst = s > worst ? s : worst;
         j[k] = command->axis[k].jerk[0];
         a_c[k] = state->a[k] + j[k] * QMPC_F32_LIT(0.5 * QMPC_F32_DT);

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parent.parent
 GENERATED = ROOT / "generated"
 PUBLIC_HEADERS = ("qmpc_status.h", "qmpc_{tag}_config.h", "qmpc_{tag}_axis.h",
                   "qmpc_{tag}_guidance.h", "qmpc_{tag}_flight.h")
-TAGS = ("f64", "f32")
+TAGS = ("f64", "f32", "s64", "s32")
 
 
 def _macros(text: str) -> dict[str, str]:

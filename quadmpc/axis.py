@@ -11,7 +11,12 @@ import numpy as np
 from ._native import ffi, lib
 from .limits import AxisLimits
 
-PRECISIONS = {"float64": ("f64", np.float64), "float32": ("f32", np.float32)}
+PRECISIONS = {"float64": np.float64, "float32": np.float32}
+# (precision, cost) -> generated instance tag. "report": the report's cost; "smooth": plus a
+# small jerk weight (codegen/emit.py SMOOTH_JERK_WEIGHT), the flight default.
+INSTANCE_TAGS = {("float64", "report"): "f64", ("float32", "report"): "f32",
+                 ("float64", "smooth"): "s64", ("float32", "smooth"): "s32"}
+COSTS = ("report", "smooth")
 
 
 class Status(enum.IntEnum):
@@ -40,11 +45,13 @@ class BatchSolution:
     iterations: np.ndarray     # (M,)
 
 
-def _native_instance(precision: str):
+def native_instance(precision: str, cost: str = "report") -> tuple[str, type]:
+    """Instance tag and numpy dtype for a (precision, cost) pair; ValueError if unknown."""
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
-    tag, dtype = PRECISIONS[precision]
-    return tag, dtype
+    if cost not in COSTS:
+        raise ValueError(f"cost must be one of {list(COSTS)}, got {cost!r}")
+    return INSTANCE_TAGS[(precision, cost)], PRECISIONS[precision]
 
 
 def limits_struct(tag: str, limits: AxisLimits):
@@ -70,9 +77,10 @@ class AxisMPC:
     >>> sol = mpc.solve(0.0, 0.0, 0.0, 1.0, AxisLimits(-10, 10, 3, -5, 5, 60))
     """
 
-    def __init__(self, precision: str = "float64") -> None:
-        self._tag, self._dtype = _native_instance(precision)
+    def __init__(self, precision: str = "float64", cost: str = "report") -> None:
+        self._tag, self._dtype = native_instance(precision, cost)
         self._precision = precision
+        self._cost = cost
         self._solve = getattr(lib, f"qmpc_{self._tag}_axis_solve")
         self._batch = getattr(lib, f"qmpc_{self._tag}_axis_solve_batch")
         self._horizon = int(getattr(lib, f"qmpc_{self._tag}_horizon"))
@@ -85,6 +93,10 @@ class AxisMPC:
     @property
     def precision(self) -> str:
         return self._precision
+
+    @property
+    def cost(self) -> str:
+        return self._cost
 
     @property
     def horizon(self) -> int:

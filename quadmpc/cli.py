@@ -49,11 +49,15 @@ def main() -> None:
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
+@click.option("--cost", type=click.Choice(["smooth", "report"]), default="smooth",
+              show_default=True, help="report: the report's cost exactly; smooth: plus a small "
+              "jerk weight (no acceleration chatter at velocity bounds)")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
               path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True)
-def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, vehicle_file, out):
+def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, cost, vehicle_file,
+        out):
     """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
     from tqdm import tqdm
 
@@ -79,11 +83,13 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, veh
     steps = int(round(duration / 0.08))
     with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
         flight = fly(path, vehicle, start, L=lookahead, duration=duration, precision=precision,
+                     cost=cost,
                      wind=gusts, noise=noise, progress=bar)
     out.mkdir(parents=True, exist_ok=True)
     np.savetxt(out / "trajectory.csv", flight.rows, delimiter=",", header=",".join(COLUMNS),
                comments="", fmt="%.9g")
     summary = dict(flight.summary, path=kind, lookahead_m=lookahead, precision=precision,
+                   cost=cost,
                    seed=seed, vehicle=vehicle.to_dict())
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     figures = plot_flight(flight, path, vehicle, out, title=f"{kind}, L = {lookahead:g} m")

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._native import ffi, lib
-from .axis import PRECISIONS, AxisSolution, Status
+from .axis import AxisSolution, Status, native_instance
 from .paths import Path
 from .vehicle import Vehicle
 
@@ -34,9 +34,9 @@ class Controller:
     """NLGL + per-axis jerk MPC for one vehicle on one path (default: float32, what flies)."""
 
     def __init__(self, vehicle: Vehicle, path: Path, L: float = 5.0, precision: str = "float32",
-                 attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0)) -> None:
-        if precision not in PRECISIONS:
-            raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
+                 cost: str = "smooth",
+                 attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0),
+                 cruise_speed: float | None = None, speed_floor: float = 0.1) -> None:
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if not isinstance(path, Path):
@@ -46,8 +46,13 @@ class Controller:
             raise ValueError(f"L (lookahead) must be finite and > 0, got {L}")
         if not (math.isfinite(attitude_gain) and attitude_gain >= 0):
             raise ValueError(f"attitude_gain must be finite and >= 0, got {attitude_gain}")
-        self._tag, self._dtype = PRECISIONS[precision]
-        self.precision, self.vehicle, self.path, self.L = precision, vehicle, path, L
+        cruise_speed = vehicle.v_max_xy if cruise_speed is None else float(cruise_speed)
+        if not (math.isfinite(cruise_speed) and cruise_speed >= 0):
+            raise ValueError(f"cruise_speed must be finite and >= 0 (0 disables), got {cruise_speed}")
+        if not (0.0 <= speed_floor <= 1.0):
+            raise ValueError(f"speed_floor must be in [0, 1], got {speed_floor}")
+        self._tag, self._dtype = native_instance(precision, cost)
+        self.precision, self.cost, self.vehicle, self.path, self.L = precision, cost, vehicle, path, L
         t = self._tag
         self._step_fn = getattr(lib, f"qmpc_{t}_flight_step")
         self._real = f"qmpc_{t}_real"
@@ -71,6 +76,8 @@ class Controller:
         self._cfg.g = vehicle.g
         self._cfg.lookahead = L
         self._cfg.attitude_gain = attitude_gain
+        self._cfg.cruise_speed = cruise_speed
+        self._cfg.speed_floor = speed_floor
         self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
         self.reset(initial_position)
 

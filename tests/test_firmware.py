@@ -91,14 +91,15 @@ def test_build_snippets_in_generated_match_templates():
             f"generated/{name} differs from codegen/templates/{name}: run python -m codegen"
 
 
-def test_qmpc_mk_lists_all_f32_sources_and_keeps_default_goal(toolchain, tmp_path):
+def test_qmpc_mk_lists_all_float32_sources_and_keeps_default_goal(toolchain, tmp_path):
     (tmp_path / "Makefile").write_text(
         f"include {GENERATED}/qmpc.mk\n"
         "all:\n\t@echo GOAL-IS-ALL\n"
         "show:\n\t@echo $(QMPC_SOURCES)\n")
     assert "GOAL-IS-ALL" in check(["make", "-C", str(tmp_path)]).stdout
     listed = {Path(p).name for p in check(["make", "-s", "-C", str(tmp_path), "show"]).stdout.split()}
-    expected = {"qmpc_status.c"} | {p.name for p in GENERATED.glob("qmpc_f32_*.c")}
+    expected = {"qmpc_status.c"} | {p.name for tag in ("f32", "s32")
+                                    for p in GENERATED.glob(f"qmpc_{tag}_*.c")}
     assert listed == expected
 
 

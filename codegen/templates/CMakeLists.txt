@@ -12,9 +12,9 @@
 cmake_minimum_required(VERSION 3.13)
 project(qmpc LANGUAGES C)
 
-# Solver instances: f32 (float32, hardware FPU on Cortex-M4F) and/or f64 (software double
-# on single-precision FPUs). A semicolon list, e.g. -DQMPC_PRECISIONS="f32;f64".
-set(QMPC_PRECISIONS "f32" CACHE STRING "quadmpc solver instances to build (f32, f64)")
+# Solver instances: f32/s32 (float32: report cost / smooth flight cost; hardware FPU on
+# Cortex-M4F) and f64/s64 (software double on single-precision FPUs). A semicolon list.
+set(QMPC_PRECISIONS "f32;s32" CACHE STRING "quadmpc solver instances to build (f32, s32, f64, s64)")
 option(QMPC_FP_CONTRACT_OFF
        "Compile with -ffp-contract=off (bit-exact with the host tests and the Python binding)" ON)
 

@@ -15,9 +15,10 @@
 QMPC_MK_DIR := $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
 QMPC_DIR ?= $(QMPC_MK_DIR)
 
-# Solver instances to build: f32 (float32, hardware FPU on Cortex-M4F) and/or f64 (double,
+# Solver instances to build (generated/qmpc_model.json lists them): f32 / s32 (float32, the
+# report's cost / the smooth flight cost; hardware FPU on Cortex-M4F) and f64 / s64 (double,
 # software floating point on single-precision FPUs).
-QMPC_PRECISIONS ?= f32
+QMPC_PRECISIONS ?= f32 s32
 
 # Every generated source of the selected instances (axis solver, CasADi maps, and any later
 # module such as qmpc_<p>_guidance.c / qmpc_<p>_flight.c) plus the shared status table. A new

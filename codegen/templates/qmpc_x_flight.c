@@ -65,12 +65,37 @@ static void thrust_and_rates(const qmpc_x_flight_state_t *st, const qmpc_x_fligh
     cmd->thrust = f;
 }
 
+/* Per-axis limits of this step: the configured boxes with direction-aware |v| bounds. */
+static void step_limits(const qmpc_x_flight_config_t *cfg, const qmpc_x_real pos[3],
+                        const qmpc_x_real vtp[3], qmpc_x_axis_limits_t lim[3])
+{
+    qmpc_x_real d[3], n2 = QMPC_X_LIT(0.0), n;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        lim[k] = cfg->axis[k];
+        d[k] = vtp[k] - pos[k];
+        n2 += d[k] * d[k];
+    }
+    n = QMPC_X_SQRT(n2);
+    if (!(cfg->cruise_speed > QMPC_X_LIT(0.0)) || n < QMPC_X_LIT(1e-6)) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        const qmpc_x_real vmax = cfg->axis[k].v_max;
+        qmpc_x_real v = cfg->cruise_speed * QMPC_X_FABS(d[k]) / n;
+        const qmpc_x_real floor_v = cfg->speed_floor * vmax;
+        v = v < floor_v ? floor_v : v;
+        lim[k].v_max = v > vmax ? vmax : v;
+    }
+}
+
 qmpc_status_t qmpc_x_flight_step(qmpc_x_guidance_t *guidance, const qmpc_x_path_t *path,
                                  const qmpc_x_flight_config_t *config,
                                  const qmpc_x_flight_state_t *state,
                                  qmpc_x_flight_command_t *command)
 {
     qmpc_x_guidance_t next;
+    qmpc_x_axis_limits_t lim[3];
     qmpc_x_real a_c[3], j[3];
     qmpc_status_t worst = QMPC_SOLVED;
     int k;
@@ -83,7 +108,9 @@ qmpc_status_t qmpc_x_flight_step(qmpc_x_guidance_t *guidance, const qmpc_x_path_
         || !all_finite(state->v, 3) || !all_finite(state->a, 3)
         || !all_finite(&state->R[0][0], 9) || !QMPC_X_ISFINITE(config->g)
         || !(config->g > QMPC_X_LIT(0.0)) || !QMPC_X_ISFINITE(config->attitude_gain)
-        || !(config->attitude_gain >= QMPC_X_LIT(0.0))) {
+        || !(config->attitude_gain >= QMPC_X_LIT(0.0)) || !QMPC_X_ISFINITE(config->cruise_speed)
+        || !(config->cruise_speed >= QMPC_X_LIT(0.0)) || !(config->speed_floor >= QMPC_X_LIT(0.0))
+        || !(config->speed_floor <= QMPC_X_LIT(1.0))) {
         safe_command(state, config != 0 ? config->g : QMPC_X_LIT(9.81), command);
         return QMPC_INVALID_INPUT;
     }
@@ -94,13 +121,14 @@ qmpc_status_t qmpc_x_flight_step(qmpc_x_guidance_t *guidance, const qmpc_x_path_
         safe_command(state, config->g, command);
         return QMPC_INVALID_INPUT;
     }
+    step_limits(config, state->p, command->vtp.vtp, lim);
     for (k = 0; k < 3; ++k) {
         qmpc_x_real x0[3];
         qmpc_status_t s;
         x0[0] = state->p[k];
         x0[1] = state->v[k];
         x0[2] = state->a[k];
-        s = qmpc_x_axis_solve(x0, command->vtp.vtp[k], &config->axis[k], &command->axis[k]);
+        s = qmpc_x_axis_solve(x0, command->vtp.vtp[k], &lim[k], &command->axis[k]);
         worst = s > worst ? s : worst;
         j[k] = command->axis[k].jerk[0];
         a_c[k] = state->a[k] + j[k] * QMPC_X_LIT(0.5 * QMPC_X_DT);

@@ -22,6 +22,11 @@ typedef struct {
     qmpc_x_real g;                 /* gravity, m/s^2 (> 0) */
     qmpc_x_real lookahead;         /* NLGL sphere radius L, m (> 0) */
     qmpc_x_real attitude_gain;     /* 1/s: thrust-axis error correction added to the rates */
+    /* Direction-aware speed: each axis' |v| bound becomes cruise_speed * |d_k| (d = unit vector
+     * to the VTP), at least speed_floor * axis v_max and at most the axis v_max. Decoupled
+     * boxes otherwise saturate every axis at once and fly 45-degree chords. 0 disables. */
+    qmpc_x_real cruise_speed;      /* m/s, >= 0 */
+    qmpc_x_real speed_floor;       /* fraction in [0, 1] */
 } qmpc_x_flight_config_t;
 
 typedef struct {

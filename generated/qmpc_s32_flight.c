@@ -1,0 +1,150 @@
+/* generated — do not edit. Written by `make codegen` (python -m codegen) from
+ * codegen/model.py and codegen/templates/; edit those and regenerate. */
+/* quadmpc: flight step (template; see qmpc_s32_flight.h). */
+#include "qmpc_s32_flight.h"
+
+static int all_finite(const qmpc_s32_real *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!QMPC_S32_ISFINITE(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void safe_command(const qmpc_s32_flight_state_t *state, qmpc_s32_real g,
+                         qmpc_s32_flight_command_t *cmd)
+{
+    int k;
+    const int attitude_ok = state != 0 && all_finite(&state->R[0][0], 9);
+    cmd->thrust = (QMPC_S32_ISFINITE(g) && g > QMPC_S32_LIT(0.0)) ? g : QMPC_S32_LIT(9.81);
+    for (k = 0; k < 3; ++k) {
+        cmd->body_rates[k] = QMPC_S32_LIT(0.0);
+        cmd->jerk[k] = QMPC_S32_LIT(0.0);
+        /* the acceleration hover thrust gives along the current thrust axis */
+        cmd->acc_cmd[k] = attitude_ok ? cmd->thrust * state->R[k][2] : QMPC_S32_LIT(0.0);
+    }
+    cmd->acc_cmd[2] -= cmd->thrust;
+    cmd->status = QMPC_INVALID_INPUT;
+}
+
+/* Thrust and body rates that realise acceleration a_c and jerk j (differential flatness,
+ * yaw held): f = ||a_c - g_vec||, z_d = (a_c - g_vec)/f, the thrust axis must turn at
+ * dz/dt = (j - (j.z_d) z_d)/f; a proportional term turns the measured axis z_b toward z_d. */
+static void thrust_and_rates(const qmpc_s32_flight_state_t *st, const qmpc_s32_flight_config_t *cfg,
+                             const qmpc_s32_real a_c[3], const qmpc_s32_real j[3],
+                             qmpc_s32_flight_command_t *cmd)
+{
+    qmpc_s32_real t[3], zd[3], zb[3], zdot[3], b[3];
+    qmpc_s32_real f, jz = QMPC_S32_LIT(0.0), dz = QMPC_S32_LIT(0.0);
+    int k, i;
+    t[0] = a_c[0];
+    t[1] = a_c[1];
+    t[2] = a_c[2] + cfg->g;
+    f = QMPC_S32_SQRT(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (f < QMPC_S32_LIT(1e-3)) {                /* free fall requested: no thrust axis */
+        f = QMPC_S32_LIT(1e-3);
+        t[2] = f;
+    }
+    for (k = 0; k < 3; ++k) {
+        zd[k] = t[k] / f;
+        zb[k] = st->R[k][2];
+        jz += j[k] * zd[k];
+        dz += zd[k] * zb[k];
+    }
+    for (k = 0; k < 3; ++k) {
+        zdot[k] = (j[k] - jz * zd[k]) / f + cfg->attitude_gain * (zd[k] - dz * zb[k]);
+    }
+    for (i = 0; i < 3; ++i) {                  /* b = R^T zdot, body frame */
+        b[i] = st->R[0][i] * zdot[0] + st->R[1][i] * zdot[1] + st->R[2][i] * zdot[2];
+    }
+    /* d(R e3)/dt = R (w x e3) = R (w2, -w1, 0) */
+    cmd->body_rates[0] = -b[1];
+    cmd->body_rates[1] = b[0];
+    cmd->body_rates[2] = QMPC_S32_LIT(0.0);
+    cmd->thrust = f;
+}
+
+/* Per-axis limits of this step: the configured boxes with direction-aware |v| bounds. */
+static void step_limits(const qmpc_s32_flight_config_t *cfg, const qmpc_s32_real pos[3],
+                        const qmpc_s32_real vtp[3], qmpc_s32_axis_limits_t lim[3])
+{
+    qmpc_s32_real d[3], n2 = QMPC_S32_LIT(0.0), n;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        lim[k] = cfg->axis[k];
+        d[k] = vtp[k] - pos[k];
+        n2 += d[k] * d[k];
+    }
+    n = QMPC_S32_SQRT(n2);
+    if (!(cfg->cruise_speed > QMPC_S32_LIT(0.0)) || n < QMPC_S32_LIT(1e-6)) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        const qmpc_s32_real vmax = cfg->axis[k].v_max;
+        qmpc_s32_real v = cfg->cruise_speed * QMPC_S32_FABS(d[k]) / n;
+        const qmpc_s32_real floor_v = cfg->speed_floor * vmax;
+        v = v < floor_v ? floor_v : v;
+        lim[k].v_max = v > vmax ? vmax : v;
+    }
+}
+
+qmpc_status_t qmpc_s32_flight_step(qmpc_s32_guidance_t *guidance, const qmpc_s32_path_t *path,
+                                 const qmpc_s32_flight_config_t *config,
+                                 const qmpc_s32_flight_state_t *state,
+                                 qmpc_s32_flight_command_t *command)
+{
+    qmpc_s32_guidance_t next;
+    qmpc_s32_axis_limits_t lim[3];
+    qmpc_s32_real a_c[3], j[3];
+    qmpc_status_t worst = QMPC_SOLVED;
+    int k;
+
+    if (command == 0) {
+        return QMPC_INVALID_INPUT;
+    }
+    command->guidance_code = 0;
+    if (guidance == 0 || path == 0 || config == 0 || state == 0 || !all_finite(state->p, 3)
+        || !all_finite(state->v, 3) || !all_finite(state->a, 3)
+        || !all_finite(&state->R[0][0], 9) || !QMPC_S32_ISFINITE(config->g)
+        || !(config->g > QMPC_S32_LIT(0.0)) || !QMPC_S32_ISFINITE(config->attitude_gain)
+        || !(config->attitude_gain >= QMPC_S32_LIT(0.0)) || !QMPC_S32_ISFINITE(config->cruise_speed)
+        || !(config->cruise_speed >= QMPC_S32_LIT(0.0)) || !(config->speed_floor >= QMPC_S32_LIT(0.0))
+        || !(config->speed_floor <= QMPC_S32_LIT(1.0))) {
+        safe_command(state, config != 0 ? config->g : QMPC_S32_LIT(9.81), command);
+        return QMPC_INVALID_INPUT;
+    }
+    next = *guidance;                          /* commit progress only on success */
+    command->guidance_code = qmpc_s32_guidance_update(&next, path, state->p, config->lookahead,
+                                                    &command->vtp);
+    if (command->guidance_code != 0) {
+        safe_command(state, config->g, command);
+        return QMPC_INVALID_INPUT;
+    }
+    step_limits(config, state->p, command->vtp.vtp, lim);
+    for (k = 0; k < 3; ++k) {
+        qmpc_s32_real x0[3];
+        qmpc_status_t s;
+        x0[0] = state->p[k];
+        x0[1] = state->v[k];
+        x0[2] = state->a[k];
+        s = qmpc_s32_axis_solve(x0, command->vtp.vtp[k], &lim[k], &command->axis[k]);
+        worst = s > worst ? s : worst;
+        j[k] = command->axis[k].jerk[0];
+        a_c[k] = state->a[k] + j[k] * QMPC_S32_LIT(0.5 * QMPC_S32_DT);
+    }
+    if (worst == QMPC_INVALID_INPUT) {
+        safe_command(state, config->g, command);
+        return QMPC_INVALID_INPUT;
+    }
+    for (k = 0; k < 3; ++k) {
+        command->jerk[k] = j[k];
+        command->acc_cmd[k] = a_c[k];
+    }
+    thrust_and_rates(state, config, a_c, j, command);
+    command->status = worst;
+    *guidance = next;
+    return worst;
+}

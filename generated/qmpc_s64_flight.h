@@ -1,0 +1,62 @@
+/* generated — do not edit. Written by `make codegen` (python -m codegen) from
+ * codegen/model.py and codegen/templates/; edit those and regenerate. */
+/* quadmpc: the flight step that runs on the autopilot (template; the generator copies it
+ * into generated/ once per instance).
+ *
+ *   NLGL guidance -> VTP -> 3 x axis MPC -> first jerk -> thrust f and body rates w.
+ *
+ * Pure function over explicit, caller-owned structs (only the guidance progress is state).
+ */
+#ifndef QMPC_S64_FLIGHT_H
+#define QMPC_S64_FLIGHT_H
+
+#include "qmpc_status.h"
+#include "qmpc_s64_axis.h"
+#include "qmpc_s64_config.h"
+#include "qmpc_s64_guidance.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    qmpc_s64_axis_limits_t axis[3];  /* x, y, z boxes (e.g. from the Vehicle derivation) */
+    qmpc_s64_real g;                 /* gravity, m/s^2 (> 0) */
+    qmpc_s64_real lookahead;         /* NLGL sphere radius L, m (> 0) */
+    qmpc_s64_real attitude_gain;     /* 1/s: thrust-axis error correction added to the rates */
+    /* Direction-aware speed: each axis' |v| bound becomes cruise_speed * |d_k| (d = unit vector
+     * to the VTP), at least speed_floor * axis v_max and at most the axis v_max. Decoupled
+     * boxes otherwise saturate every axis at once and fly 45-degree chords. 0 disables. */
+    qmpc_s64_real cruise_speed;      /* m/s, >= 0 */
+    qmpc_s64_real speed_floor;       /* fraction in [0, 1] */
+} qmpc_s64_flight_config_t;
+
+typedef struct {
+    qmpc_s64_real p[3], v[3], a[3];  /* estimated position, velocity, acceleration (world, z up) */
+    qmpc_s64_real R[3][3];           /* estimated attitude, body -> world (row-major) */
+} qmpc_s64_flight_state_t;
+
+typedef struct {
+    qmpc_s64_real thrust;            /* mass-normalised collective thrust f = ||a_c - g_vec|| */
+    qmpc_s64_real body_rates[3];     /* w1, w2 (roll, pitch, body frame); w3 = 0: yaw held */
+    qmpc_s64_real jerk[3];           /* first planned jerk of each axis */
+    qmpc_s64_real acc_cmd[3];        /* acceleration the thrust realises (mid-step of the plan) */
+    qmpc_s64_vtp_t vtp;              /* guidance output (target, cross-track, progress, mode) */
+    qmpc_s64_axis_result_t axis[3];  /* full plans */
+    qmpc_status_t status;          /* worst axis status (INVALID_INPUT > MAX_ITER > INFEASIBLE) */
+    int guidance_code;             /* 0, or the negative qmpc_s64_guidance_update() code */
+} qmpc_s64_flight_command_t;
+
+/* One control step. On invalid input (NaN state, bad config, guidance error) returns
+ * QMPC_INVALID_INPUT, leaves *guidance untouched and writes a safe command: hover thrust g
+ * along the current thrust axis, zero rates. */
+qmpc_status_t qmpc_s64_flight_step(qmpc_s64_guidance_t *guidance, const qmpc_s64_path_t *path,
+                                 const qmpc_s64_flight_config_t *config,
+                                 const qmpc_s64_flight_state_t *state,
+                                 qmpc_s64_flight_command_t *command);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QMPC_S64_FLIGHT_H */
