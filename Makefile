@@ -3,13 +3,14 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim demo bench firmware sil clean
+.PHONY: help install codegen check-codegen test sim experiments demo bench firmware sil clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
 	@echo "make codegen        regenerate generated/ from codegen/ (CasADi model + C templates)"
 	@echo "make check-codegen  fail if generated/ differs from what the generator writes"
 	@echo "make sim           fly the simulated quadrotor on the report's circle ($(OUT)/)"
+	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"
 	@echo "make demo           solve one axis with both instances and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"
 	@echo "make bench          solver benchmark (bench-out/)"
@@ -27,6 +28,9 @@ check-codegen:
 
 sim:
 	quadmpc sim --path $(PATH_KIND) --out $(OUT)
+
+experiments:
+	quadmpc experiments --out $(OUT)/experiments
 
 demo:
 	$(PYTHON) -m quadmpc.demo --out $(OUT)

@@ -91,38 +91,25 @@ static void step_limits(const qmpc_f64_flight_config_t *cfg, const qmpc_f64_real
     }
 }
 
-qmpc_status_t qmpc_f64_flight_step(qmpc_f64_guidance_t *guidance, const qmpc_f64_path_t *path,
-                                 const qmpc_f64_flight_config_t *config,
-                                 const qmpc_f64_flight_state_t *state,
-                                 qmpc_f64_flight_command_t *command)
+static int inputs_valid(const qmpc_f64_flight_config_t *config, const qmpc_f64_flight_state_t *state)
 {
-    qmpc_f64_guidance_t next;
+    return config != 0 && state != 0 && all_finite(state->p, 3) && all_finite(state->v, 3)
+        && all_finite(state->a, 3) && all_finite(&state->R[0][0], 9) && QMPC_F64_ISFINITE(config->g)
+        && config->g > QMPC_F64_LIT(0.0) && QMPC_F64_ISFINITE(config->attitude_gain)
+        && config->attitude_gain >= QMPC_F64_LIT(0.0) && QMPC_F64_ISFINITE(config->cruise_speed)
+        && config->cruise_speed >= QMPC_F64_LIT(0.0) && config->speed_floor >= QMPC_F64_LIT(0.0)
+        && config->speed_floor <= QMPC_F64_LIT(1.0);
+}
+
+/* The three axis solves toward command->vtp.vtp and the thrust/rate map. */
+static qmpc_status_t plan_and_map(const qmpc_f64_flight_config_t *config,
+                                  const qmpc_f64_flight_state_t *state,
+                                  qmpc_f64_flight_command_t *command)
+{
     qmpc_f64_axis_limits_t lim[3];
     qmpc_f64_real a_c[3], j[3];
     qmpc_status_t worst = QMPC_SOLVED;
     int k;
-
-    if (command == 0) {
-        return QMPC_INVALID_INPUT;
-    }
-    command->guidance_code = 0;
-    if (guidance == 0 || path == 0 || config == 0 || state == 0 || !all_finite(state->p, 3)
-        || !all_finite(state->v, 3) || !all_finite(state->a, 3)
-        || !all_finite(&state->R[0][0], 9) || !QMPC_F64_ISFINITE(config->g)
-        || !(config->g > QMPC_F64_LIT(0.0)) || !QMPC_F64_ISFINITE(config->attitude_gain)
-        || !(config->attitude_gain >= QMPC_F64_LIT(0.0)) || !QMPC_F64_ISFINITE(config->cruise_speed)
-        || !(config->cruise_speed >= QMPC_F64_LIT(0.0)) || !(config->speed_floor >= QMPC_F64_LIT(0.0))
-        || !(config->speed_floor <= QMPC_F64_LIT(1.0))) {
-        safe_command(state, config != 0 ? config->g : QMPC_F64_LIT(9.81), command);
-        return QMPC_INVALID_INPUT;
-    }
-    next = *guidance;                          /* commit progress only on success */
-    command->guidance_code = qmpc_f64_guidance_update(&next, path, state->p, config->lookahead,
-                                                    &command->vtp);
-    if (command->guidance_code != 0) {
-        safe_command(state, config->g, command);
-        return QMPC_INVALID_INPUT;
-    }
     step_limits(config, state->p, command->vtp.vtp, lim);
     for (k = 0; k < 3; ++k) {
         qmpc_f64_real x0[3];
@@ -145,6 +132,62 @@ qmpc_status_t qmpc_f64_flight_step(qmpc_f64_guidance_t *guidance, const qmpc_f64
     }
     thrust_and_rates(state, config, a_c, j, command);
     command->status = worst;
-    *guidance = next;
     return worst;
+}
+
+qmpc_status_t qmpc_f64_flight_step(qmpc_f64_guidance_t *guidance, const qmpc_f64_path_t *path,
+                                 const qmpc_f64_flight_config_t *config,
+                                 const qmpc_f64_flight_state_t *state,
+                                 qmpc_f64_flight_command_t *command)
+{
+    qmpc_f64_guidance_t next;
+    qmpc_status_t status;
+
+    if (command == 0) {
+        return QMPC_INVALID_INPUT;
+    }
+    command->guidance_code = 0;
+    if (guidance == 0 || path == 0 || !inputs_valid(config, state)) {
+        safe_command(state, config != 0 ? config->g : QMPC_F64_LIT(9.81), command);
+        return QMPC_INVALID_INPUT;
+    }
+    next = *guidance;                          /* commit progress only on success */
+    command->guidance_code = qmpc_f64_guidance_update(&next, path, state->p, config->lookahead,
+                                                    &command->vtp);
+    if (command->guidance_code != 0) {
+        safe_command(state, config->g, command);
+        return QMPC_INVALID_INPUT;
+    }
+    status = plan_and_map(config, state, command);
+    if (status != QMPC_INVALID_INPUT) {
+        *guidance = next;
+    }
+    return status;
+}
+
+qmpc_status_t qmpc_f64_flight_step_to_target(const qmpc_f64_flight_config_t *config,
+                                           const qmpc_f64_flight_state_t *state,
+                                           const qmpc_f64_real target[3],
+                                           qmpc_f64_flight_command_t *command)
+{
+    int k;
+    qmpc_f64_real d2 = QMPC_F64_LIT(0.0);
+    if (command == 0) {
+        return QMPC_INVALID_INPUT;
+    }
+    command->guidance_code = 0;
+    if (target == 0 || !inputs_valid(config, state) || !all_finite(target, 3)) {
+        safe_command(state, config != 0 ? config->g : QMPC_F64_LIT(9.81), command);
+        return QMPC_INVALID_INPUT;
+    }
+    for (k = 0; k < 3; ++k) {
+        const qmpc_f64_real dk = target[k] - state->p[k];
+        command->vtp.vtp[k] = target[k];
+        command->vtp.nearest[k] = target[k];
+        d2 += dk * dk;
+    }
+    command->vtp.cross_track = QMPC_F64_SQRT(d2);   /* distance to the target */
+    command->vtp.progress = QMPC_F64_LIT(0.0);
+    command->vtp.mode = QMPC_F64_GUIDANCE_TARGET;
+    return plan_and_map(config, state, command);
 }

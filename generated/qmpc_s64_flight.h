@@ -55,6 +55,17 @@ qmpc_status_t qmpc_s64_flight_step(qmpc_s64_guidance_t *guidance, const qmpc_s64
                                  const qmpc_s64_flight_state_t *state,
                                  qmpc_s64_flight_command_t *command);
 
+/* vtp.mode of qmpc_s64_flight_step_to_target() (no guidance: an externally given target). */
+#define QMPC_S64_GUIDANCE_TARGET 4
+
+/* The same step toward an externally given target point that may move every call ("the
+ * desired end state evolves over time"): no path, no guidance state. vtp.vtp = target,
+ * vtp.cross_track = distance to it. Invalid input as for qmpc_s64_flight_step(). */
+qmpc_status_t qmpc_s64_flight_step_to_target(const qmpc_s64_flight_config_t *config,
+                                           const qmpc_s64_flight_state_t *state,
+                                           const qmpc_s64_real target[3],
+                                           qmpc_s64_flight_command_t *command);
+
 #ifdef __cplusplus
 }
 #endif

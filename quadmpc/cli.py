@@ -5,7 +5,6 @@ in firmware_sim/ (lazily), so the runtime library itself never depends on the si
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
@@ -46,6 +45,14 @@ def main() -> None:
 @click.option("--lookahead", type=float, default=5.0, show_default=True, help="NLGL L, m")
 @click.option("--duration", type=float, default=60.0, show_default=True, help="s")
 @click.option("--wind", type=float, default=0.0, show_default=True, help="gust std, m/s")
+@click.option("--wind-mean", type=(float, float, float), default=(0.0, 0.0, 0.0),
+              show_default=True, help="mean wind velocity, m/s (x y z)")
+@click.option("--thrust-scale", type=float, default=1.0, show_default=True,
+              help="model mismatch: achieved thrust / commanded")
+@click.option("--rate-lag", type=float, default=0.0, show_default=True,
+              help="model mismatch: body-rate lag time constant, s")
+@click.option("--noise/--no-noise", default=True, show_default=True,
+              help="state-estimate noise (0.01 m, 0.02 m/s, 0.05 m/s^2 std)")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
@@ -56,15 +63,15 @@ def main() -> None:
               path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True)
-def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, cost, vehicle_file,
-        out):
+def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
+        noise, seed, precision, cost, vehicle_file, out):
     """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
     from tqdm import tqdm
 
-    from firmware_sim.closed_loop import COLUMNS, fly
-    from firmware_sim.quadrotor import SensorNoise, Wind
+    from firmware_sim.closed_loop import fly
+    from firmware_sim.quadrotor import QuadrotorParams, SensorNoise, Wind
 
-    from .plots import plot_flight
+    from .report import save_flight
     from .vehicle import Vehicle
 
     if not (np.isfinite(duration) and duration > 0):
@@ -78,28 +85,27 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, seed, precision, cos
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     path, start = build_path(kind, radius, waypoints, 2.0)
-    gusts = Wind(gust_std=wind, seed=seed) if wind > 0 else None
-    noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed)
+    try:
+        gusts = Wind(mean=wind_mean, gust_std=wind, seed=seed) if wind > 0 or any(wind_mean) \
+            else None
+        params = QuadrotorParams(f_min=vehicle.f_min, f_max=vehicle.f_max,
+                                 omega_max=vehicle.omega_max, g=vehicle.g,
+                                 thrust_scale=thrust_scale, rate_lag_tau=rate_lag)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    sensor = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed) if noise else None
     steps = int(round(duration / 0.08))
     with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
         flight = fly(path, vehicle, start, L=lookahead, duration=duration, precision=precision,
-                     cost=cost,
-                     wind=gusts, noise=noise, progress=bar)
-    out.mkdir(parents=True, exist_ok=True)
-    np.savetxt(out / "trajectory.csv", flight.rows, delimiter=",", header=",".join(COLUMNS),
-               comments="", fmt="%.9g")
-    summary = dict(flight.summary, path=kind, lookahead_m=lookahead, precision=precision,
-                   cost=cost,
-                   seed=seed, vehicle=vehicle.to_dict())
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    figures = plot_flight(flight, path, vehicle, out, title=f"{kind}, L = {lookahead:g} m")
+                     cost=cost, wind=gusts, noise=sensor, params=params, progress=bar)
+    save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {cost} cost",
+                path=kind, lookahead_m=lookahead, precision=precision, cost=cost, seed=seed)
     s = flight.summary
     click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
                f"{s['cross_track_max_m']:.3f} m after capture at {s['capture_time_s']} s; "
                f"statuses {s['solver_status_counts']}; real-time factor "
                f"{s['real_time_factor']:.0f}x")
-    click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, "
-               + ", ".join(str(f) for f in figures))
+    click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'flight.png'}")
 
 
 def DEFAULT_VEHICLE():
@@ -108,6 +114,25 @@ def DEFAULT_VEHICLE():
     from .vehicle import Vehicle
 
     return Vehicle(f_min=5.0, f_max=20.0, omega_max=20.0, v_max_xy=3.0, v_max_z=2.0)
+
+
+@main.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("out/experiments"), show_default=True)
+@click.option("--duration", type=float, default=60.0, show_default=True, help="s per flight")
+@click.option("--seed", type=int, default=0, show_default=True)
+def experiments(out, duration, seed):
+    """The report's experiments: line, sine, circle r=50 with both costs, and a moving target."""
+    from tqdm import tqdm
+
+    from .experiments import COSTS, PATH_KINDS, run
+
+    if not (np.isfinite(duration) and duration > 0):
+        raise click.BadParameter(f"--duration must be > 0, got {duration}")
+    with tqdm(total=len(PATH_KINDS) * len(COSTS) + 1, desc="experiments", leave=False) as bar:
+        run(out, duration=duration, seed=seed, progress=bar)
+    click.echo((out / "experiments.md").read_text())
+    click.echo(f"wrote {out}/ (per-run trajectory.csv, summary.json, flight.png; compare_*.png)")
 
 
 @main.command(context_settings={"ignore_unknown_options": True})

@@ -16,6 +16,10 @@ from .paths import Path
 from .vehicle import Vehicle
 
 
+# vtp.mode values (qmpc_x_guidance.h, qmpc_x_flight.h)
+GUIDANCE_MODES = {0: "intersect", 1: "no_intersection", 2: "end", 3: "enclosed", 4: "target"}
+
+
 @dataclass(frozen=True)
 class Command:
     thrust: float                 # mass-normalised collective thrust, m/s^2
@@ -25,22 +29,26 @@ class Command:
     target: np.ndarray            # (3,) virtual target point
     cross_track: float            # m
     progress: float               # m along the path (monotonic)
-    guidance_mode: int            # 0 intersect, 1 no intersection, 2 end (hover), 3 enclosed
+    guidance_mode: int            # key of GUIDANCE_MODES (2 = end of an open path: hover)
     axes: tuple[AxisSolution, AxisSolution, AxisSolution]
     status: Status                # worst of the three axes
 
 
 class Controller:
-    """NLGL + per-axis jerk MPC for one vehicle on one path (default: float32, what flies)."""
+    """NLGL + per-axis jerk MPC for one vehicle on one path (default: float32, what flies).
 
-    def __init__(self, vehicle: Vehicle, path: Path, L: float = 5.0, precision: str = "float32",
+    With ``path=None`` the controller only flies to targets given to ``step(..., target=)``
+    (a moving target: the report's "desired end state evolves over time")."""
+
+    def __init__(self, vehicle: Vehicle, path: Path | None, L: float = 5.0,
+                 precision: str = "float32",
                  cost: str = "smooth",
                  attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0),
                  cruise_speed: float | None = None, speed_floor: float = 0.1) -> None:
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
-        if not isinstance(path, Path):
-            raise ValueError(f"path must be a quadmpc.paths Path, got {type(path).__name__}")
+        if path is not None and not isinstance(path, Path):
+            raise ValueError(f"path must be a quadmpc.paths Path or None, got {type(path).__name__}")
         L = float(L)
         if not (math.isfinite(L) and L > 0):
             raise ValueError(f"L (lookahead) must be finite and > 0, got {L}")
@@ -55,20 +63,9 @@ class Controller:
         self.precision, self.cost, self.vehicle, self.path, self.L = precision, cost, vehicle, path, L
         t = self._tag
         self._step_fn = getattr(lib, f"qmpc_{t}_flight_step")
+        self._step_target_fn = getattr(lib, f"qmpc_{t}_flight_step_to_target")
         self._real = f"qmpc_{t}_real"
-        self._path = ffi.new(f"qmpc_{t}_path_t *")
-        fields = path.c_fields()
-        self._points = ffi.new(f"{self._real}[{max(len(fields['points']), 1)}][3]",
-                               [list(map(float, p)) for p in fields["points"]] or [[0, 0, 0]])
-        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
-                     "count", "closed"):
-            setattr(self._path, name, fields[name])
-        self._path.origin = list(map(float, fields["origin"]))
-        self._path.direction = list(map(float, fields["direction"]))
-        self._path.points = self._points if fields["count"] else ffi.NULL
-        code = getattr(lib, f"qmpc_{t}_path_check")(self._path)
-        if code != 0:
-            raise ValueError(f"invalid path: {self._error_name(code)}")
+        self._path = self._c_path(path) if path is not None else None
         self._cfg = ffi.new(f"qmpc_{t}_flight_config_t *")
         for k, lim in enumerate(vehicle.axis_limits()):
             ax = self._cfg.axis[k]
@@ -79,12 +76,34 @@ class Controller:
         self._cfg.cruise_speed = cruise_speed
         self._cfg.speed_floor = speed_floor
         self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
-        self.reset(initial_position)
+        if path is not None:
+            self.reset(initial_position)
+
+    def _c_path(self, path: Path):
+        t = self._tag
+        c_path = ffi.new(f"qmpc_{t}_path_t *")
+        fields = path.c_fields()
+        # the C struct points into this array: keep it alive as long as the controller
+        self._points = ffi.new(f"{self._real}[{max(len(fields['points']), 1)}][3]",
+                               [list(map(float, p)) for p in fields["points"]] or [[0, 0, 0]])
+        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
+                     "count", "closed"):
+            setattr(c_path, name, fields[name])
+        c_path.origin = list(map(float, fields["origin"]))
+        c_path.direction = list(map(float, fields["direction"]))
+        c_path.points = self._points if fields["count"] else ffi.NULL
+        code = getattr(lib, f"qmpc_{t}_path_check")(c_path)
+        if code != 0:
+            raise ValueError(f"invalid path: {self._error_name(code)}")
+        return c_path
 
     def _error_name(self, code: int) -> str:
         return ffi.string(getattr(lib, f"qmpc_{self._tag}_path_error_name")(code)).decode()
 
     def reset(self, position) -> None:
+        """Restart guidance progress from the path point nearest to ``position``."""
+        if self._path is None:
+            raise ValueError("reset() needs a path (this controller flies to given targets)")
         pos = np.asarray(position, dtype=float)
         if pos.shape != (3,) or not np.all(np.isfinite(pos)):
             raise ValueError(f"position must be 3 finite numbers, got {position!r}")
@@ -93,13 +112,18 @@ class Controller:
         if code != 0:
             raise ValueError(f"guidance init failed: {self._error_name(code)}")
 
-    def step(self, p, v, a, R) -> Command:
+    def step(self, p, v, a, R, target=None) -> Command:
         """One control period from the estimated state (p, v, a world frame; R body->world).
 
-        Invalid state (NaN/Inf, wrong shape) -> ValueError, guidance progress unchanged."""
+        ``target`` (3,) flies to that point instead of following the path (may change every
+        call). Invalid state (NaN/Inf, wrong shape) -> ValueError, guidance progress unchanged."""
+        if target is None and self._path is None:
+            raise ValueError("target is required: this controller has no path")
         arrays = {}
-        for name, value, shape in (("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)),
-                                   ("R", R, (3, 3))):
+        checks = [("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)), ("R", R, (3, 3))]
+        if target is not None:
+            checks.append(("target", target, (3,)))
+        for name, value, shape in checks:
             arr = np.asarray(value, dtype=float)
             if arr.shape != shape:
                 raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
@@ -110,7 +134,11 @@ class Controller:
         st.p, st.v, st.a = (list(arrays[k]) for k in "pva")
         st.R = [list(row) for row in arrays["R"]]
         cmd = ffi.new(f"qmpc_{self._tag}_flight_command_t *")
-        status = self._step_fn(self._guidance, self._path, self._cfg, st, cmd)
+        if target is not None:
+            c_target = ffi.new(f"{self._real}[3]", list(arrays["target"]))
+            status = self._step_target_fn(self._cfg, st, c_target, cmd)
+        else:
+            status = self._step_fn(self._guidance, self._path, self._cfg, st, cmd)
         if cmd.guidance_code != 0:
             raise ValueError(f"guidance rejected the state: {self._error_name(cmd.guidance_code)}")
         return self._command(cmd, Status(status))

@@ -16,9 +16,12 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
     col = {name: flight.rows[:, i] for i, name in enumerate(COLUMNS)}
     t = col["t"]
     fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))
-    ref = path.sample(600)
     a = ax[0, 0]
-    a.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    if path is not None:
+        ref = path.sample(600)
+        a.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    else:
+        a.plot(col["vtp_x"], col["vtp_y"], "k--", lw=1, label="moving target")
     a.plot(col["x"], col["y"], lw=1.5, label="flown")
     a.plot(col["vtp_x"][::5], col["vtp_y"][::5], ".", ms=3, label="VTP (every 5th)")
     a.plot(col["x"][0], col["y"][0], "go", label="start")
@@ -46,7 +49,7 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
     a.set_xlabel("t [s]"), a.set_ylabel("rad/s"), a.set_title("commanded body rates")
     a.legend(fontsize=8)
     a = ax[1, 2]
-    a.plot(t, col["cross_track"], lw=1, label="cross-track [m]")
+    a.plot(t, col["cross_track"], lw=1, label="cross-track (or distance to target) [m]")
     a2 = a.twinx()
     a2.semilogy(t, col["solve_us"], "C1.", ms=2, label="flight step [µs]")
     a.set_xlabel("t [s]"), a.set_ylabel("cross-track [m]"), a2.set_ylabel("µs (Python call)")

@@ -1,7 +1,8 @@
 """Closed loop on the report's three paths (C flight step + simulated quadrotor).
 
-Bounds are the measured values (line: max 0.9 m, circle 2.9 m, sine 2.6 m cross-track after
-capture, default sim vehicle, L = 5 m, float32) with ~35 % margin; see README."""
+Bounds are the measured values (60 s, default sim vehicle, L = 5 m, float32, smooth cost,
+noise-free: line max 0.48 m, circle 0.50 m, sine 0.95 m cross-track after capture at 0.5 m;
+infeasible steps <= 1 per flight) with margin; see README "Closed loop"."""
 import json
 
 import numpy as np
@@ -10,8 +11,10 @@ from click.testing import CliRunner
 
 from firmware_sim.closed_loop import COLUMNS, fly
 from quadmpc.cli import DEFAULT_VEHICLE, build_path, main
+from quadmpc.controller import Controller
+from quadmpc.experiments import moving_target
 
-BOUNDS = {"line": 1.2, "circle": 4.0, "sine": 3.5}
+BOUNDS = {"line": 0.6, "circle": 0.6, "sine": 1.2}
 
 
 @pytest.mark.parametrize("kind", sorted(BOUNDS))
@@ -22,34 +25,86 @@ def test_report_paths_are_captured_and_followed(kind):
     s = flight.summary
     assert s["nan_count"] == 0
     assert s["thrust_limit_violations"] == 0 and s["rate_limit_violations"] == 0
-    assert s["capture_time_s"] is not None and s["capture_time_s"] < 5.0
+    assert s["capture_time_s"] is not None and s["capture_time_s"] < 10.0
     assert s["cross_track_max_m"] < BOUNDS[kind], s
-    assert s["solver_status_counts"]["INVALID_INPUT"] == 0
-    assert s["solver_status_counts"]["MAX_ITER"] == 0
+    counts = s["solver_status_counts"]
+    assert counts["INVALID_INPUT"] == 0 and counts["MAX_ITER"] == 0
+    assert counts["INFEASIBLE"] <= 0.02 * s["steps"], counts
+    assert np.all(np.diff(flight.progress) >= 0), "guidance progress must be monotonic"
+    # the capture transient (first 0.1 s, big attitude change) may leave the model briefly
+    assert s["model_mismatch"]["steps_outside_model"] <= 0.02 * s["steps"]
 
 
-def test_open_line_ends_in_hover():
+def test_report_cost_flies_but_chatters():
+    """The report's exact cost follows the path too, with the documented acceleration chatter
+    (period-2 sign flips at the velocity bound): more relaxed steps and twice the body rates."""
+    vehicle = DEFAULT_VEHICLE()
+    path, start = build_path("circle", 50.0, None, 2.0)
+    report = fly(path, vehicle, start, duration=30.0, cost="report").summary
+    smooth = fly(path, vehicle, start, duration=30.0, cost="smooth").summary
+    assert report["cross_track_max_m"] < BOUNDS["circle"]
+    assert report["thrust_limit_violations"] == report["rate_limit_violations"] == 0
+    assert report["solver_status_counts"]["INFEASIBLE"] > 10 * max(
+        1, smooth["solver_status_counts"]["INFEASIBLE"])
+    assert report["body_rate_rms"] > 1.5 * smooth["body_rate_rms"]
+
+
+def test_open_paths_end_in_hover_and_closed_paths_count_laps():
     vehicle = DEFAULT_VEHICLE()
     path, start = build_path("line", 50.0, None, 2.0)
     flight = fly(path, vehicle, start, L=5.0, duration=60.0)
+    assert flight.summary["path_completed"] and flight.modes[-1] == 2
+    path, start = build_path("circle", 8.0, None, 2.0)     # 50 m lap at <= 3 m/s
+    flight = fly(path, vehicle, start, L=3.0, duration=25.0)
     assert flight.summary["path_completed"]
-    assert flight.modes[-1] == 2
+    assert flight.progress[-1] > path.length
+
+
+def test_moving_target_is_chased():
+    flight = fly(None, DEFAULT_VEHICLE(), (0.0, 0.0, 2.0), duration=20.0, target_fn=moving_target,
+                 capture_m=1.0)
+    s = flight.summary
+    assert s["capture_time_s"] is not None and s["cross_track_max_m"] < 1.2
+    assert set(flight.modes) == {4}
+    vtp = flight.rows[:, [COLUMNS.index(c) for c in ("vtp_x", "vtp_y", "vtp_z")]]
+    np.testing.assert_allclose(vtp[10], moving_target(10 * 0.08), atol=1e-5)
+
+
+def test_target_mode_rejects_bad_target_and_pathless_step():
+    ctrl = Controller(DEFAULT_VEHICLE(), None)
+    state = (np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3))
+    with pytest.raises(ValueError, match="target"):
+        ctrl.step(*state)
+    with pytest.raises(ValueError, match="target"):
+        ctrl.step(*state, target=(0, np.nan, 0))
+    cmd = ctrl.step(*state, target=(1.0, 0.0, 0.0))
+    assert cmd.status.name == "SOLVED" and cmd.jerk[0] > 0
 
 
 def test_cli_sim_writes_outputs(tmp_path):
-    res = CliRunner().invoke(main, ["sim", "--path", "sine", "--duration", "8",
-                                    "--out", str(tmp_path)])
+    res = CliRunner().invoke(main, ["sim", "--path", "sine", "--duration", "8", "--wind", "1",
+                                    "--wind-mean", "1", "0", "0", "--thrust-scale", "1.05",
+                                    "--rate-lag", "0.02", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     header = (tmp_path / "trajectory.csv").read_text().splitlines()[0]
     assert header.split(",") == COLUMNS
     summary = json.loads((tmp_path / "summary.json").read_text())
     for key in ("cross_track_rms_m", "cross_track_max_m", "capture_time_s", "path_completed",
                 "thrust_limit_violations", "rate_limit_violations", "solver_status_counts",
-                "solve_time_median_us"):
+                "solve_time_median_us", "model_mismatch", "real_time_factor"):
         assert key in summary
     assert (tmp_path / "flight.png").stat().st_size > 20_000
     rows = np.loadtxt(tmp_path / "trajectory.csv", delimiter=",", skiprows=1)
     assert np.all(np.isfinite(rows))
+
+
+def test_cli_experiments_smoke(tmp_path):
+    res = CliRunner().invoke(main, ["experiments", "--duration", "4", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    results = json.loads((tmp_path / "experiments.json").read_text())
+    assert set(results) == {f"{k}_{c}" for k in ("line", "sine", "circle")
+                            for c in ("report", "smooth")} | {"moving_target"}
+    assert all((tmp_path / f"compare_{k}.png").exists() for k in ("line", "sine", "circle"))
 
 
 def test_cli_rejects_bad_arguments(tmp_path):
@@ -58,3 +113,5 @@ def test_cli_rejects_bad_arguments(tmp_path):
     assert res.exit_code != 0 and "--waypoints" in res.output
     res = runner.invoke(main, ["sim", "--lookahead", "-1", "--out", str(tmp_path)])
     assert res.exit_code != 0 and "lookahead" in res.output
+    res = runner.invoke(main, ["sim", "--thrust-scale", "0", "--out", str(tmp_path)])
+    assert res.exit_code != 0 and "thrust_scale" in res.output

@@ -53,6 +53,17 @@ qmpc_status_t qmpc_x_flight_step(qmpc_x_guidance_t *guidance, const qmpc_x_path_
                                  const qmpc_x_flight_state_t *state,
                                  qmpc_x_flight_command_t *command);
 
+/* vtp.mode of qmpc_x_flight_step_to_target() (no guidance: an externally given target). */
+#define QMPC_X_GUIDANCE_TARGET 4
+
+/* The same step toward an externally given target point that may move every call ("the
+ * desired end state evolves over time"): no path, no guidance state. vtp.vtp = target,
+ * vtp.cross_track = distance to it. Invalid input as for qmpc_x_flight_step(). */
+qmpc_status_t qmpc_x_flight_step_to_target(const qmpc_x_flight_config_t *config,
+                                           const qmpc_x_flight_state_t *state,
+                                           const qmpc_x_real target[3],
+                                           qmpc_x_flight_command_t *command);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,112 @@
+"""The report's experiments (its Figs. 3-7), reproduced: line, sinusoid and circle of radius
+50, each started off the path, flown with the report's cost and with the smooth (jerk-
+weighted, minimum-jerk-flavoured) cost; plus a moving target. `quadmpc experiments --out DIR`.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .report import save_flight
+
+PATH_KINDS = ("line", "sine", "circle")
+COSTS = ("report", "smooth")
+SUMMARY_KEYS = ("capture_time_s", "cross_track_rms_m", "cross_track_max_m", "path_completed",
+                "thrust_limit_violations", "rate_limit_violations")
+
+
+# The position-only cost chases a moving point with a steady lag (~0.7 m at 2 m/s): it has
+# no notion of the target's velocity. Capture for this run is therefore "within 1 m".
+MOVING_TARGET_CAPTURE_M = 1.0
+
+
+def moving_target(t: float) -> np.ndarray:
+    """A target circling at 2 m/s (radius 10 m) while climbing 0.1 m/s."""
+    return np.array([10.0 * np.cos(0.2 * t), 10.0 * np.sin(0.2 * t), 2.0 + 0.1 * t])
+
+
+def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None) -> dict:
+    from firmware_sim.closed_loop import fly
+    from firmware_sim.quadrotor import SensorNoise
+
+    from .cli import DEFAULT_VEHICLE, build_path
+
+    vehicle = DEFAULT_VEHICLE()
+    results: dict[str, dict] = {}
+    flights = {}
+    for kind in PATH_KINDS:
+        path, start = build_path(kind, 50.0, None, 2.0)
+        for cost in COSTS:
+            noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed)
+            flight = fly(path, vehicle, start, duration=duration, cost=cost, noise=noise)
+            name = f"{kind}_{cost}"
+            results[name] = save_flight(flight, out / name, path, vehicle,
+                                        f"{kind}, {cost} cost", path=kind, cost=cost, seed=seed)
+            flights[name] = flight
+            if progress:
+                progress.update(1)
+        compare_costs(flights[f"{kind}_report"], flights[f"{kind}_smooth"], path, vehicle,
+                      out / f"compare_{kind}.png", kind)
+    flight = fly(None, vehicle, (0.0, 0.0, 2.0), duration=min(duration, 30.0),
+                 target_fn=moving_target, capture_m=MOVING_TARGET_CAPTURE_M,
+                 noise=SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed))
+    results["moving_target"] = save_flight(flight, out / "moving_target", None, vehicle,
+                                           "moving target (2 m/s circle, climbing)",
+                                           path="moving_target", cost="smooth", seed=seed)
+    if progress:
+        progress.update(1)
+    (out / "experiments.json").write_text(json.dumps(results, indent=2) + "\n")
+    (out / "experiments.md").write_text(table(results))
+    return results
+
+
+def table(results: dict) -> str:
+    lines = ["| run | capture s | cross-track rms / max m | completed | solved / infeasible | "
+             "thrust, rate violations | a mismatch max m/s² | rates rms rad/s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, s in results.items():
+        c = s["solver_status_counts"]
+        mm = s.get("model_mismatch", {})
+        lines.append(
+            f"| {name} | {_num(s['capture_time_s'])} | {s['cross_track_rms_m']:.2f} / "
+            f"{s['cross_track_max_m']:.2f} | {s['path_completed']} | {c['SOLVED']} / "
+            f"{c['INFEASIBLE']} | {s['thrust_limit_violations']}, {s['rate_limit_violations']} | "
+            f"{mm.get('acceleration_mps2_max', float('nan')):.2f} | {s['body_rate_rms']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def _num(value) -> str:
+    return "never" if value is None else f"{value:.2f}"
+
+
+def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
+    """The report's comparison with the minimum-jerk-style cost, side by side."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from firmware_sim.closed_loop import COLUMNS
+
+    idx = {n: i for i, n in enumerate(COLUMNS)}
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
+    ref = path.sample(600)
+    ax[0].plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="path")
+    for flight, label in ((report, "report cost"), (smooth, "smooth cost")):
+        r = flight.rows
+        ax[0].plot(r[:, idx["x"]], r[:, idx["y"]], lw=1.2, label=label)
+        ax[1].plot(r[:, 0], r[:, idx["jx"]], lw=0.8, label=label)
+        ax[2].plot(r[:, 0], np.hypot(r[:, idx["wx"]], r[:, idx["wy"]]), lw=0.8, label=label)
+    ax[0].set_aspect("equal", adjustable="datalim")
+    ax[0].set_title(f"{kind}: XY")
+    ax[1].set_title("x-axis jerk applied [m/s³]")
+    ax[2].set_title("‖(ω1, ω2)‖ commanded [rad/s]")
+    ax[2].axhline(vehicle.omega_max, color="r", ls=":", lw=1)
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax[1].set_xlabel("t [s]"), ax[2].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
