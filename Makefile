@@ -3,7 +3,7 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim experiments demo bench firmware sil clean
+.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case firmware sil clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
@@ -14,6 +14,7 @@ help:
 	@echo "make demo           solve one axis with both instances and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"
 	@echo "make bench          solver benchmark (bench-out/)"
+	@echo "make worst-case     dense search of the solver's worst-case iteration count"
 	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
 	@echo "make sil            replay recorded inputs under QEMU mps2-an386, compare bit-exactly"
 
@@ -40,6 +41,12 @@ test: check-codegen
 
 bench:
 	$(PYTHON) -m quadmpc.bench --out bench-out
+
+# Dense search for the worst-case iteration count (docs/worst-case.md)
+worst-case:
+	mkdir -p build
+	$(CC) -O2 -std=c99 -ffp-contract=off -Igenerated generated/*.c firmware_sim/c/worst_case.c -lm -o build/worst_case
+	for seed in 1 2 3; do build/worst_case 1000000 $$seed; done
 
 # PYTHON must be on PATH or absolute: the sub-make runs in firmware_sim/arm.
 firmware:

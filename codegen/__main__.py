@@ -7,7 +7,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .emit import F32_JERK_REGULARIZATION, SMOOTH_JERK_WEIGHT, copy_build_files, generate
+from .emit import (F32_JERK_REGULARIZATION, MAX_ITER, SMOOTH_JERK_WEIGHT, copy_build_files,
+                   generate)
 from .model import Weights
 
 
@@ -16,7 +17,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("generated"))
     ap.add_argument("--horizon", type=int, default=5, help="prediction steps N (report: 5)")
     ap.add_argument("--dt", type=float, default=0.08, help="step length in s (report: 0.08)")
-    ap.add_argument("--max-iter", type=int, default=60, help="active-set change cap per solve")
+    ap.add_argument("--max-iter", type=int, default=MAX_ITER,
+                    help="active-set change cap per solve (docs/worst-case.md)")
     ap.add_argument("--w-position", type=float, default=1.0)
     ap.add_argument("--w-velocity", type=float, default=0.0)
     ap.add_argument("--w-acceleration", type=float, default=0.0)

@@ -194,6 +194,10 @@ F32_JERK_REGULARIZATION = 1e-9
 
 
 SMOOTH_JERK_WEIGHT = 1e-4
+# Cap on active-set changes per solve. The dense search of docs/worst-case.md (1e6 samples of
+# the supported box + local search, `make worst-case`) found at most 64 (f64), 76 (f32),
+# 53 (s64), 60 (s32); the cap leaves ~30 % above the worst seen.
+MAX_ITER = 100
 
 
 def instance_weights(weights: Weights, inst: Instance, f32_jerk: float,
@@ -205,7 +209,7 @@ def instance_weights(weights: Weights, inst: Instance, f32_jerk: float,
     return weights
 
 
-def generate(out_dir: Path, horizon: int = 5, dt: float = 0.08, max_iter: int = 60,
+def generate(out_dir: Path, horizon: int = 5, dt: float = 0.08, max_iter: int = MAX_ITER,
              weights: Weights | None = None,
              f32_jerk_regularization: float = F32_JERK_REGULARIZATION,
              smooth_jerk_weight: float = SMOOTH_JERK_WEIGHT) -> list[Path]:

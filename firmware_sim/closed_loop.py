@@ -46,7 +46,7 @@ def fly(path: Path | None, vehicle: Vehicle, start, L: float = 5.0, duration: fl
     end = None
     if path is not None and not path.closed and np.isfinite(path.length):
         end = path.point_at(path.length)
-    thrust_viol = rate_viol = 0
+    thrust_viol = rate_viol = thrust_clamps = rate_clamps = 0
     mismatch = []                         # |true - predicted| one step ahead: p, v, a
     wall0 = time.perf_counter()
     for k in range(steps):
@@ -61,6 +61,8 @@ def fly(path: Path | None, vehicle: Vehicle, start, L: float = 5.0, duration: fl
             thrust_viol += 1
         if np.hypot(cmd.body_rates[0], cmd.body_rates[1]) > vehicle.omega_max * (1 + 1e-6):
             rate_viol += 1
+        thrust_clamps += cmd.thrust_clamped
+        rate_clamps += cmd.rates_clamped
         rows.append([k * dt, *quad.p, *quad.v, *quad.acceleration(), *cmd.jerk, cmd.thrust,
                      *cmd.body_rates, *cmd.target, cmd.cross_track, solve_us])
         statuses.append(cmd.status.name)
@@ -83,6 +85,8 @@ def fly(path: Path | None, vehicle: Vehicle, start, L: float = 5.0, duration: fl
     lap = path.length if path is not None and path.closed else None
     flight.summary = summarize(flight, thrust_viol, rate_viol, wall, end, quad, lap, capture_m)
     flight.summary["model_mismatch"] = mismatch_summary(np.asarray(mismatch))
+    # how often the flight step had to clamp its own command into the actuator limits
+    flight.summary["flight_step_clamps"] = {"thrust": int(thrust_clamps), "rates": int(rate_clamps)}
     return flight
 
 

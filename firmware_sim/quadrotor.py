@@ -109,6 +109,11 @@ class QuadrotorParams:
             raise ValueError(f"QuadrotorParams.drag_coeff must be >= 0, got {self.drag_coeff}")
         if not 0 < self.sim_dt <= MAX_SIM_DT:
             raise ValueError(f"QuadrotorParams.sim_dt must be in (0, {MAX_SIM_DT}], got {self.sim_dt}")
+        if 0 < self.rate_lag_tau < self.sim_dt:
+            # RK4 on omega' = (wc - omega)/tau is unstable for sim_dt/tau > 2.78 (seen: NaN
+            # within one control step at tau < 0.72 ms); a lag that short is no lag at all.
+            raise ValueError(f"QuadrotorParams.rate_lag_tau must be 0 or >= sim_dt "
+                             f"({self.sim_dt} s), got {self.rate_lag_tau}")
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,11 @@ typedef struct {
      * boxes otherwise saturate every axis at once and fly 45-degree chords. 0 disables. */
     qmpc_f32_real cruise_speed;      /* m/s, >= 0 */
     qmpc_f32_real speed_floor;       /* fraction in [0, 1] */
+    /* Actuator limits the command is kept inside (0 < f_min < f_max, omega_max > 0). The axis
+     * boxes keep the plan inside them; these clamps catch what the measured state adds
+     * (e.g. a tilted vehicle at minimum thrust). Each clamp is reported in the command. */
+    qmpc_f32_real f_min, f_max;      /* mass-normalised thrust, m/s^2 */
+    qmpc_f32_real omega_max;         /* rad/s, on ||(w1, w2)|| */
 } qmpc_f32_flight_config_t;
 
 typedef struct {
@@ -45,11 +50,14 @@ typedef struct {
     qmpc_f32_axis_result_t axis[3];  /* full plans */
     qmpc_status_t status;          /* worst axis status (INVALID_INPUT > MAX_ITER > INFEASIBLE) */
     int guidance_code;             /* 0, or the negative qmpc_f32_guidance_update() code */
+    int thrust_clamped;            /* 1 if thrust was clamped into [f_min, f_max] */
+    int rates_clamped;             /* 1 if (w1, w2) was scaled down to omega_max */
 } qmpc_f32_flight_command_t;
 
-/* One control step. On invalid input (NaN state, bad config, guidance error) returns
- * QMPC_INVALID_INPUT, leaves *guidance untouched and writes a safe command: hover thrust g
- * along the current thrust axis, zero rates. */
+/* One control step. On invalid input (NaN/Inf state, bad config, guidance error, or finite
+ * values so large that the command overflows) returns QMPC_INVALID_INPUT, leaves *guidance
+ * untouched and writes a safe command: thrust g (9.81 if g is invalid), zero rates and jerk,
+ * acc_cmd 0. The caller decides what hover means on its airframe. */
 qmpc_status_t qmpc_f32_flight_step(qmpc_f32_guidance_t *guidance, const qmpc_f32_path_t *path,
                                  const qmpc_f32_flight_config_t *config,
                                  const qmpc_f32_flight_state_t *state,
@@ -60,7 +68,8 @@ qmpc_status_t qmpc_f32_flight_step(qmpc_f32_guidance_t *guidance, const qmpc_f32
 
 /* The same step toward an externally given target point that may move every call ("the
  * desired end state evolves over time"): no path, no guidance state. vtp.vtp = target,
- * vtp.cross_track = distance to it. Invalid input as for qmpc_f32_flight_step(). */
+ * vtp.cross_track = distance to it. Invalid input as for qmpc_f32_flight_step(), and also a
+ * target or position component beyond QMPC_F32_GUIDANCE_MAX_COORD. */
 qmpc_status_t qmpc_f32_flight_step_to_target(const qmpc_f32_flight_config_t *config,
                                            const qmpc_f32_flight_state_t *state,
                                            const qmpc_f32_real target[3],

@@ -8,7 +8,7 @@
 
 #define QMPC_F64_M 20                 /* constraint rows: p, v, a at steps 1..N; j at 0..N-1 */
 #define QMPC_F64_NS 3                  /* phase-2 slacks: position, velocity, acceleration */
-#define QMPC_F64_MAX_ITER 60
+#define QMPC_F64_MAX_ITER 100
 #define QMPC_F64_W_POSITION 1.0
 #define QMPC_F64_W_VELOCITY 0.0
 #define QMPC_F64_W_ACCELERATION 0.0

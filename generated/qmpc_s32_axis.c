@@ -280,6 +280,11 @@ static qmpc_status_t gi_solve(gi_t *s, int *iterations)
             }
             *iterations += 1;
             t = (have_t2 && (!have_t1 || t2 <= t1)) ? t2 : t1;
+            if (!QMPC_S32_ISFINITE(t) || (!(have_t2 && t == t2) && kdrop < 0)) {
+                /* overflow in the data (finite inputs near the real range's end): no
+                 * meaningful step exists; the caller returns a safe jerk */
+                return QMPC_MAX_ITER;
+            }
             if (have_t2) {
                 for (i = 0; i < s->nv; ++i) {
                     s->x[i] += t * z[i];

@@ -14,19 +14,18 @@ static int all_finite(const qmpc_s64_real *v, int n)
     return 1;
 }
 
-static void safe_command(const qmpc_s64_flight_state_t *state, qmpc_s64_real g,
-                         qmpc_s64_flight_command_t *cmd)
+/* Hover thrust, zero rates and jerk, acc_cmd = 0: defined for any input, never NaN/Inf. */
+static void safe_command(qmpc_s64_real g, qmpc_s64_flight_command_t *cmd)
 {
     int k;
-    const int attitude_ok = state != 0 && all_finite(&state->R[0][0], 9);
     cmd->thrust = (QMPC_S64_ISFINITE(g) && g > QMPC_S64_LIT(0.0)) ? g : QMPC_S64_LIT(9.81);
     for (k = 0; k < 3; ++k) {
         cmd->body_rates[k] = QMPC_S64_LIT(0.0);
         cmd->jerk[k] = QMPC_S64_LIT(0.0);
-        /* the acceleration hover thrust gives along the current thrust axis */
-        cmd->acc_cmd[k] = attitude_ok ? cmd->thrust * state->R[k][2] : QMPC_S64_LIT(0.0);
+        cmd->acc_cmd[k] = QMPC_S64_LIT(0.0);
     }
-    cmd->acc_cmd[2] -= cmd->thrust;
+    cmd->thrust_clamped = 0;
+    cmd->rates_clamped = 0;
     cmd->status = QMPC_INVALID_INPUT;
 }
 
@@ -64,7 +63,18 @@ static void thrust_and_rates(const qmpc_s64_flight_state_t *st, const qmpc_s64_f
     cmd->body_rates[0] = -b[1];
     cmd->body_rates[1] = b[0];
     cmd->body_rates[2] = QMPC_S64_LIT(0.0);
-    cmd->thrust = f;
+    cmd->thrust_clamped = f < cfg->f_min || f > cfg->f_max;
+    cmd->thrust = f < cfg->f_min ? cfg->f_min : (f > cfg->f_max ? cfg->f_max : f);
+    {
+        const qmpc_s64_real w = QMPC_S64_SQRT(cmd->body_rates[0] * cmd->body_rates[0]
+                                          + cmd->body_rates[1] * cmd->body_rates[1]);
+        cmd->rates_clamped = w > cfg->omega_max;
+        if (cmd->rates_clamped) {              /* keep the direction, cut the magnitude */
+            const qmpc_s64_real scale = cfg->omega_max / w;
+            cmd->body_rates[0] *= scale;
+            cmd->body_rates[1] *= scale;
+        }
+    }
 }
 
 /* Per-axis limits of this step: the configured boxes with direction-aware |v| bounds. */
@@ -85,6 +95,9 @@ static void step_limits(const qmpc_s64_flight_config_t *cfg, const qmpc_s64_real
     for (k = 0; k < 3; ++k) {
         const qmpc_s64_real vmax = cfg->axis[k].v_max;
         qmpc_s64_real v = cfg->cruise_speed * QMPC_S64_FABS(d[k]) / n;
+        if (!QMPC_S64_ISFINITE(vmax)) {
+            continue;                          /* invalid box: the axis solve rejects it */
+        }
         const qmpc_s64_real floor_v = cfg->speed_floor * vmax;
         v = v < floor_v ? floor_v : v;
         lim[k].v_max = v > vmax ? vmax : v;
@@ -98,7 +111,10 @@ static int inputs_valid(const qmpc_s64_flight_config_t *config, const qmpc_s64_f
         && config->g > QMPC_S64_LIT(0.0) && QMPC_S64_ISFINITE(config->attitude_gain)
         && config->attitude_gain >= QMPC_S64_LIT(0.0) && QMPC_S64_ISFINITE(config->cruise_speed)
         && config->cruise_speed >= QMPC_S64_LIT(0.0) && config->speed_floor >= QMPC_S64_LIT(0.0)
-        && config->speed_floor <= QMPC_S64_LIT(1.0);
+        && config->speed_floor <= QMPC_S64_LIT(1.0) && QMPC_S64_ISFINITE(config->f_min)
+        && QMPC_S64_ISFINITE(config->f_max) && config->f_min > QMPC_S64_LIT(0.0)
+        && config->f_max > config->f_min && QMPC_S64_ISFINITE(config->omega_max)
+        && config->omega_max > QMPC_S64_LIT(0.0);
 }
 
 /* The three axis solves toward command->vtp.vtp and the thrust/rate map. */
@@ -123,7 +139,7 @@ static qmpc_status_t plan_and_map(const qmpc_s64_flight_config_t *config,
         a_c[k] = state->a[k] + j[k] * QMPC_S64_LIT(0.5 * QMPC_S64_DT);
     }
     if (worst == QMPC_INVALID_INPUT) {
-        safe_command(state, config->g, command);
+        safe_command(config->g, command);
         return QMPC_INVALID_INPUT;
     }
     for (k = 0; k < 3; ++k) {
@@ -131,6 +147,11 @@ static qmpc_status_t plan_and_map(const qmpc_s64_flight_config_t *config,
         command->acc_cmd[k] = a_c[k];
     }
     thrust_and_rates(state, config, a_c, j, command);
+    if (!QMPC_S64_ISFINITE(command->thrust) || !all_finite(command->body_rates, 3)
+        || !all_finite(command->acc_cmd, 3)) {
+        safe_command(config->g, command);   /* finite inputs that overflow (|a|, g) */
+        return QMPC_INVALID_INPUT;
+    }
     command->status = worst;
     return worst;
 }
@@ -148,14 +169,14 @@ qmpc_status_t qmpc_s64_flight_step(qmpc_s64_guidance_t *guidance, const qmpc_s64
     }
     command->guidance_code = 0;
     if (guidance == 0 || path == 0 || !inputs_valid(config, state)) {
-        safe_command(state, config != 0 ? config->g : QMPC_S64_LIT(9.81), command);
+        safe_command(config != 0 ? config->g : QMPC_S64_LIT(9.81), command);
         return QMPC_INVALID_INPUT;
     }
     next = *guidance;                          /* commit progress only on success */
     command->guidance_code = qmpc_s64_guidance_update(&next, path, state->p, config->lookahead,
                                                     &command->vtp);
     if (command->guidance_code != 0) {
-        safe_command(state, config->g, command);
+        safe_command(config->g, command);
         return QMPC_INVALID_INPUT;
     }
     status = plan_and_map(config, state, command);
@@ -163,6 +184,18 @@ qmpc_status_t qmpc_s64_flight_step(qmpc_s64_guidance_t *guidance, const qmpc_s64
         *guidance = next;
     }
     return status;
+}
+
+/* The guidance's coordinate range also bounds a given target, so distances stay finite. */
+static int within_range(const qmpc_s64_real v[3])
+{
+    int k;
+    for (k = 0; k < 3; ++k) {
+        if (!(QMPC_S64_FABS(v[k]) <= QMPC_S64_LIT(QMPC_S64_GUIDANCE_MAX_COORD))) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 qmpc_status_t qmpc_s64_flight_step_to_target(const qmpc_s64_flight_config_t *config,
@@ -176,8 +209,9 @@ qmpc_status_t qmpc_s64_flight_step_to_target(const qmpc_s64_flight_config_t *con
         return QMPC_INVALID_INPUT;
     }
     command->guidance_code = 0;
-    if (target == 0 || !inputs_valid(config, state) || !all_finite(target, 3)) {
-        safe_command(state, config != 0 ? config->g : QMPC_S64_LIT(9.81), command);
+    if (target == 0 || !inputs_valid(config, state) || !all_finite(target, 3)
+        || !within_range(target) || !within_range(state->p)) {
+        safe_command(config != 0 ? config->g : QMPC_S64_LIT(9.81), command);
         return QMPC_INVALID_INPUT;
     }
     for (k = 0; k < 3; ++k) {

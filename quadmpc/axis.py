@@ -64,10 +64,26 @@ def limits_struct(tag: str, limits: AxisLimits):
 
 
 def _scalar(name: str, value) -> float:
+    if isinstance(value, (complex, np.complexfloating)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
     try:
         return float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be a real number (a float), got {value!r:.60}") from None
+
+
+def real_array(name: str, value, shape: tuple) -> np.ndarray:
+    """float64 array of a given shape (-1 = any length) from real numbers; else ValueError
+    naming the argument (strings, complex, objects, ragged nesting are rejected, not cast)."""
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError) as exc:       # ragged nesting
+        raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
+    if arr.dtype.kind not in "biuf":
+        raise ValueError(f"{name} must hold real numbers, got dtype {arr.dtype}")
+    if len(arr.shape) != len(shape) or any(s not in (-1, n) for s, n in zip(shape, arr.shape)):
+        raise ValueError(f"{name} must have shape {shape} (-1: any), got {arr.shape}")
+    return arr.astype(float)
 
 
 class AxisMPC:
@@ -130,12 +146,8 @@ class AxisMPC:
 
     def solve_batch(self, states, targets, limits: AxisLimits) -> BatchSolution:
         """Solve M problems in one C loop. states: (M, 3) of (p0, v0, a0); targets: (M,)."""
-        states = np.asarray(states, dtype=float)
-        targets = np.asarray(targets, dtype=float)
-        if states.ndim != 2 or states.shape[1] != 3:
-            raise ValueError(f"states must have shape (M, 3), got {states.shape}")
-        if targets.shape != (states.shape[0],):
-            raise ValueError(f"targets must have shape ({states.shape[0]},), got {targets.shape}")
+        states = real_array("states", states, (-1, 3))
+        targets = real_array("targets", targets, (states.shape[0],))
         m = states.shape[0]
         c_states = np.ascontiguousarray(states, dtype=self._dtype)
         c_targets = np.ascontiguousarray(targets, dtype=self._dtype)

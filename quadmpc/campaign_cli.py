@@ -32,6 +32,8 @@ def _positive(name: str, value: float) -> None:
               help="NLGL L, m (starts are up to L off the path; diverged = cross-track > 3 L)")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="worker processes  [default: os.cpu_count()]")
+@click.option("--capture", "capture_m", type=float, default=1.0, show_default=True,
+              help="captured = cross-track below this (m) at some step")
 @click.option("--only", "only", type=click.IntRange(min=0), default=None,
               help="re-run flight INDEX alone: print its record, write flight_INDEX.json and "
                    "trajectory_INDEX.csv")
@@ -46,8 +48,8 @@ def _positive(name: str, value: float) -> None:
 @click.option("--fail-on-divergence", is_flag=True,
               help="also exit non-zero if any flight diverged")
 @click.option("--quiet", is_flag=True, help="no progress bar")
-def campaign(flights, seed, duration, lookahead, workers, only, precision, cost, vehicle_file,
-             out, fail_on_divergence, quiet):
+def campaign(flights, seed, duration, lookahead, workers, capture_m, only, precision, cost,
+             vehicle_file, out, fail_on_divergence, quiet):
     """Seeded robustness campaign: random paths (line, circle, sine, open/closed polylines,
     figure-eight/Lissajous), starts up to L off the path, wind gusts, sensor noise and model
     mismatch. Writes flights.csv, campaign.json, campaign.md and plots to --out.
@@ -62,12 +64,13 @@ def campaign(flights, seed, duration, lookahead, workers, only, precision, cost,
 
     _positive("--duration", duration)
     _positive("--lookahead", lookahead)
+    _positive("--capture", capture_m)
     try:
         vehicle = Vehicle.from_json(vehicle_file).to_dict() if vehicle_file else None
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     settings = cp.Settings(seed=seed, duration=duration, L=lookahead, precision=precision,
-                           vehicle=vehicle, cost=cost)
+                           vehicle=vehicle, cost=cost, capture_m=capture_m)
     workers = workers or os.cpu_count() or 1
     out.mkdir(parents=True, exist_ok=True)
 
@@ -80,7 +83,8 @@ def campaign(flights, seed, duration, lookahead, workers, only, precision, cost,
             np.savetxt(out / f"trajectory_{only}.csv", flight.rows, delimiter=",",
                        header=",".join(COLUMNS), comments="", fmt="%.9g")
         doc = {"settings": {"seed": seed, "duration_s": duration, "lookahead_m": lookahead,
-                            "precision": precision, "cost": cost, "vehicle": vehicle},
+                            "precision": precision, "cost": cost, "capture_m": capture_m,
+                            "vehicle": vehicle},
                "spec": cp.spec_dict(spec), "record": rec}
         (out / f"flight_{only}.json").write_text(json.dumps(doc, indent=2) + "\n")
         click.echo(cp.csv_text([rec]), nl=False)
@@ -99,6 +103,7 @@ def campaign(flights, seed, duration, lookahead, workers, only, precision, cost,
     command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
                f"--lookahead {lookahead:g} --workers {workers} --precision {precision}"
                + (f" --cost {cost}" if cost else "")
+               + (f" --capture {capture_m:g}" if capture_m != 1.0 else "")
                + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
                + f" --out {shlex.quote(str(out))}")
     agg = cp.aggregate(records, settings, wall, workers, command=command)

@@ -53,7 +53,7 @@ def main() -> None:
               help="model mismatch: body-rate lag time constant, s")
 @click.option("--noise/--no-noise", default=True, show_default=True,
               help="state-estimate noise (0.01 m, 0.02 m/s, 0.05 m/s^2 std)")
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default="smooth",
@@ -74,17 +74,23 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     from .report import save_flight
     from .vehicle import Vehicle
 
-    if not (np.isfinite(duration) and duration > 0):
-        raise click.BadParameter(f"--duration must be > 0, got {duration}")
+    if not (np.isfinite(duration) and duration >= 0.08):
+        raise click.BadParameter(f"--duration must be finite and at least one control step "
+                                 f"(0.08 s), got {duration}")
     if not (np.isfinite(radius) and radius > 0):
         raise click.BadParameter(f"--radius must be > 0, got {radius}")
     if not (np.isfinite(lookahead) and lookahead > 0):
         raise click.BadParameter(f"--lookahead must be > 0, got {lookahead}")
+    if not (np.isfinite(wind) and wind >= 0):
+        raise click.BadParameter(f"--wind (gust std) must be finite and >= 0, got {wind}")
     try:
         vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else DEFAULT_VEHICLE()
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
-    path, start = build_path(kind, radius, waypoints, 2.0)
+    try:
+        path, start = build_path(kind, radius, waypoints, 2.0)
+    except ValueError as exc:      # e.g. a radius outside what the C guidance accepts
+        raise click.BadParameter(f"--radius/--path: {exc}") from None
     try:
         gusts = Wind(mean=wind_mean, gust_std=wind, seed=seed) if wind > 0 or any(wind_mean) \
             else None
@@ -95,6 +101,10 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
         raise click.BadParameter(str(exc)) from None
     sensor = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed) if noise else None
     steps = int(round(duration / 0.08))
+    from .controller import LOOKAHEAD_RANGE
+    if not LOOKAHEAD_RANGE[0] <= lookahead <= LOOKAHEAD_RANGE[1]:
+        raise click.BadParameter(f"--lookahead must be in [{LOOKAHEAD_RANGE[0]:g}, "
+                                 f"{LOOKAHEAD_RANGE[1]:g}] m, got {lookahead}")
     with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
         flight = fly(path, vehicle, start, L=lookahead, duration=duration, precision=precision,
                      cost=cost, wind=gusts, noise=sensor, params=params, progress=bar)
@@ -143,6 +153,10 @@ def bench(args):
 
     raise SystemExit(bench_main(list(args)))
 
+
+from .campaign_cli import campaign  # noqa: E402  (registered after main exists)
+
+main.add_command(campaign)
 
 if __name__ == "__main__":
     main()

@@ -11,10 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._native import ffi, lib
-from .axis import AxisSolution, Status, native_instance
+from .axis import AxisSolution, Status, native_instance, real_array
 from .paths import Path
 from .vehicle import Vehicle
 
+
+# Accepted lookahead: the C guidance's QMPC_X_GUIDANCE_MIN_SIZE .. MAX_COORD (m).
+LOOKAHEAD_RANGE = (1e-3, 1e6)
 
 # vtp.mode values (qmpc_x_guidance.h, qmpc_x_flight.h)
 GUIDANCE_MODES = {0: "intersect", 1: "no_intersection", 2: "end", 3: "enclosed", 4: "target"}
@@ -32,6 +35,8 @@ class Command:
     guidance_mode: int            # key of GUIDANCE_MODES (2 = end of an open path: hover)
     axes: tuple[AxisSolution, AxisSolution, AxisSolution]
     status: Status                # worst of the three axes
+    thrust_clamped: bool          # the flight step clamped f into [f_min, f_max]
+    rates_clamped: bool           # ... or scaled (w1, w2) down to omega_max
 
 
 class Controller:
@@ -49,9 +54,12 @@ class Controller:
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
             raise ValueError(f"path must be a quadmpc.paths Path or None, got {type(path).__name__}")
+        if isinstance(L, (str, bytes)) or L is None:
+            raise ValueError(f"L (lookahead) must be a number, got {L!r}")
         L = float(L)
-        if not (math.isfinite(L) and L > 0):
-            raise ValueError(f"L (lookahead) must be finite and > 0, got {L}")
+        if not (math.isfinite(L) and LOOKAHEAD_RANGE[0] <= L <= LOOKAHEAD_RANGE[1]):
+            raise ValueError(f"L (lookahead) must be in [{LOOKAHEAD_RANGE[0]:g}, "
+                             f"{LOOKAHEAD_RANGE[1]:g}] m, got {L}")
         if not (math.isfinite(attitude_gain) and attitude_gain >= 0):
             raise ValueError(f"attitude_gain must be finite and >= 0, got {attitude_gain}")
         cruise_speed = vehicle.v_max_xy if cruise_speed is None else float(cruise_speed)
@@ -74,6 +82,8 @@ class Controller:
         self._cfg.lookahead = L
         self._cfg.attitude_gain = attitude_gain
         self._cfg.cruise_speed = cruise_speed
+        self._cfg.f_min, self._cfg.f_max = vehicle.f_min, vehicle.f_max
+        self._cfg.omega_max = vehicle.omega_max
         self._cfg.speed_floor = speed_floor
         self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
         if path is not None:
@@ -104,8 +114,8 @@ class Controller:
         """Restart guidance progress from the path point nearest to ``position``."""
         if self._path is None:
             raise ValueError("reset() needs a path (this controller flies to given targets)")
-        pos = np.asarray(position, dtype=float)
-        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+        pos = real_array("position", position, (3,))
+        if not np.all(np.isfinite(pos)):
             raise ValueError(f"position must be 3 finite numbers, got {position!r}")
         c_pos = ffi.new(f"{self._real}[3]", list(pos))
         code = getattr(lib, f"qmpc_{self._tag}_guidance_init")(self._guidance, self._path, c_pos)
@@ -124,9 +134,7 @@ class Controller:
         if target is not None:
             checks.append(("target", target, (3,)))
         for name, value, shape in checks:
-            arr = np.asarray(value, dtype=float)
-            if arr.shape != shape:
-                raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+            arr = real_array(name, value, shape)
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"{name} contains NaN or Inf")
             arrays[name] = arr
@@ -154,4 +162,5 @@ class Controller:
                                      int(r.iterations)))
         return Command(float(cmd.thrust), vec(cmd.body_rates), vec(cmd.jerk), vec(cmd.acc_cmd),
                        vec(cmd.vtp.vtp), float(cmd.vtp.cross_track), float(cmd.vtp.progress),
-                       int(cmd.vtp.mode), tuple(axes), status)
+                       int(cmd.vtp.mode), tuple(axes), status, bool(cmd.thrust_clamped),
+                       bool(cmd.rates_clamped))

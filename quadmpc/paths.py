@@ -410,8 +410,10 @@ def load_waypoints_csv(path, closed: bool = False) -> Polyline:
     """
     name = os.fspath(path)
     try:
-        with open(name, newline="") as fh:
+        with open(name, newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name}: not UTF-8 text: {exc}") from None
     except OSError as exc:
         raise ValueError(f"{name}: cannot read: {exc}") from None
     if not rows or not any(c.strip() for c in rows[0]):

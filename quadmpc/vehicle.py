@@ -258,6 +258,10 @@ class Vehicle:
                 data = json.load(fh)
         except json.JSONDecodeError as exc:
             raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from exc
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{os.fspath(path)}: not UTF-8 text: {exc}") from exc
+        except OSError as exc:
+            raise ValueError(f"{os.fspath(path)}: cannot read: {exc.strerror or exc}") from exc
         try:
             return cls.from_dict(data)
         except ValueError as exc:

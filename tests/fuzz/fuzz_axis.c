@@ -1,0 +1,365 @@
+/* libFuzzer target: one axis of the jerk MPC, both generated instances (f64, f32).
+ *
+ * Build (tests/fuzz/run_fuzz.sh does this):
+ *   clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+ *         -Igenerated generated/[*].c tests/fuzz/fuzz_axis.c -lm -o fuzz_axis
+ * Replay one input with the decoded case printed: QMPC_FUZZ_VERBOSE=1 ./fuzz_axis FILE
+ *
+ * The fuzz bytes are decoded (never read as a C struct) into a state (p0, v0, a0), a target
+ * and six limits. Every real is drawn by a selector byte from one of several encodings:
+ * realistic scaled integers, log-uniform magnitudes, a table of special values (NaN, +-Inf,
+ * +-0, denormals, FLT_MAX, 1e300, ...), raw float/double bit patterns, or "a limit plus a few
+ * ulps" so states sit exactly on and just outside the box. A flag byte can repair the limits
+ * into a consistent box, so most of the time goes into the solver rather than the rejection.
+ *
+ * Properties checked for each instance (abort() on violation, with a description on stderr):
+ *  P1 returned status == out->status, and status in [0, QMPC_STATUS_COUNT)
+ *  P2 every output (jerk, position, velocity, acceleration) is finite
+ *  P3 |jerk[k]| <= j_max (exactly: the solver clamps) whenever the status is not INVALID_INPUT
+ *  P4 NaN/Inf state or target, NaN limit, infinite v/a/j limit, or inconsistent limits
+ *     (p_min > p_max, p_min = +Inf, p_max = -Inf, v_max < 0, j_max < 0, a_min > a_max)
+ *     -> INVALID_INPUT
+ *  P5 INVALID_INPUT -> all outputs exactly 0 and iterations 0
+ *  P6 0 <= iterations <= qmpc_<x>_max_iter
+ *  P7 valid, moderate data (every |value| <= 1e6) is never INVALID_INPUT (nothing overflows)
+ *  P8 deterministic and reentrant: a second solve gives bit-identical output
+ *  P9 qmpc_<x>_axis_solve_batch == the single solves (jerk bits, status, iterations)
+ *  P10 NULL state / limits -> INVALID_INPUT; NULL out -> INVALID_INPUT, nothing written
+ *  P11 qmpc_status_name() of any int is a non-NULL string
+ */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "qmpc.h"
+
+/* ------------------------------------------------------------------ byte decoding */
+
+typedef struct {
+    const uint8_t *d;
+    size_t n, i;
+} rd_t;
+
+static uint8_t rd_u8(rd_t *r) { return r->i < r->n ? r->d[r->i++] : 0; }
+
+static uint64_t rd_bytes(rd_t *r, int k)
+{
+    uint64_t v = 0;
+    int b;
+    for (b = 0; b < k; ++b) {
+        v |= (uint64_t)rd_u8(r) << (8 * b);
+    }
+    return v;
+}
+
+static const double SPECIALS[] = {
+    0.0, -0.0, NAN, INFINITY, -INFINITY, 1.0, -1.0, 1e-300, -1e-300, 4.9406564584124654e-324,
+    1.17549435e-38, 1.4e-45, (double)FLT_MAX, -(double)FLT_MAX, 3.5e38, -3.5e38, 1e38, -1e38,
+    1e300, -1e300, DBL_MAX, -DBL_MAX, 1e6, -1e6, 1e7, 1e20, -1e20, 1e-7, 16777217.0, 0.5,
+    9.81, 60.0,
+};
+#define NSPECIAL ((int)(sizeof SPECIALS / sizeof SPECIALS[0]))
+
+/* One real: selector byte, then the payload of the chosen encoding. `scale` is the typical
+ * magnitude of the quantity; `ref` (may be NULL) are values it can be pinned to. */
+static double rd_real_raw(rd_t *r, double scale, const double *ref, int nref)
+{
+    const uint8_t sel = rd_u8(r);
+    switch (sel % 10) {
+    case 0: case 1: case 2:     /* realistic: int16 scaled to [-scale, scale] */
+        return (double)(int16_t)rd_bytes(r, 2) / 32768.0 * scale;
+    case 3: {                   /* log-uniform magnitude 1e-12 .. 1e12 times sign */
+        const double m = (double)(int16_t)rd_bytes(r, 2) / 32768.0;
+        const int e = (int)(rd_u8(r) % 25) - 12;
+        return m * pow(10.0, e);
+    }
+    case 4:
+        return SPECIALS[rd_u8(r) % NSPECIAL];
+    case 5: {                   /* raw double bits */
+        double x;
+        uint64_t b = rd_bytes(r, 8);
+        memcpy(&x, &b, sizeof x);
+        return x;
+    }
+    case 6: {                   /* raw float bits */
+        float x;
+        uint32_t b = (uint32_t)rd_bytes(r, 4);
+        memcpy(&x, &b, sizeof x);
+        return (double)x;
+    }
+    case 7:                     /* small exact multiples: ties, zeros, equal bounds */
+        return (double)(int8_t)rd_u8(r) * scale / 64.0;
+    case 8:                     /* pinned to a reference value, moved by a few ulps */
+        if (ref != NULL && nref > 0) {
+            double x = ref[rd_u8(r) % nref];
+            int steps = (int)(int8_t)rd_u8(r) % 5;
+            const int neg = (sel / 10) & 1;
+            if (neg) {
+                x = -x;
+            }
+            while (steps > 0) {
+                x = nextafter(x, INFINITY);
+                --steps;
+            }
+            while (steps < 0) {
+                x = nextafter(x, -INFINITY);
+                ++steps;
+            }
+            return x;
+        }
+        return 0.0;
+    default:                    /* uniform in [-4 scale, 4 scale] with fine resolution */
+        return ((double)(uint32_t)rd_bytes(r, 4) / 4294967295.0 - 0.5) * 8.0 * scale;
+    }
+}
+
+/* Campaign profile: -DQMPC_FUZZ_MAX_ABS=1e6 folds every finite magnitude into (-MAX_ABS, MAX_ABS)
+ * (NaN and Inf are kept), so the fuzzer explores the realistic domain only. */
+static double rd_real(rd_t *r, double scale, const double *ref, int nref)
+{
+    double x = rd_real_raw(r, scale, ref, nref);
+#ifdef QMPC_FUZZ_MAX_ABS
+    if (isfinite(x) && fabs(x) >= (double)(QMPC_FUZZ_MAX_ABS)) {
+        x = fmod(x, (double)(QMPC_FUZZ_MAX_ABS));
+    }
+#endif
+    return x;
+}
+
+/* ------------------------------------------------------------------ checks */
+
+#define FAIL(...)                                                                            \
+    do {                                                                                     \
+        fprintf(stderr, "fuzz_axis property violated: " __VA_ARGS__);                        \
+        fprintf(stderr, "\n");                                                               \
+        dump_case();                                                                         \
+        abort();                                                                             \
+    } while (0)
+
+static double g_in[10];   /* current case (double values) for the failure report */
+
+static void dump_case(void)
+{
+    fprintf(stderr,
+            "  state %.17g %.17g %.17g target %.17g\n"
+            "  limits p[%.17g, %.17g] v %.17g a[%.17g, %.17g] j %.17g\n",
+            g_in[0], g_in[1], g_in[2], g_in[3], g_in[4], g_in[5], g_in[6], g_in[7], g_in[8],
+            g_in[9]);
+}
+
+static int verbose(void)
+{
+    static int v = -1;
+    if (v < 0) {
+        const char *e = getenv("QMPC_FUZZ_VERBOSE");
+        v = e != NULL && e[0] != '\0' && e[0] != '0';
+    }
+    return v;
+}
+
+/* Independent statement of the documented input contract (README, qmpc_<x>_axis.h). */
+#define DEFINE_CONTRACT(tag, real)                                                          \
+    static int tag##_limits_valid(const real l[6])                                          \
+    {                                                                                       \
+        int k;                                                                              \
+        for (k = 0; k < 6; ++k) {                                                           \
+            if (isnan(l[k])) {                                                              \
+                return 0;                                                                   \
+            }                                                                               \
+        }                                                                                   \
+        if (isinf(l[0]) && l[0] > 0) return 0;                                              \
+        if (isinf(l[1]) && l[1] < 0) return 0;                                              \
+        if (!(l[0] <= l[1])) return 0;                                                      \
+        for (k = 2; k < 6; ++k) {                                                           \
+            if (!isfinite(l[k])) return 0;                                                  \
+        }                                                                                   \
+        return l[2] >= 0 && l[5] >= 0 && l[3] <= l[4];                                      \
+    }
+
+DEFINE_CONTRACT(d, double)
+DEFINE_CONTRACT(f, float)
+
+/* One instance: solve, check P1-P8, P10; returns the status. */
+#define DEFINE_CHECK(tag, pfx, real, NN)                                                    \
+    static int check_##tag(const real st[3], real tgt, const real lim[6], int nulls)        \
+    {                                                                                       \
+        pfx##_axis_limits_t L;                                                              \
+        pfx##_axis_result_t out, again;                                                     \
+        qmpc_status_t s;                                                                    \
+        int k, valid, finite_in, moderate;                                                  \
+        for (k = 0; k < 3; ++k) g_in[k] = (double)st[k];                                    \
+        g_in[3] = (double)tgt;                                                              \
+        for (k = 0; k < 6; ++k) g_in[4 + k] = (double)lim[k];                               \
+        if (verbose()) { fprintf(stderr, #tag " case:\n"); dump_case(); }                 \
+        L.p_min = lim[0]; L.p_max = lim[1]; L.v_max = lim[2];                               \
+        L.a_min = lim[3]; L.a_max = lim[4]; L.j_max = lim[5];                               \
+        memset(&out, 0xA5, sizeof out);                                                     \
+        s = pfx##_axis_solve(st, tgt, &L, &out);                                            \
+        if (!(s >= 0 && s < QMPC_STATUS_COUNT)) FAIL(#tag ": status %d out of range", (int)s); \
+        if (out.status != s) FAIL(#tag ": returned %d but out->status %d", (int)s, (int)out.status); \
+        for (k = 0; k < NN; ++k) {                                                          \
+            if (!isfinite(out.jerk[k]) || !isfinite(out.position[k])                        \
+                || !isfinite(out.velocity[k]) || !isfinite(out.acceleration[k]))            \
+                FAIL(#tag ": non-finite output at k=%d (jerk %g p %g v %g a %g), status %d", \
+                     k, (double)out.jerk[k], (double)out.position[k],                       \
+                     (double)out.velocity[k], (double)out.acceleration[k], (int)s);         \
+        }                                                                                   \
+        valid = tag##_limits_valid(lim);                                                    \
+        finite_in = isfinite(st[0]) && isfinite(st[1]) && isfinite(st[2]) && isfinite(tgt); \
+        if ((!valid || !finite_in) && s != QMPC_INVALID_INPUT)                              \
+            FAIL(#tag ": invalid input (limits valid %d, state/target finite %d) gave status %d", \
+                 valid, finite_in, (int)s);                                                 \
+        if (s == QMPC_INVALID_INPUT) {                                                      \
+            for (k = 0; k < NN; ++k) {                                                      \
+                if (out.jerk[k] != 0 || out.position[k] != 0 || out.velocity[k] != 0        \
+                    || out.acceleration[k] != 0)                                            \
+                    FAIL(#tag ": INVALID_INPUT with non-zero output at k=%d", k);           \
+            }                                                                               \
+            if (out.iterations != 0) FAIL(#tag ": INVALID_INPUT with iterations %d", out.iterations); \
+        } else {                                                                            \
+            for (k = 0; k < NN; ++k) {                                                      \
+                if (!(fabs((double)out.jerk[k]) <= (double)lim[5]))                         \
+                    FAIL(#tag ": |jerk[%d]| = %.9g > j_max = %.9g, status %d", k,           \
+                         fabs((double)out.jerk[k]), (double)lim[5], (int)s);                \
+            }                                                                               \
+        }                                                                                   \
+        if (out.iterations < 0 || out.iterations > pfx##_max_iter)                          \
+            FAIL(#tag ": iterations %d outside [0, %d]", out.iterations, pfx##_max_iter);   \
+        moderate = valid && finite_in;                                                      \
+        for (k = 0; k < 3; ++k) moderate = moderate && fabs((double)st[k]) <= 1e6;          \
+        moderate = moderate && fabs((double)tgt) <= 1e6;                                    \
+        for (k = 0; k < 6; ++k) moderate = moderate && fabs((double)lim[k]) <= 1e6;         \
+        if (moderate && s == QMPC_INVALID_INPUT)                                            \
+            FAIL(#tag ": moderate valid data gave INVALID_INPUT");                          \
+        memset(&again, 0x5A, sizeof again);                                                 \
+        if (pfx##_axis_solve(st, tgt, &L, &again) != s                                      \
+            || memcmp(out.jerk, again.jerk, sizeof out.jerk) != 0                           \
+            || memcmp(out.position, again.position, sizeof out.position) != 0               \
+            || memcmp(out.velocity, again.velocity, sizeof out.velocity) != 0               \
+            || memcmp(out.acceleration, again.acceleration, sizeof out.acceleration) != 0   \
+            || out.iterations != again.iterations)                                          \
+            FAIL(#tag ": second solve differs (not deterministic)");                        \
+        if (nulls) {                                                                        \
+            pfx##_axis_result_t z;                                                          \
+            memset(&z, 0x77, sizeof z);                                                     \
+            if (pfx##_axis_solve(NULL, tgt, &L, &z) != QMPC_INVALID_INPUT                   \
+                || z.status != QMPC_INVALID_INPUT)                                          \
+                FAIL(#tag ": NULL state not rejected");                                     \
+            memset(&z, 0x77, sizeof z);                                                     \
+            if (pfx##_axis_solve(st, tgt, NULL, &z) != QMPC_INVALID_INPUT                   \
+                || z.status != QMPC_INVALID_INPUT)                                          \
+                FAIL(#tag ": NULL limits not rejected");                                    \
+            if (pfx##_axis_solve(st, tgt, &L, NULL) != QMPC_INVALID_INPUT)                  \
+                FAIL(#tag ": NULL out not rejected");                                       \
+        }                                                                                   \
+        return (int)s;                                                                      \
+    }
+
+DEFINE_CHECK(d, qmpc_f64, double, QMPC_F64_N)
+DEFINE_CHECK(f, qmpc_f32, float, QMPC_F32_N)
+
+/* P9: batch of m rows (the first row is the checked case) equals single solves. */
+#define DEFINE_BATCH(tag, pfx, real, NN)                                                    \
+    static void batch_##tag(int m, const real *states, const real *tg, const real lim[6])   \
+    {                                                                                       \
+        pfx##_axis_limits_t L;                                                              \
+        real jerk[4 * NN];                                                                  \
+        int status[4], iters[4], i;                                                         \
+        L.p_min = lim[0]; L.p_max = lim[1]; L.v_max = lim[2];                               \
+        L.a_min = lim[3]; L.a_max = lim[4]; L.j_max = lim[5];                               \
+        pfx##_axis_solve_batch(m, states, tg, &L, jerk, status, iters);                     \
+        for (i = 0; i < m; ++i) {                                                           \
+            pfx##_axis_result_t one;                                                        \
+            const qmpc_status_t s = pfx##_axis_solve(states + 3 * i, tg[i], &L, &one);      \
+            if ((int)s != status[i] || one.iterations != iters[i]                           \
+                || memcmp(one.jerk, jerk + NN * i, sizeof one.jerk) != 0)                   \
+                FAIL(#tag ": batch row %d differs from the single solve", i);               \
+        }                                                                                   \
+    }
+
+DEFINE_BATCH(d, qmpc_f64, double, QMPC_F64_N)
+DEFINE_BATCH(f, qmpc_f32, float, QMPC_F32_N)
+
+/* ------------------------------------------------------------------ entry point */
+
+static void decode_case(rd_t *r, int repair, double st[3], double *tgt, double lim[6])
+{
+    double ref[8];
+    int k;
+    lim[0] = rd_real(r, 20.0, NULL, 0);
+    lim[1] = rd_real(r, 20.0, NULL, 0);
+    lim[2] = rd_real(r, 6.0, NULL, 0);
+    lim[3] = rd_real(r, 9.0, NULL, 0);
+    lim[4] = rd_real(r, 9.0, NULL, 0);
+    lim[5] = rd_real(r, 60.0, NULL, 0);
+    if (repair) {  /* make a consistent box out of whatever came (keeps NaN/Inf if present) */
+        double t;
+        if (lim[0] > lim[1]) { t = lim[0]; lim[0] = lim[1]; lim[1] = t; }
+        if (lim[3] > lim[4]) { t = lim[3]; lim[3] = lim[4]; lim[4] = t; }
+        lim[2] = fabs(lim[2]);
+        lim[5] = fabs(lim[5]);
+        if (repair & 2) {   /* infinite position box */
+            if (repair & 4) lim[0] = -INFINITY; else lim[1] = INFINITY;
+        }
+    }
+    ref[0] = lim[0]; ref[1] = lim[1]; ref[2] = lim[2]; ref[3] = -lim[2];
+    ref[4] = lim[3]; ref[5] = lim[4]; ref[6] = 0.0; ref[7] = lim[5];
+    for (k = 0; k < 3; ++k) {
+        static const double scale[3] = {25.0, 8.0, 12.0};
+        st[k] = rd_real(r, scale[k], ref, 8);
+    }
+    *tgt = rd_real(r, 60.0, ref, 8);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    rd_t r;
+    const uint8_t flags = size > 0 ? data[0] : 0;
+    double st[4][3], tg[4], lim[6];
+    float st32[4][3], tg32[4], lim32[6];
+    int k, i, m;
+
+    r.d = data;
+    r.n = size;
+    r.i = 1;
+    decode_case(&r, (flags & 1) ? (flags >> 1) & 7 : 0, st[0], &tg[0], lim);
+    /* up to 3 more rows for the batch check, sharing the limits */
+    m = 1 + (int)((flags >> 4) & 3);
+    for (i = 1; i < m; ++i) {
+        double ref[3] = {lim[0], lim[2], lim[4]};
+        for (k = 0; k < 3; ++k) {
+            st[i][k] = rd_real(&r, 10.0, ref, 3);
+        }
+        tg[i] = rd_real(&r, 30.0, ref, 3);
+    }
+    for (i = 0; i < m; ++i) {
+        for (k = 0; k < 3; ++k) {
+            st32[i][k] = (float)st[i][k];
+        }
+        tg32[i] = (float)tg[i];
+    }
+    for (k = 0; k < 6; ++k) {
+        lim32[k] = (float)lim[k];
+    }
+
+    check_d(st[0], tg[0], lim, flags & 0x40);
+    check_f(st32[0], tg32[0], lim32, flags & 0x40);
+    if (m > 1) {
+        batch_d(m, &st[0][0], tg, lim);
+        batch_f(m, &st32[0][0], tg32, lim32);
+        for (i = 1; i < m; ++i) {
+            check_d(st[i], tg[i], lim, 0);
+            check_f(st32[i], tg32[i], lim32, 0);
+        }
+    }
+    if (flags & 0x80) {
+        const int code = (int)(int32_t)rd_bytes(&r, 4);
+        if (qmpc_status_name(code) == NULL) {
+            FAIL("qmpc_status_name(%d) is NULL", code);
+        }
+    }
+    return 0;
+}
