@@ -3,7 +3,7 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case firmware sil clean
+.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case firmware sil loop clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
@@ -17,6 +17,7 @@ help:
 	@echo "make worst-case     dense search of the solver's worst-case iteration count"
 	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
 	@echo "make sil            replay recorded inputs under QEMU mps2-an386, compare bit-exactly"
+	@echo "make loop           C-only host firmware loop flying the simulated quadrotor, vs the Python loop"
 
 install:
 	$(PYTHON) -m pip install -e '.[test]'
@@ -54,6 +55,9 @@ firmware:
 
 sil:
 	$(MAKE) -C firmware_sim/arm sil PYTHON="$(PYTHON)"
+
+loop:
+	$(MAKE) -C firmware_sim/arm loop PYTHON="$(PYTHON)"
 
 clean:
 	rm -rf build build/firmware *.egg-info quadmpc/_native*.so quadmpc/_native.c $(OUT) bench-out

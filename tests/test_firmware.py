@@ -7,9 +7,11 @@ command; set QUADMPC_SKIP_FIRMWARE=1 to skip them deliberately. Docs: docs/firmw
 """
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import shutil
+import struct
 import subprocess
 import sys
 from pathlib import Path
@@ -79,7 +81,7 @@ def arm_lib(build) -> Path:
 
 @pytest.fixture(scope="session")
 def sil(arm_lib, build) -> Path:
-    """Replay the recorded inputs under QEMU and with the host build."""
+    """Record (axis solves, flight steps), replay under QEMU and with the host build."""
     make(build, "sil-run", timeout=240)
     return build / "sil"
 
@@ -196,3 +198,197 @@ def test_instruction_count_trace(sil, build):
 def test_cmake_add_subdirectory_cross_build_runs_under_qemu(toolchain, build):
     proc = make(build, "cmake-demo", timeout=240)
     assert "ctrl_update: status 0 (solved)" in proc.stdout
+
+
+# ------------------------------------------------------------------------------------------
+# flight step (qmpc_s32_flight_step): SIL records, stack, instructions, flash, host loop
+# ------------------------------------------------------------------------------------------
+
+def words(path: Path) -> list[list[str]]:
+    return [line.split() for line in path.read_text().splitlines()]
+
+
+def flight_scenarios(inputs: Path) -> list[str]:
+    """Scenario of every flight record, from the recorder's '# <name>' comment lines."""
+    names, current = [], None
+    for line in inputs.read_text().splitlines():
+        if line.startswith("# ") and not line.startswith(("# quadmpc", "# flight")):
+            current = line[2:].strip()
+        elif line.startswith("flight "):
+            names.append(current)
+    return names
+
+
+def as_float(word: str) -> float:
+    return struct.unpack("<f", struct.pack("<I", int(word, 16)))[0]
+
+
+def as_int(word: str) -> int:
+    u = int(word, 16)
+    return u - (1 << 32) if u & 0x80000000 else u
+
+
+def test_flight_sil_host_bit_exact_with_python_binding(sil):
+    """Platform libm on both sides (glibc): the host replay, carrying the guidance state
+    from record to record, reproduces the binding's commands and guidance evolution."""
+    proc = run([*FWTOOL, "compare", str(sil / "flight_outputs_host.txt"),
+                str(sil / "flight_expected_python.txt")])
+    assert proc.returncode == 0, (
+        "host flight replay disagrees with quadmpc._native (if generated/ changed, rebuild the "
+        "extension: pip install -e .)\n" + proc.stderr)
+    out = words(sil / "flight_outputs_host.txt")
+    assert all(r[3] == "00000001" for r in out), "carried guidance state != recorded one"
+    inputs = words(sil / "flight_inputs.txt")
+    flights = [r for r in inputs if r and r[0] == "flight"]
+    assert len(out) == len(flights) > 800
+    assert sum(r[1] == "00000001" for r in flights) > 700          # chained records
+    assert {as_int(r[1]) for r in out} == {0, 1, 3}                  # solved, infeasible, invalid
+    assert {as_int(r[2]) for r in out} == {0, -13, -15}              # guidance codes
+    assert {as_int(r[22]) for r in out} >= {0, 2}                    # intersect, end (hover)
+    assert any(as_int(r[14]) > 0 for r in flights)                   # polyline points
+
+
+def test_flight_sil_common_libm_qemu_host_python_bit_exact(sil):
+    """With one libm (sil_libm.c) in all three, QEMU Cortex-M4F == host == Python binding."""
+    qemu = sil / "flight_outputs_qemu_sil_libm.txt"
+    for other, label in ((sil / "flight_outputs_host_sil_libm.txt", "host"),
+                         (sil / "flight_expected_python_sil_libm.txt", "python")):
+        proc = run([*FWTOOL, "compare", str(qemu), str(other)])
+        assert proc.returncode == 0, f"qemu vs {label} (sil libm):\n{proc.stderr}"
+    out = words(qemu)
+    assert len(out) > 800 and all(r[3] == "00000001" for r in out)
+    # the preload really replaced glibc's functions: a different flight was recorded
+    assert (sil / "flight_inputs_sil_libm.txt").read_text() != \
+        (sil / "flight_inputs.txt").read_text()
+
+
+def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
+    """newlib (QEMU) vs glibc (host): identical wherever the guidance calls no sinf/cosf/
+    atan2f (polyline, line, edge cases); small differences on the circle and the sine."""
+    names = flight_scenarios(sil / "flight_inputs.txt")
+    qemu, host = words(sil / "flight_outputs_qemu.txt"), words(sil / "flight_outputs_host.txt")
+    assert len(names) == len(qemu) == len(host)
+    for name, q, h in zip(names, qemu, host):
+        if name.split(":")[0] in ("circle", "sine"):
+            assert q[1:3] == h[1:3]                                  # status, guidance code
+            assert abs(as_float(q[4]) - as_float(h[4])) < 1e-4       # thrust, m/s^2
+            for k in (5, 6, 8, 9, 10):                               # rates, jerk
+                assert abs(as_float(q[k]) - as_float(h[k])) < 0.05, (name, k)
+        else:
+            assert q == h, name
+
+
+def test_flight_replay_checks_the_carried_guidance_state(sil, build, tmp_path):
+    rows = (sil / "flight_inputs.txt").read_text().splitlines(keepends=True)
+    idx = [i for i, line in enumerate(rows) if line.startswith("flight ")]
+    target = idx[10]
+    tok = rows[target].split()
+    assert tok[1] == "00000001"
+    progress = 1 + 42                       # token of input word 42: recorded guidance progress
+    tok[progress] = f"{int(tok[progress], 16) ^ 1:08x}"            # 1 ulp
+    rows[target] = " ".join(tok) + "\n"
+    (tmp_path / "in.txt").write_text("".join(rows[:idx[20]]))
+    proc = check([str(build / "host" / "replay"), str(tmp_path / "in.txt"),
+                  str(tmp_path / "out.txt")])
+    assert "1 flight records: the carried guidance state differs" in proc.stderr
+    out = words(tmp_path / "out.txt")
+    assert [i for i, r in enumerate(out) if r[3] != "00000001"] == [10]
+
+
+def test_flight_evaluate_in_python_matches_recording(sil, tmp_path):
+    out = tmp_path / "eval.txt"
+    check([sys.executable, str(ROOT / "firmware_sim" / "host" / "record_inputs.py"),
+           "--evaluate", str(sil / "flight_inputs.txt"), "-o", str(out)])
+    assert out.read_text() == (sil / "flight_expected_python.txt").read_text()
+
+
+def test_flight_static_stack_bound_covers_measured_stack(sil, build):
+    out = build / "stack_flight.json"
+    ci = sorted(str(p) for p in (build / "arm" / "qmpc").glob("*.ci"))
+    check([*FWTOOL, "stack", "--entry", "qmpc_s32_flight_step", "--elf",
+           str(build / "arm" / "whole_lib.elf"), *ci, "--json", str(out)])
+    bound = json.loads(out.read_text())["entries"][0]["bytes"]
+    measured = [int(line.split()[4]) for line in
+                (sil / "flight_report_qemu.txt").read_text().splitlines()]
+    assert 0 < max(measured) <= bound < 4096, (max(measured), bound)
+
+
+def test_flight_instruction_count_trace(sil, build):
+    out = build / "icount_flight.json"
+    check([*FWTOOL, "icount", "--elf", str(build / "arm" / "replay.elf"), "--cwd", str(sil),
+           "--inputs", "flight_inputs.txt", "--entry", "qmpc_s32_flight_step",
+           "--report", str(sil / "flight_report_qemu.txt"), "--limit", "12",
+           "--json", str(out)], timeout=120)
+    result = json.loads(out.read_text())
+    assert result["calls"] == 12 and result["calibration"] == 1
+    assert 5_000 < result["instructions"]["median"] <= result["instructions"]["max"] < 5_000_000
+    assert "qmpc_s32_guidance_update" in result["functions"]
+
+
+def test_flight_step_linked_flash(arm_lib, build):
+    out = build / "size_flight.json"
+    arm = build / "arm"
+    check([*FWTOOL, "size", str(arm_lib), "--linked", "qmpc_s32_flight_step",
+           str(arm / "footprint_flight.elf"), str(arm / "footprint_flight_baseline.elf"),
+           "--json", str(out)])
+    report = json.loads(out.read_text())
+    assert report["instances"]["s32"]["data"] == report["instances"]["s32"]["bss"] == 0
+    linked = report["linked"]["qmpc_s32_flight_step"]
+    assert 10_000 < linked["text"] < 64_000 and linked["bss"] == 0, linked
+
+
+@pytest.fixture(scope="session")
+def firmware_loop(build) -> Path:
+    make(build, "loop-build")
+    exe = build / "host" / "firmware_loop"
+    assert exe.is_file()
+    return exe
+
+
+def drive_loop_module():
+    if "quadmpc_drive_loop" not in sys.modules:
+        spec = importlib.util.spec_from_file_location(
+            "quadmpc_drive_loop", ROOT / "firmware_sim" / "host" / "drive_loop.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = mod          # dataclasses look their module up there
+        spec.loader.exec_module(mod)
+    return sys.modules["quadmpc_drive_loop"]
+
+
+@pytest.mark.parametrize("kind, duration, wind", [("circle", 24.0, 0.0), ("sine", 20.0, 1.0)])
+def test_c_firmware_loop_flies_the_same_trajectory_as_python(firmware_loop, kind, duration,
+                                                             wind):
+    """C-only loop over pipes == firmware_sim.closed_loop.fly with the Python Controller,
+    bit for bit (same C, same flags, same libm; states and commands cross the pipe exactly)."""
+    from firmware_sim.closed_loop import fly
+    from firmware_sim.quadrotor import SensorNoise, Wind
+    dl = drive_loop_module()
+    path, start, vehicle = dl.build(kind, 50.0)
+    noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=5)
+    gusts = Wind(gust_std=wind, seed=5) if wind else None
+    c_flight = dl.fly_c(firmware_loop, path, vehicle, start, duration=duration, wind=gusts,
+                        noise=noise)
+    py_flight = fly(path, vehicle, start, duration=duration, wind=gusts, noise=noise)
+    res = dl.compare(c_flight, py_flight)
+    assert res["bit_exact"], res
+    assert res["steps_c"] == int(round(duration / 0.08))
+    assert "ticks" in c_flight.loop_stderr
+
+
+def test_c_firmware_loop_safe_command_and_bad_input(firmware_loop):
+    dl = drive_loop_module()
+    path, start, vehicle = dl.build("line", 50.0)
+    setup = "".join(line + "\n" for line in dl.setup_lines(path, vehicle, start, 5.0))
+    R = " ".join(["1", "0", "0", "0", "1", "0", "0", "0", "1"])
+    states = (f"state {' '.join(map(str, start))} nan 0 0 0 0 0 {R}\n"
+              f"state {' '.join(map(str, start))} 0 0 0 0 0 0 {R}\n")
+    proc = run([str(firmware_loop)], input=setup + states + "quit\n", timeout=30)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0] == "ready 0"
+    first, second = dl.parse_cmd(lines[1]), dl.parse_cmd(lines[2])
+    assert first["status"] == 3 and first["thrust"] == pytest.approx(vehicle.g, rel=1e-6)
+    assert first["w1"] == first["w2"] == 0.0
+    assert second["status"] == 0 and second["mode"] == 0     # guidance state kept intact
+    bad = run([str(firmware_loop)], input=setup + "state 1 2 3\n", timeout=30)
+    assert bad.returncode == 1 and "bad 'state' line" in bad.stderr

@@ -3,9 +3,13 @@
 #
 #   make -C firmware_sim/arm firmware   # ARM libqmpc.a (-Werror), nm/size/stack reports,
 #                                       # replay ELF, example controller, CMake build
-#   make -C firmware_sim/arm sil        # record inputs, run the replay under QEMU and on the
-#                                       # host, compare bit-exactly (and with the Python binding)
-#   make -C firmware_sim/arm icount     # instructions per axis solve (QEMU execution trace)
+#   make -C firmware_sim/arm sil        # record inputs (axis solves and flight steps), run the
+#                                       # replay under QEMU and on the host, compare bit-exactly
+#                                       # (and with the Python binding)
+#   make -C firmware_sim/arm icount     # instructions per axis solve and per flight step
+#                                       # (QEMU execution trace); icount-axis / icount-flight
+#   make -C firmware_sim/arm loop       # host firmware loop (C only) flying the simulated
+#                                       # quadrotor over pipes, compared with the Python loop
 #
 # Everything is written under $(BUILD). Tools: arm-none-eabi-gcc + newlib (libnewlib-arm-none-eabi),
 # qemu-system-arm, gcc, cmake (firmware-cmake only), $(PYTHON) with quadmpc importable.
@@ -33,6 +37,9 @@ QEMU_FLAGS := -M mps2-an386 -nographic -monitor none -serial none \
               -semihosting-config enable=on,target=native
 FWTOOL := $(PYTHON) $(HERE)/fwtool.py
 RECORDER := $(PYTHON) $(REPO)/firmware_sim/host/record_inputs.py
+DRIVER := $(PYTHON) $(REPO)/firmware_sim/host/drive_loop.py
+# `make loop` arguments for drive_loop.py (--help lists them), e.g. LOOP_ARGS="--path sine"
+LOOP_ARGS ?= --path circle --duration 24
 
 ARM_DIR ?= $(BUILD)/arm
 HOST_DIR := $(BUILD)/host
@@ -42,7 +49,8 @@ ifeq ($(TARGET),)
 # ------------------------------------------------------------------------------------------
 # Orchestration (no TARGET given)
 # ------------------------------------------------------------------------------------------
-.PHONY: firmware firmware-lib firmware-reports firmware-cmake firmware-f64 cmake-demo sil sil-run icount host clean
+.PHONY: firmware firmware-lib firmware-reports firmware-cmake firmware-f64 cmake-demo sil sil-run \
+        sil-axis sil-flight icount icount-axis icount-flight host loop loop-build clean
 
 firmware: firmware-reports firmware-cmake
 
@@ -52,9 +60,12 @@ firmware-lib:
 firmware-reports: firmware-lib
 	$(FWTOOL) symbols --nm $(CROSS)nm $(ARM_DIR)/qmpc/libqmpc.a
 	$(FWTOOL) size --size $(CROSS)size $(ARM_DIR)/qmpc/libqmpc.a \
-	    --footprint $(ARM_DIR)/footprint.elf --baseline $(ARM_DIR)/footprint_baseline.elf
+	    --footprint $(ARM_DIR)/footprint.elf --baseline $(ARM_DIR)/footprint_baseline.elf \
+	    --linked qmpc_s32_flight_step $(ARM_DIR)/footprint_flight.elf \
+	        $(ARM_DIR)/footprint_flight_baseline.elf
 	$(FWTOOL) stack --objdump $(CROSS)objdump --entry qmpc_f32_axis_solve \
 	    --also qmpc_f32_guidance_update --also qmpc_f32_flight_step \
+	    --also qmpc_s32_axis_solve --also qmpc_s32_guidance_update --also qmpc_s32_flight_step \
 	    --elf $(ARM_DIR)/whole_lib.elf $(ARM_DIR)/qmpc/*.ci
 
 # The CMake fragment, cross-compiled through add_subdirectory(generated) (cmake_example/).
@@ -75,17 +86,42 @@ cmake-demo: firmware-cmake
 	timeout 60 $(QEMU) $(QEMU_FLAGS) -kernel $(BUILD)/cmake/controller_demo.elf
 
 host:
-	$(MAKE) -f $(HERE)/Makefile TARGET=host replay
+	$(MAKE) -f $(HERE)/Makefile TARGET=host replay sil-libm
 
+# Axis records: float32 AxisMPC closed loops on the triple integrator.
 $(SIL_DIR)/inputs.txt $(SIL_DIR)/expected_python.txt: FORCE
 	@mkdir -p $(SIL_DIR)
 	$(RECORDER) -o $(SIL_DIR)/inputs.txt --expected $(SIL_DIR)/expected_python.txt
 
-sil-run: firmware-lib host $(SIL_DIR)/inputs.txt
+# Flight records: quadmpc.Controller (s32) flying the simulated quadrotor. Twice: with the
+# platform libm (glibc; what the binding normally uses) and with the SIL libm preloaded
+# (sil_libm.c: the same sinf/cosf/atan2f as the *_sil_libm builds), docs/firmware.md section 4.
+$(SIL_DIR)/flight_inputs.txt $(SIL_DIR)/flight_expected_python.txt: FORCE
+	@mkdir -p $(SIL_DIR)
+	$(RECORDER) --flight -o $(SIL_DIR)/flight_inputs.txt \
+	    --expected $(SIL_DIR)/flight_expected_python.txt
+
+$(SIL_DIR)/flight_inputs_sil_libm.txt $(SIL_DIR)/flight_expected_python_sil_libm.txt: FORCE host
+	@mkdir -p $(SIL_DIR)
+	LD_PRELOAD=$(HOST_DIR)/libsil_libm.so $(RECORDER) --flight \
+	    -o $(SIL_DIR)/flight_inputs_sil_libm.txt \
+	    --expected $(SIL_DIR)/flight_expected_python_sil_libm.txt
+
+QEMU_REPLAY = timeout 120 $(QEMU) $(QEMU_FLAGS),arg=replay.elf,arg=$(1),arg=$(2),arg=$(3) -kernel $(4)
+
+sil-axis: firmware-lib host $(SIL_DIR)/inputs.txt
 	cd $(SIL_DIR) && rm -f outputs_qemu.txt outputs_host.txt report_qemu.txt && \
-	    timeout 120 $(QEMU) $(QEMU_FLAGS),arg=replay.elf,arg=inputs.txt,arg=outputs_qemu.txt,arg=report_qemu.txt \
-	        -kernel $(ARM_DIR)/replay.elf
+	    $(call QEMU_REPLAY,inputs.txt,outputs_qemu.txt,report_qemu.txt,$(ARM_DIR)/replay.elf)
 	cd $(SIL_DIR) && $(HOST_DIR)/replay inputs.txt outputs_host.txt
+
+sil-flight: firmware-lib host $(SIL_DIR)/flight_inputs.txt $(SIL_DIR)/flight_inputs_sil_libm.txt
+	cd $(SIL_DIR) && rm -f flight_outputs_*.txt flight_report_*.txt && \
+	    $(call QEMU_REPLAY,flight_inputs.txt,flight_outputs_qemu.txt,flight_report_qemu.txt,$(ARM_DIR)/replay.elf) && \
+	    $(call QEMU_REPLAY,flight_inputs_sil_libm.txt,flight_outputs_qemu_sil_libm.txt,flight_report_qemu_sil_libm.txt,$(ARM_DIR)/replay_sil_libm.elf)
+	cd $(SIL_DIR) && $(HOST_DIR)/replay flight_inputs.txt flight_outputs_host.txt && \
+	    $(HOST_DIR)/replay_sil_libm flight_inputs_sil_libm.txt flight_outputs_host_sil_libm.txt
+
+sil-run: sil-axis sil-flight
 
 sil: sil-run
 	$(FWTOOL) compare $(SIL_DIR)/outputs_qemu.txt $(SIL_DIR)/outputs_host.txt \
@@ -93,11 +129,42 @@ sil: sil-run
 	$(FWTOOL) compare $(SIL_DIR)/outputs_qemu.txt $(SIL_DIR)/expected_python.txt \
 	    --label-a qemu-cortex-m4f --label-b python-binding
 	$(FWTOOL) report $(SIL_DIR)/report_qemu.txt
+	@echo "flight step, common SIL libm (sil_libm.c) on all three:"
+	$(FWTOOL) compare $(SIL_DIR)/flight_outputs_qemu_sil_libm.txt \
+	    $(SIL_DIR)/flight_outputs_host_sil_libm.txt \
+	    --label-a qemu-cortex-m4f+sil-libm --label-b host-x86-64+sil-libm
+	$(FWTOOL) compare $(SIL_DIR)/flight_outputs_qemu_sil_libm.txt \
+	    $(SIL_DIR)/flight_expected_python_sil_libm.txt \
+	    --label-a qemu-cortex-m4f+sil-libm --label-b python-binding+sil-libm
+	@echo "flight step, each platform's own libm:"
+	$(FWTOOL) compare $(SIL_DIR)/flight_outputs_host.txt $(SIL_DIR)/flight_expected_python.txt \
+	    --label-a host-x86-64+glibc --label-b python-binding+glibc
+	$(FWTOOL) compare $(SIL_DIR)/flight_outputs_qemu.txt $(SIL_DIR)/flight_outputs_host.txt \
+	    --label-a qemu-cortex-m4f+newlib --label-b host-x86-64+glibc --informational --show 0
+	$(FWTOOL) report $(SIL_DIR)/flight_report_qemu.txt
 
-icount: sil-run
+icount: icount-axis icount-flight
+
+icount-axis: sil-axis
 	$(FWTOOL) icount --qemu $(QEMU) --elf $(ARM_DIR)/replay.elf --nm $(CROSS)nm \
 	    --objdump $(CROSS)objdump --cwd $(SIL_DIR) --inputs inputs.txt \
 	    --report $(SIL_DIR)/report_qemu.txt --json $(SIL_DIR)/icount.json
+
+# The production image (newlib's libm), all flight records (a few minutes).
+icount-flight: sil-flight
+	$(FWTOOL) icount --qemu $(QEMU) --elf $(ARM_DIR)/replay.elf --nm $(CROSS)nm \
+	    --objdump $(CROSS)objdump --cwd $(SIL_DIR) --inputs flight_inputs.txt \
+	    --entry qmpc_s32_flight_step --timeout 1200 \
+	    --report $(SIL_DIR)/flight_report_qemu.txt --json $(SIL_DIR)/icount_flight.json
+
+# Host firmware loop: firmware_sim/host/firmware_loop.c (C only: the flight step at 1/dt)
+# flying firmware_sim.quadrotor over pipes (drive_loop.py), compared with
+# firmware_sim.closed_loop.fly and the Python Controller on the same path and seeds.
+loop-build:
+	$(MAKE) -f $(HERE)/Makefile TARGET=host firmware-loop
+
+loop: loop-build
+	$(DRIVER) --loop $(HOST_DIR)/firmware_loop --compare $(LOOP_ARGS)
 
 clean:
 	rm -rf $(BUILD)
@@ -120,9 +187,10 @@ APP_CFLAGS := $(ARM_ARCH) $(OPT_FLAGS) $(WARN_FLAGS) $(SECTION_FLAGS) $(QMPC_INC
 
 .PHONY: lib elf example footprint
 lib: $(QMPC_LIB)
-elf: $(ARM_DIR)/replay.elf
+elf: $(ARM_DIR)/replay.elf $(ARM_DIR)/replay_sil_libm.elf
 example: $(ARM_DIR)/example_controller.o
-footprint: $(ARM_DIR)/footprint.elf $(ARM_DIR)/footprint_baseline.elf $(ARM_DIR)/whole_lib.elf
+footprint: $(ARM_DIR)/footprint.elf $(ARM_DIR)/footprint_baseline.elf $(ARM_DIR)/whole_lib.elf \
+           $(ARM_DIR)/footprint_flight.elf $(ARM_DIR)/footprint_flight_baseline.elf
 
 $(ARM_DIR)/%.o: $(HERE)/%.c $(QMPC_HEADERS) $(wildcard $(HERE)/*.h)
 	@mkdir -p $(@D)
@@ -136,6 +204,16 @@ $(ARM_DIR)/replay.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o $(ARM_DIR)/
                        $(QMPC_LIB) $(HERE)/mps2_an386.ld
 	$(CC) $(LDFLAGS) -Wl,-Map=$(ARM_DIR)/replay.map -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
+# The same replay with the SIL libm (sil_libm.c) instead of newlib's sinf/cosf/atan2f.
+$(ARM_DIR)/sil_libm.o: $(HERE)/sil_libm.c
+	@mkdir -p $(@D)
+	$(CC) $(APP_CFLAGS) -fno-builtin -c $< -o $@
+
+$(ARM_DIR)/replay_sil_libm.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o \
+                                $(ARM_DIR)/replay.o $(ARM_DIR)/sil_libm.o $(QMPC_LIB) \
+                                $(HERE)/mps2_an386.ld
+	$(CC) $(LDFLAGS) -o $@ $(filter %.o %.a,$^) $(LDLIBS)
+
 # Flash/RAM cost of qmpc_f32_axis_solve in an image: footprint.elf minus footprint_baseline.elf.
 $(ARM_DIR)/footprint_baseline.o: $(HERE)/footprint.c $(QMPC_HEADERS)
 	@mkdir -p $(@D)
@@ -145,6 +223,19 @@ FOOTPRINT_LINK = $(CC) $(LDFLAGS) -nostdlib -o $@ $< $(QMPC_LIB) -lm -lc -lgcc
 $(ARM_DIR)/footprint.elf: $(ARM_DIR)/footprint.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
 	$(FOOTPRINT_LINK)
 $(ARM_DIR)/footprint_baseline.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+	$(FOOTPRINT_LINK)
+
+# The same for qmpc_s32_flight_step (+ qmpc_s32_guidance_init).
+$(ARM_DIR)/footprint_flight.o: $(HERE)/footprint.c $(QMPC_HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(APP_CFLAGS) -DFOOTPRINT_FLIGHT -c $< -o $@
+$(ARM_DIR)/footprint_flight_baseline.o: $(HERE)/footprint.c $(QMPC_HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(APP_CFLAGS) -DFOOTPRINT_FLIGHT -DFOOTPRINT_BASELINE -c $< -o $@
+$(ARM_DIR)/footprint_flight.elf: $(ARM_DIR)/footprint_flight.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+	$(FOOTPRINT_LINK)
+$(ARM_DIR)/footprint_flight_baseline.elf: $(ARM_DIR)/footprint_flight_baseline.o $(QMPC_LIB) \
+                                          $(HERE)/mps2_an386.ld
 	$(FOOTPRINT_LINK)
 
 # Every library function kept (no --gc-sections): the stack analysis reads the libm/libc
@@ -163,8 +254,10 @@ CFLAGS := $(OPT_FLAGS) $(WARN_FLAGS)
 QMPC_BUILD_DIR := $(HOST_DIR)/qmpc
 include $(GENERATED)/qmpc.mk
 
-.PHONY: replay
+.PHONY: replay sil-libm firmware-loop
 replay: $(HOST_DIR)/replay
+sil-libm: $(HOST_DIR)/replay_sil_libm $(HOST_DIR)/libsil_libm.so
+firmware-loop: $(HOST_DIR)/firmware_loop
 
 $(HOST_DIR)/%.o: $(HERE)/%.c $(QMPC_HEADERS) $(wildcard $(HERE)/*.h)
 	@mkdir -p $(@D)
@@ -175,6 +268,27 @@ $(HOST_DIR)/platform_host.o: $(REPO)/firmware_sim/host/platform_host.c $(HERE)/r
 	$(CC) $(CFLAGS) -I$(HERE) -c $< -o $@
 
 $(HOST_DIR)/replay: $(HOST_DIR)/replay.o $(HOST_DIR)/platform_host.o $(QMPC_LIB)
+	$(CC) -o $@ $^ -lm
+
+# SIL libm: linked into a replay (its definitions win over libm.so's) and as a shared object
+# for LD_PRELOAD under Python (record_inputs.py), so the cffi extension calls it too.
+$(HOST_DIR)/sil_libm.o: $(HERE)/sil_libm.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -fno-builtin -c $< -o $@
+
+$(HOST_DIR)/replay_sil_libm: $(HOST_DIR)/replay.o $(HOST_DIR)/platform_host.o \
+                             $(HOST_DIR)/sil_libm.o $(QMPC_LIB)
+	$(CC) -o $@ $^ -lm
+
+$(HOST_DIR)/libsil_libm.so: $(HERE)/sil_libm.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -fno-builtin -fPIC -shared $< -o $@
+
+$(HOST_DIR)/firmware_loop.o: $(REPO)/firmware_sim/host/firmware_loop.c $(QMPC_HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(QMPC_INCLUDES) -c $< -o $@
+
+$(HOST_DIR)/firmware_loop: $(HOST_DIR)/firmware_loop.o $(QMPC_LIB)
 	$(CC) -o $@ $^ -lm
 
 else

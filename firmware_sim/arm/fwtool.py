@@ -181,29 +181,47 @@ def cmd_size(args) -> int:
     total = [sum(r[i] for r in rows) for i in range(3)]
     print(f"  {'total':28s} {total[0]:7d} {total[1]:6d} {total[2]:6d}")
     print(f"  flash {total[0] + total[1]} B, static RAM {total[1] + total[2]} B (whole archive)")
+    instances: dict[str, list[int]] = {}
+    for text, data, bss, name in rows:
+        m = re.match(r"^qmpc_([a-z]\d+)_", name)
+        if m:
+            acc = instances.setdefault(m.group(1), [0, 0, 0])
+            for i, v in enumerate((text, data, bss)):
+                acc[i] += v
+    for tag, (text, data, bss) in sorted(instances.items()):
+        print(f"  instance {tag}: text {text} B, data {data} B, bss {bss} B "
+              "(qmpc_status.o is shared)")
     result = {"members": {r[3]: {"text": r[0], "data": r[1], "bss": r[2]} for r in rows},
-              "total": dict(zip(("text", "data", "bss"), total))}
+              "total": dict(zip(("text", "data", "bss"), total)),
+              "instances": {t: dict(zip(("text", "data", "bss"), v))
+                            for t, v in instances.items()},
+              "linked": {}}
     rc = 0
     if args.max_ram is not None and total[1] + total[2] > args.max_ram:
         print(f"FAIL: the library has {total[1] + total[2]} B of static RAM "
               f"(allowed {args.max_ram}): solver code must keep its state in caller structs",
               file=sys.stderr)
         rc = 1
+    linked = list(args.linked)
     if args.footprint and args.baseline:
-        (ft, fd, fb, _), = berkeley(args.size, args.footprint)
-        (bt, bd, bb, _), = berkeley(args.size, args.baseline)
+        linked.insert(0, ["qmpc_f32_axis_solve", args.footprint, args.baseline])
+    for entry, footprint, baseline in linked:
+        (ft, fd, fb, _), = berkeley(args.size, footprint)
+        (bt, bd, bb, _), = berkeley(args.size, baseline)
         dt, dd, db = ft - bt, fd - bd, fb - bb
-        print(f"linked cost of qmpc_f32_axis_solve (--gc-sections, with the libm/libc it pulls):"
+        print(f"linked cost of {entry} (--gc-sections, with the libm/libc it pulls):"
               f" text {dt} B, data {dd} B, bss {db} B -> flash {dt + dd} B, static RAM {dd + db} B")
-        result["linked_solve"] = {"text": dt, "data": dd, "bss": db, "flash": dt + dd,
-                                  "ram": dd + db}
+        cost = {"text": dt, "data": dd, "bss": db, "flash": dt + dd, "ram": dd + db}
+        result["linked"][entry] = cost
+        if entry == "qmpc_f32_axis_solve":
+            result["linked_solve"] = cost
         if dd + db:
             def ram_symbols(elf: str) -> dict[str, str]:
                 return {line.split()[-1]: line for line in
                         run([args.nm, "-S", "--size-sort", elf]).splitlines()
                         if re.search(r"\s[dDbB]\s", line)}
-            base = ram_symbols(args.baseline)
-            extra = [line for name, line in ram_symbols(args.footprint).items() if name not in base]
+            base = ram_symbols(baseline)
+            extra = [line for name, line in ram_symbols(footprint).items() if name not in base]
             print("  static RAM it adds to the image (libc/libm state, e.g. newlib's reentrancy "
                   "struct reached through sqrtf's errno path; see docs/firmware.md):")
             for line in extra:
@@ -271,7 +289,10 @@ def disassemble(objdump: str, elf: str) -> dict[str, Func]:
     for line in run([objdump, "-d", elf]).splitlines():
         m = re.match(r"^([0-9a-f]{8}) <([^>]+)>:$", line)
         if m:
-            cur = Func(m.group(2), int(m.group(1), 16))
+            name, addr = m.group(2), int(m.group(1), 16)
+            if name in funcs:   # file-local functions of the same name (two instances'
+                name = f"{name}@{addr:x}"     # gi_init, ...): keep each under its own key
+            cur = Func(name, addr)
             funcs[cur.name] = cur
             continue
         m = re.match(r"^\s+([0-9a-f]+):\t([0-9a-f ]+?)\s*\t(\S+)\s*(.*)$", line)
@@ -454,6 +475,37 @@ def ulp_distance(a: int, b: int) -> int:
     return abs(ordered(a) - ordered(b))
 
 
+def _axis_fields(prefix: str = "", n: int = 5) -> list[tuple[str, bool]]:
+    """(name, is_float) of one axis result in replay.c's output order."""
+    out = [(f"{prefix}status", False), (f"{prefix}iterations", False)]
+    for part in ("jerk", "position", "velocity", "acceleration"):
+        out += [(f"{prefix}{part}[{i}]", True) for i in range(n)]
+    return out
+
+
+_GUIDANCE_FIELDS = [("s", True), ("progress", True), ("last_pos[0]", True),
+                    ("last_pos[1]", True), ("last_pos[2]", True), ("lap", False),
+                    ("magic", False), ("kind", False), ("segment", False), ("done", False)]
+
+# Output words per record kind (replay.c's header comment), for per-field mismatch reports.
+OUTPUT_FIELDS: dict[str, list[tuple[str, bool]]] = {
+    "axis": _axis_fields(),
+    "flight": ([("status", False), ("guidance_code", False), ("chain_ok", False),
+                ("thrust", True)]
+               + [(f"{n}[{i}]", True) for n in ("body_rates", "jerk", "acc_cmd", "vtp",
+                                                 "nearest") for i in range(3)]
+               + [("cross_track", True), ("progress", True), ("mode", False),
+                  ("command.status", False), ("thrust_clamped", False),
+                  ("rates_clamped", False)]
+               + [f for ax in "xyz" for f in _axis_fields(f"axis_{ax}.")]
+               + [(f"guidance.{n}", fl) for n, fl in _GUIDANCE_FIELDS]),
+}
+
+
+def _as_float(u: int) -> float:
+    return struct.unpack("<f", struct.pack("<I", u))[0]
+
+
 def cmd_compare(args) -> int:
     a = Path(args.a).read_text().splitlines()
     b = Path(args.b).read_text().splitlines()
@@ -462,27 +514,54 @@ def cmd_compare(args) -> int:
         words = len(a[0].split()) - 1 if a else 0
         print(f"bit-exact: {la} == {lb} ({len(a)} records, {words} words each)")
         return 0
-    print(f"MISMATCH: {la} vs {lb}", file=sys.stderr)
+    out = sys.stdout if args.informational else sys.stderr
+    print(f"{'DIFFERENT (informational)' if args.informational else 'MISMATCH'}: {la} vs {lb}",
+          file=out)
     if len(a) != len(b):
-        print(f"  record counts differ: {len(a)} vs {len(b)}", file=sys.stderr)
+        print(f"  record counts differ: {len(a)} vs {len(b)}", file=out)
     diffs, worst = 0, 0
+    per_field: dict[str, list] = {}        # name -> [records, max ulp, max |difference|]
     for i, (x, y) in enumerate(zip(a, b)):
         if x == y:
             continue
         diffs += 1
         tx, ty = x.split(), y.split()
+        fields = OUTPUT_FIELDS.get(tx[0], [])
         for k, (u, v) in enumerate(zip(tx, ty)):
-            if u != v and k >= 3:     # kind, status, iterations are exact fields
+            if u == v or k == 0:
+                continue
+            name, is_float = fields[k - 1] if k - 1 < len(fields) else (f"word {k - 1}",
+                                                                        k >= 3)
+            row = per_field.setdefault(name, [0, 0, 0.0])
+            row[0] += 1
+            if is_float:
                 try:
-                    worst = max(worst, ulp_distance(int(u, 16), int(v, 16)))
+                    ua, ub = int(u, 16), int(v, 16)
                 except ValueError:
-                    pass
+                    continue
+                ulp = ulp_distance(ua, ub)
+                worst = max(worst, ulp)
+                row[1] = max(row[1], ulp)
+                row[2] = max(row[2], abs(_as_float(ua) - _as_float(ub)))
         if diffs <= args.show:
             cols = [k for k, (u, v) in enumerate(zip(tx, ty)) if u != v]
-            print(f"  record {i}: words {cols}\n    {la}: {x}\n    {lb}: {y}", file=sys.stderr)
+            print(f"  record {i}: words {cols}\n    {la}: {x}\n    {lb}: {y}", file=out)
     print(f"  {diffs} of {min(len(a), len(b))} records differ; largest float difference "
-          f"{worst} ulp", file=sys.stderr)
-    return 1
+          f"{worst} ulp", file=out)
+    if per_field:
+        print(f"  {'field':28s} {'records':>7s} {'max ulp':>9s} {'max |diff|':>11s}", file=out)
+        order = {name: i for fields in OUTPUT_FIELDS.values()
+                 for i, (name, _) in enumerate(fields)}
+        ranked = sorted(per_field.items(), key=lambda kv: (order.get(kv[0], 1 << 30), kv[0]))
+        for name, (n, ulp, dmax) in ranked[:args.fields]:
+            print(f"  {name:28s} {n:7d} {ulp:9d} {dmax:11.3g}", file=out)
+        if len(ranked) > args.fields:
+            print(f"  ... {len(ranked) - args.fields} more fields differ", file=out)
+    emit_json(args.json, {"a": la, "b": lb, "records": min(len(a), len(b)), "differ": diffs,
+                          "max_ulp": worst,
+                          "fields": {k: {"records": v[0], "max_ulp": v[1], "max_abs": v[2]}
+                                     for k, v in per_field.items()}})
+    return 0 if args.informational else 1
 
 
 def read_report(path: str) -> list[dict]:
@@ -741,6 +820,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--nm", default="arm-none-eabi-nm")
     p.add_argument("--footprint")
     p.add_argument("--baseline")
+    p.add_argument("--linked", nargs=3, action="append", default=[],
+                   metavar=("ENTRY", "ELF", "BASELINE_ELF"),
+                   help="what ENTRY adds to an image: ELF minus BASELINE_ELF (repeatable)")
     p.add_argument("--max-ram", type=int, default=0,
                    help="fail if the archive has more static RAM (default 0)")
     p.add_argument("--json")
@@ -763,6 +845,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--label-a")
     p.add_argument("--label-b")
     p.add_argument("--show", type=int, default=5)
+    p.add_argument("--fields", type=int, default=16,
+                   help="rows of the per-field table (in output-word order)")
+    p.add_argument("--informational", action="store_true",
+                   help="report the differences but exit 0 (an expected difference)")
+    p.add_argument("--json")
     p.set_defaults(fn=cmd_compare)
 
     p = sub.add_parser("report")

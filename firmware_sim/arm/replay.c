@@ -3,8 +3,12 @@
  * The same source is built twice (firmware_sim/arm/Makefile):
  *   - for the Cortex-M4F (arm-none-eabi-gcc, newlib + rdimon semihosting), run under
  *     qemu-system-arm -M mps2-an386; files are opened on the host through semihosting;
- *   - for the host (gcc, x86-64) with the same -O2 -ffp-contract=off.
- * Both output files must be byte-identical (tests/test_firmware.py).
+ *   - for the host (gcc, x86-64) with the same -O2 -ffp-contract=off;
+ * and once more each with sil_libm.c linked in (replay_sil_libm[.elf]): one sinf/cosf/atan2f
+ * for both. Axis outputs must be byte-identical between the two platforms; flight outputs
+ * are byte-identical when both link the same trigonometric functions, because newlib's and
+ * glibc's differ by an ulp on some arguments (docs/firmware.md, section 4;
+ * tests/test_firmware.py).
  *
  * usage: replay <inputs> <outputs> [<report>]
  *
@@ -15,11 +19,35 @@
  * Report (optional, platform measurements, not part of the comparison): per record
  *   <kind> <index> <status> <iterations> <stack bytes>
  *
- * Record kinds (RECORD_KINDS below):
- *   axis  in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max            (10 floats)
- *         out: status iterations jerk[N] position[N] velocity[N] acceleration[N]
- *              (2 integers, 4N floats) from qmpc_f32_axis_solve()
- *   To add a kind (e.g. the flight step), write a replay_fn and add a row: see HOOK below.
+ * Record kinds (RECORD_KINDS below); (i) marks an integer word, every other word is a float:
+ *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
+ *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
+ *                (2 + 4N words) from qmpc_f32_axis_solve()
+ *   flight  in:  (69 + 3 count words) for qmpc_s32_flight_step(), the smooth float32 instance
+ *             0      chain(i): 0 = start from the guidance state in this record,
+ *                    1 = continue from the state the previous flight record left (firmware)
+ *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
+ *                    amplitude wavelength count(i) closed(i)
+ *            15..40  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
+ *                    attitude_gain cruise_speed speed_floor f_min f_max omega_max
+ *            41..50  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
+ *                    kind(i) segment(i) done(i)
+ *            51..68  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
+ *            69..    POLYLINE points, count x (x y z)
+ *           out: (101 words)
+ *             0..2   status(i) (return value) guidance_code(i) chain_ok(i)
+ *             3..12  thrust body_rates[3] jerk[3] acc_cmd[3]
+ *            13..24  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
+ *                    thrust_clamped(i) rates_clamped(i)
+ *            25..90  axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
+ *                    acceleration[N]
+ *            91..100 guidance state after the step (same 10 words as in the input)
+ *           chain_ok is 1 when the state the replay used (carried, for chain = 1) equals the
+ *           recorded one bit for bit; a 0 is also reported on stderr (exit status stays 0,
+ *           the comparison of the output files decides).
+ *           The command struct starts zeroed, as the Python binding's (cffi) does, because
+ *           the flight step leaves vtp/axis untouched on invalid input.
+ *   To add a kind, write a replay_fn and add a row to RECORD_KINDS.
  *
  * Exit status: 0 on success, 1 on I/O or format errors (message on stderr).
  */
@@ -31,8 +59,10 @@
 #include "qmpc.h"
 #include "replay_platform.h"
 
-#define MAX_WORDS 256          /* per record, inputs and outputs */
-#define MAX_LINE 4096
+#define MAX_WORDS 512          /* per record, inputs and outputs */
+#define MAX_LINE 8192
+#define FLIGHT_N_FIXED 69      /* flight input words before the polyline points */
+#define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
 
 typedef union {
     float f;
@@ -46,11 +76,13 @@ typedef struct {
     uint32_t stack_bytes;
 } replay_probe_t;
 
-typedef int (*replay_fn)(const word_t *in, word_t *out, int *n_out, replay_probe_t *probe);
+typedef int (*replay_fn)(const word_t *in, int n_in, word_t *out, int *n_out,
+                         replay_probe_t *probe);
 
 typedef struct {
     const char *name;
-    int n_in;                  /* words expected after the kind */
+    int n_in;                  /* words expected after the kind (the minimum if variable) */
+    int variable;              /* non-zero: the replay_fn checks the exact length itself */
     replay_fn fn;
 } replay_kind_t;
 
@@ -67,7 +99,8 @@ static void put_int(word_t *out, int *n, int v)
 }
 
 /* ---- axis: one qmpc_f32_axis_solve ------------------------------------------------------ */
-static int replay_axis(const word_t *in, word_t *out, int *n_out, replay_probe_t *probe)
+static int replay_axis(const word_t *in, int n_in, word_t *out, int *n_out,
+                       replay_probe_t *probe)
 {
     float state[3];
     float target;
@@ -76,6 +109,7 @@ static int replay_axis(const word_t *in, word_t *out, int *n_out, replay_probe_t
     qmpc_status_t status = QMPC_INVALID_INPUT;
     int k;
 
+    (void)n_in;
     state[0] = in[0].f;
     state[1] = in[1].f;
     state[2] = in[2].f;
@@ -106,22 +140,185 @@ static int replay_axis(const word_t *in, word_t *out, int *n_out, replay_probe_t
     return 0;
 }
 
-/* ---- HOOK: flight step ------------------------------------------------------------------
- * When generated/qmpc_f32_flight.{c,h} exist (guidance + 3 axis solves + thrust/body-rate
- * map), add its replay here:
- *   1. write `static int replay_flight(const word_t *in, word_t *out, int *n_out,
- *      replay_probe_t *probe)` that unpacks the flight step's input struct(s) from in[],
- *      calls it inside REPLAY_MEASURE(...), and appends every output field with
- *      put_float/put_int (fixed order, documented in the header comment above);
- *   2. add {"flight", <number of input words>, replay_flight} to RECORD_KINDS;
- *   3. emit "flight ..." records from firmware_sim/host/record_inputs.py.
- * qmpc.mk / CMakeLists.txt already compile every generated qmpc_f32_*.c, so no build
- * change is needed; raise MAX_WORDS if a record needs more than 256 words.
- * -------------------------------------------------------------------------------------- */
+/* ---- flight: one qmpc_s32_flight_step (guidance + 3 axis solves + thrust/body rates) ----
+ * The smooth float32 instance (s32) is the flight default (quadmpc.Controller). The guidance
+ * state is carried from record to record exactly as the firmware keeps it between control
+ * periods; the recorded state is used only to start a sequence (chain = 0) and, for
+ * chain = 1, to check the carried one (chain_ok). */
+static qmpc_s32_guidance_t flight_carried;
+static int flight_have_carried = 0;
+static long flight_chain_mismatches = 0;
+static qmpc_s32_real flight_points[FLIGHT_MAX_POINTS][3];
+
+static void get_guidance(const word_t *w, qmpc_s32_guidance_t *g)
+{
+    memset(g, 0, sizeof *g);
+    g->s = w[0].f;
+    g->progress = w[1].f;
+    g->last_pos[0] = w[2].f;
+    g->last_pos[1] = w[3].f;
+    g->last_pos[2] = w[4].f;
+    g->lap = (long)(int32_t)w[5].u;
+    g->magic = (long)(int32_t)w[6].u;
+    g->kind = (int)(int32_t)w[7].u;
+    g->segment = (int)(int32_t)w[8].u;
+    g->done = (int)(int32_t)w[9].u;
+}
+
+static void put_guidance(word_t *out, int *n, const qmpc_s32_guidance_t *g)
+{
+    put_float(out, n, g->s);
+    put_float(out, n, g->progress);
+    put_float(out, n, g->last_pos[0]);
+    put_float(out, n, g->last_pos[1]);
+    put_float(out, n, g->last_pos[2]);
+    put_int(out, n, (int)g->lap);
+    put_int(out, n, (int)g->magic);
+    put_int(out, n, g->kind);
+    put_int(out, n, g->segment);
+    put_int(out, n, g->done);
+}
+
+/* Bit-for-bit equality of the 10 recorded words (struct padding is not compared). */
+static int guidance_equal(const qmpc_s32_guidance_t *a, const qmpc_s32_guidance_t *b)
+{
+    word_t wa[10], wb[10];
+    int na = 0, nb = 0, k;
+    put_guidance(wa, &na, a);
+    put_guidance(wb, &nb, b);
+    for (k = 0; k < 10; ++k) {
+        if (wa[k].u != wb[k].u) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void put_axis_result(word_t *out, int *n, const qmpc_s32_axis_result_t *r)
+{
+    int k;
+    put_int(out, n, (int)r->status);
+    put_int(out, n, r->iterations);
+    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->jerk[k]);
+    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->position[k]);
+    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->velocity[k]);
+    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->acceleration[k]);
+}
+
+static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
+                         replay_probe_t *probe)
+{
+    qmpc_s32_path_t path;
+    qmpc_s32_flight_config_t cfg;
+    qmpc_s32_guidance_t recorded, guidance;
+    qmpc_s32_flight_state_t st;
+    qmpc_s32_flight_command_t cmd;
+    qmpc_status_t status = QMPC_INVALID_INPUT;
+    const uint32_t chain = in[0].u;
+    int count, k, i, chain_ok = 1;
+
+    count = (int)(int32_t)in[13].u;
+    if (count < 0 || count > FLIGHT_MAX_POINTS || n_in != FLIGHT_N_FIXED + 3 * count) {
+        fprintf(stderr, "replay: flight: count %d needs %d words, got %d\n", count,
+                FLIGHT_N_FIXED + 3 * count, n_in);
+        return -1;
+    }
+    if (chain > 1u || (chain == 1u && !flight_have_carried)) {
+        fprintf(stderr, "replay: flight: chain %lu without a previous flight record\n",
+                (unsigned long)chain);
+        return -1;
+    }
+    memset(&path, 0, sizeof path);
+    path.kind = (int)(int32_t)in[1].u;
+    for (k = 0; k < 3; ++k) {
+        path.origin[k] = in[2 + k].f;
+        path.direction[k] = in[5 + k].f;
+    }
+    path.length = in[8].f;
+    path.radius = in[9].f;
+    path.clockwise = (int)(int32_t)in[10].u;
+    path.amplitude = in[11].f;
+    path.wavelength = in[12].f;
+    path.count = count;
+    path.closed = (int)(int32_t)in[14].u;
+    for (i = 0; i < count; ++i) {
+        for (k = 0; k < 3; ++k) {
+            flight_points[i][k] = in[FLIGHT_N_FIXED + 3 * i + k].f;
+        }
+    }
+    path.points = count > 0 ? (const qmpc_s32_real(*)[3])flight_points : 0;
+
+    memset(&cfg, 0, sizeof cfg);
+    for (k = 0; k < 3; ++k) {
+        const word_t *a = &in[15 + 6 * k];
+        cfg.axis[k].p_min = a[0].f;
+        cfg.axis[k].p_max = a[1].f;
+        cfg.axis[k].v_max = a[2].f;
+        cfg.axis[k].a_min = a[3].f;
+        cfg.axis[k].a_max = a[4].f;
+        cfg.axis[k].j_max = a[5].f;
+    }
+    cfg.g = in[33].f;
+    cfg.lookahead = in[34].f;
+    cfg.attitude_gain = in[35].f;
+    cfg.cruise_speed = in[36].f;
+    cfg.speed_floor = in[37].f;
+    cfg.f_min = in[38].f;
+    cfg.f_max = in[39].f;
+    cfg.omega_max = in[40].f;
+
+    get_guidance(&in[41], &recorded);
+    for (k = 0; k < 3; ++k) {
+        st.p[k] = in[51 + k].f;
+        st.v[k] = in[54 + k].f;
+        st.a[k] = in[57 + k].f;
+        for (i = 0; i < 3; ++i) {
+            st.R[k][i] = in[60 + 3 * k + i].f;
+        }
+    }
+
+    if (chain == 1u) {
+        guidance = flight_carried;                 /* what the firmware holds */
+        chain_ok = guidance_equal(&guidance, &recorded);
+        if (!chain_ok) {
+            flight_chain_mismatches += 1;
+        }
+    } else {
+        guidance = recorded;
+    }
+    memset(&cmd, 0, sizeof cmd);
+
+    REPLAY_MEASURE(status = qmpc_s32_flight_step(&guidance, &path, &cfg, &st, &cmd),
+                   &probe->stack_bytes);
+
+    flight_carried = guidance;
+    flight_have_carried = 1;
+    probe->status = (int)status;
+    probe->iterations = cmd.axis[0].iterations + cmd.axis[1].iterations + cmd.axis[2].iterations;
+
+    put_int(out, n_out, (int)status);
+    put_int(out, n_out, cmd.guidance_code);
+    put_int(out, n_out, chain_ok);
+    put_float(out, n_out, cmd.thrust);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.body_rates[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.jerk[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.acc_cmd[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.vtp.vtp[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.vtp.nearest[k]);
+    put_float(out, n_out, cmd.vtp.cross_track);
+    put_float(out, n_out, cmd.vtp.progress);
+    put_int(out, n_out, cmd.vtp.mode);
+    put_int(out, n_out, (int)cmd.status);
+    put_int(out, n_out, cmd.thrust_clamped);
+    put_int(out, n_out, cmd.rates_clamped);
+    for (k = 0; k < 3; ++k) put_axis_result(out, n_out, &cmd.axis[k]);
+    put_guidance(out, n_out, &guidance);
+    return 0;
+}
 
 static const replay_kind_t RECORD_KINDS[] = {
-    {"axis", 10, replay_axis},
-    /* {"flight", QMPC_REPLAY_FLIGHT_N_IN, replay_flight},   <- HOOK: flight step */
+    {"axis", 10, 0, replay_axis},
+    {"flight", FLIGHT_N_FIXED, 1, replay_flight},
 };
 
 #define N_KINDS ((int)(sizeof RECORD_KINDS / sizeof RECORD_KINDS[0]))
@@ -217,14 +414,14 @@ int main(int argc, char **argv)
             break;
         }
         n_in = parse_words(in_words, MAX_WORDS + 1);   /* continues strtok after the kind */
-        if (n_in != kind->n_in) {
-            fprintf(stderr, "replay: %s:%ld: '%s' needs %d hex words, got %d\n", argv[1], lineno,
-                    kind->name, kind->n_in, n_in);
+        if (n_in < 0 || (kind->variable ? n_in < kind->n_in : n_in != kind->n_in)) {
+            fprintf(stderr, "replay: %s:%ld: '%s' needs %s%d hex words, got %d\n", argv[1],
+                    lineno, kind->name, kind->variable ? "at least " : "", kind->n_in, n_in);
             rc = 1;
             break;
         }
         memset(&probe, 0, sizeof probe);
-        if (kind->fn(in_words, out_words, &n_out, &probe) != 0) {
+        if (kind->fn(in_words, n_in, out_words, &n_out, &probe) != 0) {
             fprintf(stderr, "replay: %s:%ld: '%s' failed\n", argv[1], lineno, kind->name);
             rc = 1;
             break;
@@ -254,6 +451,10 @@ int main(int argc, char **argv)
     }
     if (rc == 0) {
         printf("replay: %ld records\n", index);
+    }
+    if (flight_chain_mismatches != 0) {
+        fprintf(stderr, "replay: %ld flight records: the carried guidance state differs from "
+                "the recorded one (chain_ok = 0)\n", flight_chain_mismatches);
     }
     return rc;
 }
