@@ -1,17 +1,24 @@
 """Benchmark smoke test and deterministic instruction-count bounds (no wall-clock asserts).
 
-Instruction-count bounds (valgrind --tool=callgrind, instructions executed inside
-qmpc_<tag>_axis_solve, on bench.callgrind_problems(): 256 problems spread evenly over
-problem_set.generate(100_000, seed=0)), measured with gcc 12.2 -O2 -std=c99 -ffp-contract=off
-on x86-64 with the generated solver of 2026-12:
+Instruction-count bounds (valgrind --tool=callgrind), measured with gcc 12.2 -O2 -std=c99
+-ffp-contract=off on x86-64 with the generated code of 2026-12-14 06:19:
 
-    instance   mean / solve   max / solve
-    f64           66,015        158,723
-    f32           64,935        174,675
+* per axis solve: instructions inside qmpc_<tag>_axis_solve on bench.callgrind_problems()
+  (256 problems spread evenly over problem_set.generate(10_000, seed=0));
+* per flight step: instructions inside qmpc_<tag>_flight_step (via the harness's tail-call
+  wrapper, +1 per step) replaying the report flights (variant 0, seed 0) of the four path
+  kinds: the exact mean per step overall and per kind, and the maximum over the measured steps
+  (the 20 with the most solver iterations and every 10th).
+
+    axis solve   mean / solve   max / solve        flight step  mean / step   sine mean   max
+    f64            26,838         98,356           s32            40,076       58,508     77,262
+    f32            25,546        102,179           s64            45,770       75,872     94,329
+    s64            15,559         58,633
+    s32            14,926         57,658
 
 The asserted bounds are ~1.5x those: a regression guard, not a performance claim. If the
 solver gets faster, tighten them; if a deliberate change makes it slower, re-measure
-(python -c "from quadmpc import bench; ...callgrind_counts...") and update both tables.
+(``python -m quadmpc.bench --out DIR --quick``, section "Instructions") and update both tables.
 """
 from __future__ import annotations
 
@@ -24,11 +31,20 @@ import pytest
 
 from quadmpc import bench, problem_set
 from quadmpc._native import lib
+from quadmpc.axis import AxisMPC
+from quadmpc.limits import AxisLimits
 
 #: upper bounds on instructions per axis solve (see the module docstring)
 INSTR_BOUNDS = {
-    "f64": {"mean": 99_000, "max": 238_000},
-    "f32": {"mean": 97_000, "max": 262_000},
+    "f64": {"mean": 40_000, "max": 148_000},
+    "f32": {"mean": 38_000, "max": 153_000},
+    "s64": {"mean": 23_000, "max": 88_000},
+    "s32": {"mean": 22_000, "max": 86_000},
+}
+#: upper bounds on instructions per flight step (see the module docstring)
+FLIGHT_INSTR_BOUNDS = {
+    "s32": {"mean": 60_000, "sine_mean": 88_000, "max": 116_000},
+    "s64": {"mean": 69_000, "sine_mean": 114_000, "max": 141_000},
 }
 
 needs_valgrind = pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind not installed")
@@ -51,9 +67,22 @@ def test_problem_set_deterministic_and_exact_count():
     assert set(a.source_counts()) == set(problem_set.SOURCE_NAMES)
     assert all(v > 0 for v in a.source_counts().values())
     assert np.all(np.isfinite(a.state)) and np.all(np.isfinite(a.target))
-    # flights use the open vehicle limits, so limit id == axis there
-    flight = a.source < 3
-    assert np.array_equal(a.limit_id[flight], a.axis[flight])
+    flight = a.source < problem_set.N_FLIGHT_SOURCES
+    assert flight.sum() == round(0.6 * 3001)
+    # flight problems carry their own per-step box, random ones a limit-table box
+    assert np.all(a.limit_id[flight] == -1) and np.all(a.flight[flight] >= 0)
+    assert np.all(a.limit_id[~flight] >= 0) and np.all(a.flight[~flight] == -1)
+    rows = np.array([l.as_tuple() for l in a.limit_table])
+    assert np.array_equal(a.limits[~flight], rows[a.limit_id[~flight]])
+    # step-major x, y, z; the flight vehicle's boxes with a direction-scaled v_max
+    box = np.array([l.as_tuple() for l in problem_set.flight_vehicle().axis_limits()])
+    ax = a.axis[flight]
+    lim = a.limits[flight]
+    assert np.array_equal(ax[:6], [0, 1, 2, 0, 1, 2])
+    assert np.all(lim[:, 2] <= box[ax, 2] * (1 + 1e-6))
+    assert np.all(lim[:, 2] >= 0.1 * box[ax, 2] * (1 - 1e-6))
+    assert np.allclose(lim[:, [3, 4, 5]], box[ax][:, [3, 4, 5]], rtol=1e-6)
+    assert a.flights[0]["variant"] == 0 and a.flights[0]["kind"] == "line"
     c = problem_set.generate(3001, seed=8)
     assert not np.array_equal(a.records(), c.records())
 
@@ -68,6 +97,24 @@ def test_problem_set_binary_roundtrip(tmp_path):
     assert np.array_equal(back, ps.records())       # +-inf position limits survive
 
 
+def test_recorded_flight_problems_reproduce_the_flight_bit_for_bit():
+    """The recorded (state, VTP, step limits) are exactly the problems the float32 flight
+    step solved: re-solving them with its instance gives its plans bit for bit."""
+    spec = problem_set.flight_spec("sine", 1, seed=0)       # wind and sensor noise
+    assert spec.wind is not None and spec.noise is not None
+    rec = problem_set.record_flight(spec, duration=8.0)
+    assert rec.steps == 100
+    states, targets, limits, axis, step = rec.axis_problems()
+    mpc = AxisMPC(rec.precision, rec.cost)
+    scaled = 0
+    for i in range(len(targets)):
+        sol = mpc.solve(*states[i], targets[i], AxisLimits(*limits[i]))
+        assert int(sol.status) == rec.axis_status[step[i], axis[i]], i
+        assert np.array_equal(sol.jerk, rec.axis_jerk[step[i], axis[i]]), i
+        scaled += limits[i, 2] < rec.config["axis_limits"][axis[i]][2]
+    assert scaled > len(targets) // 2                          # the scaling is really in there
+
+
 # ------------------------------------------------------------------ quick run
 @needs_gcc
 def test_quick_run_outputs(quick_run):
@@ -77,11 +124,12 @@ def test_quick_run_outputs(quick_run):
     on_disk = json.loads((out / "bench.json").read_text())
     assert on_disk["problems"]["count"] == 1500
     assert on_disk["machine"]["cpu_model"]
-    assert on_disk["flight_step"] is None
+    assert on_disk["flight_step"] is not None
     md = (out / "bench.md").read_text()
-    assert "| solver |" in md and "quadmpc C float64" in md
+    assert "| solver |" in md and "quadmpc C f64" in md and "C flight step s32" in md
+    assert "Controller.step" in md and "-O3" in md
 
-    for tag in ("f64", "f32"):
+    for tag in bench.INSTANCES:
         c = res["c"][tag]
         assert sum(c["status_counts"].values()) == 1500
         assert c["status_counts"]["invalid_input"] == 0
@@ -89,20 +137,48 @@ def test_quick_run_outputs(quick_run):
         assert 0 < s["median_us"] <= s["p99_us"] <= s["max_us"]
         assert c["batch"]["mean_us"] > 0
         assert sum(c["iterations"]["histogram"]) == 1500
+        for opt in bench.OPT_LEVELS:
+            assert res["compiler_flags"]["axis"][tag][opt]["median_us"] > 0
+            # -O3 must not change a single bit of the answers (no fast-math, no contraction)
+            assert res["compiler_flags"]["answers_identical_to_default"][opt][tag]
     assert res["python_api"]["solve_per_call"]["median_us"] > 0
     assert res["python_api"]["solve_batch"]["solves_per_s"] > 0
     assert res["throughput"]["workers_2"]["solves_per_s"] > 0
 
 
 @needs_gcc
+def test_quick_run_flight_step(quick_run):
+    _, res = quick_run
+    fs = res["flight_step"]
+    kinds = {d["kind"] for d in fs["dataset"]}
+    assert kinds == set(problem_set.FLIGHT_STEP_KINDS)
+    assert fs["steps"] == sum(d["steps"] for d in fs["dataset"]) > 0
+    rp = fs["replay"]
+    # the C replay of the recorded inputs reproduces the Python flight exactly
+    assert rp["s32_steps_identical_to_python_flight"] == fs["steps"]
+    for opt in bench.OPT_LEVELS:
+        for tag in bench.FLIGHT_INSTANCES:
+            e = fs["c"][opt][tag]
+            assert e["path_errors"] == 0
+            assert e["all"]["n"] == fs["steps"]
+            assert 0 < e["all"]["median_us"] <= e["all"]["max_us"]
+            assert set(e["by_kind"]) == kinds
+            assert "invalid_input" not in e["status_counts"]
+            assert rp["opt_levels_identical_outputs"][opt][tag]
+    py = fs["python_controller_step"]["s32"]
+    assert py["all"]["n"] == fs["steps"] and py["all"]["median_us"] > 0
+    assert py["jerk_identical_to_recording"] == fs["steps"]
+
+
+@needs_gcc
 def test_quick_run_worst_iterations_within_cap(quick_run):
     _, res = quick_run
-    assert res["c"]["f64"]["max_iter_cap"] == lib.qmpc_f64_max_iter
-    assert res["c"]["f32"]["max_iter_cap"] == lib.qmpc_f32_max_iter
-    assert res["c"]["f64"]["iterations"]["max"] <= lib.qmpc_f64_max_iter
-    assert res["c"]["f32"]["iterations"]["max"] <= lib.qmpc_f32_max_iter
-    for w in res["c"]["f64"]["iterations"]["worst"]:
-        assert 0 <= w["index"] < 1500 and w["iterations"] <= lib.qmpc_f64_max_iter
+    for tag in bench.INSTANCES:
+        cap = getattr(lib, f"qmpc_{tag}_max_iter")
+        assert res["c"][tag]["max_iter_cap"] == cap
+        assert res["c"][tag]["iterations"]["max"] <= cap
+        for w in res["c"][tag]["iterations"]["worst"]:
+            assert 0 <= w["index"] < 1500 and w["iterations"] <= cap
 
 
 @needs_gcc
@@ -112,15 +188,19 @@ def test_quick_run_agreement_sane(quick_run):
     # the Python binding and the C harness run the same code on the same problems
     assert ag["python_batch_vs_c_f64_status_differs"] == 0
     assert ag["python_batch_vs_c_f64_max_abs_jerk_diff"] <= 1e-9
+    assert ag["python_solve_vs_c_f64_status_differs"] == 0
+    assert ag["python_solve_vs_c_f64_max_abs_jerk_diff"] <= 1e-9
     # our own float64 answers: feasible after exact forward simulation when solved
     assert ag["c_f64"]["ours_max_violation_on_solved"] <= 1e-6
-    f32 = ag["c_f32"]
-    assert f32["solver_ok_on_ours_solved"] >= 0.95 * f32["ours_solved"]
-    assert math.isfinite(f32["max_violation"]) and f32["max_violation"] < 1e-2
+    assert ag["c_s64"]["ours_max_violation_on_solved"] <= 1e-6
+    for tag in ("f32", "s32"):
+        a = ag[f"c_{tag}"]
+        assert a["solver_ok_on_ours_solved"] >= 0.95 * a["ours_solved"]
+        assert math.isfinite(a["max_violation"]) and a["max_violation"] < 1e-2
 
     refs = res["references"]
-    for key in ("cvxopt_jerk", "cvxopt_statespace", "osqp_tight", "osqp_default", "daqp_jerk",
-                "daqp_position"):
+    for key in ("cvxopt_jerk", "cvxopt_statespace", "cvxopt_jerk_smooth", "osqp_tight",
+                "osqp_default", "daqp_jerk", "daqp_position"):
         r = refs[key]
         assert "error" not in r, r.get("error")
         assert r["n"] == r["time"]["n"] > 0
@@ -129,9 +209,10 @@ def test_quick_run_agreement_sane(quick_run):
         if a["solver_ok_on_ours_solved"]:
             for f in ("max_violation", "rel_cost_diff_median", "rel_cost_diff_max"):
                 assert a[f] is not None and math.isfinite(a[f]), (key, f)
+    assert refs["cvxopt_jerk_smooth"]["compared_with"] == "s64"
     # robust references must never beat ours: lower cost while feasible, or a feasible point
     # where ours reports infeasible
-    for key in ("cvxopt_statespace", "daqp_jerk"):
+    for key in ("cvxopt_statespace", "cvxopt_jerk_smooth", "daqp_jerk"):
         a = refs[key]["agreement"]
         assert a["solver_ok_on_ours_solved"] >= 0.9 * a["ours_solved"], key
         assert a["n_solver_better"] == 0, key
@@ -143,15 +224,36 @@ def test_quick_run_agreement_sane(quick_run):
 # ------------------------------------------------------------------ instruction counts
 @needs_gcc
 @needs_valgrind
-def test_callgrind_instruction_bounds(tmp_path):
-    exe = bench.build_harness(tmp_path / "build")
-    cg = bench.callgrind_counts(exe, tmp_path / "cg")
+def test_callgrind_axis_instruction_bounds(quick_run):
+    _, res = quick_run
+    cg = res["callgrind"]
     assert cg["available"] and cg["problems"] == bench.CALLGRIND_SUBSET
-    assert cg["flight_step"] is None            # hook for the flight step, not measured yet
-    for tag, cap in (("f64", lib.qmpc_f64_max_iter), ("f32", lib.qmpc_f32_max_iter)):
+    for tag in bench.INSTANCES:
+        cap = getattr(lib, f"qmpc_{tag}_max_iter")
         e = cg[tag]
         assert e["per_call_sum_matches_total"], tag
         assert e["iterations_max"] <= cap, tag
         assert 0 < e["per_solve_min"] <= e["per_solve_mean"] <= e["per_solve_max"]
         assert e["per_solve_mean"] <= INSTR_BOUNDS[tag]["mean"], (tag, e["per_solve_mean"])
         assert e["per_solve_max"] <= INSTR_BOUNDS[tag]["max"], (tag, e["per_solve_max"])
+
+
+@needs_gcc
+@needs_valgrind
+def test_callgrind_flight_step_instruction_bounds(quick_run):
+    _, res = quick_run
+    cgf = res["callgrind"]["flight_step"]
+    assert cgf is not None and cgf["available"]
+    assert res["flight_step"]["callgrind"] == cgf
+    assert {f["kind"] for f in cgf["flights"]} == set(problem_set.FLIGHT_STEP_KINDS)
+    assert all(f["variant"] == 0 and f["seed"] == bench.CALLGRIND_SEED for f in cgf["flights"])
+    for tag in bench.FLIGHT_INSTANCES:
+        e = cgf[tag]
+        bound = FLIGHT_INSTR_BOUNDS[tag]
+        assert e["steps"] == sum(f["steps"] for f in cgf["flights"])
+        assert 0 < e["sampled_even_median"] <= e["sampled_max"]
+        assert e["per_step_mean"] <= bound["mean"], (tag, e["per_step_mean"])
+        assert e["by_kind"]["sine"]["per_step_mean"] <= bound["sine_mean"], (tag, e["by_kind"])
+        assert e["sampled_max"] <= bound["max"], (tag, e["sampled_max"])
+        # a flight step is more than three axis solves' fixed cost: guidance + map + 3 solves
+        assert e["per_step_mean"] > 3 * res["callgrind"][tag]["per_solve_min"]

@@ -1,18 +1,20 @@
 /* bench_axis: timing / instruction-count harness for the generated per-axis solvers.
  *
- * Build (both instances, float64 and float32, are in generated/):
+ * Build (all four instances are in generated/: f64, f32 = the report's cost in double / float;
+ * s64, s32 = "smooth", plus the flight jerk weight):
  *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated generated/\*.c firmware_sim/c/bench_axis.c -lm
  *
  * Usage:
- *   bench_axis PROBLEMS.bin [--precision f64|f32|both] [--mode time|count] [--reps R]
+ *   bench_axis PROBLEMS.bin [--instances LIST] [--mode time|count] [--reps R]
  *              [--batch-reps B] [--warmup W] [--worst K] [--timings FILE] [--solutions FILE]
+ *   LIST: comma-separated subset of f64,f32,s64,s32 (default: all four, in that order).
  *
  * PROBLEMS.bin is written by quadmpc.problem_set.write_binary (little-endian):
  *   8 bytes magic "QMPCPRB1", uint32 M, uint32 F (= 10), then M records of F float64:
  *   p0, v0, a0, target, p_min, p_max, v_max, a_min, a_max, j_max  (+-inf allowed for p_min/p_max).
- * The float32 instance gets every field cast to float.
+ * The float32 instances (f32, s32) get every field cast to float.
  *
- * --mode time (default), per precision:
+ * --mode time (default), per instance:
  *   1. warm-up: W passes over all problems (records status, iterations, jerk of the last pass);
  *   2. single-solve timing: R passes; each solve is bracketed by its own pair of
  *      clock_gettime(CLOCK_MONOTONIC) calls (the pair's cost is measured and reported as
@@ -24,10 +26,10 @@
  * --mode count: one pass of plain solves, no clock reads (for valgrind --tool=callgrind with
  *   --toggle-collect=qmpc_<tag>_axis_solve: instructions / M = instructions per solve).
  *
- * --timings FILE  (time mode) binary, per selected precision in the order f64, f32:
+ * --timings FILE  (time mode) binary, per selected instance in the order given by --instances:
  *   M float64 single-shot latencies of pass 1 [ns], then M float64 per-problem minima over
  *   the R passes [ns].
- * --solutions FILE  binary, per selected precision in the order f64, f32:
+ * --solutions FILE  binary, per selected instance in the order given by --instances:
  *   M*N float64 jerk (row-major, float32 widened), M int32 status, M int32 iterations.
  */
 #define _POSIX_C_SOURCE 199309L
@@ -42,13 +44,17 @@
 
 #define NFIELDS 10
 #define NSTATUS 4
-#if QMPC_F64_N != QMPC_F32_N
-#error "both instances must share the horizon"
+#if QMPC_F64_N != QMPC_F32_N || QMPC_F64_N != QMPC_S64_N || QMPC_F64_N != QMPC_S32_N
+#error "all instances must share the horizon"
 #endif
 #define HORIZON QMPC_F64_N
 
+#define NINST 4
+static const char *const g_tags[NINST] = {"f64", "f32", "s64", "s32"};
+
 typedef struct {
-    int precision_f64, precision_f32;
+    int order[NINST];   /* selected instances (indices into g_tags), in output order */
+    int n_inst;
     int count_mode;
     int reps, batch_reps, warmup, worst;
     const char *timings_path, *solutions_path;
@@ -131,7 +137,7 @@ static void timer_overhead(double *median_ns, double *min_ns, double *resolution
     *resolution_ns = (double)res.tv_sec * 1e9 + (double)res.tv_nsec;
 }
 
-/* Per-precision results collected for the report. */
+/* Per-instance results collected for the report. */
 typedef struct {
     double *single_ns;    /* M: pass-1 latencies */
     double *min_ns;       /* M: per-problem minimum over passes */
@@ -240,6 +246,18 @@ static void run_alloc(run_t *r, int m, int reps)
 
 DEFINE_RUNNER(f64, qmpc_f64_real)
 DEFINE_RUNNER(f32, qmpc_f32_real)
+DEFINE_RUNNER(s64, qmpc_s64_real)
+DEFINE_RUNNER(s32, qmpc_s32_real)
+
+static void run_instance(int which, const options_t *o, run_t *r)
+{
+    switch (which) {
+    case 0: run_f64(o, r); break;
+    case 1: run_f32(o, r); break;
+    case 2: run_s64(o, r); break;
+    default: run_s32(o, r); break;
+    }
+}
 
 static void print_precision(const char *tag, const char *real, int max_iter, const options_t *o,
                             const run_t *r, int trailing_comma)
@@ -331,17 +349,11 @@ static void print_precision(const char *tag, const char *real, int max_iter, con
     free(order);
 }
 
-static void write_binaries(const options_t *o, const run_t *r64, const run_t *r32)
+static void write_binaries(const options_t *o, const run_t *runs)
 {
     const int m = g_m;
-    const run_t *runs[2];
-    int nr = 0, j;
-    if (o->precision_f64) {
-        runs[nr++] = r64;
-    }
-    if (o->precision_f32) {
-        runs[nr++] = r32;
-    }
+    const int nr = o->n_inst;
+    int j;
     if (o->timings_path && !o->count_mode) {
         FILE *f = fopen(o->timings_path, "wb");
         if (!f) {
@@ -349,8 +361,8 @@ static void write_binaries(const options_t *o, const run_t *r64, const run_t *r3
             exit(2);
         }
         for (j = 0; j < nr; ++j) {
-            fwrite(runs[j]->single_ns, sizeof(double), (size_t)m, f);
-            fwrite(runs[j]->min_ns, sizeof(double), (size_t)m, f);
+            fwrite(runs[j].single_ns, sizeof(double), (size_t)m, f);
+            fwrite(runs[j].min_ns, sizeof(double), (size_t)m, f);
         }
         fclose(f);
     }
@@ -362,13 +374,13 @@ static void write_binaries(const options_t *o, const run_t *r64, const run_t *r3
         }
         for (j = 0; j < nr; ++j) {
             int i;
-            fwrite(runs[j]->jerk, sizeof(double), (size_t)m * HORIZON, f);
+            fwrite(runs[j].jerk, sizeof(double), (size_t)m * HORIZON, f);
             for (i = 0; i < m; ++i) {
-                const int32_t s = (int32_t)runs[j]->status[i];
+                const int32_t s = (int32_t)runs[j].status[i];
                 fwrite(&s, sizeof s, 1, f);
             }
             for (i = 0; i < m; ++i) {
-                const int32_t s = (int32_t)runs[j]->iters[i];
+                const int32_t s = (int32_t)runs[j].iters[i];
                 fwrite(&s, sizeof s, 1, f);
             }
         }
@@ -412,17 +424,51 @@ static int parse_int(const char *s, const char *flag)
     return (int)v;
 }
 
+static int parse_instances(const char *list, options_t *o)
+{
+    const char *p = list;
+    o->n_inst = 0;
+    while (*p) {
+        const char *end = strchr(p, ',');
+        const size_t len = end ? (size_t)(end - p) : strlen(p);
+        int k, found = -1;
+        for (k = 0; k < NINST; ++k) {
+            if (strlen(g_tags[k]) == len && strncmp(p, g_tags[k], len) == 0) {
+                found = k;
+            }
+        }
+        if (found < 0 || o->n_inst >= NINST) {
+            return 0;
+        }
+        for (k = 0; k < o->n_inst; ++k) {
+            if (o->order[k] == found) {
+                return 0;
+            }
+        }
+        o->order[o->n_inst++] = found;
+        p += len;
+        if (*p == ',') {
+            ++p;
+        }
+    }
+    return o->n_inst > 0;
+}
+
 int main(int argc, char **argv)
 {
+    static const char *const reals[NINST] = {"double", "float", "double", "float"};
     options_t o;
-    run_t r64, r32;
+    run_t runs[NINST];
     const char *path = 0;
     double ov_med = 0.0, ov_min = 0.0, ov_res = 0.0;
-    int i;
+    int i, caps[NINST];
+    caps[0] = qmpc_f64_max_iter;
+    caps[1] = qmpc_f32_max_iter;
+    caps[2] = qmpc_s64_max_iter;
+    caps[3] = qmpc_s32_max_iter;
     memset(&o, 0, sizeof o);
-    memset(&r64, 0, sizeof r64);
-    memset(&r32, 0, sizeof r32);
-    o.precision_f64 = o.precision_f32 = 1;
+    memset(runs, 0, sizeof runs);
+    parse_instances("f64,f32,s64,s32", &o);
     o.reps = 3;
     o.batch_reps = 3;
     o.warmup = 1;
@@ -430,11 +476,10 @@ int main(int argc, char **argv)
     for (i = 1; i < argc; ++i) {
         const char *a = argv[i];
         const char *v = (i + 1 < argc) ? argv[i + 1] : 0;
-        if (strcmp(a, "--precision") == 0 && v) {
-            o.precision_f64 = strcmp(v, "f64") == 0 || strcmp(v, "both") == 0;
-            o.precision_f32 = strcmp(v, "f32") == 0 || strcmp(v, "both") == 0;
-            if (!o.precision_f64 && !o.precision_f32) {
-                fprintf(stderr, "bench_axis: --precision f64|f32|both\n");
+        if (strcmp(a, "--instances") == 0 && v) {
+            if (!parse_instances(v, &o)) {
+                fprintf(stderr, "bench_axis: --instances: comma-separated subset of "
+                                "f64,f32,s64,s32, got %s\n", v);
                 return 2;
             }
             ++i;
@@ -466,9 +511,9 @@ int main(int argc, char **argv)
         } else if (a[0] != '-' && !path) {
             path = a;
         } else {
-            fprintf(stderr, "usage: %s PROBLEMS.bin [--precision f64|f32|both] [--mode time|count] "
-                            "[--reps R] [--batch-reps B] [--warmup W] [--worst K] "
-                            "[--timings FILE] [--solutions FILE]\n", argv[0]);
+            fprintf(stderr, "usage: %s PROBLEMS.bin [--instances f64,f32,s64,s32] "
+                            "[--mode time|count] [--reps R] [--batch-reps B] [--warmup W] "
+                            "[--worst K] [--timings FILE] [--solutions FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -480,21 +525,22 @@ int main(int argc, char **argv)
         o.reps = 1;
     }
     load(path);
-    run_alloc(&r64, g_m, o.reps);
-    run_alloc(&r32, g_m, o.reps);
+    for (i = 0; i < o.n_inst; ++i) {
+        run_alloc(&runs[i], g_m, o.reps);
+    }
     if (!o.count_mode) {
         timer_overhead(&ov_med, &ov_min, &ov_res);
     }
-    if (o.precision_f64) {
-        run_f64(&o, &r64);
-    }
-    if (o.precision_f32) {
-        run_f32(&o, &r32);
+    for (i = 0; i < o.n_inst; ++i) {
+        run_instance(o.order[i], &o, &runs[i]);
     }
     printf("{\n  \"harness\": \"bench_axis\",\n  \"mode\": \"%s\",\n  \"problems\": %d,\n"
            "  \"horizon\": %d,\n", o.count_mode ? "count" : "time", g_m, HORIZON);
 #ifdef __VERSION__
     printf("  \"compiler\": \"%s\",\n", __VERSION__);
+#endif
+#ifdef __OPTIMIZE__
+    printf("  \"optimized\": true,\n");
 #endif
     if (!o.count_mode) {
         printf("  \"passes\": {\"warmup\": %d, \"single\": %d, \"batch\": %d},\n", o.warmup, o.reps,
@@ -502,15 +548,12 @@ int main(int argc, char **argv)
         printf("  \"timer\": {\"clock\": \"CLOCK_MONOTONIC\", \"resolution_ns\": %.1f, "
                "\"overhead_median_ns\": %.1f, \"overhead_min_ns\": %.1f},\n", ov_res, ov_med, ov_min);
     }
-    printf("  \"flight_step\": null,\n");
-    if (o.precision_f64) {
-        print_precision("f64", "double", qmpc_f64_max_iter, &o, &r64, o.precision_f32);
-    }
-    if (o.precision_f32) {
-        print_precision("f32", "float", qmpc_f32_max_iter, &o, &r32, 0);
+    for (i = 0; i < o.n_inst; ++i) {
+        const int k = o.order[i];
+        print_precision(g_tags[k], reals[k], caps[k], &o, &runs[i], i + 1 < o.n_inst);
     }
     printf("}\n");
-    write_binaries(&o, &r64, &r32);
+    write_binaries(&o, runs);
     fflush(stdout);
     return g_sink == 12345.6789 ? 1 : 0;   /* keeps the accumulator observable */
 }

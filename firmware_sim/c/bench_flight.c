@@ -1,0 +1,572 @@
+/* bench_flight: timing / instruction-count harness for the generated C flight step
+ * (qmpc_<tag>_flight_step: NLGL guidance + 3 axis solves + thrust/body-rate map).
+ *
+ * Build:
+ *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated generated/\*.c firmware_sim/c/bench_flight.c -lm
+ *
+ * Usage:
+ *   bench_flight FLIGHTS.bin [--instances LIST] [--mode time|count] [--reps R] [--warmup W]
+ *                [--timings FILE] [--outputs FILE]
+ *   LIST: comma-separated subset of s32,s64,f32,f64 (default s32,s64).
+ *   count mode: [--count-top K] [--count-stride S]  (defaults 20, 10)
+ *
+ * FLIGHTS.bin is written by quadmpc.bench.write_flight_binary (little-endian): the inputs of
+ * every flight-step call of recorded closed-loop flights (docs/benchmark.md):
+ *   8 bytes magic "QMPCFLT2", uint32 flight count F, uint32 0; then per flight:
+ *   int32 kind, clockwise, count, closed, steps, 0
+ *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
+ *   float64 points[count][3]                                     (polyline vertices)
+ *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), g, lookahead,
+ *           attitude_gain, cruise_speed, speed_floor, f_min, f_max, omega_max
+ *   float64 initial position[3]                                  (qmpc_<tag>_guidance_init)
+ *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
+ * The float32 instances get every field cast to float (as the Python Controller does).
+ *
+ * Replay: the flight step is stateful only through the guidance progress, so each pass starts
+ * with qmpc_<tag>_guidance_init() at the initial position and feeds the recorded states in
+ * order; every pass computes the same commands.
+ *
+ * --mode time (default), per instance: W warm-up passes (the last one records the outputs),
+ *   then R timed passes; each flight_step call is bracketed by its own pair of
+ *   clock_gettime(CLOCK_MONOTONIC) calls (the pair's cost is reported, not subtracted).
+ * --mode count: no clock reads; for valgrind --tool=callgrind
+ *   --toggle-collect=bench_measured_step --dump-after=bench_dump_point (one instance per run).
+ *   Pass 1 calls every step through bench_measured_step() (a noinline tail call of
+ *   qmpc_<tag>_flight_step) and calls bench_dump_point() after each flight: one dump per flight,
+ *   i.e. the exact instruction total of each flight's steps. Pass 2 replays all flights again
+ *   but calls only the selected steps through the wrapper, with bench_dump_point() after each:
+ *   one dump per selected step. Selected: the --count-top K steps with the most solver
+ *   iterations (sum over the axes, from pass 1) and every --count-stride S-th step. The JSON
+ *   lists the selected global step indices in dump order.
+ *
+ * --timings FILE  (time mode) per selected instance, in order: S float64 latencies of the first
+ *   timed pass [ns], then S float64 per-step minima over the R passes [ns] (S = all steps of
+ *   all flights, in file order).
+ * --outputs FILE  per selected instance: S records of 12 float64: thrust, body_rates[3],
+ *   jerk[3], vtp[3], status, iterations (sum over the three axes).
+ * Prints one JSON object on stdout.
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "qmpc.h"
+
+#define NSTATE 18
+#define NOUT 12
+#define NINST 4
+#define NCFG 26   /* 18 axis-limit values + 8 scalars of the flight config */
+
+typedef struct {
+    int32_t kind, clockwise, count, closed, steps;
+    double origin[3], direction[3], length, radius, amplitude, wavelength;
+    double *points;        /* count x 3 */
+    double limits[18], g, lookahead, attitude_gain, cruise_speed, speed_floor;
+    double f_min, f_max, omega_max;
+    double init_pos[3];
+    double *state;         /* steps x NSTATE */
+} flight_t;
+
+typedef struct {
+    int order[NINST], n_inst;
+    int count_mode, reps, warmup, count_top, count_stride;
+    const char *timings_path, *outputs_path;
+} options_t;
+
+typedef struct {
+    double *single_ns, *min_ns, *out;
+    int status_counts[5];
+    int path_errors;
+    double wall_s;
+} run_t;
+
+static const char *const g_tags[NINST] = {"s32", "s64", "f32", "f64"};
+static flight_t *g_fl = 0;
+static int g_nfl = 0, g_steps = 0;
+static volatile double g_sink = 0.0;
+static unsigned char *g_selected = 0;   /* count mode, pass 2: step goes through the wrapper */
+static volatile int g_dumps = 0;
+
+/* count mode: the only function callgrind collects in (--toggle-collect) and the dump points */
+#define DEFINE_WRAPPER(TAG)                                                                    \
+    __attribute__((noinline)) qmpc_status_t bench_measured_step_##TAG(                         \
+        qmpc_##TAG##_guidance_t *g, const qmpc_##TAG##_path_t *p,                              \
+        const qmpc_##TAG##_flight_config_t *c, const qmpc_##TAG##_flight_state_t *s,           \
+        qmpc_##TAG##_flight_command_t *cmd)                                                    \
+    {                                                                                          \
+        return qmpc_##TAG##_flight_step(g, p, c, s, cmd);                                      \
+    }
+DEFINE_WRAPPER(s32)
+DEFINE_WRAPPER(s64)
+DEFINE_WRAPPER(f32)
+DEFINE_WRAPPER(f64)
+
+__attribute__((noinline)) void bench_dump_point(void)
+{
+    g_dumps += 1;
+}
+
+static int64_t now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000000LL + (int64_t)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void timer_overhead(double *median_ns, double *min_ns)
+{
+    enum { NT = 20001 };
+    static double d[NT];
+    int i;
+    for (i = 0; i < NT; ++i) {
+        const int64_t a = now_ns();
+        const int64_t b = now_ns();
+        d[i] = (double)(b - a);
+    }
+    qsort(d, NT, sizeof(double), cmp_double);
+    *median_ns = d[NT / 2];
+    *min_ns = d[0];
+}
+
+static void *xmalloc(size_t n)
+{
+    void *p = malloc(n ? n : 1);
+    if (!p) {
+        fprintf(stderr, "bench_flight: out of memory\n");
+        exit(2);
+    }
+    return p;
+}
+
+static void read_exact(FILE *f, void *dst, size_t size, size_t n, const char *path)
+{
+    if (fread(dst, size, n, f) != n) {
+        fprintf(stderr, "bench_flight: %s: truncated\n", path);
+        exit(2);
+    }
+}
+
+static void load(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    char magic[8];
+    uint32_t hdr[2];
+    int i;
+    if (!f) {
+        perror(path);
+        exit(2);
+    }
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT2", 8) != 0
+        || fread(hdr, sizeof(uint32_t), 2, f) != 2) {
+        fprintf(stderr, "bench_flight: %s is not a quadmpc flight file\n", path);
+        exit(2);
+    }
+    g_nfl = (int)hdr[0];
+    g_fl = (flight_t *)xmalloc(sizeof(flight_t) * (size_t)g_nfl);
+    for (i = 0; i < g_nfl; ++i) {
+        flight_t *fl = &g_fl[i];
+        int32_t h[6];
+        double geo[10], cfg[NCFG];
+        read_exact(f, h, sizeof(int32_t), 6, path);
+        fl->kind = h[0];
+        fl->clockwise = h[1];
+        fl->count = h[2];
+        fl->closed = h[3];
+        fl->steps = h[4];
+        if (fl->count < 0 || fl->steps < 0) {
+            fprintf(stderr, "bench_flight: %s: bad flight header\n", path);
+            exit(2);
+        }
+        read_exact(f, geo, sizeof(double), 10, path);
+        memcpy(fl->origin, geo, sizeof fl->origin);
+        memcpy(fl->direction, geo + 3, sizeof fl->direction);
+        fl->length = geo[6];
+        fl->radius = geo[7];
+        fl->amplitude = geo[8];
+        fl->wavelength = geo[9];
+        fl->points = (double *)xmalloc(sizeof(double) * 3 * (size_t)fl->count);
+        read_exact(f, fl->points, sizeof(double), 3 * (size_t)fl->count, path);
+        read_exact(f, cfg, sizeof(double), NCFG, path);
+        memcpy(fl->limits, cfg, sizeof fl->limits);
+        fl->g = cfg[18];
+        fl->lookahead = cfg[19];
+        fl->attitude_gain = cfg[20];
+        fl->cruise_speed = cfg[21];
+        fl->speed_floor = cfg[22];
+        fl->f_min = cfg[23];
+        fl->f_max = cfg[24];
+        fl->omega_max = cfg[25];
+        read_exact(f, fl->init_pos, sizeof(double), 3, path);
+        fl->state = (double *)xmalloc(sizeof(double) * NSTATE * (size_t)fl->steps);
+        read_exact(f, fl->state, sizeof(double), NSTATE * (size_t)fl->steps, path);
+        g_steps += fl->steps;
+    }
+    fclose(f);
+}
+
+/* One runner per instance (direct calls, no function pointers in the timed loop). */
+#define DEFINE_FLIGHT(TAG)                                                                     \
+    static void run_##TAG(const options_t *o, run_t *r)                                       \
+    {                                                                                          \
+        typedef qmpc_##TAG##_real real;                                                        \
+        int f, base = 0, i, k, rep;                                                            \
+        double acc = 0.0;                                                                      \
+        const int64_t w0 = now_ns();                                                           \
+        for (f = 0; f < g_nfl; ++f) {                                                          \
+            const flight_t *fl = &g_fl[f];                                                     \
+            qmpc_##TAG##_path_t path;                                                          \
+            qmpc_##TAG##_flight_config_t cfg;                                                  \
+            qmpc_##TAG##_guidance_t guid;                                                      \
+            qmpc_##TAG##_flight_command_t cmd;                                                 \
+            qmpc_##TAG##_flight_state_t *st = (qmpc_##TAG##_flight_state_t *)xmalloc(        \
+                sizeof(*st) * (size_t)fl->steps);                                              \
+            real(*pts)[3] = (real(*)[3])xmalloc(sizeof(real) * 3 * (size_t)fl->count);         \
+            real init[3];                                                                      \
+            const int passes = o->count_mode ? 1 : (o->warmup > 0 ? o->warmup : 1) + o->reps;  \
+            const int pass2 = o->count_mode == 2;                                              \
+            memset(&path, 0, sizeof path);                                                     \
+            memset(&cfg, 0, sizeof cfg);                                                       \
+            path.kind = fl->kind;                                                              \
+            for (k = 0; k < 3; ++k) {                                                          \
+                path.origin[k] = (real)fl->origin[k];                                          \
+                path.direction[k] = (real)fl->direction[k];                                    \
+                init[k] = (real)fl->init_pos[k];                                               \
+            }                                                                                  \
+            path.length = (real)fl->length;                                                    \
+            path.radius = (real)fl->radius;                                                    \
+            path.clockwise = fl->clockwise;                                                    \
+            path.amplitude = (real)fl->amplitude;                                              \
+            path.wavelength = (real)fl->wavelength;                                            \
+            for (i = 0; i < fl->count; ++i) {                                                  \
+                for (k = 0; k < 3; ++k) {                                                      \
+                    pts[i][k] = (real)fl->points[3 * i + k];                                   \
+                }                                                                              \
+            }                                                                                  \
+            path.points = fl->count ? (const real(*)[3])pts : 0;                               \
+            path.count = fl->count;                                                            \
+            path.closed = fl->closed;                                                          \
+            for (k = 0; k < 3; ++k) {                                                          \
+                const double *l = fl->limits + 6 * k;                                          \
+                cfg.axis[k].p_min = (real)l[0];                                                \
+                cfg.axis[k].p_max = (real)l[1];                                                \
+                cfg.axis[k].v_max = (real)l[2];                                                \
+                cfg.axis[k].a_min = (real)l[3];                                                \
+                cfg.axis[k].a_max = (real)l[4];                                                \
+                cfg.axis[k].j_max = (real)l[5];                                                \
+            }                                                                                  \
+            cfg.g = (real)fl->g;                                                               \
+            cfg.lookahead = (real)fl->lookahead;                                               \
+            cfg.attitude_gain = (real)fl->attitude_gain;                                       \
+            cfg.cruise_speed = (real)fl->cruise_speed;                                         \
+            cfg.speed_floor = (real)fl->speed_floor;                                           \
+            cfg.f_min = (real)fl->f_min;                                                       \
+            cfg.f_max = (real)fl->f_max;                                                       \
+            cfg.omega_max = (real)fl->omega_max;                                               \
+            for (i = 0; i < fl->steps; ++i) {                                                  \
+                const double *x = fl->state + (size_t)NSTATE * i;                              \
+                for (k = 0; k < 3; ++k) {                                                      \
+                    st[i].p[k] = (real)x[k];                                                   \
+                    st[i].v[k] = (real)x[3 + k];                                               \
+                    st[i].a[k] = (real)x[6 + k];                                               \
+                    st[i].R[k][0] = (real)x[9 + 3 * k];                                        \
+                    st[i].R[k][1] = (real)x[10 + 3 * k];                                       \
+                    st[i].R[k][2] = (real)x[11 + 3 * k];                                       \
+                }                                                                              \
+            }                                                                                  \
+            if (qmpc_##TAG##_path_check(&path) != 0) {                                         \
+                r->path_errors += 1;                                                           \
+                base += fl->steps;                                                             \
+                free(st);                                                                      \
+                free(pts);                                                                     \
+                continue;                                                                      \
+            }                                                                                  \
+            for (rep = 0; rep < passes; ++rep) {                                               \
+                const int timed = !o->count_mode && rep >= passes - o->reps;                   \
+                const int first_timed = timed && rep == passes - o->reps;                      \
+                const int record = o->count_mode || rep == passes - o->reps - 1;               \
+                qmpc_##TAG##_guidance_init(&guid, &path, init);                                \
+                for (i = 0; i < fl->steps; ++i) {                                              \
+                    qmpc_status_t s;                                                           \
+                    if (o->count_mode) {                                                       \
+                        if (!pass2 || g_selected[base + i]) {                                  \
+                            s = bench_measured_step_##TAG(&guid, &path, &cfg, &st[i], &cmd);   \
+                            if (pass2) {                                                       \
+                                bench_dump_point();                                            \
+                            }                                                                  \
+                        } else {                                                               \
+                            s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);    \
+                        }                                                                      \
+                    } else if (timed) {                                                        \
+                        int64_t t0, t1;                                                        \
+                        double dt;                                                             \
+                        t0 = now_ns();                                                         \
+                        s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);         \
+                        t1 = now_ns();                                                         \
+                        dt = (double)(t1 - t0);                                                \
+                        if (first_timed) {                                                     \
+                            r->single_ns[base + i] = dt;                                       \
+                            r->min_ns[base + i] = dt;                                          \
+                        } else if (dt < r->min_ns[base + i]) {                                 \
+                            r->min_ns[base + i] = dt;                                          \
+                        }                                                                      \
+                    } else {                                                                   \
+                        s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);         \
+                    }                                                                          \
+                    acc += (double)cmd.thrust;                                                 \
+                    if (record && !pass2) {                                                    \
+                        double *y = r->out + (size_t)NOUT * (base + i);                        \
+                        y[0] = (double)cmd.thrust;                                             \
+                        for (k = 0; k < 3; ++k) {                                              \
+                            y[1 + k] = (double)cmd.body_rates[k];                              \
+                            y[4 + k] = (double)cmd.jerk[k];                                    \
+                            y[7 + k] = (double)cmd.vtp.vtp[k];                                 \
+                        }                                                                      \
+                        y[10] = (double)s;                                                     \
+                        y[11] = (double)(cmd.axis[0].iterations + cmd.axis[1].iterations       \
+                                         + cmd.axis[2].iterations);                            \
+                        r->status_counts[(s >= 0 && s < 4) ? (int)s : 4] += 1;                 \
+                    }                                                                          \
+                }                                                                              \
+            }                                                                                  \
+            if (o->count_mode == 1) {                                                          \
+                bench_dump_point();                                                            \
+            }                                                                                  \
+            base += fl->steps;                                                                 \
+            free(st);                                                                          \
+            free(pts);                                                                         \
+        }                                                                                      \
+        r->wall_s = (double)(now_ns() - w0) * 1e-9;                                            \
+        g_sink += acc;                                                                         \
+    }
+
+DEFINE_FLIGHT(s32)
+DEFINE_FLIGHT(s64)
+DEFINE_FLIGHT(f32)
+DEFINE_FLIGHT(f64)
+
+static void run_instance(int which, const options_t *o, run_t *r)
+{
+    switch (which) {
+    case 0: run_s32(o, r); break;
+    case 1: run_s64(o, r); break;
+    case 2: run_f32(o, r); break;
+    default: run_f64(o, r); break;
+    }
+}
+
+static int parse_instances(const char *list, options_t *o)
+{
+    const char *p = list;
+    o->n_inst = 0;
+    while (*p) {
+        const char *end = strchr(p, ',');
+        const size_t len = end ? (size_t)(end - p) : strlen(p);
+        int k, found = -1;
+        for (k = 0; k < NINST; ++k) {
+            if (strlen(g_tags[k]) == len && strncmp(p, g_tags[k], len) == 0) {
+                found = k;
+            }
+        }
+        if (found < 0 || o->n_inst >= NINST) {
+            return 0;
+        }
+        for (k = 0; k < o->n_inst; ++k) {
+            if (o->order[k] == found) {
+                return 0;
+            }
+        }
+        o->order[o->n_inst++] = found;
+        p += len;
+        if (*p == ',') {
+            ++p;
+        }
+    }
+    return o->n_inst > 0;
+}
+
+static int parse_int(const char *s, const char *flag)
+{
+    char *end;
+    const long v = strtol(s, &end, 10);
+    if (*s == 0 || *end != 0 || v < 0 || v > 1000000000L) {
+        fprintf(stderr, "bench_flight: bad value for %s: %s\n", flag, s);
+        exit(2);
+    }
+    return (int)v;
+}
+
+int main(int argc, char **argv)
+{
+    static const char *const names[5] = {"solved", "infeasible", "max_iter", "invalid_input",
+                                         "other"};
+    options_t o;
+    run_t runs[NINST];
+    const char *path = 0;
+    double ov_med = 0.0, ov_min = 0.0;
+    int i, j;
+    FILE *f;
+    memset(&o, 0, sizeof o);
+    memset(runs, 0, sizeof runs);
+    parse_instances("s32,s64", &o);
+    o.reps = 5;
+    o.warmup = 1;
+    o.count_top = 20;
+    o.count_stride = 10;
+    for (i = 1; i < argc; ++i) {
+        const char *a = argv[i];
+        const char *v = (i + 1 < argc) ? argv[i + 1] : 0;
+        if (strcmp(a, "--instances") == 0 && v) {
+            if (!parse_instances(v, &o)) {
+                fprintf(stderr, "bench_flight: --instances: comma-separated subset of "
+                                "s32,s64,f32,f64, got %s\n", v);
+                return 2;
+            }
+            ++i;
+        } else if (strcmp(a, "--mode") == 0 && v) {
+            o.count_mode = strcmp(v, "count") == 0 ? 1 : 0;
+            if (!o.count_mode && strcmp(v, "time") != 0) {
+                fprintf(stderr, "bench_flight: --mode time|count\n");
+                return 2;
+            }
+            ++i;
+        } else if (strcmp(a, "--reps") == 0 && v) {
+            o.reps = parse_int(v, a);
+            ++i;
+        } else if (strcmp(a, "--warmup") == 0 && v) {
+            o.warmup = parse_int(v, a);
+            ++i;
+        } else if (strcmp(a, "--count-top") == 0 && v) {
+            o.count_top = parse_int(v, a);
+            ++i;
+        } else if (strcmp(a, "--count-stride") == 0 && v) {
+            o.count_stride = parse_int(v, a);
+            ++i;
+        } else if (strcmp(a, "--timings") == 0 && v) {
+            o.timings_path = v;
+            ++i;
+        } else if (strcmp(a, "--outputs") == 0 && v) {
+            o.outputs_path = v;
+            ++i;
+        } else if (a[0] != '-' && !path) {
+            path = a;
+        } else {
+            fprintf(stderr, "usage: %s FLIGHTS.bin [--instances s32,s64,f32,f64] "
+                            "[--mode time|count] [--reps R] [--warmup W] [--count-top K] "
+                            "[--count-stride S] [--timings FILE] [--outputs FILE]\n", argv[0]);
+            return 2;
+        }
+    }
+    if (!path) {
+        fprintf(stderr, "bench_flight: missing FLIGHTS.bin\n");
+        return 2;
+    }
+    if (o.reps < 1) {
+        o.reps = 1;
+    }
+    if (o.count_mode && o.n_inst != 1) {
+        fprintf(stderr, "bench_flight: --mode count needs exactly one instance\n");
+        return 2;
+    }
+    load(path);
+    for (i = 0; i < o.n_inst; ++i) {
+        runs[i].single_ns = (double *)xmalloc(sizeof(double) * (size_t)g_steps);
+        runs[i].min_ns = (double *)xmalloc(sizeof(double) * (size_t)g_steps);
+        runs[i].out = (double *)xmalloc(sizeof(double) * NOUT * (size_t)g_steps);
+        memset(runs[i].single_ns, 0, sizeof(double) * (size_t)g_steps);
+        memset(runs[i].min_ns, 0, sizeof(double) * (size_t)g_steps);
+        memset(runs[i].out, 0, sizeof(double) * NOUT * (size_t)g_steps);
+    }
+    if (!o.count_mode) {
+        timer_overhead(&ov_med, &ov_min);
+    }
+    g_selected = (unsigned char *)xmalloc((size_t)g_steps);
+    memset(g_selected, 0, (size_t)g_steps);
+    for (i = 0; i < o.n_inst; ++i) {
+        run_instance(o.order[i], &o, &runs[i]);
+    }
+    printf("{\n  \"harness\": \"bench_flight\",\n  \"mode\": \"%s\",\n  \"flights\": %d,\n"
+           "  \"steps\": %d,\n", o.count_mode ? "count" : "time", g_nfl, g_steps);
+    if (o.count_mode) {
+        /* pass 2: the top-K steps by iterations and every S-th step, one dump each */
+        options_t o2 = o;
+        const double *y = runs[0].out;
+        int k, n_sel = 0, first = 1;
+        for (k = 0; k < o.count_top && k < g_steps; ++k) {
+            int best = -1;
+            for (i = 0; i < g_steps; ++i) {
+                if (!g_selected[i] && (best < 0 || y[(size_t)NOUT * i + 11] > y[(size_t)NOUT * best + 11])) {
+                    best = i;
+                }
+            }
+            g_selected[best] = 1;
+        }
+        for (i = 0; o.count_stride > 0 && i < g_steps; i += o.count_stride) {
+            g_selected[i] = 1;
+        }
+        printf("  \"flight_dumps\": %d,\n  \"selected_steps\": [", g_nfl);
+        for (i = 0; i < g_steps; ++i) {
+            if (g_selected[i]) {
+                printf("%s%d", first ? "" : ", ", i);
+                first = 0;
+                n_sel += 1;
+            }
+        }
+        printf("],\n  \"selected_count\": %d,\n", n_sel);
+        o2.count_mode = 2;
+        run_instance(o.order[0], &o2, &runs[0]);
+        printf("  \"dump_points\": %d,\n", g_dumps);
+    }
+#ifdef __VERSION__
+    printf("  \"compiler\": \"%s\",\n", __VERSION__);
+#endif
+    if (!o.count_mode) {
+        printf("  \"passes\": {\"warmup\": %d, \"timed\": %d},\n", o.warmup, o.reps);
+        printf("  \"timer\": {\"clock\": \"CLOCK_MONOTONIC\", \"overhead_median_ns\": %.1f, "
+               "\"overhead_min_ns\": %.1f},\n", ov_med, ov_min);
+    }
+    printf("  \"instances\": {");
+    for (i = 0; i < o.n_inst; ++i) {
+        printf("%s\n    \"%s\": {\"path_errors\": %d, \"wall_s\": %.6f, \"status_counts\": {",
+               i ? "," : "", g_tags[o.order[i]], runs[i].path_errors, runs[i].wall_s);
+        for (j = 0; j < 5; ++j) {
+            printf("\"%s\": %d%s", names[j], runs[i].status_counts[j], j < 4 ? ", " : "");
+        }
+        printf("}}");
+    }
+    printf("\n  }\n}\n");
+    if (o.timings_path && !o.count_mode) {
+        f = fopen(o.timings_path, "wb");
+        if (!f) {
+            perror(o.timings_path);
+            return 2;
+        }
+        for (i = 0; i < o.n_inst; ++i) {
+            fwrite(runs[i].single_ns, sizeof(double), (size_t)g_steps, f);
+            fwrite(runs[i].min_ns, sizeof(double), (size_t)g_steps, f);
+        }
+        fclose(f);
+    }
+    if (o.outputs_path) {
+        f = fopen(o.outputs_path, "wb");
+        if (!f) {
+            perror(o.outputs_path);
+            return 2;
+        }
+        for (i = 0; i < o.n_inst; ++i) {
+            fwrite(runs[i].out, sizeof(double), NOUT * (size_t)g_steps, f);
+        }
+        fclose(f);
+    }
+    fflush(stdout);
+    return g_sink == 12345.6789 ? 1 : 0;   /* keeps the accumulator observable */
+}
