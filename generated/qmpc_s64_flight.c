@@ -3,6 +3,10 @@
 /* quadmpc: flight step (template; see qmpc_s64_flight.h). */
 #include "qmpc_s64_flight.h"
 
+/* Every output field is defined on every path: a caller that reuses its command struct sees
+ * the same bytes as one that passes a fresh zeroed struct (replays compare all of them). */
+static const qmpc_s64_flight_command_t zero_command = {0};
+
 static int all_finite(const qmpc_s64_real *v, int n)
 {
     int i;
@@ -167,7 +171,7 @@ qmpc_status_t qmpc_s64_flight_step(qmpc_s64_guidance_t *guidance, const qmpc_s64
     if (command == 0) {
         return QMPC_INVALID_INPUT;
     }
-    command->guidance_code = 0;
+    *command = zero_command;
     if (guidance == 0 || path == 0 || !inputs_valid(config, state)) {
         safe_command(config != 0 ? config->g : QMPC_S64_LIT(9.81), command);
         return QMPC_INVALID_INPUT;
@@ -208,7 +212,7 @@ qmpc_status_t qmpc_s64_flight_step_to_target(const qmpc_s64_flight_config_t *con
     if (command == 0) {
         return QMPC_INVALID_INPUT;
     }
-    command->guidance_code = 0;
+    *command = zero_command;
     if (target == 0 || !inputs_valid(config, state) || !all_finite(target, 3)
         || !within_range(target) || !within_range(state->p)) {
         safe_command(config != 0 ? config->g : QMPC_S64_LIT(9.81), command);

@@ -4,7 +4,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Mapping
+from typing import Mapping, NamedTuple
 
 import numpy as np
 
@@ -28,8 +28,7 @@ class Status(enum.IntEnum):
     INVALID_INPUT = lib.QMPC_INVALID_INPUT
 
 
-@dataclass(frozen=True)
-class AxisSolution:
+class AxisSolution(NamedTuple):   # immutable; a tuple builds ~5x faster than a frozen dataclass
     status: Status
     jerk: np.ndarray           # (N,) planned jerk; jerk[0] is applied
     position: np.ndarray       # (N,) predicted p_1..p_N
@@ -75,13 +74,16 @@ def _scalar(name: str, value) -> float:
 def real_array(name: str, value, shape: tuple) -> np.ndarray:
     """float64 array of a given shape (-1 = any length) from real numbers; else ValueError
     naming the argument (strings, complex, objects, ragged nesting are rejected, not cast)."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+        return value                              # hot path of Controller.step
     try:
         arr = np.asarray(value)
     except (ValueError, TypeError) as exc:       # ragged nesting
         raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"{name} must hold real numbers, got dtype {arr.dtype}")
-    if len(arr.shape) != len(shape) or any(s not in (-1, n) for s, n in zip(shape, arr.shape)):
+    if arr.shape != shape and (len(arr.shape) != len(shape)
+                               or any(s not in (-1, n) for s, n in zip(shape, arr.shape))):
         raise ValueError(f"{name} must have shape {shape} (-1: any), got {arr.shape}")
     return arr.astype(float)
 

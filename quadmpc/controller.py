@@ -6,7 +6,7 @@ firmware build links. This module only marshals structs; it holds no control log
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -16,6 +16,8 @@ from .paths import Path
 from .vehicle import Vehicle
 
 
+_STATUS = tuple(Status(code) for code in range(len(Status)))   # fast code -> enum lookup
+
 # Accepted lookahead: the C guidance's QMPC_X_GUIDANCE_MIN_SIZE .. MAX_COORD (m).
 LOOKAHEAD_RANGE = (1e-3, 1e6)
 
@@ -23,8 +25,7 @@ LOOKAHEAD_RANGE = (1e-3, 1e6)
 GUIDANCE_MODES = {0: "intersect", 1: "no_intersection", 2: "end", 3: "enclosed", 4: "target"}
 
 
-@dataclass(frozen=True)
-class Command:
+class Command(NamedTuple):         # immutable, cheap to build every control step
     thrust: float                 # mass-normalised collective thrust, m/s^2
     body_rates: np.ndarray        # (3,) rad/s, body frame; w3 = 0 (yaw held)
     jerk: np.ndarray              # (3,) first planned jerk per axis
@@ -86,6 +87,14 @@ class Controller:
         self._cfg.omega_max = vehicle.omega_max
         self._cfg.speed_floor = speed_floor
         self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
+        # reused C buffers: step() fills and reads them, allocating nothing in C
+        self._c_state = ffi.new(f"qmpc_{t}_flight_state_t *")
+        self._c_cmd = ffi.new(f"qmpc_{t}_flight_command_t *")
+        self._c_target = ffi.new(f"{self._real}[3]")
+        self._state_bytes = ffi.sizeof(f"qmpc_{t}_flight_state_t")
+        self._target_bytes = ffi.sizeof(self._c_target)
+        assert self._state_bytes == 18 * ffi.sizeof(self._real), "state struct layout"
+        self._cmd_dtype = self._command_dtype()
         if path is not None:
             self.reset(initial_position)
 
@@ -129,38 +138,62 @@ class Controller:
         call). Invalid state (NaN/Inf, wrong shape) -> ValueError, guidance progress unchanged."""
         if target is None and self._path is None:
             raise ValueError("target is required: this controller has no path")
-        arrays = {}
         checks = [("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)), ("R", R, (3, 3))]
         if target is not None:
             checks.append(("target", target, (3,)))
-        for name, value, shape in checks:
-            arr = real_array(name, value, shape)
-            if not np.all(np.isfinite(arr)):
-                raise ValueError(f"{name} contains NaN or Inf")
-            arrays[name] = arr
-        st = ffi.new(f"qmpc_{self._tag}_flight_state_t *")
-        st.p, st.v, st.a = (list(arrays[k]) for k in "pva")
-        st.R = [list(row) for row in arrays["R"]]
-        cmd = ffi.new(f"qmpc_{self._tag}_flight_command_t *")
+        arrays = [real_array(name, value, shape) for name, value, shape in checks]
+        packed = np.concatenate([arr.reshape(-1) for arr in arrays])
+        if not np.isfinite(packed).all():
+            bad = next(name for (name, _, _), arr in zip(checks, arrays)
+                       if not np.isfinite(arr).all())
+            raise ValueError(f"{bad} contains NaN or Inf")
+        # p, v, a, R are 18 contiguous reals in qmpc_x_flight_state_t: one copy fills it
+        packed = packed.astype(self._dtype)
+        ffi.memmove(self._c_state, ffi.from_buffer(packed[:18]), self._state_bytes)
+        cmd = self._c_cmd
         if target is not None:
-            c_target = ffi.new(f"{self._real}[3]", list(arrays["target"]))
-            status = self._step_target_fn(self._cfg, st, c_target, cmd)
+            ffi.memmove(self._c_target, ffi.from_buffer(packed[18:]), self._target_bytes)
+            status = self._step_target_fn(self._cfg, self._c_state, self._c_target, cmd)
         else:
-            status = self._step_fn(self._guidance, self._path, self._cfg, st, cmd)
+            status = self._step_fn(self._guidance, self._path, self._cfg, self._c_state, cmd)
         if cmd.guidance_code != 0:
             raise ValueError(f"guidance rejected the state: {self._error_name(cmd.guidance_code)}")
-        return self._command(cmd, Status(status))
+        return self._command(cmd, _STATUS[status])
+
+    def _command_dtype(self) -> np.dtype:
+        """numpy view of qmpc_x_flight_command_t, offsets taken from cffi (no layout guess)."""
+        t, real = self._tag, self._dtype
+        n = len(self._c_cmd.axis[0].jerk)
+
+        def struct(ctype: str, fields: list[tuple[str, object]]) -> np.dtype:
+            return np.dtype({"names": [f for f, _ in fields], "formats": [f for _, f in fields],
+                             "offsets": [ffi.offsetof(ctype, f) for f, _ in fields],
+                             "itemsize": ffi.sizeof(ctype)})
+
+        axis = struct(f"qmpc_{t}_axis_result_t",
+                      [("jerk", (real, n)), ("position", (real, n)), ("velocity", (real, n)),
+                       ("acceleration", (real, n)), ("iterations", np.intc),
+                       ("status", np.intc)])
+        vtp = struct(f"qmpc_{t}_vtp_t", [("vtp", (real, 3)), ("cross_track", real),
+                                         ("progress", real), ("mode", np.intc)])
+        return struct(f"qmpc_{t}_flight_command_t",
+                      [("thrust", real), ("body_rates", (real, 3)), ("jerk", (real, 3)),
+                       ("acc_cmd", (real, 3)), ("vtp", vtp), ("axis", (axis, 3)),
+                       ("status", np.intc), ("guidance_code", np.intc),
+                       ("thrust_clamped", np.intc), ("rates_clamped", np.intc)])
 
     def _command(self, cmd, status: Status) -> Command:
-        vec = lambda field, n=3: np.array([field[i] for i in range(n)], dtype=float)  # noqa: E731
-        axes = []
-        for k in range(3):
-            r = cmd.axis[k]
-            n = len(r.jerk)
-            axes.append(AxisSolution(Status(r.status), vec(r.jerk, n), vec(r.position, n),
-                                     vec(r.velocity, n), vec(r.acceleration, n),
-                                     int(r.iterations)))
-        return Command(float(cmd.thrust), vec(cmd.body_rates), vec(cmd.jerk), vec(cmd.acc_cmd),
-                       vec(cmd.vtp.vtp), float(cmd.vtp.cross_track), float(cmd.vtp.progress),
-                       int(cmd.vtp.mode), tuple(axes), status, bool(cmd.thrust_clamped),
-                       bool(cmd.rates_clamped))
+        raw = np.frombuffer(ffi.buffer(cmd), dtype=self._cmd_dtype, count=1)[0]
+        ax = raw["axis"]
+        plans = {f: ax[f].astype(float) for f in ("jerk", "position", "velocity", "acceleration")}
+        codes = ax["status"].tolist()
+        axes = tuple(AxisSolution(_STATUS[codes[k]], plans["jerk"][k],
+                                  plans["position"][k], plans["velocity"][k],
+                                  plans["acceleration"][k], int(ax["iterations"][k]))
+                     for k in range(3))
+        vtp = raw["vtp"]
+        return Command(float(raw["thrust"]), raw["body_rates"].astype(float),
+                       raw["jerk"].astype(float), raw["acc_cmd"].astype(float),
+                       vtp["vtp"].astype(float), float(vtp["cross_track"]),
+                       float(vtp["progress"]), int(vtp["mode"]), axes, status,
+                       bool(raw["thrust_clamped"]), bool(raw["rates_clamped"]))

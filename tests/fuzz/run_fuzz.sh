@@ -136,8 +136,8 @@ if [ "$SECONDS_PER_TARGET" -gt 0 ]; then
         if [ "$after" -gt 0 ]; then
             echo "   distinct crash signatures in $art (keep one input of each in tests/fuzz/regressions/$t-NAME):"
             for a in "$art"/*; do
-                echo "$(signature "$OUT/bin/fuzz_$t" "$a")|$(basename "$a")"
-            done | sort -t'|' -k1,1 -u | sed 's/^/     /'
+                echo "$(signature "$OUT/bin/fuzz_$t" "$a" | sed -E 's/at step [0-9]+/at step N/')|$(basename "$a")"
+            done | sort -t'|' -k1,1 | awk -F'|' '{n[$1]++; if (!($1 in f)) f[$1]=$2} END {for (k in n) printf "     %5d x %s  (e.g. %s)\n", n[k], k, f[k]}' | sort -rn
         fi
     done
 fi
