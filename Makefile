@@ -3,7 +3,7 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case firmware sil loop clean
+.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case fuzz firmware sil loop clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
@@ -15,6 +15,7 @@ help:
 	@echo "make test           run the whole test suite"
 	@echo "make bench          solver benchmark (bench-out/)"
 	@echo "make worst-case     dense search of the solver's worst-case iteration count"
+	@echo "make fuzz           libFuzzer on the axis and flight entry points (600 s each)"
 	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
 	@echo "make sil            replay recorded inputs under QEMU mps2-an386, compare bit-exactly"
 	@echo "make loop           C-only host firmware loop flying the simulated quadrotor, vs the Python loop"
@@ -48,6 +49,11 @@ worst-case:
 	mkdir -p build
 	$(CC) -O2 -std=c99 -ffp-contract=off -Igenerated generated/*.c firmware_sim/c/worst_case.c -lm -o build/worst_case
 	for seed in 1 2 3; do build/worst_case 1000000 $$seed; done
+
+# libFuzzer + ASan/UBSan on the C entry points, FUZZ_SECONDS per target (tests/fuzz/)
+FUZZ_SECONDS ?= 600
+fuzz:
+	bash tests/fuzz/run_fuzz.sh $(FUZZ_SECONDS)
 
 # PYTHON must be on PATH or absolute: the sub-make runs in firmware_sim/arm.
 firmware:
