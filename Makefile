@@ -9,7 +9,7 @@ help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
 	@echo "make codegen        regenerate generated/ from codegen/ (CasADi model + C templates)"
 	@echo "make check-codegen  fail if generated/ differs from what the generator writes"
-	@echo "make sim           fly the simulated quadrotor on the report's circle ($(OUT)/)"
+	@echo "make sim            fly the simulated quadrotor on the report's circle ($(OUT)/)"
 	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"
 	@echo "make demo           solve one axis with both instances and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"

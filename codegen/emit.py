@@ -108,6 +108,8 @@ def data_header(model: AxisModel, inst: Instance, max_iter: int, sz_w: int) -> s
     L = lambda v: c_literal(v, inst.real)  # noqa: E731
     tol_feas, tol_dep = TOLERANCES[inst.real]
     g_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.G_hat)
+    gt_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.G_hat.T)
+    ct_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.C_hat.T)
     c_rows = ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in model.C_hat)
     u0_rows = [r for r in range(m) if np.allclose(model.C_hat[r], np.eye(n)[0], rtol=0, atol=0)]
     kinds = ", ".join(str(min(r // n, 3)) for r in range(m))
@@ -128,10 +130,24 @@ def data_header(model: AxisModel, inst: Instance, max_iter: int, sz_w: int) -> s
 #define QMPC_X_TOL_FEAS {L(tol_feas)}
 #define QMPC_X_TOL_DEP {L(tol_dep)}
 #define QMPC_X_MAPS_SZ_W {max(sz_w, 1)}
+/* Phase B (projection in jerk space) repairs float32 rounding of the d-space rows; in double
+ * the d-space solution already meets the boxes to ~2e-9, so it is compiled out there. */
+#define QMPC_X_PHASE_B {1 if inst.real == "float" else 0}
 
 /* Unit-norm constraint normals in d-coordinates. */
 static const qmpc_x_real QMPC_X_G_HAT[QMPC_X_M][QMPC_X_N] = {{
 {g_rows}
+}};
+
+/* The same rows transposed (column k = coefficient of d_k in every row): the violation scan
+ * runs over rows in its inner loop, which compilers vectorize. */
+static const qmpc_x_real QMPC_X_G_HAT_T[QMPC_X_N][QMPC_X_M] = {{
+{gt_rows}
+}};
+
+/* Unit-norm constraint rows in jerk space (phase-B projection). */
+static const qmpc_x_real QMPC_X_C_HAT_T[QMPC_X_N][QMPC_X_M] = {{
+{ct_rows}
 }};
 
 /* Unit-norm constraint rows in jerk space (phase-B projection). */

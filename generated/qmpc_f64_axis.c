@@ -39,6 +39,7 @@ typedef struct {
     unsigned char rows[QMPC_F64_M];      /* rows with a finite bound: the only ones to scan */
     int n_rows;
     const qmpc_f64_real (*normal)[QMPC_F64_N]; /* unit-norm constraint rows of this space */
+    const qmpc_f64_real (*normal_t)[QMPC_F64_M]; /* the same, transposed (for the scan) */
     const qmpc_f64_real *lo, *hi;
 } gi_t;
 
@@ -154,12 +155,14 @@ static void drop_constraint(gi_t *s, int k)
 }
 
 /* Start at the unconstrained minimiser x0 of 1/2 ||x - x0||^2 (x0 = 0 if null). */
-static void gi_init(gi_t *s, int nv, const qmpc_f64_real (*normal)[QMPC_F64_N], const qmpc_f64_real *lo,
+static void gi_init(gi_t *s, int nv, const qmpc_f64_real (*normal)[QMPC_F64_N],
+                    const qmpc_f64_real (*normal_t)[QMPC_F64_M], const qmpc_f64_real *lo,
                     const qmpc_f64_real *hi, const qmpc_f64_real *x0)
 {
     int i, j;
     s->nv = nv;
     s->normal = normal;
+    s->normal_t = normal_t;
     s->q = 0;
     s->lo = lo;
     s->hi = hi;
@@ -189,23 +192,30 @@ static void gi_init(gi_t *s, int nv, const qmpc_f64_real (*normal)[QMPC_F64_N], 
  * row serves both of its sides (this scan is most of the solver's work). */
 static int most_violated(const gi_t *s)
 {
+    qmpc_f64_real gx[QMPC_F64_M];
     int i, k, best = -1;
     qmpc_f64_real worst = -QMPC_F64_TOL_FEAS;
     const int relaxed = s->nv > QMPC_F64_N;
+    for (i = 0; i < QMPC_F64_M; ++i) {           /* all rows at once: vectorizes over rows */
+        gx[i] = s->normal_t[0][i] * s->x[0];
+    }
+    for (k = 1; k < QMPC_F64_N; ++k) {
+        const qmpc_f64_real xk = s->x[k];
+        for (i = 0; i < QMPC_F64_M; ++i) {
+            gx[i] += s->normal_t[k][i] * xk;
+        }
+    }
     for (i = 0; i < s->n_rows; ++i) {
         const int row = s->rows[i];
-        qmpc_f64_real gx = QMPC_F64_LIT(0.0), relax = QMPC_F64_LIT(0.0), lo_slack, hi_slack;
+        qmpc_f64_real relax = QMPC_F64_LIT(0.0), lo_slack, hi_slack;
         if (s->side_of_row[row] >= 0) {
             continue;
-        }
-        for (k = 0; k < QMPC_F64_N; ++k) {
-            gx += s->normal[row][k] * s->x[k];
         }
         if (relaxed && QMPC_F64_ROW_KIND[row] < QMPC_F64_NS) {
             relax = QMPC_F64_SLACK_COEF[row] * s->x[QMPC_F64_N + QMPC_F64_ROW_KIND[row]];
         }
-        lo_slack = gx - s->lo[row] + relax;
-        hi_slack = s->hi[row] - gx + relax;
+        lo_slack = gx[row] - s->lo[row] + relax;
+        hi_slack = s->hi[row] - gx[row] + relax;
         if (lo_slack < worst) {
             worst = lo_slack;
             best = 2 * row + SIDE_LO;
@@ -447,11 +457,11 @@ qmpc_status_t qmpc_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real ta
     /* Phase A: the report's problem in d-coordinates (cost-accurate). */
     status = first_jerk_interval_empty(plo, phi) ? QMPC_INFEASIBLE : QMPC_SOLVED;
     if (status == QMPC_SOLVED) {
-        gi_init(&s, QMPC_F64_N, QMPC_F64_G_HAT, lo, hi, 0);
+        gi_init(&s, QMPC_F64_N, QMPC_F64_G_HAT, QMPC_F64_G_HAT_T, lo, hi, 0);
         status = gi_solve(&s, &iterations);
     }
     if (status == QMPC_INFEASIBLE) {
-        gi_init(&s, QMPC_F64_N + QMPC_F64_NS, QMPC_F64_G_HAT, lo, hi, 0);
+        gi_init(&s, QMPC_F64_N + QMPC_F64_NS, QMPC_F64_G_HAT, QMPC_F64_G_HAT_T, lo, hi, 0);
         if (gi_solve(&s, &iterations) == QMPC_MAX_ITER) {
             status = QMPC_MAX_ITER;
         }
@@ -464,13 +474,14 @@ qmpc_status_t qmpc_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real ta
      * the constraint rows are well conditioned. In d-space a late acceleration row has norm
      * ~3e5, so float32 rounding there is several m/s^2; here it is at rounding level. The
      * cost is flat along the directions this moves (that flatness is the ill-conditioning). */
+#if QMPC_F64_PHASE_B
     if (status == QMPC_SOLVED) {
         qmpc_f64_real u0[QMPC_F64_N];
         int k;
         for (k = 0; k < QMPC_F64_N; ++k) {
             u0[k] = out->jerk[k];
         }
-        gi_init(&s, QMPC_F64_N, QMPC_F64_C_HAT, plo, phi, u0);
+        gi_init(&s, QMPC_F64_N, QMPC_F64_C_HAT, QMPC_F64_C_HAT_T, plo, phi, u0);
         status = gi_solve(&s, &iterations);
         for (k = 0; k < QMPC_F64_N; ++k) {
             const qmpc_f64_real jk = status == QMPC_MAX_ITER ? u0[k] : s.x[k];
@@ -484,6 +495,7 @@ qmpc_status_t qmpc_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real ta
             }
         }
     }
+#endif
     if (!predict(state, out)) {              /* overflow of finite inputs, e.g. |v0| ~ 1e38 */
         zero_result(out, QMPC_INVALID_INPUT);
         return QMPC_INVALID_INPUT;
