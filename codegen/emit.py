@@ -130,9 +130,6 @@ def data_header(model: AxisModel, inst: Instance, max_iter: int, sz_w: int) -> s
 #define QMPC_X_TOL_FEAS {L(tol_feas)}
 #define QMPC_X_TOL_DEP {L(tol_dep)}
 #define QMPC_X_MAPS_SZ_W {max(sz_w, 1)}
-/* Phase B (projection in jerk space) repairs float32 rounding of the d-space rows; in double
- * the d-space solution already meets the boxes to ~2e-9, so it is compiled out there. */
-#define QMPC_X_PHASE_B {1 if inst.real == "float" else 0}
 
 /* Unit-norm constraint normals in d-coordinates. */
 static const qmpc_x_real QMPC_X_G_HAT[QMPC_X_M][QMPC_X_N] = {{

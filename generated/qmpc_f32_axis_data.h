@@ -16,9 +16,6 @@
 #define QMPC_F32_TOL_FEAS 1.99999995e-05f
 #define QMPC_F32_TOL_DEP 9.99999997e-07f
 #define QMPC_F32_MAPS_SZ_W 55
-/* Phase B (projection in jerk space) repairs float32 rounding of the d-space rows; in double
- * the d-space solution already meets the boxes to ~2e-9, so it is compiled out there. */
-#define QMPC_F32_PHASE_B 1
 
 /* Unit-norm constraint normals in d-coordinates. */
 static const qmpc_f32_real QMPC_F32_G_HAT[QMPC_F32_M][QMPC_F32_N] = {

@@ -228,6 +228,27 @@ static int most_violated(const gi_t *s)
     return best;
 }
 
+/* Whether x breaks any row by more than the tolerance: a quick test (no solver set-up)
+ * that lets phase B return at once when phase A's answer already holds in jerk space. */
+static int violates(const qmpc_f64_real (*normal_t)[QMPC_F64_M], const qmpc_f64_real *lo,
+                    const qmpc_f64_real *hi, const qmpc_f64_real x[QMPC_F64_N])
+{
+    qmpc_f64_real gx[QMPC_F64_M];
+    int i, k, bad = 0;
+    for (i = 0; i < QMPC_F64_M; ++i) {
+        gx[i] = normal_t[0][i] * x[0];
+    }
+    for (k = 1; k < QMPC_F64_N; ++k) {
+        for (i = 0; i < QMPC_F64_M; ++i) {
+            gx[i] += normal_t[k][i] * x[k];
+        }
+    }
+    for (i = 0; i < QMPC_F64_M; ++i) {
+        bad |= (gx[i] < lo[i] - QMPC_F64_TOL_FEAS) | (gx[i] > hi[i] + QMPC_F64_TOL_FEAS);
+    }
+    return bad;
+}
+
 /* Goldfarb-Idnani dual method for min 1/2 ||x - x0||^2 s.t. n_i . x >= b_i. */
 static qmpc_status_t gi_solve(gi_t *s, int *iterations)
 {
@@ -474,8 +495,7 @@ qmpc_status_t qmpc_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real ta
      * the constraint rows are well conditioned. In d-space a late acceleration row has norm
      * ~3e5, so float32 rounding there is several m/s^2; here it is at rounding level. The
      * cost is flat along the directions this moves (that flatness is the ill-conditioning). */
-#if QMPC_F64_PHASE_B
-    if (status == QMPC_SOLVED) {
+    if (status == QMPC_SOLVED && violates(QMPC_F64_C_HAT_T, plo, phi, out->jerk)) {
         qmpc_f64_real u0[QMPC_F64_N];
         int k;
         for (k = 0; k < QMPC_F64_N; ++k) {
@@ -495,7 +515,6 @@ qmpc_status_t qmpc_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real ta
             }
         }
     }
-#endif
     if (!predict(state, out)) {              /* overflow of finite inputs, e.g. |v0| ~ 1e38 */
         zero_result(out, QMPC_INVALID_INPUT);
         return QMPC_INVALID_INPUT;

@@ -16,9 +16,6 @@
 #define QMPC_F64_TOL_FEAS 1.0000000000000001e-09
 #define QMPC_F64_TOL_DEP 9.9999999999999998e-13
 #define QMPC_F64_MAPS_SZ_W 54
-/* Phase B (projection in jerk space) repairs float32 rounding of the d-space rows; in double
- * the d-space solution already meets the boxes to ~2e-9, so it is compiled out there. */
-#define QMPC_F64_PHASE_B 0
 
 /* Unit-norm constraint normals in d-coordinates. */
 static const qmpc_f64_real QMPC_F64_G_HAT[QMPC_F64_M][QMPC_F64_N] = {

@@ -16,9 +16,6 @@
 #define QMPC_S64_TOL_FEAS 1.0000000000000001e-09
 #define QMPC_S64_TOL_DEP 9.9999999999999998e-13
 #define QMPC_S64_MAPS_SZ_W 55
-/* Phase B (projection in jerk space) repairs float32 rounding of the d-space rows; in double
- * the d-space solution already meets the boxes to ~2e-9, so it is compiled out there. */
-#define QMPC_S64_PHASE_B 0
 
 /* Unit-norm constraint normals in d-coordinates. */
 static const qmpc_s64_real QMPC_S64_G_HAT[QMPC_S64_M][QMPC_S64_N] = {
