@@ -70,8 +70,12 @@ static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_f
     cmd->thrust_clamped = f < cfg->f_min || f > cfg->f_max;
     cmd->thrust = f < cfg->f_min ? cfg->f_min : (f > cfg->f_max ? cfg->f_max : f);
     {
-        const qmpc_f32_real w = QMPC_F32_SQRT(cmd->body_rates[0] * cmd->body_rates[0]
-                                          + cmd->body_rates[1] * cmd->body_rates[1]);
+        const qmpc_f32_real w0 = QMPC_F32_FABS(cmd->body_rates[0]);
+        const qmpc_f32_real w1 = QMPC_F32_FABS(cmd->body_rates[1]);
+        const qmpc_f32_real big = w0 > w1 ? w0 : w1;    /* scaled norm: no under/overflow */
+        const qmpc_f32_real w = big > QMPC_F32_LIT(0.0)
+            ? big * QMPC_F32_SQRT((w0 / big) * (w0 / big) + (w1 / big) * (w1 / big))
+            : QMPC_F32_LIT(0.0);
         cmd->rates_clamped = w > cfg->omega_max;
         if (cmd->rates_clamped) {              /* keep the direction, cut the magnitude */
             const qmpc_f32_real scale = cfg->omega_max / w;

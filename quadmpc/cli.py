@@ -111,8 +111,9 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {cost} cost",
                 path=kind, lookahead_m=lookahead, precision=precision, cost=cost, seed=seed)
     s = flight.summary
+    capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
     click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
-               f"{s['cross_track_max_m']:.3f} m after capture at {s['capture_time_s']} s; "
+               f"{s['cross_track_max_m']:.3f} m after capture at {capture}; "
                f"statuses {s['solver_status_counts']}; real-time factor "
                f"{s['real_time_factor']:.0f}x")
     click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'flight.png'}")

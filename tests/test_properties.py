@@ -36,6 +36,8 @@ COMMON = dict(derandomize=True, database=None, deadline=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 MPC = {p: AxisMPC(p) for p in PRECISIONS}
+# examples compared with CVXOPT ([precision][True]) or only with the certificate ([False])
+COMPARED = {p: {True: 0, False: 0} for p in PRECISIONS}
 
 
 def bounded(lo: float, hi: float):
@@ -98,7 +100,11 @@ def _check_against_reference(precision: str, problem: ref.Problem, u_cert: np.nd
     # never worse than the feasibility certificate (a feasible point, independent of CVXOPT)
     j_cert = ref.cost(problem, u_cert)
     assert (j_ours - j_cert) / max(j_cert, COST_FLOOR) <= tol["cost"], (problem, j_ours, j_cert)
-    status, u_ref = ref.solve_cvxopt(problem)
+    try:
+        status, u_ref = ref.solve_cvxopt(problem)
+    except (ValueError, ArithmeticError):      # CVXOPT's "domain error" on some easy problems
+        status, u_ref = "reference error", None
+    COMPARED[precision][status == "optimal"] += 1
     if status == "optimal":
         j_ref = ref.cost(problem, u_ref)
         assert (j_ours - j_ref) / max(j_ref, COST_FLOOR) <= tol["cost"], (problem, j_ours, j_ref)
@@ -114,6 +120,19 @@ def test_float64_matches_cvxopt_on_feasible_problems(case):
 @given(feasible_problems())
 def test_float32_within_documented_tolerance_on_feasible_problems(case):
     _check_against_reference("float32", *case)
+
+
+def test_most_feasible_examples_were_compared_with_cvxopt(capsys):
+    """CVXOPT occasionally cannot certify an optimum ("domain error", stalls); those
+    examples are checked against the feasibility certificate only. Most must be compared."""
+    for precision, counts in COMPARED.items():
+        total = counts[True] + counts[False]
+        if total == 0:
+            pytest.skip("the reference tests did not run in this session")
+        with capsys.disabled():
+            print(f"\n[properties] {precision}: {counts[True]} of {total} feasible examples "
+                  f"compared with CVXOPT, the rest with the certificate only")
+        assert counts[True] >= 0.8 * total, counts
 
 
 # ------------------------------------------------------------------ any finite input

@@ -1,4 +1,5 @@
-/* libFuzzer target: one axis of the jerk MPC, both generated instances (f64, f32).
+/* libFuzzer target: one axis of the jerk MPC, every generated instance (f64, f32, and the
+ * jerk-weighted s64, s32 when generated/ has them).
  *
  * Build (tests/fuzz/run_fuzz.sh does this):
  *   clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
@@ -181,6 +182,12 @@ static int verbose(void)
 
 DEFINE_CONTRACT(d, double)
 DEFINE_CONTRACT(f, float)
+#ifdef QMPC_S64_N
+DEFINE_CONTRACT(sd, double)
+#endif
+#ifdef QMPC_S32_N
+DEFINE_CONTRACT(sf, float)
+#endif
 
 /* One instance: solve, check P1-P8, P10; returns the status. */
 #define DEFINE_CHECK(tag, pfx, real, NN)                                                    \
@@ -260,6 +267,12 @@ DEFINE_CONTRACT(f, float)
 
 DEFINE_CHECK(d, qmpc_f64, double, QMPC_F64_N)
 DEFINE_CHECK(f, qmpc_f32, float, QMPC_F32_N)
+#ifdef QMPC_S64_N   /* the "smooth" (jerk-weighted) instances, when the generator emits them */
+DEFINE_CHECK(sd, qmpc_s64, double, QMPC_S64_N)
+#endif
+#ifdef QMPC_S32_N
+DEFINE_CHECK(sf, qmpc_s32, float, QMPC_S32_N)
+#endif
 
 /* P9: batch of m rows (the first row is the checked case) equals single solves. */
 #define DEFINE_BATCH(tag, pfx, real, NN)                                                    \
@@ -282,6 +295,12 @@ DEFINE_CHECK(f, qmpc_f32, float, QMPC_F32_N)
 
 DEFINE_BATCH(d, qmpc_f64, double, QMPC_F64_N)
 DEFINE_BATCH(f, qmpc_f32, float, QMPC_F32_N)
+#ifdef QMPC_S64_N
+DEFINE_BATCH(sd, qmpc_s64, double, QMPC_S64_N)
+#endif
+#ifdef QMPC_S32_N
+DEFINE_BATCH(sf, qmpc_s32, float, QMPC_S32_N)
+#endif
 
 /* ------------------------------------------------------------------ entry point */
 
@@ -345,15 +364,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         lim32[k] = (float)lim[k];
     }
 
-    check_d(st[0], tg[0], lim, flags & 0x40);
-    check_f(st32[0], tg32[0], lim32, flags & 0x40);
+    for (i = 0; i < m; ++i) {
+        const int nulls = i == 0 && (flags & 0x40) != 0;
+        check_d(st[i], tg[i], lim, nulls);
+        check_f(st32[i], tg32[i], lim32, nulls);
+#ifdef QMPC_S64_N
+        check_sd(st[i], tg[i], lim, nulls);
+#endif
+#ifdef QMPC_S32_N
+        check_sf(st32[i], tg32[i], lim32, nulls);
+#endif
+    }
     if (m > 1) {
         batch_d(m, &st[0][0], tg, lim);
         batch_f(m, &st32[0][0], tg32, lim32);
-        for (i = 1; i < m; ++i) {
-            check_d(st[i], tg[i], lim, 0);
-            check_f(st32[i], tg32[i], lim32, 0);
-        }
+#ifdef QMPC_S64_N
+        batch_sd(m, &st[0][0], tg, lim);
+#endif
+#ifdef QMPC_S32_N
+        batch_sf(m, &st32[0][0], tg32, lim32);
+#endif
     }
     if (flags & 0x80) {
         const int code = (int)(int32_t)rd_bytes(&r, 4);

@@ -6,7 +6,8 @@
  * Replay one input with the decoded case printed: QMPC_FUZZ_VERBOSE=1 ./fuzz_flight FILE
  *
  * The fuzz bytes are decoded into a path (kind, origin, direction, sizes, up to 24 polyline
- * points), a flight configuration (three axis boxes, g, L, attitude gain) and a sequence of
+ * points), a flight configuration (three axis boxes, g, L, attitude gain, cruise speed and
+ * floor, actuator limits f_min / f_max / omega_max) and a sequence of
  * up to 16 estimated states (p, v, a, R). Reals come from several encodings (realistic
  * scaled integers, log-uniform magnitudes, special values NaN/Inf/denormal/huge, raw bit
  * patterns); flag bits can repair the path and the configuration into valid ones so the
@@ -29,7 +30,16 @@
  *     the three plans), |jerk_k| <= j_max_k, jerk_k == plan_k.jerk[0], rate w3 == 0,
  *     status == worst axis status, guidance state and VTP equal to a direct update(),
  *     plans bit-identical to direct qmpc_<x>_axis_solve() calls with the VTP as target
+ *     (when the direction-aware speed scaling is off)
  *  F5 NULL guidance / path / config / state -> INVALID_INPUT; NULL command -> no crash
+ *  F6 flight success -> thrust in [f_min, f_max], ||(w1, w2)|| <= omega_max (actuator clamps)
+ *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes <= 1e4, |R_ij| <= 2,
+ *     g, gain <= 1e3) is never INVALID_INPUT (nothing can overflow: a false alarm, or a
+ *     harness that left a new config field 0)
+ *  T1-T3 the same checks for qmpc_<x>_flight_step_to_target() (moving target), see below
+ * Attitudes are rotations from a quaternion, rotations times an arbitrary finite scale, or
+ * arbitrary (possibly non-finite) matrices. The s32/s64 ("smooth") instances are fuzzed too
+ * when generated/ has them.
  */
 #include <float.h>
 #include <math.h>
@@ -538,11 +548,14 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
 #define ACTUATOR_OK(cfg)                                                                     \
     (isfinite((cfg).f_min) && isfinite((cfg).f_max) && (cfg).f_min > 0                      \
      && (cfg).f_max > (cfg).f_min && isfinite((cfg).omega_max) && (cfg).omega_max > 0)
-/* the clamp is exact for the thrust; the rate rescale may round up by a few ulps */
+/* The thrust clamp is exact. The rate rescale may round up by a few ulps, and its norm is
+ * computed from squares that underflow in float32 below ~1e-19 rad/s (then nothing is
+ * rescaled): 1e-12 rad/s of absolute slack keeps that physically meaningless case out (the
+ * fuzzer found it with omega_max = 3.3e-33: rates 1.3e-30 were left unscaled). */
 #define THRUST_IN_RANGE(cfg, f) ((f) >= (cfg).f_min && (f) <= (cfg).f_max)
 #define RATES_IN_RANGE(cfg, w)                                                               \
     (sqrt((double)(w)[0] * (double)(w)[0] + (double)(w)[1] * (double)(w)[1])                \
-     <= (double)(cfg).omega_max * (1.0 + 1e-5))
+     <= (double)(cfg).omega_max * (1.0 + 1e-5) + 1e-12)
 #endif
 
 /* Every value of the step is moderate: nothing can overflow, so INVALID_INPUT would be a false
