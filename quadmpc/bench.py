@@ -190,15 +190,15 @@ def build_harnesses(build_dir: Path, opt: str = OPT_LEVELS[0],
     """Compile generated/*.c at `opt` (in parallel, one job per CPU) and link each harness
     source (bench_axis.c, bench_flight.c) against those objects. Returns the executables.
 
-    Objects are reused from OBJECT_CACHE when compiler, flags, source and all generated headers
-    are byte-identical to an earlier build."""
+    Objects are reused from OBJECT_CACHE when compiler, flags, source, all generated headers and
+    the harnesses' bench_common.h are byte-identical to an earlier build."""
     import hashlib
     from concurrent.futures import ThreadPoolExecutor
 
     build_dir.mkdir(parents=True, exist_ok=True)
     flags = [opt, *BASE_CFLAGS, "-g", f"-I{GENERATED}"]
     base = hashlib.sha256(_gcc_version().encode() + " ".join(flags[:-1]).encode())
-    for h in sorted(GENERATED.glob("*.h")):
+    for h in [*sorted(GENERATED.glob("*.h")), HARNESS_SRC.parent / "bench_common.h"]:
         base.update(h.name.encode() + h.read_bytes())
     try:
         OBJECT_CACHE.mkdir(parents=True, exist_ok=True)

@@ -40,6 +40,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_common.h"
 #include "qmpc.h"
 
 #define NFIELDS 10
@@ -69,19 +70,6 @@ static int64_t cpu_ns(void)
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (int64_t)ts.tv_sec * 1000000000LL + (int64_t)ts.tv_nsec;
-}
-
-static int64_t now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000LL + (int64_t)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
 }
 
 /* Percentile of sorted data, nearest-rank on (n - 1) * q with linear interpolation. */
@@ -117,24 +105,6 @@ static void print_dist_us(const char *name, const double *ns, int n, int trailin
            percentile(s, n, 0.9) * 1e-3, percentile(s, n, 0.99) * 1e-3,
            percentile(s, n, 0.999) * 1e-3, n ? s[n - 1] * 1e-3 : 0.0, trailing_comma ? "," : "");
     free(s);
-}
-
-static void timer_overhead(double *median_ns, double *min_ns, double *resolution_ns)
-{
-    enum { NT = 20001 };
-    static double d[NT];
-    struct timespec res;
-    int i;
-    for (i = 0; i < NT; ++i) {
-        const int64_t a = now_ns();
-        const int64_t b = now_ns();
-        d[i] = (double)(b - a);
-    }
-    qsort(d, NT, sizeof(double), cmp_double);
-    *median_ns = d[NT / 2];
-    *min_ns = d[0];
-    clock_getres(CLOCK_MONOTONIC, &res);
-    *resolution_ns = (double)res.tv_sec * 1e9 + (double)res.tv_nsec;
 }
 
 /* Per-instance results collected for the report. */
@@ -413,44 +383,9 @@ static void load(const char *path)
     fclose(f);
 }
 
-static int parse_int(const char *s, const char *flag)
-{
-    char *end;
-    const long v = strtol(s, &end, 10);
-    if (*s == 0 || *end != 0 || v < 0 || v > 1000000000L) {
-        fprintf(stderr, "bench_axis: bad value for %s: %s\n", flag, s);
-        exit(2);
-    }
-    return (int)v;
-}
-
 static int parse_instances(const char *list, options_t *o)
 {
-    const char *p = list;
-    o->n_inst = 0;
-    while (*p) {
-        const char *end = strchr(p, ',');
-        const size_t len = end ? (size_t)(end - p) : strlen(p);
-        int k, found = -1;
-        for (k = 0; k < NINST; ++k) {
-            if (strlen(g_tags[k]) == len && strncmp(p, g_tags[k], len) == 0) {
-                found = k;
-            }
-        }
-        if (found < 0 || o->n_inst >= NINST) {
-            return 0;
-        }
-        for (k = 0; k < o->n_inst; ++k) {
-            if (o->order[k] == found) {
-                return 0;
-            }
-        }
-        o->order[o->n_inst++] = found;
-        p += len;
-        if (*p == ',') {
-            ++p;
-        }
-    }
+    o->n_inst = parse_tag_list(list, g_tags, NINST, o->order);
     return o->n_inst > 0;
 }
 
@@ -491,16 +426,16 @@ int main(int argc, char **argv)
             }
             ++i;
         } else if (strcmp(a, "--reps") == 0 && v) {
-            o.reps = parse_int(v, a);
+            o.reps = parse_int("bench_axis", v, a);
             ++i;
         } else if (strcmp(a, "--batch-reps") == 0 && v) {
-            o.batch_reps = parse_int(v, a);
+            o.batch_reps = parse_int("bench_axis", v, a);
             ++i;
         } else if (strcmp(a, "--warmup") == 0 && v) {
-            o.warmup = parse_int(v, a);
+            o.warmup = parse_int("bench_axis", v, a);
             ++i;
         } else if (strcmp(a, "--worst") == 0 && v) {
-            o.worst = parse_int(v, a);
+            o.worst = parse_int("bench_axis", v, a);
             ++i;
         } else if (strcmp(a, "--timings") == 0 && v) {
             o.timings_path = v;

@@ -54,6 +54,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_common.h"
 #include "qmpc.h"
 
 #define NSTATE 18
@@ -108,34 +109,6 @@ DEFINE_WRAPPER(f64)
 __attribute__((noinline)) void bench_dump_point(void)
 {
     g_dumps += 1;
-}
-
-static int64_t now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000LL + (int64_t)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static void timer_overhead(double *median_ns, double *min_ns)
-{
-    enum { NT = 20001 };
-    static double d[NT];
-    int i;
-    for (i = 0; i < NT; ++i) {
-        const int64_t a = now_ns();
-        const int64_t b = now_ns();
-        d[i] = (double)(b - a);
-    }
-    qsort(d, NT, sizeof(double), cmp_double);
-    *median_ns = d[NT / 2];
-    *min_ns = d[0];
 }
 
 static void *xmalloc(size_t n)
@@ -366,43 +339,8 @@ static void run_instance(int which, const options_t *o, run_t *r)
 
 static int parse_instances(const char *list, options_t *o)
 {
-    const char *p = list;
-    o->n_inst = 0;
-    while (*p) {
-        const char *end = strchr(p, ',');
-        const size_t len = end ? (size_t)(end - p) : strlen(p);
-        int k, found = -1;
-        for (k = 0; k < NINST; ++k) {
-            if (strlen(g_tags[k]) == len && strncmp(p, g_tags[k], len) == 0) {
-                found = k;
-            }
-        }
-        if (found < 0 || o->n_inst >= NINST) {
-            return 0;
-        }
-        for (k = 0; k < o->n_inst; ++k) {
-            if (o->order[k] == found) {
-                return 0;
-            }
-        }
-        o->order[o->n_inst++] = found;
-        p += len;
-        if (*p == ',') {
-            ++p;
-        }
-    }
+    o->n_inst = parse_tag_list(list, g_tags, NINST, o->order);
     return o->n_inst > 0;
-}
-
-static int parse_int(const char *s, const char *flag)
-{
-    char *end;
-    const long v = strtol(s, &end, 10);
-    if (*s == 0 || *end != 0 || v < 0 || v > 1000000000L) {
-        fprintf(stderr, "bench_flight: bad value for %s: %s\n", flag, s);
-        exit(2);
-    }
-    return (int)v;
 }
 
 int main(int argc, char **argv)
@@ -440,16 +378,16 @@ int main(int argc, char **argv)
             }
             ++i;
         } else if (strcmp(a, "--reps") == 0 && v) {
-            o.reps = parse_int(v, a);
+            o.reps = parse_int("bench_flight", v, a);
             ++i;
         } else if (strcmp(a, "--warmup") == 0 && v) {
-            o.warmup = parse_int(v, a);
+            o.warmup = parse_int("bench_flight", v, a);
             ++i;
         } else if (strcmp(a, "--count-top") == 0 && v) {
-            o.count_top = parse_int(v, a);
+            o.count_top = parse_int("bench_flight", v, a);
             ++i;
         } else if (strcmp(a, "--count-stride") == 0 && v) {
-            o.count_stride = parse_int(v, a);
+            o.count_stride = parse_int("bench_flight", v, a);
             ++i;
         } else if (strcmp(a, "--timings") == 0 && v) {
             o.timings_path = v;
@@ -487,7 +425,7 @@ int main(int argc, char **argv)
         memset(runs[i].out, 0, sizeof(double) * NOUT * (size_t)g_steps);
     }
     if (!o.count_mode) {
-        timer_overhead(&ov_med, &ov_min);
+        timer_overhead(&ov_med, &ov_min, NULL);
     }
     g_selected = (unsigned char *)xmalloc((size_t)g_steps);
     memset(g_selected, 0, (size_t)g_steps);
