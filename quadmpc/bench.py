@@ -1388,6 +1388,11 @@ def _c_brief(entry: dict) -> dict:
 
 def run(out_dir: Path, n_problems: int = 100_000, seed: int = 0, quick: bool = False) -> dict:
     """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir."""
+    missing = [p for p in (GENERATED, HARNESS_SRC, FLIGHT_HARNESS_SRC) if not p.exists()]
+    if missing:
+        raise SystemExit("quadmpc bench compiles the generated C and the C harnesses with gcc, "
+                         "so it runs from a source checkout (git clone; pip install -e "
+                         f"'.[test]'); not found: {', '.join(map(str, missing))}")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     work = out_dir / "build"
