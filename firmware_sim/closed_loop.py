@@ -31,15 +31,19 @@ class Flight:
 def fly(path: Path | None, vehicle: Vehicle, start, L: float = 5.0, duration: float = 60.0,
         precision: str = "float32", cost: str = "smooth", wind: Wind | None = None,
         noise: SensorNoise | None = None, params: QuadrotorParams | None = None,
-        progress=None, target_fn=None, capture_m: float = CAPTURE_M) -> Flight:
+        progress=None, target_fn=None, capture_m: float = CAPTURE_M,
+        controller_options: dict | None = None) -> Flight:
     """Fly ``path`` (NLGL) or, with ``target_fn(t) -> (3,)`` and ``path=None``, chase a
-    moving target. ``params`` overrides the plant (model mismatch: thrust_scale, rate lag)."""
+    moving target. ``params`` overrides the plant (model mismatch: thrust_scale, rate lag).
+    ``capture_m``: cross-track (or target distance) below which the path counts as captured.
+    ``controller_options``: extra keyword arguments of ``Controller`` (e.g. rate_lead)."""
     if (path is None) == (target_fn is None):
         raise ValueError("give exactly one of path or target_fn")
     params = params or QuadrotorParams(f_min=vehicle.f_min, f_max=vehicle.f_max,
                                        omega_max=vehicle.omega_max, g=vehicle.g)
     quad = Quadrotor(params, p0=start, wind=wind, noise=noise)
-    ctrl = Controller(vehicle, path, L=L, precision=precision, cost=cost, initial_position=start)
+    ctrl = Controller(vehicle, path, L=L, precision=precision, cost=cost, initial_position=start,
+                      **(controller_options or {}))
     dt = 0.08
     steps = int(round(duration / dt))
     rows, statuses, modes, progress_m = [], [], [], []

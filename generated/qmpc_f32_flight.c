@@ -67,6 +67,13 @@ static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_f
     cmd->body_rates[0] = -b[1];
     cmd->body_rates[1] = b[0];
     cmd->body_rates[2] = QMPC_F32_LIT(0.0);
+    cmd->thrust = f;
+}
+
+/* Keep the command inside the actuator limits, reporting each clamp. */
+static void clamp_command(const qmpc_f32_flight_config_t *cfg, qmpc_f32_flight_command_t *cmd)
+{
+    const qmpc_f32_real f = cmd->thrust;
     cmd->thrust_clamped = f < cfg->f_min || f > cfg->f_max;
     cmd->thrust = f < cfg->f_min ? cfg->f_min : (f > cfg->f_max ? cfg->f_max : f);
     {
@@ -77,10 +84,10 @@ static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_f
             ? big * QMPC_F32_SQRT((w0 / big) * (w0 / big) + (w1 / big) * (w1 / big))
             : QMPC_F32_LIT(0.0);
         cmd->rates_clamped = w > cfg->omega_max;
-        if (cmd->rates_clamped) {              /* keep the direction, cut the magnitude */
-            const qmpc_f32_real scale = cfg->omega_max / w;
-            cmd->body_rates[0] *= scale;
-            cmd->body_rates[1] *= scale;
+        if (cmd->rates_clamped) {              /* keep the direction, cut the magnitude; */
+            /* divide first: omega_max / w can be subnormal (huge w) and lose precision */
+            cmd->body_rates[0] = (cmd->body_rates[0] / w) * cfg->omega_max;
+            cmd->body_rates[1] = (cmd->body_rates[1] / w) * cfg->omega_max;
         }
     }
 }
@@ -122,7 +129,8 @@ static int inputs_valid(const qmpc_f32_flight_config_t *config, const qmpc_f32_f
         && config->speed_floor <= QMPC_F32_LIT(1.0) && QMPC_F32_ISFINITE(config->f_min)
         && QMPC_F32_ISFINITE(config->f_max) && config->f_min > QMPC_F32_LIT(0.0)
         && config->f_max > config->f_min && QMPC_F32_ISFINITE(config->omega_max)
-        && config->omega_max > QMPC_F32_LIT(0.0);
+        && config->omega_max > QMPC_F32_LIT(0.0) && QMPC_F32_ISFINITE(config->rate_lead)
+        && config->rate_lead >= QMPC_F32_LIT(0.0) && config->rate_lead <= QMPC_F32_LIT(1.0);
 }
 
 /* The three axis solves toward command->vtp.vtp and the thrust/rate map. */
@@ -155,6 +163,24 @@ static qmpc_status_t plan_and_map(const qmpc_f32_flight_config_t *config,
         command->acc_cmd[k] = a_c[k];
     }
     thrust_and_rates(state, config, a_c, j, command);
+#if QMPC_F32_N > 1
+    if (config->rate_lead > QMPC_F32_LIT(0.0)) {    /* rates the next planned step needs */
+        qmpc_f32_flight_command_t next = *command;
+        qmpc_f32_real a1[3], j1[3];
+        qmpc_f32_flight_config_t ff = *config;
+        ff.attitude_gain = QMPC_F32_LIT(0.0);
+        for (k = 0; k < 3; ++k) {
+            j1[k] = command->axis[k].jerk[1];
+            a1[k] = command->axis[k].acceleration[0] + j1[k] * QMPC_F32_LIT(0.5 * QMPC_F32_DT);
+        }
+        thrust_and_rates(state, &ff, a1, j1, &next);
+        for (k = 0; k < 2; ++k) {
+            command->body_rates[k] += config->rate_lead / QMPC_F32_LIT(QMPC_F32_DT)
+                                      * (next.body_rates[k] - command->body_rates[k]);
+        }
+    }
+#endif
+    clamp_command(config, command);
     if (!QMPC_F32_ISFINITE(command->thrust) || !all_finite(command->body_rates, 3)
         || !all_finite(command->acc_cmd, 3)) {
         safe_command(config->g, command);   /* finite inputs that overflow (|a|, g) */

@@ -277,10 +277,10 @@ def run_harness(exe: Path, problems_bin: Path, work: Path, m: int, n: int, reps:
 
 
 # ============================================================================ flight step harness
-FLIGHT_MAGIC = b"QMPCFLT2"
+FLIGHT_MAGIC = b"QMPCFLT3"
 #: scalar fields of qmpc_<tag>_flight_config_t in the order bench_flight.c reads them
 FLIGHT_CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor",
-                        "f_min", "f_max", "omega_max")
+                        "f_min", "f_max", "omega_max", "rate_lead")
 FLIGHT_OUT_FIELDS = ("thrust", "w1", "w2", "w3", "jx", "jy", "jz", "vtp_x", "vtp_y", "vtp_z",
                      "status", "iterations")
 
@@ -355,6 +355,7 @@ def controller_step_times(records, precision: str, passes: int) -> dict:
             ctrl = Controller(vehicle, rec.spec.path, L=pset.LOOKAHEAD, precision=precision,
                               cost="smooth", attitude_gain=c["attitude_gain"],
                               cruise_speed=c["cruise_speed"], speed_floor=c["speed_floor"],
+                              rate_lead=c["rate_lead"],
                               initial_position=rec.initial_position)
             row = ns[rep]
             for i, (p, v, a, R) in enumerate(inputs):

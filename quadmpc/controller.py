@@ -50,7 +50,8 @@ class Controller:
                  precision: str = "float32",
                  cost: str = "smooth",
                  attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0),
-                 cruise_speed: float | None = None, speed_floor: float = 0.1) -> None:
+                 cruise_speed: float | None = None, speed_floor: float = 0.1,
+                 rate_lead: float = 0.02) -> None:
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
@@ -68,6 +69,8 @@ class Controller:
             raise ValueError(f"cruise_speed must be finite and >= 0 (0 disables), got {cruise_speed}")
         if not (0.0 <= speed_floor <= 1.0):
             raise ValueError(f"speed_floor must be in [0, 1], got {speed_floor}")
+        if not (0.0 <= rate_lead <= 1.0):
+            raise ValueError(f"rate_lead must be in [0, 1] s, got {rate_lead}")
         self._tag, self._dtype = native_instance(precision, cost)
         self.precision, self.cost, self.vehicle, self.path, self.L = precision, cost, vehicle, path, L
         t = self._tag
@@ -86,6 +89,7 @@ class Controller:
         self._cfg.f_min, self._cfg.f_max = vehicle.f_min, vehicle.f_max
         self._cfg.omega_max = vehicle.omega_max
         self._cfg.speed_floor = speed_floor
+        self._cfg.rate_lead = rate_lead
         self._guidance = ffi.new(f"qmpc_{t}_guidance_t *")
         # reused C buffers: step() fills and reads them, allocating nothing in C
         self._c_state = ffi.new(f"qmpc_{t}_flight_state_t *")

@@ -35,18 +35,25 @@ def test_report_paths_are_captured_and_followed(kind):
     assert s["model_mismatch"]["steps_outside_model"] <= 0.02 * s["steps"]
 
 
-def test_report_cost_flies_but_chatters():
-    """The report's exact cost follows the path too, with the documented acceleration chatter
-    (period-2 sign flips at the velocity bound): more relaxed steps and twice the body rates."""
+def test_rate_lead_removes_the_report_cost_chatter():
+    """Measured (README "Closed loop"): holding the step-start rates, the report's exact cost
+    chatters at the velocity bound (relaxed steps, ~8-9 rad/s rms); the rate lead (default
+    0.02 s) removes it, and the smooth cost is at least as calm."""
     vehicle = DEFAULT_VEHICLE()
     path, start = build_path("circle", 50.0, None, 2.0)
-    report = fly(path, vehicle, start, duration=30.0, cost="report").summary
-    smooth = fly(path, vehicle, start, duration=30.0, cost="smooth").summary
-    assert report["cross_track_max_m"] < BOUNDS["circle"]
-    assert report["thrust_limit_violations"] == report["rate_limit_violations"] == 0
-    assert report["solver_status_counts"]["INFEASIBLE"] > 10 * max(
-        1, smooth["solver_status_counts"]["INFEASIBLE"])
-    assert report["body_rate_rms"] > 1.5 * smooth["body_rate_rms"]
+    runs = {(cost, lead): fly(path, vehicle, start, duration=30.0, cost=cost,
+                              controller_options={"rate_lead": lead}).summary
+            for cost in ("report", "smooth") for lead in (0.0, 0.02)}
+    held = runs[("report", 0.0)]
+    assert held["solver_status_counts"]["INFEASIBLE"] > 0.2 * held["steps"]
+    assert held["body_rate_rms"] > 5.0
+    for (cost, lead), s in runs.items():
+        assert s["cross_track_max_m"] < BOUNDS["circle"], (cost, lead)
+        assert s["thrust_limit_violations"] == s["rate_limit_violations"] == 0
+        if lead:
+            assert s["solver_status_counts"]["INFEASIBLE"] <= 0.02 * s["steps"], (cost, s)
+            assert s["body_rate_rms"] < 1.5, (cost, s["body_rate_rms"])
+    assert runs[("smooth", 0.02)]["body_rate_rms"] <= runs[("report", 0.02)]["body_rate_rms"]
 
 
 def test_open_paths_end_in_hover_and_closed_paths_count_laps():

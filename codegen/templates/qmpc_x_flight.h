@@ -32,6 +32,11 @@ typedef struct {
      * (e.g. a tilted vehicle at minimum thrust). Each clamp is reported in the command. */
     qmpc_x_real f_min, f_max;      /* mass-normalised thrust, m/s^2 */
     qmpc_x_real omega_max;         /* rad/s, on ||(w1, w2)|| */
+    /* Rate lead, s in [0, 1]: the held body rates move toward the next planned step's rates by
+     * rate_lead / dt. It compensates the zero-order hold of rates over a step and a
+     * first-order rate loop of about that time constant. 0 turns it off; the Controller
+     * default of 0.02 s was chosen in the campaign (README "Closed loop"). */
+    qmpc_x_real rate_lead;
 } qmpc_x_flight_config_t;
 
 typedef struct {

@@ -20,7 +20,7 @@ volatile float fp_out;
 volatile int fp_status;
 
 #ifdef FOOTPRINT_FLIGHT
-volatile float fp_words[57];
+volatile float fp_words[58];
 qmpc_s32_guidance_t fp_guidance;   /* external: kept in both images */
 
 void Reset_Handler(void)
@@ -63,10 +63,12 @@ void Reset_Handler(void)
     cfg.f_min = fp_words[54];
     cfg.f_max = fp_words[55];
     cfg.omega_max = fp_words[56];
+    cfg.rate_lead = fp_words[57];
 #ifdef FOOTPRINT_BASELINE
     cmd.thrust = path.origin[0] + path.direction[1] + path.length + path.radius + path.amplitude
                  + path.wavelength + cfg.g + cfg.lookahead + cfg.attitude_gain
                  + cfg.cruise_speed + cfg.speed_floor + cfg.f_min + cfg.f_max + cfg.omega_max
+                 + cfg.rate_lead
                  + cfg.axis[0].p_min + cfg.axis[1].v_max
                  + cfg.axis[2].j_max + st.p[0] + st.v[1] + st.a[2] + st.R[2][2]
                  + (float)(path.kind + path.clockwise + path.closed) + fp_guidance.s;

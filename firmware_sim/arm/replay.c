@@ -61,7 +61,7 @@
 
 #define MAX_WORDS 512          /* per record, inputs and outputs */
 #define MAX_LINE 8192
-#define FLIGHT_N_FIXED 69      /* flight input words before the polyline points */
+#define FLIGHT_N_FIXED 70      /* flight input words before the polyline points */
 #define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
 
 typedef union {
@@ -266,14 +266,15 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     cfg.f_min = in[38].f;
     cfg.f_max = in[39].f;
     cfg.omega_max = in[40].f;
+    cfg.rate_lead = in[41].f;
 
-    get_guidance(&in[41], &recorded);
+    get_guidance(&in[42], &recorded);
     for (k = 0; k < 3; ++k) {
-        st.p[k] = in[51 + k].f;
-        st.v[k] = in[54 + k].f;
-        st.a[k] = in[57 + k].f;
+        st.p[k] = in[52 + k].f;
+        st.v[k] = in[55 + k].f;
+        st.a[k] = in[58 + k].f;
         for (i = 0; i < 3; ++i) {
-            st.R[k][i] = in[60 + 3 * k + i].f;
+            st.R[k][i] = in[61 + 3 * k + i].f;
         }
     }
 

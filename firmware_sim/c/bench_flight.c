@@ -12,12 +12,12 @@
  *
  * FLIGHTS.bin is written by quadmpc.bench.write_flight_binary (little-endian): the inputs of
  * every flight-step call of recorded closed-loop flights (docs/benchmark.md):
- *   8 bytes magic "QMPCFLT2", uint32 flight count F, uint32 0; then per flight:
+ *   8 bytes magic "QMPCFLT3", uint32 flight count F, uint32 0; then per flight:
  *   int32 kind, clockwise, count, closed, steps, 0
  *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
  *   float64 points[count][3]                                     (polyline vertices)
  *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), g, lookahead,
- *           attitude_gain, cruise_speed, speed_floor, f_min, f_max, omega_max
+ *           attitude_gain, cruise_speed, speed_floor, f_min, f_max, omega_max, rate_lead
  *   float64 initial position[3]                                  (qmpc_<tag>_guidance_init)
  *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
  * The float32 instances get every field cast to float (as the Python Controller does).
@@ -60,14 +60,14 @@
 #define NSTATE 18
 #define NOUT 12
 #define NINST 4
-#define NCFG 26   /* 18 axis-limit values + 8 scalars of the flight config */
+#define NCFG 27   /* 18 axis-limit values + 9 scalars of the flight config */
 
 typedef struct {
     int32_t kind, clockwise, count, closed, steps;
     double origin[3], direction[3], length, radius, amplitude, wavelength;
     double *points;        /* count x 3 */
     double limits[18], g, lookahead, attitude_gain, cruise_speed, speed_floor;
-    double f_min, f_max, omega_max;
+    double f_min, f_max, omega_max, rate_lead;
     double init_pos[3];
     double *state;         /* steps x NSTATE */
 } flight_t;
@@ -139,7 +139,7 @@ static void load(const char *path)
         perror(path);
         exit(2);
     }
-    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT2", 8) != 0
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT3", 8) != 0
         || fread(hdr, sizeof(uint32_t), 2, f) != 2) {
         fprintf(stderr, "bench_flight: %s is not a quadmpc flight file\n", path);
         exit(2);
@@ -179,6 +179,7 @@ static void load(const char *path)
         fl->f_min = cfg[23];
         fl->f_max = cfg[24];
         fl->omega_max = cfg[25];
+        fl->rate_lead = cfg[26];
         read_exact(f, fl->init_pos, sizeof(double), 3, path);
         fl->state = (double *)xmalloc(sizeof(double) * NSTATE * (size_t)fl->steps);
         read_exact(f, fl->state, sizeof(double), NSTATE * (size_t)fl->steps, path);
@@ -245,6 +246,7 @@ static void load(const char *path)
             cfg.f_min = (real)fl->f_min;                                                       \
             cfg.f_max = (real)fl->f_max;                                                       \
             cfg.omega_max = (real)fl->omega_max;                                               \
+            cfg.rate_lead = (real)fl->rate_lead;                                               \
             for (i = 0; i < fl->steps; ++i) {                                                  \
                 const double *x = fl->state + (size_t)NSTATE * i;                              \
                 for (k = 0; k < 3; ++k) {                                                      \

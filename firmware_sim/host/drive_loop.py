@@ -59,7 +59,7 @@ def controller_defaults() -> dict:
     from quadmpc.controller import Controller
     params = inspect.signature(Controller.__init__).parameters
     return {name: params[name].default for name in ("attitude_gain", "cruise_speed",
-                                                    "speed_floor")}
+                                                    "speed_floor", "rate_lead")}
 
 
 def h(x: float) -> str:
@@ -84,7 +84,8 @@ def setup_lines(path, vehicle, start, L: float) -> list[str]:
         lines.append(f"limits {k} " + " ".join(map(h, lim.as_tuple())))
     lines.append("config " + " ".join(map(h, (vehicle.g, L, d["attitude_gain"], cruise,
                                                 d["speed_floor"], vehicle.f_min,
-                                                vehicle.f_max, vehicle.omega_max))))
+                                                vehicle.f_max, vehicle.omega_max,
+                                                d["rate_lead"]))))
     lines.append("init " + " ".join(map(h, start)))
     return lines
 

@@ -21,7 +21,7 @@
  *   point <x> <y> <z>                             polyline points, <count> lines after path
  *   limits <axis 0|1|2> <p_min> <p_max> <v_max> <a_min> <a_max> <j_max>
  *   config <g> <lookahead> <attitude_gain> <cruise_speed> <speed_floor> <f_min> <f_max>
- *          <omega_max>
+ *          <omega_max> <rate_lead>
  *   init <x> <y> <z>                              qmpc_s32_guidance_init, replies "ready <code>"
  *   state <p[3]> <v[3]> <a[3]> <R[3][3] row-major>  one control period (18 numbers)
  *   quit                                          (or end of input)
@@ -201,7 +201,7 @@ int main(int argc, char **argv)
             ax->a_max = v[5];
             ax->j_max = v[6];
             limits_set |= 1 << as_int(v[0]);
-        } else if (strcmp(cmd, "config") == 0 && n == 8) {
+        } else if (strcmp(cmd, "config") == 0 && n == 9) {
             cfg.g = v[0];
             cfg.lookahead = v[1];
             cfg.attitude_gain = v[2];
@@ -210,6 +210,7 @@ int main(int argc, char **argv)
             cfg.f_min = v[5];
             cfg.f_max = v[6];
             cfg.omega_max = v[7];
+            cfg.rate_lead = v[8];
             limits_set |= 8;
         } else if (strcmp(cmd, "init") == 0 && n == 3) {
             int code;

@@ -53,7 +53,7 @@ from quadmpc import AxisLimits, AxisMPC  # noqa: E402
 
 FORMAT_VERSION = 2
 FLIGHT_TAG = "s32"        # C instance replay.c calls: float32, smooth cost
-FLIGHT_N_FIXED = 69       # flight input words before the polyline points (replay.c)
+FLIGHT_N_FIXED = 70       # flight input words before the polyline points (replay.c)
 
 
 def f32(x: float) -> float:
@@ -239,7 +239,7 @@ def _config_words(cfg) -> list[str]:
               bits(ax.j_max)]
     return w + [bits(cfg.g), bits(cfg.lookahead), bits(cfg.attitude_gain),
                 bits(cfg.cruise_speed), bits(cfg.speed_floor), bits(cfg.f_min), bits(cfg.f_max),
-                bits(cfg.omega_max)]
+                bits(cfg.omega_max), bits(cfg.rate_lead)]
 
 
 def _guidance_words(g) -> list[str]:
@@ -428,13 +428,13 @@ class FlightEvaluator:
             (ax.p_min, ax.p_max, ax.v_max, ax.a_min, ax.a_max,
              ax.j_max) = (f(x) for x in w[15 + 6 * k:21 + 6 * k])
         (cfg.g, cfg.lookahead, cfg.attitude_gain, cfg.cruise_speed, cfg.speed_floor,
-         cfg.f_min, cfg.f_max, cfg.omega_max) = (f(x) for x in w[33:41])
-        recorded = w[41:51]
+         cfg.f_min, cfg.f_max, cfg.omega_max, cfg.rate_lead) = (f(x) for x in w[33:42])
+        recorded = w[42:52]
         st = ffi.new(f"qmpc_{FLIGHT_TAG}_flight_state_t *")
-        st.p = [f(x) for x in w[51:54]]
-        st.v = [f(x) for x in w[54:57]]
-        st.a = [f(x) for x in w[57:60]]
-        st.R = [[f(x) for x in w[60 + 3 * r:63 + 3 * r]] for r in range(3)]
+        st.p = [f(x) for x in w[52:55]]
+        st.v = [f(x) for x in w[55:58]]
+        st.a = [f(x) for x in w[58:61]]
+        st.R = [[f(x) for x in w[61 + 3 * r:64 + 3 * r]] for r in range(3)]
         chain = i(w[0])
         if chain == 1:
             if self.carried is None:
