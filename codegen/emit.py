@@ -142,7 +142,7 @@ static const qmpc_x_real QMPC_X_G_HAT_T[QMPC_X_N][QMPC_X_M] = {{
 {gt_rows}
 }};
 
-/* Unit-norm constraint rows in jerk space (phase-B projection). */
+/* The jerk-space rows below, transposed (phase-B scan). */
 static const qmpc_x_real QMPC_X_C_HAT_T[QMPC_X_N][QMPC_X_M] = {{
 {ct_rows}
 }};

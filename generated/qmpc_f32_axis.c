@@ -188,23 +188,32 @@ static void gi_init(gi_t *s, int nv, const qmpc_f32_real (*normal)[QMPC_F32_N],
     }
 }
 
+/* g_r . x for every row r from the transposed table (the d-part of x only): the inner loop
+ * runs over rows, which compilers vectorize (restrict: gx aliases neither input). */
+static void row_values(const qmpc_f32_real (*restrict normal_t)[QMPC_F32_M],
+                       const qmpc_f32_real *restrict x, qmpc_f32_real *restrict gx)
+{
+    int i, k;
+    for (i = 0; i < QMPC_F32_M; ++i) {
+        gx[i] = normal_t[0][i] * x[0];
+    }
+    for (k = 1; k < QMPC_F32_N; ++k) {
+        const qmpc_f32_real xk = x[k];
+        for (i = 0; i < QMPC_F32_M; ++i) {
+            gx[i] += normal_t[k][i] * xk;
+        }
+    }
+}
+
 /* Most violated inactive constraint, or -1 if all hold within tolerance. One dot product per
  * row serves both of its sides (this scan is most of the solver's work). */
 static int most_violated(const gi_t *s)
 {
     qmpc_f32_real gx[QMPC_F32_M];
-    int i, k, best = -1;
+    int i, best = -1;
     qmpc_f32_real worst = -QMPC_F32_TOL_FEAS;
     const int relaxed = s->nv > QMPC_F32_N;
-    for (i = 0; i < QMPC_F32_M; ++i) {           /* all rows at once: vectorizes over rows */
-        gx[i] = s->normal_t[0][i] * s->x[0];
-    }
-    for (k = 1; k < QMPC_F32_N; ++k) {
-        const qmpc_f32_real xk = s->x[k];
-        for (i = 0; i < QMPC_F32_M; ++i) {
-            gx[i] += s->normal_t[k][i] * xk;
-        }
-    }
+    row_values(s->normal_t, s->x, gx);
     for (i = 0; i < s->n_rows; ++i) {
         const int row = s->rows[i];
         qmpc_f32_real relax = QMPC_F32_LIT(0.0), lo_slack, hi_slack;
@@ -234,15 +243,8 @@ static int violates(const qmpc_f32_real (*normal_t)[QMPC_F32_M], const qmpc_f32_
                     const qmpc_f32_real *hi, const qmpc_f32_real x[QMPC_F32_N])
 {
     qmpc_f32_real gx[QMPC_F32_M];
-    int i, k, bad = 0;
-    for (i = 0; i < QMPC_F32_M; ++i) {
-        gx[i] = normal_t[0][i] * x[0];
-    }
-    for (k = 1; k < QMPC_F32_N; ++k) {
-        for (i = 0; i < QMPC_F32_M; ++i) {
-            gx[i] += normal_t[k][i] * x[k];
-        }
-    }
+    int i, bad = 0;
+    row_values(normal_t, x, gx);
     for (i = 0; i < QMPC_F32_M; ++i) {
         bad |= (gx[i] < lo[i] - QMPC_F32_TOL_FEAS) | (gx[i] > hi[i] + QMPC_F32_TOL_FEAS);
     }

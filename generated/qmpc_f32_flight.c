@@ -36,16 +36,16 @@ static void safe_command(qmpc_f32_real g, qmpc_f32_flight_command_t *cmd)
 /* Thrust and body rates that realise acceleration a_c and jerk j (differential flatness,
  * yaw held): f = ||a_c - g_vec||, z_d = (a_c - g_vec)/f, the thrust axis must turn at
  * dz/dt = (j - (j.z_d) z_d)/f; a proportional term turns the measured axis z_b toward z_d. */
-static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_flight_config_t *cfg,
-                             const qmpc_f32_real a_c[3], const qmpc_f32_real j[3],
-                             qmpc_f32_flight_command_t *cmd)
+static qmpc_f32_real thrust_and_rates(const qmpc_f32_flight_state_t *st, qmpc_f32_real g,
+                                    qmpc_f32_real attitude_gain, const qmpc_f32_real a_c[3],
+                                    const qmpc_f32_real j[3], qmpc_f32_real rates[3])
 {
     qmpc_f32_real t[3], zd[3], zb[3], zdot[3], b[3];
     qmpc_f32_real f, jz = QMPC_F32_LIT(0.0), dz = QMPC_F32_LIT(0.0);
     int k, i;
     t[0] = a_c[0];
     t[1] = a_c[1];
-    t[2] = a_c[2] + cfg->g;
+    t[2] = a_c[2] + g;
     f = QMPC_F32_SQRT(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
     if (f < QMPC_F32_LIT(1e-3)) {                /* free fall requested: no thrust axis */
         f = QMPC_F32_LIT(1e-3);
@@ -58,16 +58,16 @@ static void thrust_and_rates(const qmpc_f32_flight_state_t *st, const qmpc_f32_f
         dz += zd[k] * zb[k];
     }
     for (k = 0; k < 3; ++k) {
-        zdot[k] = (j[k] - jz * zd[k]) / f + cfg->attitude_gain * (zd[k] - dz * zb[k]);
+        zdot[k] = (j[k] - jz * zd[k]) / f + attitude_gain * (zd[k] - dz * zb[k]);
     }
     for (i = 0; i < 3; ++i) {                  /* b = R^T zdot, body frame */
         b[i] = st->R[0][i] * zdot[0] + st->R[1][i] * zdot[1] + st->R[2][i] * zdot[2];
     }
     /* d(R e3)/dt = R (w x e3) = R (w2, -w1, 0) */
-    cmd->body_rates[0] = -b[1];
-    cmd->body_rates[1] = b[0];
-    cmd->body_rates[2] = QMPC_F32_LIT(0.0);
-    cmd->thrust = f;
+    rates[0] = -b[1];
+    rates[1] = b[0];
+    rates[2] = QMPC_F32_LIT(0.0);
+    return f;
 }
 
 /* Keep the command inside the actuator limits, reporting each clamp. */
@@ -162,21 +162,19 @@ static qmpc_status_t plan_and_map(const qmpc_f32_flight_config_t *config,
         command->jerk[k] = j[k];
         command->acc_cmd[k] = a_c[k];
     }
-    thrust_and_rates(state, config, a_c, j, command);
+    command->thrust = thrust_and_rates(state, config->g, config->attitude_gain, a_c, j,
+                                       command->body_rates);
 #if QMPC_F32_N > 1
     if (config->rate_lead > QMPC_F32_LIT(0.0)) {    /* rates the next planned step needs */
-        qmpc_f32_flight_command_t next = *command;
-        qmpc_f32_real a1[3], j1[3];
-        qmpc_f32_flight_config_t ff = *config;
-        ff.attitude_gain = QMPC_F32_LIT(0.0);
+        qmpc_f32_real a1[3], j1[3], next_rates[3];
         for (k = 0; k < 3; ++k) {
             j1[k] = command->axis[k].jerk[1];
             a1[k] = command->axis[k].acceleration[0] + j1[k] * QMPC_F32_LIT(0.5 * QMPC_F32_DT);
         }
-        thrust_and_rates(state, &ff, a1, j1, &next);
+        (void)thrust_and_rates(state, config->g, QMPC_F32_LIT(0.0), a1, j1, next_rates);
         for (k = 0; k < 2; ++k) {
             command->body_rates[k] += config->rate_lead / QMPC_F32_LIT(QMPC_F32_DT)
-                                      * (next.body_rates[k] - command->body_rates[k]);
+                                      * (next_rates[k] - command->body_rates[k]);
         }
     }
 #endif

@@ -188,23 +188,32 @@ static void gi_init(gi_t *s, int nv, const qmpc_s64_real (*normal)[QMPC_S64_N],
     }
 }
 
+/* g_r . x for every row r from the transposed table (the d-part of x only): the inner loop
+ * runs over rows, which compilers vectorize (restrict: gx aliases neither input). */
+static void row_values(const qmpc_s64_real (*restrict normal_t)[QMPC_S64_M],
+                       const qmpc_s64_real *restrict x, qmpc_s64_real *restrict gx)
+{
+    int i, k;
+    for (i = 0; i < QMPC_S64_M; ++i) {
+        gx[i] = normal_t[0][i] * x[0];
+    }
+    for (k = 1; k < QMPC_S64_N; ++k) {
+        const qmpc_s64_real xk = x[k];
+        for (i = 0; i < QMPC_S64_M; ++i) {
+            gx[i] += normal_t[k][i] * xk;
+        }
+    }
+}
+
 /* Most violated inactive constraint, or -1 if all hold within tolerance. One dot product per
  * row serves both of its sides (this scan is most of the solver's work). */
 static int most_violated(const gi_t *s)
 {
     qmpc_s64_real gx[QMPC_S64_M];
-    int i, k, best = -1;
+    int i, best = -1;
     qmpc_s64_real worst = -QMPC_S64_TOL_FEAS;
     const int relaxed = s->nv > QMPC_S64_N;
-    for (i = 0; i < QMPC_S64_M; ++i) {           /* all rows at once: vectorizes over rows */
-        gx[i] = s->normal_t[0][i] * s->x[0];
-    }
-    for (k = 1; k < QMPC_S64_N; ++k) {
-        const qmpc_s64_real xk = s->x[k];
-        for (i = 0; i < QMPC_S64_M; ++i) {
-            gx[i] += s->normal_t[k][i] * xk;
-        }
-    }
+    row_values(s->normal_t, s->x, gx);
     for (i = 0; i < s->n_rows; ++i) {
         const int row = s->rows[i];
         qmpc_s64_real relax = QMPC_S64_LIT(0.0), lo_slack, hi_slack;
@@ -234,15 +243,8 @@ static int violates(const qmpc_s64_real (*normal_t)[QMPC_S64_M], const qmpc_s64_
                     const qmpc_s64_real *hi, const qmpc_s64_real x[QMPC_S64_N])
 {
     qmpc_s64_real gx[QMPC_S64_M];
-    int i, k, bad = 0;
-    for (i = 0; i < QMPC_S64_M; ++i) {
-        gx[i] = normal_t[0][i] * x[0];
-    }
-    for (k = 1; k < QMPC_S64_N; ++k) {
-        for (i = 0; i < QMPC_S64_M; ++i) {
-            gx[i] += normal_t[k][i] * x[k];
-        }
-    }
+    int i, bad = 0;
+    row_values(normal_t, x, gx);
     for (i = 0; i < QMPC_S64_M; ++i) {
         bad |= (gx[i] < lo[i] - QMPC_S64_TOL_FEAS) | (gx[i] > hi[i] + QMPC_S64_TOL_FEAS);
     }

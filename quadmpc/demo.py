@@ -23,9 +23,9 @@ def closed_loop(mpc: AxisMPC, limits: AxisLimits, target: float, duration: float
         sol = mpc.solve(x[0], x[1], x[2], target, limits)
         log["us"].append((time.perf_counter() - t0) * 1e6)
         j = sol.jerk[0]
-        # exact ZOH step of the integrator under constant jerk
-        x = np.array([x[0] + x[1] * dt + x[2] * dt**2 / 2 + j * dt**3 / 6,
-                      x[1] + x[2] * dt + j * dt**2 / 2, x[2] + j * dt])
+        # the plant: the solver's own exact prediction of step 1 under jerk[0] (the generated
+        # ZOH map, so the demo holds no second copy of the model)
+        x = np.array([sol.position[0], sol.velocity[0], sol.acceleration[0]])
         for key, val in zip(("t", "p", "v", "a", "j", "status"),
                             ((k + 1) * dt, x[0], x[1], x[2], j, int(sol.status))):
             log[key].append(val)

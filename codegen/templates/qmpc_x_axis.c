@@ -186,23 +186,32 @@ static void gi_init(gi_t *s, int nv, const qmpc_x_real (*normal)[QMPC_X_N],
     }
 }
 
+/* g_r . x for every row r from the transposed table (the d-part of x only): the inner loop
+ * runs over rows, which compilers vectorize (restrict: gx aliases neither input). */
+static void row_values(const qmpc_x_real (*restrict normal_t)[QMPC_X_M],
+                       const qmpc_x_real *restrict x, qmpc_x_real *restrict gx)
+{
+    int i, k;
+    for (i = 0; i < QMPC_X_M; ++i) {
+        gx[i] = normal_t[0][i] * x[0];
+    }
+    for (k = 1; k < QMPC_X_N; ++k) {
+        const qmpc_x_real xk = x[k];
+        for (i = 0; i < QMPC_X_M; ++i) {
+            gx[i] += normal_t[k][i] * xk;
+        }
+    }
+}
+
 /* Most violated inactive constraint, or -1 if all hold within tolerance. One dot product per
  * row serves both of its sides (this scan is most of the solver's work). */
 static int most_violated(const gi_t *s)
 {
     qmpc_x_real gx[QMPC_X_M];
-    int i, k, best = -1;
+    int i, best = -1;
     qmpc_x_real worst = -QMPC_X_TOL_FEAS;
     const int relaxed = s->nv > QMPC_X_N;
-    for (i = 0; i < QMPC_X_M; ++i) {           /* all rows at once: vectorizes over rows */
-        gx[i] = s->normal_t[0][i] * s->x[0];
-    }
-    for (k = 1; k < QMPC_X_N; ++k) {
-        const qmpc_x_real xk = s->x[k];
-        for (i = 0; i < QMPC_X_M; ++i) {
-            gx[i] += s->normal_t[k][i] * xk;
-        }
-    }
+    row_values(s->normal_t, s->x, gx);
     for (i = 0; i < s->n_rows; ++i) {
         const int row = s->rows[i];
         qmpc_x_real relax = QMPC_X_LIT(0.0), lo_slack, hi_slack;
@@ -232,15 +241,8 @@ static int violates(const qmpc_x_real (*normal_t)[QMPC_X_M], const qmpc_x_real *
                     const qmpc_x_real *hi, const qmpc_x_real x[QMPC_X_N])
 {
     qmpc_x_real gx[QMPC_X_M];
-    int i, k, bad = 0;
-    for (i = 0; i < QMPC_X_M; ++i) {
-        gx[i] = normal_t[0][i] * x[0];
-    }
-    for (k = 1; k < QMPC_X_N; ++k) {
-        for (i = 0; i < QMPC_X_M; ++i) {
-            gx[i] += normal_t[k][i] * x[k];
-        }
-    }
+    int i, bad = 0;
+    row_values(normal_t, x, gx);
     for (i = 0; i < QMPC_X_M; ++i) {
         bad |= (gx[i] < lo[i] - QMPC_X_TOL_FEAS) | (gx[i] > hi[i] + QMPC_X_TOL_FEAS);
     }
