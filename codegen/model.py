@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from .spec import MAX_HORIZON, Weights
+
 # Parameter vector layout shared by every generated map (documented in the C header).
 PARAM_NAMES = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
 N_PARAM = len(PARAM_NAMES)
@@ -51,20 +53,6 @@ def zoh(dt: float | ca.SX) -> tuple[ca.SX, ca.SX]:
 
 
 @dataclass(frozen=True)
-class Weights:
-    """Cost sum_{i=1..N} [w_p (target - p_i)^2 + w_v v_i^2 + w_a a_i^2 + w_j j_{i-1}^2]."""
-
-    position: float = 1.0
-    velocity: float = 0.0
-    acceleration: float = 0.0
-    jerk: float = 0.0
-
-    def as_dict(self) -> dict[str, float]:
-        return {"position": self.position, "velocity": self.velocity,
-                "acceleration": self.acceleration, "jerk": self.jerk}
-
-
-@dataclass(frozen=True)
 class SlackPenalty:
     """Phase-2 (relaxed) problem: state bounds of each kind may be violated by sigma >= 0,
     at cost (rho * sigma)^2 in the units of the tracking cost. The jerk bound is never relaxed."""
@@ -84,8 +72,8 @@ class AxisModel:
     slack: SlackPenalty = field(default_factory=SlackPenalty)
 
     def __post_init__(self) -> None:
-        if self.horizon < 1 or self.horizon > 50:
-            raise ValueError(f"horizon must be in 1..50, got {self.horizon}")
+        if self.horizon < 1 or self.horizon > MAX_HORIZON:
+            raise ValueError(f"horizon must be in 1..{MAX_HORIZON}, got {self.horizon}")
         if not self.dt > 0:
             raise ValueError(f"dt must be > 0, got {self.dt}")
         w = self.weights

@@ -1,42 +1,66 @@
-# quadmpc: Makefile fragment for firmware builds.
+# quadmpc drop "qmpc": Makefile fragment for firmware builds (docs/firmware.md).
 #
-# Copied verbatim into generated/ by the code generator (source: codegen/templates/qmpc.mk);
-# edit the template, not generated/qmpc.mk. Include it from a firmware Makefile:
-#
-#     include path/to/generated/qmpc.mk        # QMPC_DIR defaults to this file's directory
-#     CFLAGS += $(QMPC_INCLUDES)               # for your own sources that include "qmpc.h"
+#     include path/to/drop/qmpc.mk             # QMPC_DIR defaults to this file's directory
+#     CFLAGS += $(QMPC_INCLUDES)               # for your sources that include "qmpc.h"
 #     firmware.elf: main.o $(QMPC_LIB)
 #             $(CC) $(CFLAGS) $(LDFLAGS) -o $@ main.o $(QMPC_LIB) -lm
 #
 # The library is compiled with the includer's $(CC), $(CPPFLAGS), $(CFLAGS) and $(AR), plus
-# $(QMPC_CFLAGS). Including this file does not change the includer's default goal.
-# Docs: docs/firmware.md.
+# $(QMPC_CFLAGS). Every variable and target starts with the drop's name, so two drops can be
+# included by one Makefile. Including this file does not change the includer's default goal.
 
 QMPC_MK_DIR := $(patsubst %/,%,$(dir $(lastword $(MAKEFILE_LIST))))
 QMPC_DIR ?= $(QMPC_MK_DIR)
 
-# Solver instances to build (generated/qmpc_model.json lists them): f32 / s32 (float32, the
-# report's cost / the smooth flight cost; hardware FPU on Cortex-M4F) and f64 / s64 (double,
-# software floating point on single-precision FPUs).
-QMPC_PRECISIONS ?= f32 s32
+# Precisions to build: f32 (hardware FPU on Cortex-M4F) and/or f64 (software floating point on
+# single-precision FPUs). Each holds every cost of the drop: qmpc_report_f64 qmpc_report_f32 qmpc_smooth_f64 qmpc_smooth_f32.
+QMPC_PRECISIONS ?= f32
 
-# Every generated source of the selected instances (axis solver, CasADi maps, and any later
-# module such as qmpc_<p>_guidance.c / qmpc_<p>_flight.c) plus the shared status table. A new
-# generated module is picked up without editing this file; to pin an explicit list instead,
-# set QMPC_SOURCES before including.
-QMPC_SOURCES ?= $(QMPC_DIR)/qmpc_status.c \
-    $(sort $(foreach p,$(QMPC_PRECISIONS),$(wildcard $(QMPC_DIR)/qmpc_$(p)_*.c)))
-QMPC_HEADERS = $(wildcard $(QMPC_DIR)/*.h)
-QMPC_INCLUDES ?= -I$(QMPC_DIR)
+QMPC_SOURCES_COMMON := $(QMPC_DIR)/src/qmpc_status.c $(QMPC_DIR)/src/qmpc_version.c
+QMPC_SOURCES_f64 := $(QMPC_DIR)/src/qmpc_f64_axis_limits.c \
+    $(QMPC_DIR)/src/qmpc_f64_flight_map.c \
+    $(QMPC_DIR)/src/qmpc_f64_guidance.c \
+    $(QMPC_DIR)/src/qmpc_f64_path.c \
+    $(QMPC_DIR)/src/qmpc_f64_path_circle.c \
+    $(QMPC_DIR)/src/qmpc_f64_path_line.c \
+    $(QMPC_DIR)/src/qmpc_f64_path_polyline.c \
+    $(QMPC_DIR)/src/qmpc_f64_path_sine.c \
+    $(QMPC_DIR)/src/qmpc_report_f64_axis.c \
+    $(QMPC_DIR)/src/qmpc_report_f64_flight.c \
+    $(QMPC_DIR)/src/qmpc_report_f64_maps.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f64_axis.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f64_flight.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f64_maps.c
+QMPC_SOURCES_f32 := $(QMPC_DIR)/src/qmpc_f32_axis_limits.c \
+    $(QMPC_DIR)/src/qmpc_f32_flight_map.c \
+    $(QMPC_DIR)/src/qmpc_f32_guidance.c \
+    $(QMPC_DIR)/src/qmpc_f32_path.c \
+    $(QMPC_DIR)/src/qmpc_f32_path_circle.c \
+    $(QMPC_DIR)/src/qmpc_f32_path_line.c \
+    $(QMPC_DIR)/src/qmpc_f32_path_polyline.c \
+    $(QMPC_DIR)/src/qmpc_f32_path_sine.c \
+    $(QMPC_DIR)/src/qmpc_report_f32_axis.c \
+    $(QMPC_DIR)/src/qmpc_report_f32_flight.c \
+    $(QMPC_DIR)/src/qmpc_report_f32_maps.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f32_axis.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f32_flight.c \
+    $(QMPC_DIR)/src/qmpc_smooth_f32_maps.c
 
-# Extra flags for the library's own objects. -ffp-contract=off keeps every float operation
+QMPC_SOURCES ?= $(QMPC_SOURCES_COMMON) $(foreach p,$(QMPC_PRECISIONS),$(QMPC_SOURCES_$(p)))
+QMPC_HEADERS = $(wildcard $(QMPC_DIR)/include/*.h $(QMPC_DIR)/src/*.h)
+# A precision that is not built is hidden from qmpc.h: using it fails at compile time.
+QMPC_INCLUDES ?= -I$(QMPC_DIR)/include \
+    $(if $(filter f32,$(QMPC_PRECISIONS)),,-DQMPC_WITH_F32=0) \
+    $(if $(filter f64,$(QMPC_PRECISIONS)),,-DQMPC_WITH_F64=0)
+
+# Flags for the library's own objects. -ffp-contract=off keeps every float operation
 # separately rounded, so the target computes bit-for-bit what the host tests and the Python
 # binding compute (GCC's default in GNU C modes fuses a*b+c into vfma.f32 on an FPv4 FPU).
-QMPC_CFLAGS ?= -ffp-contract=off
+QMPC_CFLAGS ?= -O2 -ffp-contract=off
 
 QMPC_BUILD_DIR ?= build/qmpc
 QMPC_LIB ?= $(QMPC_BUILD_DIR)/libqmpc.a
-QMPC_OBJECTS = $(patsubst $(QMPC_DIR)/%.c,$(QMPC_BUILD_DIR)/%.o,$(QMPC_SOURCES))
+QMPC_OBJECTS = $(patsubst $(QMPC_DIR)/src/%.c,$(QMPC_BUILD_DIR)/%.o,$(QMPC_SOURCES))
 
 QMPC_SAVED_DEFAULT_GOAL := $(.DEFAULT_GOAL)
 
@@ -45,9 +69,9 @@ $(QMPC_LIB): $(QMPC_OBJECTS)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(QMPC_BUILD_DIR)/%.o: $(QMPC_DIR)/%.c $(QMPC_HEADERS)
+$(QMPC_BUILD_DIR)/%.o: $(QMPC_DIR)/src/%.c $(QMPC_HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(QMPC_CFLAGS) $(QMPC_INCLUDES) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(QMPC_CFLAGS) $(QMPC_INCLUDES) -I$(QMPC_DIR)/src -c $< -o $@
 
 .PHONY: qmpc-lib qmpc-clean
 qmpc-lib: $(QMPC_LIB)

@@ -1,8 +1,19 @@
-"""quadmpc: code-generated jerk MPC path following for quadrotors (report: Vasan et al. 2014)."""
-from .axis import AxisMPC, AxisSolution, BatchSolution, Status, status_name
+"""quadmpc: code-generated jerk MPC path following for quadrotors (report: Vasan et al. 2014).
+
+The runtime: the solver instances and their binding, ``AxisMPC``, ``AxisLimits``,
+``Vehicle``, paths and ``Controller``. It imports no CLI, plotting, progress-bar or simulator
+code (those live in firmware_sim and quadmpc_tools, above it)."""
+from ._native import ffi as _ffi, lib as _lib
+from .axis import AxisMPC, AxisSolution, BatchSolution
 from .controller import Command, Controller
+from .instance import Instance, load, packaged
 from .limits import AxisLimits
+from .status import Error, GuidanceMode, Health, Status, error_name, status_name
 from .vehicle import Vehicle
 
+#: the version of the generator that wrote the packaged drop (its binding says so)
+__version__ = _ffi.string(_lib.qmpc_version_string).decode()
+
 __all__ = ["AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller",
-           "Status", "Vehicle", "status_name"]
+           "Error", "GuidanceMode", "Health", "Instance", "Status", "Vehicle", "__version__",
+           "error_name", "load", "packaged", "status_name"]

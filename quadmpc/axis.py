@@ -1,31 +1,40 @@
 """Python face of the generated per-axis solver (float32 and float64 instances)."""
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping, NamedTuple
 
 import numpy as np
 
-from ._native import ffi, lib
+from .instance import Instance, packaged
 from .limits import AxisLimits
+from .status import Status, status_name
 
 PRECISIONS = {"float64": np.float64, "float32": np.float32}
-# (precision, cost) -> generated instance tag. "report": the report's cost; "smooth": plus a
-# small jerk weight (codegen/emit.py SMOOTH_JERK_WEIGHT), the flight default.
-INSTANCE_TAGS = {("float64", "report"): "f64", ("float32", "report"): "f32",
-                 ("float64", "smooth"): "s64", ("float32", "smooth"): "s32"}
-COSTS = ("report", "smooth")
+COSTS = ("report", "smooth")     # the packaged drop's costs
 
 
-class Status(enum.IntEnum):
-    """Mirrors qmpc_status_t in generated/qmpc_status.h."""
+def resolve_instance(instance: Instance | None, cost: str | None, default_cost: str) -> Instance:
+    """The instance a runtime object runs: the given one, or the packaged drop's cost."""
+    if instance is None:
+        cost = default_cost if cost is None else cost
+        if cost not in COSTS:
+            raise ValueError(f"cost must be one of {list(COSTS)}, got {cost!r}")
+        return packaged(cost)
+    if not isinstance(instance, Instance):
+        raise ValueError(f"instance must be a quadmpc Instance (quadmpc.load(DIR)), got "
+                         f"{type(instance).__name__}")
+    if cost is not None and cost != instance.cost:
+        raise ValueError(f"cost={cost!r} conflicts with instance {instance.name!r} "
+                         f"(cost {instance.cost!r}); give one of them")
+    return instance
 
-    SOLVED = lib.QMPC_SOLVED
-    INFEASIBLE = lib.QMPC_INFEASIBLE
-    MAX_ITER = lib.QMPC_MAX_ITER
-    INVALID_INPUT = lib.QMPC_INVALID_INPUT
+
+def dtype_of(precision: str):
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
+    return PRECISIONS[precision]
 
 
 class AxisSolution(NamedTuple):   # immutable; a tuple builds ~5x faster than a frozen dataclass
@@ -44,20 +53,11 @@ class BatchSolution:
     iterations: np.ndarray     # (M,)
 
 
-def native_instance(precision: str, cost: str = "report") -> tuple[str, type]:
-    """Instance tag and numpy dtype for a (precision, cost) pair; ValueError if unknown."""
-    if precision not in PRECISIONS:
-        raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
-    if cost not in COSTS:
-        raise ValueError(f"cost must be one of {list(COSTS)}, got {cost!r}")
-    return INSTANCE_TAGS[(precision, cost)], PRECISIONS[precision]
-
-
-def limits_struct(tag: str, limits: AxisLimits):
-    """Fill a qmpc_<tag>_axis_limits_t from validated AxisLimits."""
+def limits_struct(ffi, types: str, limits: AxisLimits):
+    """Fill a <types>axis_limits_t from validated AxisLimits."""
     if not isinstance(limits, AxisLimits):
         raise ValueError(f"limits must be an AxisLimits, got {type(limits).__name__}")
-    c = ffi.new(f"qmpc_{tag}_axis_limits_t *")
+    c = ffi.new(f"{types}axis_limits_t *")
     c.p_min, c.p_max, c.v_max, c.a_min, c.a_max, c.j_max = limits.as_tuple()
     return c
 
@@ -91,22 +91,31 @@ def real_array(name: str, value, shape: tuple) -> np.ndarray:
 class AxisMPC:
     """The generated jerk MPC of one decoupled axis.
 
+    ``instance=None`` is the packaged drop (``cost`` "report" or "smooth"); any drop written
+    by ``quadmpc codegen`` is ``instance=quadmpc.load(DIR)``.
+
     >>> mpc = AxisMPC()
     >>> sol = mpc.solve(0.0, 0.0, 0.0, 1.0, AxisLimits(-10, 10, 3, -5, 5, 60))
     """
 
-    def __init__(self, precision: str = "float64", cost: str = "report") -> None:
-        self._tag, self._dtype = native_instance(precision, cost)
+    def __init__(self, precision: str = "float64", cost: str | None = None,
+                 instance: Instance | None = None) -> None:
+        self._dtype = dtype_of(precision)
+        self._instance = resolve_instance(instance, cost, "report")
+        inst = self._instance
         self._precision = precision
-        self._cost = cost
-        self._solve = getattr(lib, f"qmpc_{self._tag}_axis_solve")
-        self._batch = getattr(lib, f"qmpc_{self._tag}_axis_solve_batch")
-        self._horizon = int(getattr(lib, f"qmpc_{self._tag}_horizon"))
-        self._dt = float(getattr(lib, f"qmpc_{self._tag}_dt"))
-        w = getattr(lib, f"qmpc_{self._tag}_weights")
-        self._weights = MappingProxyType({"position": float(w[0]), "velocity": float(w[1]),
-                                          "acceleration": float(w[2]), "jerk": float(w[3])})
-        self._ctype = f"qmpc_{self._tag}_real"
+        self._ffi = inst.ffi
+        self._types = inst.types(precision)
+        self._solve = inst.fn(precision, "axis_solve")
+        self._batch = inst.fn(precision, "axis_solve_batch")
+        self._horizon = inst.horizon
+        self._dt = inst.dt
+        self._weights = inst.weights_of(precision)
+        self._ctype = f"{self._types}real"
+
+    @property
+    def instance(self) -> Instance:
+        return self._instance
 
     @property
     def precision(self) -> str:
@@ -114,7 +123,7 @@ class AxisMPC:
 
     @property
     def cost(self) -> str:
-        return self._cost
+        return self._instance.cost
 
     @property
     def horizon(self) -> int:
@@ -126,19 +135,21 @@ class AxisMPC:
 
     @property
     def weights(self) -> Mapping[str, float]:
+        """The weights this precision solves with (float32 adds its jerk regularisation)."""
         return self._weights
 
     @property
     def max_iter(self) -> int:
-        return int(getattr(lib, f"qmpc_{self._tag}_max_iter"))
+        return self._instance.max_iter
 
     def solve(self, p0: float, v0: float, a0: float, target: float,
               limits: AxisLimits) -> AxisSolution:
         """One solve. NaN/Inf state or target -> Status.INVALID_INPUT with zero jerk."""
+        ffi = self._ffi
         state = [_scalar("p0", p0), _scalar("v0", v0), _scalar("a0", a0)]
         tgt = _scalar("target", target)
-        c_lim = limits_struct(self._tag, limits)
-        out = ffi.new(f"qmpc_{self._tag}_axis_result_t *")
+        c_lim = limits_struct(ffi, self._types, limits)
+        out = ffi.new(f"{self._types}axis_result_t *")
         c_state = ffi.new(f"{self._ctype}[3]", state)
         status = self._solve(c_state, tgt, c_lim, out)
         n = self._horizon
@@ -148,6 +159,7 @@ class AxisMPC:
 
     def solve_batch(self, states, targets, limits: AxisLimits) -> BatchSolution:
         """Solve M problems in one C loop. states: (M, 3) of (p0, v0, a0); targets: (M,)."""
+        ffi = self._ffi
         states = real_array("states", states, (-1, 3))
         targets = real_array("targets", targets, (states.shape[0],))
         m = states.shape[0]
@@ -158,13 +170,9 @@ class AxisMPC:
         iters = np.zeros(m, dtype=np.intc)
         ptr = lambda a, t: ffi.cast(f"{t} *", ffi.from_buffer(a))  # noqa: E731
         self._batch(m, ptr(c_states, self._ctype), ptr(c_targets, self._ctype),
-                    limits_struct(self._tag, limits), ptr(jerk, self._ctype),
+                    limits_struct(ffi, self._types, limits), ptr(jerk, self._ctype),
                     ptr(status, "int"), ptr(iters, "int"))
         return BatchSolution(jerk.astype(float), status.astype(int), iters.astype(int))
-
-
-def status_name(status: int) -> str:
-    return ffi.string(lib.qmpc_status_name(int(status))).decode()
 
 
 __all__ = ["AxisMPC", "AxisSolution", "BatchSolution", "Status", "status_name"]

@@ -32,16 +32,18 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-KIND_LINE = 1
-KIND_CIRCLE = 2
-KIND_SINE = 3
-KIND_POLYLINE = 4
+from ._native import lib as _lib
+from .status import PATH_KINDS
 
-#: Limits shared with the C guidance (QMPC_X_GUIDANCE_MAX_COORD, _MIN_SIZE,
-#: QMPC_X_SINE_MAX_SLOPE in qmpc_x_guidance.h).
-MAX_COORD = 1.0e6
-MIN_SIZE = 1.0e-3
-SINE_MAX_SLOPE = 20.0
+KIND_LINE = PATH_KINDS["line"]
+KIND_CIRCLE = PATH_KINDS["circle"]
+KIND_SINE = PATH_KINDS["sine"]
+KIND_POLYLINE = PATH_KINDS["polyline"]
+
+#: Limits of the C guidance (csrc/include/qmpc_p_path.h), read from the binding.
+MAX_COORD = float(_lib.qmpc_f64_guidance_max_coord)
+MIN_SIZE = float(_lib.qmpc_f64_guidance_min_size)
+SINE_MAX_SLOPE = float(_lib.qmpc_f64_sine_max_slope)
 
 __all__ = [
     "KIND_LINE", "KIND_CIRCLE", "KIND_SINE", "KIND_POLYLINE",

@@ -1,0 +1,162 @@
+"""What a drop is: its name, horizon, step, costs and cap, validated (no CasADi needed).
+
+A *drop* is one self-contained directory of C (sources, public headers, build files, a model
+JSON). It holds one *instance* per (cost, precision): the solver and flight step of that cost
+in float32 and float64. Every C symbol starts with the drop's name, so two drops with
+different names link into one program.
+
+Symbols: drop-level ``{name}_status_t``; per precision ``{name}_{p}_path_t`` (p = f32/f64);
+per instance ``{name}_{cost}_{p}_axis_solve`` — or ``{name}_{p}_axis_solve`` when the drop has
+a single cost (what ``quadmpc codegen`` writes).
+"""
+from __future__ import annotations
+
+import keyword
+import math
+import re
+from dataclasses import dataclass, field
+
+#: real type of each precision tag, in the order instances are written
+PRECISIONS = {"f64": "double", "f32": "float"}
+C_KEYWORDS = frozenset("""auto break case char const continue default do double else enum extern
+    float for goto if inline int long register restrict return short signed sizeof static struct
+    switch typedef union unsigned void volatile while _Bool _Complex _Imaginary""".split())
+NAME_RE = re.compile(r"[a-z][a-z0-9_]*")
+MAX_NAME = 24
+#: N at which the dense solver's stack (J, R: (N+3)^2 reals each, plus the scan rows) passes
+#: what a small MCU task can give it; docs/codegen.md lists the footprint per N.
+MAX_HORIZON = 60
+#: Active-set change cap per solve. The dense worst-case search of docs/worst-case.md found
+#: at most 76 changes at N = 5; the cap leaves ~30 % above the worst seen.
+MAX_ITER = 100
+#: float32 cannot resolve the report's pure position cost (cond 1.6e9 in jerk): its instances
+#: get at least this jerk weight (README, "float32 gets the smallest jerk weight that passes").
+F32_JERK_REGULARIZATION = 1e-9
+#: jerk weight of the packaged "smooth" cost, the flight default (README, "Two costs")
+SMOOTH_JERK_WEIGHT = 1e-4
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Cost sum_{i=1..N} [w_p (target - p_i)^2 + w_v v_i^2 + w_a a_i^2 + w_j j_{i-1}^2]."""
+
+    position: float = 1.0
+    velocity: float = 0.0
+    acceleration: float = 0.0
+    jerk: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, value in self.as_dict().items():
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and value >= 0):
+                raise ValueError(f"weight {name} must be a finite number >= 0, got {value!r}")
+        if self.position <= 0 and self.jerk <= 0:
+            raise ValueError("weights leave the cost singular in jerk: need position > 0 "
+                             "or jerk > 0")
+
+    def as_dict(self) -> dict[str, float]:
+        return {"position": self.position, "velocity": self.velocity,
+                "acceleration": self.acceleration, "jerk": self.jerk}
+
+    def for_precision(self, tag: str, f32_jerk: float) -> "Weights":
+        """The weights an instance of this precision really solves with."""
+        if tag == "f32" and self.jerk < f32_jerk:
+            return Weights(self.position, self.velocity, self.acceleration, f32_jerk)
+        return self
+
+
+def check_name(name: str) -> str:
+    if not isinstance(name, str) or not NAME_RE.fullmatch(name) or len(name) > MAX_NAME \
+            or name.endswith("_") or "__" in name or name in C_KEYWORDS \
+            or keyword.iskeyword(name):
+        raise ValueError(f"name must be a lower-case C identifier of at most {MAX_NAME} "
+                         f"characters ([a-z][a-z0-9_]*, no '__', not ending in '_', not a C "
+                         f"keyword), got {name!r}")
+    return name
+
+
+@dataclass(frozen=True)
+class Instance:
+    """One (cost, precision) of a drop."""
+
+    drop: str
+    cost: str | None          # None: the drop's single cost (no label in the prefix)
+    precision: str            # "f32" / "f64"
+    weights: Weights          # as solved (float32 regularisation applied)
+
+    @property
+    def real(self) -> str:
+        return PRECISIONS[self.precision]
+
+    @property
+    def name(self) -> str:
+        """C prefix without the trailing underscore, e.g. qmpc_smooth_f32."""
+        return "_".join(p for p in (self.drop, self.cost, self.precision) if p)
+
+    @property
+    def prefix(self) -> str:
+        return self.name + "_"
+
+    @property
+    def precision_prefix(self) -> str:
+        return f"{self.drop}_{self.precision}_"
+
+
+@dataclass(frozen=True)
+class DropSpec:
+    """Everything a drop is generated from (model.json records all of it)."""
+
+    name: str = "qmpc"
+    horizon: int = 5
+    dt: float = 0.08
+    costs: dict = field(default_factory=lambda: {"report": Weights()})
+    max_iter: int = MAX_ITER
+    f32_jerk_regularization: float = F32_JERK_REGULARIZATION
+
+    def __post_init__(self) -> None:
+        check_name(self.name)
+        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) \
+                or not 1 <= self.horizon <= MAX_HORIZON:
+            raise ValueError(f"horizon must be an integer in 1..{MAX_HORIZON} (larger N "
+                             f"overflows a small MCU stack, docs/codegen.md), got "
+                             f"{self.horizon!r}")
+        if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
+            raise ValueError(f"dt must be a finite number of seconds > 0, got {self.dt!r}")
+        if not (1e-4 <= self.dt <= 10.0):
+            raise ValueError(f"dt must lie in [1e-4, 10] s, got {self.dt!r}")
+        if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) \
+                or not 1 <= self.max_iter <= 100_000:
+            raise ValueError(f"max_iter must be an integer in 1..100000, got {self.max_iter!r}")
+        if not self.costs:
+            raise ValueError("a drop needs at least one cost")
+        for label, w in self.costs.items():
+            if len(self.costs) > 1:
+                check_name(label)
+            if not isinstance(w, Weights):
+                raise ValueError(f"cost {label!r}: weights must be a Weights, got {w!r}")
+        if not (math.isfinite(self.f32_jerk_regularization)
+                and self.f32_jerk_regularization >= 0):
+            raise ValueError("f32_jerk_regularization must be finite and >= 0")
+
+    @property
+    def single_cost(self) -> bool:
+        return len(self.costs) == 1
+
+    def instances(self) -> list[Instance]:
+        out = []
+        for label, w in self.costs.items():
+            for tag in PRECISIONS:
+                out.append(Instance(self.name, None if self.single_cost else label, tag,
+                                    w.for_precision(tag, self.f32_jerk_regularization)))
+        return out
+
+    def options(self) -> dict:
+        return {"name": self.name, "horizon": self.horizon, "dt": self.dt,
+                "max_iter": self.max_iter,
+                "f32_jerk_regularization": self.f32_jerk_regularization,
+                "costs": {k: w.as_dict() for k, w in self.costs.items()}}
+
+
+#: the drop committed in generated/: the report's cost and the smooth flight cost
+PACKAGED = DropSpec(name="qmpc", costs={"report": Weights(),
+                                        "smooth": Weights(jerk=SMOOTH_JERK_WEIGHT)})

@@ -1,0 +1,57 @@
+/* quadmpc: NLGL guidance (Park, Deyst & How 2007) over a qmpc_p_path_t.
+ *
+ * A sphere of radius L around the vehicle meets the path; the first point ahead of the current
+ * progress where the path leaves the sphere is the virtual target point (VTP). Rules:
+ * docs/guidance.md. No allocation, no I/O, no globals: the progress lives in a caller-owned
+ * qmpc_p_guidance_t. Every loop is bounded by a compile-time constant or by the polyline
+ * point count.
+ */
+#ifndef QMPC_P_GUIDANCE_H
+#define QMPC_P_GUIDANCE_H
+
+#include <stdint.h>
+
+#include "qmpc_p_config.h"
+#include "qmpc_p_path.h"
+#include "qmpc_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define QMPC_P_GUIDANCE_MAGIC ((int32_t)0x514D5047)
+
+/* Progress state, caller-owned; written only by init/update on success. Fixed-width fields
+ * so the layout is the same on the host and on a 32-bit MCU (replays compare it). */
+typedef struct {
+    qmpc_p_real s;            /* in-lap parameter of the last projection: arc length
+                                 (LINE, CIRCLE, POLYLINE) or along-track u (SINE) */
+    qmpc_p_real progress;     /* last reported progress (arc length incl. laps) */
+    qmpc_p_real last_pos[3];  /* vehicle position at the previous call */
+    int32_t lap;              /* completed laps (closed paths), 0 on open paths */
+    int32_t magic;            /* QMPC_P_GUIDANCE_MAGIC once initialised */
+    int32_t kind;             /* path kind at init */
+    int32_t segment;          /* POLYLINE: segment index of the projection, else -1 */
+    int32_t done;             /* 1 once the projection reached the end of an open path */
+} qmpc_p_guidance_t;
+
+typedef struct {
+    qmpc_p_real vtp[3];        /* virtual target point */
+    qmpc_p_real nearest[3];    /* nearest path point used for cross-track */
+    qmpc_p_real cross_track;   /* distance vehicle -> nearest path point (m) */
+    qmpc_p_real progress;      /* arc length from the path start (monotonic, counts laps) */
+    int mode;                  /* qmpc_guidance_mode_t */
+} qmpc_p_vtp_t;
+
+/* progress = projection of pos on the whole path (global nearest point). */
+qmpc_error_t qmpc_p_guidance_init(qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
+                                  const qmpc_p_real pos[3]);
+/* On an error *g and *out are left untouched. */
+qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
+                                    const qmpc_p_real pos[3], qmpc_p_real L, qmpc_p_vtp_t *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QMPC_P_GUIDANCE_H */

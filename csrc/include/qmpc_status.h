@@ -1,0 +1,98 @@
+/* quadmpc: the vocabulary every instance of a drop shares, whatever its precision.
+ *
+ *   qmpc_status_t  what a solve or a flight step achieved (always written to the output);
+ *   qmpc_error_t   why an input was refused (QMPC_OK when it was not);
+ *   qmpc_guidance_mode_t, qmpc_path_kind_t, QMPC_HEALTH_* flags.
+ *
+ * A status is an outcome: a SOLVED or INFEASIBLE command is flown. An error names the
+ * input that was refused: the call changed no caller state and wrote a safe command.
+ */
+#ifndef QMPC_STATUS_H
+#define QMPC_STATUS_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    QMPC_SOLVED = 0,        /* optimal for the hard-constrained problem */
+    QMPC_INFEASIBLE = 1,    /* hard state bounds cannot all hold: the relaxed (phase-2) optimum
+                               is returned; jerk still within +-j_max */
+    QMPC_MAX_ITER = 2,      /* iteration cap hit: last iterate's jerk, clamped to +-j_max */
+    QMPC_INVALID_INPUT = 3  /* input refused (the error code says which): safe outputs */
+} qmpc_status_t;
+
+#define QMPC_STATUS_COUNT 4
+
+typedef enum {
+    QMPC_OK = 0,
+    QMPC_ERR_NULL = 1,                  /* a required pointer argument is NULL */
+    /* paths (qmpc_<p>_path_check) */
+    QMPC_ERR_PATH_KIND = 2,             /* unknown path kind */
+    QMPC_ERR_PATH_NONFINITE = 3,        /* NaN/Inf in a field (Inf only as a LINE length) */
+    QMPC_ERR_PATH_RANGE = 4,            /* |value| > max coordinate or size < min size */
+    QMPC_ERR_PATH_DIRECTION = 5,        /* zero direction vector */
+    QMPC_ERR_PATH_NOT_HORIZONTAL = 6,   /* SINE direction has a vertical component */
+    QMPC_ERR_PATH_LENGTH = 7,           /* length <= 0 */
+    QMPC_ERR_PATH_RADIUS = 8,           /* radius <= 0 */
+    QMPC_ERR_PATH_WAVELENGTH = 9,       /* wavelength <= 0 */
+    QMPC_ERR_PATH_SLOPE = 10,           /* |A| 2 pi / lambda above the sine slope limit */
+    QMPC_ERR_PATH_POINTS_NULL = 11,     /* POLYLINE points == NULL */
+    QMPC_ERR_PATH_TOO_FEW_POINTS = 12,  /* count < 2 or fewer than 2 distinct points */
+    /* guidance and flight-step inputs */
+    QMPC_ERR_POSITION = 13,             /* position NaN/Inf or beyond the coordinate range */
+    QMPC_ERR_LOOKAHEAD = 14,            /* L not finite or outside [min size, max coordinate] */
+    QMPC_ERR_GUIDANCE_STATE = 15,       /* progress state not initialised or not of this path */
+    QMPC_ERR_NUMERIC = 16,              /* a non-finite intermediate (never expected) */
+    QMPC_ERR_STATE = 17,                /* velocity, acceleration or attitude NaN/Inf */
+    QMPC_ERR_TARGET = 18,               /* target NaN/Inf or beyond the coordinate range */
+    QMPC_ERR_OVERFLOW = 19,             /* finite inputs so large that the command overflows */
+    /* flight configuration (qmpc_<p>_flight_config_check) */
+    QMPC_ERR_CONFIG_AXIS_LIMITS = 20,   /* an axis box: NaN, empty, infinite v/a/j bound */
+    QMPC_ERR_CONFIG_GRAVITY = 21,       /* g not finite and > 0 */
+    QMPC_ERR_CONFIG_ATTITUDE_GAIN = 22, /* attitude_gain not finite and >= 0 */
+    QMPC_ERR_CONFIG_CRUISE_SPEED = 23,  /* cruise_speed not finite and >= 0 */
+    QMPC_ERR_CONFIG_SPEED_FLOOR = 24,   /* speed_floor outside [0, 1] */
+    QMPC_ERR_CONFIG_THRUST_LIMITS = 25, /* not 0 < f_min < f_max, both finite */
+    QMPC_ERR_CONFIG_RATE_LIMIT = 26,    /* omega_max not finite and > 0 */
+    QMPC_ERR_CONFIG_RATE_LEAD = 27      /* rate_lead outside [0, 1] s */
+} qmpc_error_t;
+
+#define QMPC_ERROR_COUNT 28
+
+/* What the guidance used as the virtual target point (VTP) of a step. */
+typedef enum {
+    QMPC_GUIDANCE_INTERSECT = 0,        /* first outward crossing of the sphere ahead */
+    QMPC_GUIDANCE_NO_INTERSECTION = 1,  /* nearest point farther than L: VTP = nearest point */
+    QMPC_GUIDANCE_END = 2,              /* open path: end reached, or the crossing would lie past
+                                           it: VTP = end point (hover) */
+    QMPC_GUIDANCE_ENCLOSED = 3,         /* a closed path inside the sphere for a whole lap: VTP =
+                                           first farthest path point ahead */
+    QMPC_GUIDANCE_TARGET = 4            /* no path: an externally given target */
+} qmpc_guidance_mode_t;
+
+#define QMPC_GUIDANCE_MODE_COUNT 5
+
+typedef enum {
+    QMPC_PATH_LINE = 1,     /* origin + u * direction, u in [0, length] (length = +INF: ray) */
+    QMPC_PATH_CIRCLE = 2,   /* loiter: centre origin, radius, horizontal, closed */
+    QMPC_PATH_SINE = 3,     /* origin + u*along + A sin(2 pi u / lambda) * (z x along) */
+    QMPC_PATH_POLYLINE = 4  /* points[0..count-1], optionally closed */
+} qmpc_path_kind_t;
+
+/* Health flags of a flight command (bit set = the condition held on this step). */
+#define QMPC_HEALTH_THRUST_SATURATED 0x1u   /* thrust clamped into [f_min, f_max] */
+#define QMPC_HEALTH_RATES_SATURATED 0x2u    /* (w1, w2) scaled down to omega_max */
+#define QMPC_HEALTH_AXIS_INFEASIBLE 0x4u    /* an axis flew its relaxed (INFEASIBLE) plan */
+#define QMPC_HEALTH_AXIS_MAX_ITER 0x8u      /* an axis hit the iteration cap */
+
+/* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
+const char *qmpc_status_name(int status);
+const char *qmpc_error_name(int error);
+const char *qmpc_guidance_mode_name(int mode);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QMPC_STATUS_H */

@@ -1,0 +1,274 @@
+/* quadmpc: path check, the normalised view of a checked path, and the per-kind dispatch. */
+#include "qmpc_p_geometry.h"
+
+const double qmpc_p_guidance_max_coord = QMPC_P_GUIDANCE_MAX_COORD;
+const double qmpc_p_guidance_min_size = QMPC_P_GUIDANCE_MIN_SIZE;
+const double qmpc_p_sine_max_slope = QMPC_P_SINE_MAX_SLOPE;
+
+/* ---- check -------------------------------------------------------------------------- */
+
+static qmpc_error_t check_point(const qmpc_p_real a[3])
+{
+    if (!v_finite(a)) {
+        return QMPC_ERR_PATH_NONFINITE;
+    }
+    if (!v_in_range(a)) {
+        return QMPC_ERR_PATH_RANGE;
+    }
+    return QMPC_OK;
+}
+
+/* positive size: NaN -> NONFINITE, <= 0 -> err_nonpos, +Inf -> ok if allow_inf */
+static qmpc_error_t check_size(qmpc_p_real x, int allow_inf, qmpc_error_t err_nonpos)
+{
+    if (r_isnan(x)) {
+        return QMPC_ERR_PATH_NONFINITE;
+    }
+    if (!(x > QMPC_P_G_ZERO)) {
+        return err_nonpos;
+    }
+    if (!QMPC_P_ISFINITE(x)) {
+        return allow_inf ? QMPC_OK : QMPC_ERR_PATH_NONFINITE;
+    }
+    if (x < QMPC_P_G_MIN || x > QMPC_P_G_MAX) {
+        return QMPC_ERR_PATH_RANGE;
+    }
+    return QMPC_OK;
+}
+
+static qmpc_error_t check_direction(const qmpc_p_real d[3], int horizontal)
+{
+    qmpc_error_t rc = check_point(d);
+    if (rc != QMPC_OK) {
+        return rc;
+    }
+    if (horizontal) {
+        qmpc_p_real mh = r_max(QMPC_P_FABS(d[0]), QMPC_P_FABS(d[1]));
+        if (!(mh > QMPC_P_G_ZERO)) {
+            return (QMPC_P_FABS(d[2]) > QMPC_P_G_ZERO) ? QMPC_ERR_PATH_NOT_HORIZONTAL
+                                                      : QMPC_ERR_PATH_DIRECTION;
+        }
+        if (QMPC_P_FABS(d[2]) > QMPC_P_G_HORIZ_EPS * mh) {
+            return QMPC_ERR_PATH_NOT_HORIZONTAL;
+        }
+        return QMPC_OK;
+    }
+    if (!(v_norm_scaled(d) > QMPC_P_G_ZERO)) {
+        return QMPC_ERR_PATH_DIRECTION;
+    }
+    return QMPC_OK;
+}
+
+static qmpc_error_t check_polyline(const qmpc_p_path_t *path)
+{
+    int i, nseg, nonzero = 0;
+    qmpc_p_real total = QMPC_P_G_ZERO;
+    if (path->count < 2) {
+        return QMPC_ERR_PATH_TOO_FEW_POINTS;
+    }
+    if (path->points == NULL) {
+        return QMPC_ERR_PATH_POINTS_NULL;
+    }
+    for (i = 0; i < path->count; ++i) {
+        qmpc_error_t rc = check_point(path->points[i]);
+        if (rc != QMPC_OK) {
+            return rc;
+        }
+    }
+    nseg = path->closed ? path->count : path->count - 1;
+    for (i = 0; i < nseg; ++i) {
+        const qmpc_p_real *a = path->points[i];
+        const qmpc_p_real *b = poly_seg_end(path, i);
+        qmpc_p_real d[3];
+        if (seg_is_zero(a, b)) {
+            continue;
+        }
+        d[0] = b[0] - a[0];
+        d[1] = b[1] - a[1];
+        d[2] = b[2] - a[2];
+        total += v_norm_scaled(d);
+        ++nonzero;
+    }
+    if (nonzero == 0) {
+        return QMPC_ERR_PATH_TOO_FEW_POINTS;
+    }
+    if (total < QMPC_P_G_MIN) {
+        return QMPC_ERR_PATH_RANGE;
+    }
+    return QMPC_OK;
+}
+
+qmpc_error_t qmpc_p_path_check(const qmpc_p_path_t *path)
+{
+    qmpc_error_t rc;
+    if (path == NULL) {
+        return QMPC_ERR_NULL;
+    }
+    switch (path->kind) {
+    case QMPC_PATH_LINE:
+        if ((rc = check_point(path->origin)) != QMPC_OK) {
+            return rc;
+        }
+        if ((rc = check_direction(path->direction, 0)) != QMPC_OK) {
+            return rc;
+        }
+        return check_size(path->length, 1, QMPC_ERR_PATH_LENGTH);
+    case QMPC_PATH_CIRCLE:
+        if ((rc = check_point(path->origin)) != QMPC_OK) {
+            return rc;
+        }
+        return check_size(path->radius, 0, QMPC_ERR_PATH_RADIUS);
+    case QMPC_PATH_SINE:
+        if ((rc = check_point(path->origin)) != QMPC_OK) {
+            return rc;
+        }
+        if ((rc = check_direction(path->direction, 1)) != QMPC_OK) {
+            return rc;
+        }
+        if (!QMPC_P_ISFINITE(path->amplitude)) {
+            return QMPC_ERR_PATH_NONFINITE;
+        }
+        if (QMPC_P_FABS(path->amplitude) > QMPC_P_G_MAX) {
+            return QMPC_ERR_PATH_RANGE;
+        }
+        if ((rc = check_size(path->wavelength, 0, QMPC_ERR_PATH_WAVELENGTH)) != QMPC_OK) {
+            return rc;
+        }
+        if ((rc = check_size(path->length, 0, QMPC_ERR_PATH_LENGTH)) != QMPC_OK) {
+            return rc;
+        }
+        if (QMPC_P_FABS(path->amplitude) * QMPC_P_G_TWO_PI >
+            QMPC_P_LIT(QMPC_P_SINE_MAX_SLOPE) * path->wavelength) {
+            return QMPC_ERR_PATH_SLOPE;
+        }
+        return QMPC_OK;
+    case QMPC_PATH_POLYLINE:
+        return check_polyline(path);
+    default:
+        return QMPC_ERR_PATH_KIND;
+    }
+}
+
+/* ---- view ----------------------------------------------------------------------------- */
+
+void qmpc_p_make_view(const qmpc_p_path_t *p, qmpc_p_gview_t *v)
+{
+    int i;
+    v->path = p;
+    v->kind = p->kind;
+    v->closed = 0;
+    v->infinite = 0;
+    v->total = QMPC_P_G_ZERO;
+    v_copy(p->origin, v->o);
+    for (i = 0; i < 3; ++i) {
+        v->d[i] = QMPC_P_G_ZERO;
+        v->lat[i] = QMPC_P_G_ZERO;
+    }
+    v->r = QMPC_P_G_ZERO;
+    v->cw = 0;
+    v->amp = QMPC_P_G_ZERO;
+    v->lambda = QMPC_P_G_ONE;
+    v->k = QMPC_P_G_ZERO;
+    v->slope = QMPC_P_G_ZERO;
+    v->nseg = 0;
+    switch (p->kind) {
+    case QMPC_PATH_LINE: {
+        qmpc_p_real n = v_norm_scaled(p->direction);
+        for (i = 0; i < 3; ++i) {
+            v->d[i] = p->direction[i] / n;
+        }
+        v->infinite = !QMPC_P_ISFINITE(p->length);
+        v->total = v->infinite ? QMPC_P_G_ZERO : p->length;
+        break;
+    }
+    case QMPC_PATH_CIRCLE:
+        v->r = p->radius;
+        v->cw = p->clockwise != 0;
+        v->closed = 1;
+        v->total = QMPC_P_G_TWO_PI * p->radius;
+        break;
+    case QMPC_PATH_SINE: {
+        qmpc_p_real h[3];
+        qmpc_p_real n;
+        h[0] = p->direction[0];
+        h[1] = p->direction[1];
+        h[2] = QMPC_P_G_ZERO;
+        n = v_norm_scaled(h);
+        v->d[0] = h[0] / n;
+        v->d[1] = h[1] / n;
+        v->lat[0] = -v->d[1];
+        v->lat[1] = v->d[0];
+        v->amp = p->amplitude;
+        v->lambda = p->wavelength;
+        v->k = QMPC_P_G_TWO_PI / p->wavelength;
+        v->slope = QMPC_P_FABS(p->amplitude) * v->k;
+        v->total = p->length;
+        break;
+    }
+    default: { /* POLYLINE */
+        const qmpc_p_real *a;
+        const qmpc_p_real *b;
+        v->closed = p->closed != 0;
+        v->nseg = v->closed ? p->count : p->count - 1;
+        for (i = 0; i < v->nseg; ++i) {
+            v->total += qmpc_p_poly_seg(v, i, &a, &b);
+        }
+        break;
+    }
+    }
+}
+
+/* ---- dispatch ------------------------------------------------------------------------- */
+
+void qmpc_p_path_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3], int *seg)
+{
+    *seg = -1;
+    switch (v->kind) {
+    case QMPC_PATH_LINE: qmpc_p_line_point(v, u, out); break;
+    case QMPC_PATH_CIRCLE: qmpc_p_circle_point(v, u, out); break;
+    case QMPC_PATH_SINE: qmpc_p_sine_point(v, u, out); break;
+    default: qmpc_p_poly_point(v, u, out, seg); break;
+    }
+}
+
+void qmpc_p_path_end_point(const qmpc_p_gview_t *v, qmpc_p_real out[3])
+{
+    int seg;
+    qmpc_p_path_point(v, v->total, out, &seg);
+}
+
+/* nearest point with parameter in [a, b] */
+qmpc_p_real qmpc_p_path_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a,
+                                qmpc_p_real b)
+{
+    switch (v->kind) {
+    case QMPC_PATH_LINE: return r_clamp(qmpc_p_line_along(v, p), a, b);
+    case QMPC_PATH_CIRCLE: return qmpc_p_circle_nearest(v, p, a, b);
+    case QMPC_PATH_SINE: {
+        qmpc_p_real q[3];
+        qmpc_p_sine_frame(v, p, q);
+        return qmpc_p_sine_nearest(v, q, a, b);
+    }
+    default: return qmpc_p_poly_nearest(v, p, a, b);
+    }
+}
+
+int qmpc_p_path_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real L,
+                     qmpc_p_real u0, qmpc_p_real *u_exit)
+{
+    switch (v->kind) {
+    case QMPC_PATH_LINE: return qmpc_p_line_exit(v, p, L, u0, u_exit);
+    case QMPC_PATH_CIRCLE: return qmpc_p_circle_exit(v, p, L, u0, u_exit);
+    case QMPC_PATH_SINE: {
+        qmpc_p_real q[3];
+        qmpc_p_sine_frame(v, p, q);
+        return qmpc_p_sine_exit(v, q, L, u0, u_exit);
+    }
+    default: return qmpc_p_poly_exit(v, p, L, u0, u_exit);
+    }
+}
+
+qmpc_p_real qmpc_p_path_arc(const qmpc_p_gview_t *v, qmpc_p_real u)
+{
+    return (v->kind == QMPC_PATH_SINE) ? qmpc_p_sine_arc(v, u) : u;
+}

@@ -1,0 +1,221 @@
+/* quadmpc: POLYLINE paths (parameter = arc length, zero-length segments
+ * skipped). */
+#include "qmpc_p_geometry.h"
+
+void qmpc_p_poly_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3], int *seg)
+{
+    qmpc_p_real cum = QMPC_P_G_ZERO;
+    int i, last = 0;
+    const qmpc_p_real *a;
+    const qmpc_p_real *b;
+    const qmpc_p_real *end = v->path->points[0];
+    if (v->closed && u >= v->total) {
+        u -= v->total;
+    }
+    for (i = 0; i < v->nseg; ++i) {
+        qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
+        qmpc_p_real t;
+        if (!(len > QMPC_P_G_ZERO)) {
+            continue;
+        }
+        if (u <= cum + len) {
+            t = r_clamp(u - cum, QMPC_P_G_ZERO, len) / len;
+            out[0] = a[0] + t * (b[0] - a[0]);
+            out[1] = a[1] + t * (b[1] - a[1]);
+            out[2] = a[2] + t * (b[2] - a[2]);
+            *seg = i;
+            return;
+        }
+        cum += len;
+        last = i;
+        end = b;
+    }
+    v_copy(end, out);
+    *seg = last;
+}
+
+/* nearest point with parameter in [a, b] (0 <= a <= b <= total) */
+static void poly_nearest_range(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a,
+                               qmpc_p_real b, qmpc_p_real *bu, qmpc_p_real *bd2)
+{
+    qmpc_p_real cum = QMPC_P_G_ZERO;
+    int i, found = 0;
+    const qmpc_p_real *pa;
+    const qmpc_p_real *pb;
+    *bu = a;
+    *bd2 = QMPC_P_G_ZERO;
+    for (i = 0; i < v->nseg; ++i) {
+        qmpc_p_real len = qmpc_p_poly_seg(v, i, &pa, &pb);
+        qmpc_p_real c0, c1, t, d[3], x[3], w[3], d2;
+        if (!(len > QMPC_P_G_ZERO)) {
+            continue;
+        }
+        c0 = cum;
+        c1 = cum + len;
+        cum = c1;
+        if (c1 < a) {
+            continue;
+        }
+        if (c0 > b) {
+            break;
+        }
+        d[0] = (pb[0] - pa[0]) / len;
+        d[1] = (pb[1] - pa[1]) / len;
+        d[2] = (pb[2] - pa[2]) / len;
+        w[0] = p[0] - pa[0];
+        w[1] = p[1] - pa[1];
+        w[2] = p[2] - pa[2];
+        t = r_clamp(v_dot(w, d), r_max(a - c0, QMPC_P_G_ZERO), r_min(b - c0, len));
+        x[0] = pa[0] + t * d[0];
+        x[1] = pa[1] + t * d[1];
+        x[2] = pa[2] + t * d[2];
+        d2 = v_dist2(x, p);
+        if (!found || d2 < *bd2) {
+            found = 1;
+            *bd2 = d2;
+            *bu = r_clamp(c0 + t, a, b);
+        }
+    }
+    if (!found) {
+        qmpc_p_real x[3];
+        int seg;
+        qmpc_p_poly_point(v, a, x, &seg);
+        *bd2 = v_dist2(x, p);
+    }
+}
+
+qmpc_p_real qmpc_p_poly_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a,
+                                qmpc_p_real b)
+{
+    qmpc_p_real u1, d1, u2, d2;
+    if (!v->closed || b <= v->total) {
+        poly_nearest_range(v, p, a, r_min(b, v->total), &u1, &d1);
+        return u1;
+    }
+    poly_nearest_range(v, p, a, v->total, &u1, &d1);
+    poly_nearest_range(v, p, QMPC_P_G_ZERO, b - v->total, &u2, &d2);
+    return (d2 < d1) ? u2 + v->total : u1;
+}
+
+/*
+ * Larger root of |a + t d - p| = L on one segment (the only outward crossing,
+ * the squared distance being convex along the segment).
+ */
+static qmpc_p_real seg_exit_t(const qmpc_p_real a[3], const qmpc_p_real b[3], qmpc_p_real len,
+                              const qmpc_p_real p[3], qmpc_p_real L)
+{
+    qmpc_p_real d[3], w[3], bq, cq, disc, sq;
+    d[0] = (b[0] - a[0]) / len;
+    d[1] = (b[1] - a[1]) / len;
+    d[2] = (b[2] - a[2]) / len;
+    w[0] = a[0] - p[0];
+    w[1] = a[1] - p[1];
+    w[2] = a[2] - p[2];
+    bq = v_dot(d, w);
+    cq = v_dot(w, w) - L * L;
+    disc = bq * bq - cq;
+    if (disc < QMPC_P_G_ZERO) {
+        disc = QMPC_P_G_ZERO;
+    }
+    sq = QMPC_P_SQRT(disc);
+    if (bq <= QMPC_P_G_ZERO) {
+        return sq - bq;
+    }
+    return -cq / (bq + sq);
+}
+
+/*
+ * Walk forward from u0 (inside the sphere). Each segment starts inside, so the
+ * first segment whose exit root lies before its end holds the crossing.
+ * Closed paths: second pass over [0, u0] of the next lap. 0 = none found.
+ */
+int qmpc_p_poly_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real L,
+                     qmpc_p_real u0, qmpc_p_real *u_exit)
+{
+    int pass, i;
+    int npass = v->closed ? 2 : 1;
+    for (pass = 0; pass < npass; ++pass) {
+        qmpc_p_real cum = QMPC_P_G_ZERO;
+        for (i = 0; i < v->nseg; ++i) {
+            const qmpc_p_real *a;
+            const qmpc_p_real *b;
+            qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
+            qmpc_p_real c0, t0, t1, tp;
+            if (!(len > QMPC_P_G_ZERO)) {
+                continue;
+            }
+            c0 = cum;
+            cum += len;
+            if (pass == 0) {
+                if (cum < u0) {
+                    continue;
+                }
+                t0 = r_max(u0 - c0, QMPC_P_G_ZERO);
+                t1 = len;
+            } else {
+                if (c0 > u0) {
+                    break;
+                }
+                t0 = QMPC_P_G_ZERO;
+                t1 = r_min(len, u0 - c0);
+            }
+            tp = seg_exit_t(a, b, len, p, L);
+            if (tp <= t1) {
+                *u_exit = (pass == 1 ? v->total : QMPC_P_G_ZERO) + c0 + r_max(tp, t0);
+                return 1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* first farthest point in the lap ahead of u0 (vertices and u0 are candidates) */
+qmpc_p_real qmpc_p_poly_farthest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real u0)
+{
+    qmpc_p_real x[3];
+    qmpc_p_real bu = u0, bd2;
+    int seg, pass, i;
+    qmpc_p_poly_point(v, u0, x, &seg);
+    bd2 = v_dist2(x, p);
+    for (pass = 0; pass < 2; ++pass) {
+        qmpc_p_real cum = QMPC_P_G_ZERO;
+        for (i = 0; i < v->nseg; ++i) {
+            const qmpc_p_real *a;
+            const qmpc_p_real *b;
+            qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
+            qmpc_p_real d2;
+            if (!(len > QMPC_P_G_ZERO)) {
+                continue;
+            }
+            cum += len;
+            if (pass == 0 && !(cum > u0)) {
+                continue;
+            }
+            if (pass == 1 && cum > u0) {
+                break;
+            }
+            d2 = v_dist2(b, p);
+            if (d2 > bd2) {
+                bd2 = d2;
+                bu = (pass == 1 ? v->total : QMPC_P_G_ZERO) + cum;
+            }
+        }
+    }
+    return bu;
+}
+
+
+qmpc_p_real qmpc_p_poly_seg(const qmpc_p_gview_t *v, int i, const qmpc_p_real **a,
+                            const qmpc_p_real **b)
+{
+    qmpc_p_real d[3];
+    *a = v->path->points[i];
+    *b = poly_seg_end(v->path, i);
+    if (seg_is_zero(*a, *b)) {
+        return QMPC_P_G_ZERO;
+    }
+    d[0] = (*b)[0] - (*a)[0];
+    d[1] = (*b)[1] - (*a)[1];
+    d[2] = (*b)[2] - (*a)[2];
+    return v_norm_scaled(d);
+}

@@ -1,0 +1,60 @@
+/* quadmpc: names of the shared statuses, errors and guidance modes. */
+#include "qmpc_status.h"
+
+const char *qmpc_status_name(int status)
+{
+    switch (status) {
+    case QMPC_SOLVED: return "solved";
+    case QMPC_INFEASIBLE: return "infeasible";
+    case QMPC_MAX_ITER: return "max_iter";
+    case QMPC_INVALID_INPUT: return "invalid_input";
+    default: return "unknown";
+    }
+}
+
+const char *qmpc_error_name(int error)
+{
+    switch (error) {
+    case QMPC_OK: return "OK";
+    case QMPC_ERR_NULL: return "NULL";
+    case QMPC_ERR_PATH_KIND: return "PATH_KIND";
+    case QMPC_ERR_PATH_NONFINITE: return "PATH_NONFINITE";
+    case QMPC_ERR_PATH_RANGE: return "PATH_RANGE";
+    case QMPC_ERR_PATH_DIRECTION: return "PATH_DIRECTION";
+    case QMPC_ERR_PATH_NOT_HORIZONTAL: return "PATH_NOT_HORIZONTAL";
+    case QMPC_ERR_PATH_LENGTH: return "PATH_LENGTH";
+    case QMPC_ERR_PATH_RADIUS: return "PATH_RADIUS";
+    case QMPC_ERR_PATH_WAVELENGTH: return "PATH_WAVELENGTH";
+    case QMPC_ERR_PATH_SLOPE: return "PATH_SLOPE";
+    case QMPC_ERR_PATH_POINTS_NULL: return "PATH_POINTS_NULL";
+    case QMPC_ERR_PATH_TOO_FEW_POINTS: return "PATH_TOO_FEW_POINTS";
+    case QMPC_ERR_POSITION: return "POSITION";
+    case QMPC_ERR_LOOKAHEAD: return "LOOKAHEAD";
+    case QMPC_ERR_GUIDANCE_STATE: return "GUIDANCE_STATE";
+    case QMPC_ERR_NUMERIC: return "NUMERIC";
+    case QMPC_ERR_STATE: return "STATE";
+    case QMPC_ERR_TARGET: return "TARGET";
+    case QMPC_ERR_OVERFLOW: return "OVERFLOW";
+    case QMPC_ERR_CONFIG_AXIS_LIMITS: return "CONFIG_AXIS_LIMITS";
+    case QMPC_ERR_CONFIG_GRAVITY: return "CONFIG_GRAVITY";
+    case QMPC_ERR_CONFIG_ATTITUDE_GAIN: return "CONFIG_ATTITUDE_GAIN";
+    case QMPC_ERR_CONFIG_CRUISE_SPEED: return "CONFIG_CRUISE_SPEED";
+    case QMPC_ERR_CONFIG_SPEED_FLOOR: return "CONFIG_SPEED_FLOOR";
+    case QMPC_ERR_CONFIG_THRUST_LIMITS: return "CONFIG_THRUST_LIMITS";
+    case QMPC_ERR_CONFIG_RATE_LIMIT: return "CONFIG_RATE_LIMIT";
+    case QMPC_ERR_CONFIG_RATE_LEAD: return "CONFIG_RATE_LEAD";
+    default: return "unknown";
+    }
+}
+
+const char *qmpc_guidance_mode_name(int mode)
+{
+    switch (mode) {
+    case QMPC_GUIDANCE_INTERSECT: return "intersect";
+    case QMPC_GUIDANCE_NO_INTERSECTION: return "no_intersection";
+    case QMPC_GUIDANCE_END: return "end";
+    case QMPC_GUIDANCE_ENCLOSED: return "enclosed";
+    case QMPC_GUIDANCE_TARGET: return "target";
+    default: return "unknown";
+    }
+}
