@@ -1,4 +1,4 @@
-"""`python -m quadmpc.demo --out DIR`: one axis of the MPC in closed loop on the exact triple
+"""`python -m quadmpc_tools.demo --out DIR`: one axis of the MPC in closed loop on the exact triple
 integrator (a 10 m step from rest), float64 and float32 instances side by side, plotted
 against the limits. A quick look at the solver before the full quadrotor simulation."""
 from __future__ import annotations
@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .axis import AxisMPC
-from .limits import AxisLimits
+from quadmpc.axis import AxisMPC
+from quadmpc.limits import AxisLimits
 
 
 def closed_loop(mpc: AxisMPC, limits: AxisLimits, target: float, duration: float):
@@ -33,7 +33,7 @@ def closed_loop(mpc: AxisMPC, limits: AxisLimits, target: float, duration: float
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m quadmpc.demo", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m quadmpc_tools.demo", description=__doc__)
     ap.add_argument("--out", type=Path, default=Path("out"))
     ap.add_argument("--target", type=float, default=10.0, help="step size in m")
     ap.add_argument("--duration", type=float, default=6.0, help="s")

@@ -1,4 +1,4 @@
-"""The report's experiments (its Figs. 3-7), reproduced: line, sinusoid and circle of radius
+"""`quadmpc experiments`: the report's experiments (its Figs. 3-7), reproduced: line, sinusoid and circle of radius
 50, each started off the path, flown with the report's cost and with the smooth (jerk-
 weighted, minimum-jerk-flavoured) cost; plus a moving target. `quadmpc experiments --out DIR`.
 """
@@ -7,11 +7,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import click
 import numpy as np
 
-from .report import save_flight
+from firmware_sim import scenarios
+from firmware_sim.closed_loop import COLUMNS, fly_path
 
-PATH_KINDS = ("line", "sine", "circle")
+from .flight_files import save_flight
+from .plots import pyplot
+
+PATH_KINDS = ("line", "sine", "circle")   # the report's order (Figs. 3-7)
 COSTS = ("report", "smooth")
 SUMMARY_KEYS = ("capture_time_s", "cross_track_rms_m", "cross_track_max_m", "path_completed",
                 "thrust_limit_violations", "rate_limit_violations")
@@ -22,25 +27,15 @@ SUMMARY_KEYS = ("capture_time_s", "cross_track_rms_m", "cross_track_max_m", "pat
 MOVING_TARGET_CAPTURE_M = 1.0
 
 
-def moving_target(t: float) -> np.ndarray:
-    """A target circling at 2 m/s (radius 10 m) while climbing 0.1 m/s."""
-    return np.array([10.0 * np.cos(0.2 * t), 10.0 * np.sin(0.2 * t), 2.0 + 0.1 * t])
-
-
 def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None) -> dict:
-    from firmware_sim.closed_loop import fly
-    from firmware_sim.quadrotor import SensorNoise
-
-    from .cli import DEFAULT_VEHICLE, build_path
-
-    vehicle = DEFAULT_VEHICLE()
+    vehicle = scenarios.report_vehicle()
     results: dict[str, dict] = {}
     flights = {}
     for kind in PATH_KINDS:
-        path, start = build_path(kind, 50.0, None, 2.0)
+        path, start = scenarios.report_path(kind)
         for cost in COSTS:
-            noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed)
-            flight = fly(path, vehicle, start, duration=duration, cost=cost, noise=noise)
+            flight = fly_path(path, vehicle, start, duration=duration, cost=cost,
+                              noise=scenarios.estimate_noise(seed))
             name = f"{kind}_{cost}"
             results[name] = save_flight(flight, out / name, path, vehicle,
                                         f"{kind}, {cost} cost", path=kind, cost=cost, seed=seed)
@@ -49,9 +44,9 @@ def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None) -> dict
                 progress.update(1)
         compare_costs(flights[f"{kind}_report"], flights[f"{kind}_smooth"], path, vehicle,
                       out / f"compare_{kind}.png", kind)
-    flight = fly(None, vehicle, (0.0, 0.0, 2.0), duration=min(duration, 30.0),
-                 target_fn=moving_target, capture_m=MOVING_TARGET_CAPTURE_M,
-                 noise=SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=seed))
+    flight = fly_path(None, vehicle, (0.0, 0.0, 2.0), duration=min(duration, 30.0),
+                      target_fn=scenarios.moving_target, capture_m=MOVING_TARGET_CAPTURE_M,
+                      noise=scenarios.estimate_noise(seed))
     results["moving_target"] = save_flight(flight, out / "moving_target", None, vehicle,
                                            "moving target (2 m/s circle, climbing)",
                                            path="moving_target", cost="smooth", seed=seed)
@@ -83,12 +78,9 @@ def _num(value) -> str:
 
 def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
     """The report's comparison with the minimum-jerk-style cost, side by side."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from firmware_sim.closed_loop import COLUMNS
-
+    plt = pyplot()
+    if plt is None:
+        return
     idx = {n: i for i, n in enumerate(COLUMNS)}
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.5))
     ref = path.sample(600)
@@ -110,3 +102,20 @@ def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
     fig.tight_layout()
     fig.savefig(png, dpi=100)
     plt.close(fig)
+
+
+@click.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("out/experiments"), show_default=True)
+@click.option("--duration", type=float, default=60.0, show_default=True, help="s per flight")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+def experiments(out, duration, seed):
+    """The report's experiments: line, sine, circle r=50 with both costs, and a moving target."""
+    from tqdm import tqdm
+
+    if not (np.isfinite(duration) and duration >= 1.0):
+        raise click.BadParameter(f"--duration must be at least 1 s, got {duration}")
+    with tqdm(total=len(PATH_KINDS) * len(COSTS) + 1, desc="experiments", leave=False) as bar:
+        run(out, duration=duration, seed=seed, progress=bar)
+    click.echo((out / "experiments.md").read_text())
+    click.echo(f"wrote {out}/ (per-run trajectory.csv, summary.json, flight.png; compare_*.png)")

@@ -5,14 +5,33 @@ from pathlib import Path
 
 import numpy as np
 
+from firmware_sim.closed_loop import COLUMNS
 
-def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]:
-    import matplotlib
+_NOTE_SHOWN = False
+
+
+def pyplot():
+    """matplotlib.pyplot on the Agg backend, or None (with a one-time note) when the optional
+    dependency is missing: figures are skipped, data files are still written."""
+    global _NOTE_SHOWN
+    try:
+        import matplotlib
+    except ImportError:
+        if not _NOTE_SHOWN:
+            import sys
+            print("note: figures skipped (pip install 'quadmpc[plots]' for matplotlib)",
+                  file=sys.stderr)
+            _NOTE_SHOWN = True
+        return None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    return plt
 
-    from firmware_sim.closed_loop import COLUMNS
 
+def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]:
+    plt = pyplot()
+    if plt is None:
+        return []
     col = {name: flight.rows[:, i] for i, name in enumerate(COLUMNS)}
     t = col["t"]
     fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))

@@ -1,8 +1,4 @@
-"""`quadmpc campaign`: a seeded robustness campaign of closed-loop flights (docs/campaign.md).
-
-Registered on the `quadmpc` group in cli.py with `main.add_command(campaign)`. The simulator
-(firmware_sim) is imported lazily inside the command, as in `quadmpc sim`.
-"""
+"""`quadmpc campaign`: a seeded robustness campaign of closed-loop flights (docs/campaign.md)."""
 from __future__ import annotations
 
 import json
@@ -40,9 +36,9 @@ def _positive(name: str, value: float) -> None:
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
-              help="MPC cost passed to closed_loop.fly  [default: fly's default]")
+              help="MPC cost  [default: the Controller's, smooth]")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
-              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) [default: sim vehicle]")
+              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) [default: the report's airframe]")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/campaign"), show_default=True, help="output directory")
 @click.option("--fail-on-divergence", is_flag=True,
@@ -57,10 +53,13 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
     Exit status 1 if any flight produced a NaN, commanded thrust/rate outside the vehicle
     limits, or raised an exception (and, with --fail-on-divergence, if any diverged)."""
     import numpy as np
+    from tqdm import tqdm
+
+    from quadmpc import Vehicle
 
     from firmware_sim import campaign as cp
 
-    from .vehicle import Vehicle
+    from .campaign_plots import plots
 
     _positive("--duration", duration)
     _positive("--lookahead", lookahead)
@@ -99,7 +98,9 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
                or rec["rate_limit_violations"] or (fail_on_divergence and rec["diverged"]))
         sys.exit(1 if bad else 0)
 
-    records, wall = cp.run_campaign(settings, flights, workers=workers, progress=not quiet)
+    with tqdm(total=flights, desc="campaign", unit="flight", disable=quiet,
+              smoothing=0.05) as bar:
+        records, wall = cp.run_campaign(settings, flights, workers=workers, progress=bar)
     command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
                f"--lookahead {lookahead:g} --workers {workers} --precision {precision}"
                + (f" --cost {cost}" if cost else "")
@@ -107,7 +108,7 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
                + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
                + f" --out {shlex.quote(str(out))}")
     agg = cp.aggregate(records, settings, wall, workers, command=command)
-    files = cp.write_outputs(records, agg, out)
+    files = cp.write_outputs(records, agg, out) + plots(records, out, capture_m)
     click.echo(cp.markdown(agg), nl=False)
     click.echo("wrote " + ", ".join(str(f) for f in files))
     failed = agg["failed"] or (fail_on_divergence and agg["all"]["diverged"] > 0)

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 
+from firmware_sim.closed_loop import COLUMNS
+
 from .plots import plot_flight
 
 
 def save_flight(flight, out: Path, geometry, vehicle, title: str, **meta) -> dict:
     """geometry: the flown Path (or None for a moving target), for the plot."""
-    from firmware_sim.closed_loop import COLUMNS
-
     out.mkdir(parents=True, exist_ok=True)
     np.savetxt(out / "trajectory.csv", flight.rows, delimiter=",", header=",".join(COLUMNS),
                comments="", fmt="%.9g")

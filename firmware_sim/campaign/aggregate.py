@@ -1,0 +1,117 @@
+"""Campaign aggregates: per path kind and overall (capture, cross-track, statuses, limits)."""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from ..closed_loop import STATUSES
+from .records import DIVERGE_FACTOR
+from .run import Settings, vehicle_of
+from .specs import KINDS
+
+def _pct(values, qs=(5, 25, 50, 75, 90, 95, 99)) -> dict:
+    v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return {"n": 0}
+    out = {"n": int(v.size), "mean": float(v.mean()), "min": float(v.min()),
+           "max": float(v.max())}
+    out.update({f"p{q}": float(np.percentile(v, q)) for q in qs})
+    return out
+
+
+def _group(records) -> dict:
+    n = len(records)
+    ok = [r for r in records if not r["error"]]
+    captured = [r for r in records if r["captured"]]
+    status = {s: int(sum(r[f"status_{s}"] or 0 for r in records)) for s in STATUSES}
+    steps = sum(status.values())
+    return {
+        "flights": n,
+        "errors": n - len(ok),
+        "captured": len(captured),
+        "capture_rate": len(captured) / n if n else None,
+        "capture_time_s": _pct([r["capture_time_s"] for r in captured]),
+        "cross_track_rms_m": _pct([r["cross_track_rms_m"] for r in captured]),
+        "cross_track_p95_m": _pct([r["cross_track_p95_m"] for r in captured]),
+        "cross_track_max_m": _pct([r["cross_track_max_m"] for r in captured]),
+        "rate_cmd_rms": _pct([r["rate_cmd_rms"] for r in records]),
+        "thrust_cmd_min": min((r["thrust_cmd_min"] for r in records
+                               if r["thrust_cmd_min"] is not None), default=None),
+        "thrust_cmd_max": max((r["thrust_cmd_max"] for r in records
+                               if r["thrust_cmd_max"] is not None), default=None),
+        "rate_cmd_max": max((r["rate_cmd_max"] for r in records
+                             if r["rate_cmd_max"] is not None), default=None),
+        "diverged": int(sum(bool(r["diverged"]) for r in records)),
+        "diverged_indices": [r["index"] for r in records if r["diverged"]],
+        "path_completed": int(sum(bool(r["path_completed"]) for r in records)),
+        "nan_count": int(sum(r["nan_count"] or 0 for r in records)),
+        "thrust_limit_violations": int(sum(r["thrust_limit_violations"] or 0 for r in records)),
+        "rate_limit_violations": int(sum(r["rate_limit_violations"] or 0 for r in records)),
+        "status_counts": status,
+        "infeasible_fraction": status["INFEASIBLE"] / steps if steps else None,
+        "flights_with_max_iter": int(sum((r["status_MAX_ITER"] or 0) > 0 for r in records)),
+        "actuator_saturations": {
+            "thrust": int(sum(r["actuator_sat_thrust"] or 0 for r in records)),
+            "rates": int(sum(r["actuator_sat_rates"] or 0 for r in records))},
+        "steps": steps,
+    }
+
+
+def controller_source() -> dict:
+    """Identify the controller that flew: the packaged drop's content hash (what the extension
+    is built from) and, best effort, the git commit and whether the tree had local changes."""
+    import subprocess
+
+    import quadmpc
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(quadmpc.__file__)))
+    out = {"quadmpc_version": quadmpc.__version__,
+           "drop_content_hash": quadmpc.packaged().drop.meta["content_hash"],
+           "git_commit": None, "git_dirty": None}
+    try:
+        run = lambda *a: subprocess.run(["git", "-C", root, *a], capture_output=True,  # noqa
+                                        text=True, timeout=10, check=True).stdout.strip()
+        if run("rev-parse", "--show-toplevel") == root:
+            out["git_commit"] = run("rev-parse", "HEAD")
+            out["git_dirty"] = bool(run("status", "--porcelain", "--untracked-files=no"))
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return out
+
+
+def aggregate(records, settings: Settings, wall: float, workers: int, command: str = "") -> dict:
+    sim_time = float(sum(r["sim_time_s"] or 0.0 for r in records))
+    flight_wall = float(sum(r["wall_time_s"] or 0.0 for r in records))
+    agg = {
+        "command": command,
+        "seed": settings.seed, "flights": len(records), "duration_s": settings.duration,
+        "lookahead_m": settings.L, "precision": settings.precision, "cost": settings.cost,
+        "capture_m": settings.capture_m,
+        "vehicle": vehicle_of(settings).to_dict(),
+        "controller_source": controller_source(),
+        "workers": workers, "wall_time_s": wall, "sim_time_s": sim_time,
+        "real_time_factor": sim_time / wall if wall > 0 else None,
+        "real_time_factor_per_core": sim_time / flight_wall if flight_wall > 0 else None,
+        "step_time_median_us": _pct([r["step_time_median_us"] for r in records]),
+        "definitions": {
+            "captured": f"cross-track < {settings.capture_m:g} m at some control step",
+            "capture_time_s": "time of the first such step",
+            "cross_track_after_capture": "rms / p95 / max over the steps from capture on",
+            "diverged": f"cross-track > {DIVERGE_FACTOR:g} * L = {DIVERGE_FACTOR * settings.L:g}"
+                        " m at any step (starts are <= L off the path), or NaN, or an"
+                        " exception",
+            "commanded_limit_violation": "commanded thrust outside [f_min, f_max] or "
+                                         "|(w1, w2)| > omega_max (before the plant saturates)",
+        },
+        "all": _group(records),
+        "by_kind": {k: _group([r for r in records if r["kind"] == k]) for k in KINDS
+                    if any(r["kind"] == k for r in records)},
+    }
+    a = agg["all"]
+    agg["failed"] = bool(a["nan_count"] or a["thrust_limit_violations"]
+                         or a["rate_limit_violations"] or a["errors"])
+    return agg
+
+

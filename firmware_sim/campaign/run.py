@@ -1,0 +1,109 @@
+"""Running a campaign: one flight from its spec, and many on a process pool (results do not
+depend on the number of workers or the order in which they finish)."""
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+
+from quadmpc.vehicle import Vehicle
+
+from ..closed_loop import fly_path
+from ..quadrotor import SensorNoise, Wind
+from ..scenarios import NOISE_STD, plant_params, report_vehicle
+from .records import CAPTURE_M, RESULT_COLUMNS, record_from_flight, spec_fields
+from .specs import FlightSpec, build_path, flight_spec, start_position
+
+@dataclass(frozen=True)
+class Settings:
+    seed: int = 0
+    duration: float = 30.0
+    L: float = 5.0
+    precision: str = "float32"
+    vehicle: dict | None = None   # quadmpc.Vehicle.to_dict(); None = scenarios.report_vehicle()
+    cost: str | None = None       # the packaged drop's cost; None = the Controller default
+    capture_m: float = CAPTURE_M
+
+
+def vehicle_of(settings: Settings) -> Vehicle:
+    return report_vehicle() if settings.vehicle is None else Vehicle.from_dict(settings.vehicle)
+
+
+def simulate(spec: FlightSpec, settings: Settings):
+    """Fly one spec; returns (closed_loop.Flight, path)."""
+    vehicle = vehicle_of(settings)
+    path = build_path(spec.kind, spec.path)
+    start = start_position(spec, path)
+    h = math.radians(spec.wind_heading_deg)
+    wind = Wind(mean=(spec.wind_mean_mps * math.cos(h), spec.wind_mean_mps * math.sin(h), 0.0),
+                gust_std=spec.gust_std_mps, gust_tau=spec.gust_tau_s, seed=spec.wind_seed)
+    ps, vs, as_ = (spec.noise_scale * x for x in NOISE_STD)
+    noise = SensorNoise(pos_std=ps, vel_std=vs, acc_std=as_, seed=spec.noise_seed)
+    params = plant_params(vehicle, rate_lag_tau=spec.rate_lag_tau_s,
+                          thrust_scale=spec.thrust_scale)
+    flight = fly_path(path, vehicle, start, L=settings.L, duration=settings.duration,
+                      precision=settings.precision, cost=settings.cost, wind=wind, noise=noise,
+                      params=params)
+    return flight, path
+
+
+def fly_record(settings: Settings, index: int):
+    """(record, Flight or None) for flight `index`. Never raises: an exception inside the
+    flight becomes a record with `error` set (counted as diverged and as a failure)."""
+    spec = flight_spec(settings.seed, index, settings.L)
+    wall0 = time.perf_counter()
+    try:
+        flight, _ = simulate(spec, settings)
+        return record_from_flight(spec, flight, vehicle_of(settings), settings.L,
+                                  settings.capture_m), flight
+    except Exception as exc:  # noqa: BLE001 - a campaign must survive any single flight
+        rec = {c: None for c in RESULT_COLUMNS}
+        rec.update(spec_fields(spec))
+        rec.update(captured=False, diverged=True, path_completed=False,
+                   error=f"{type(exc).__name__}: {exc}",
+                   wall_time_s=time.perf_counter() - wall0)
+        return rec, None
+
+
+def run_flight(task) -> dict:
+    """Worker entry point: task = (Settings, index) -> record."""
+    settings, index = task
+    return fly_record(settings, index)[0]
+
+
+# --------------------------------------------------------------------------- campaign
+
+def run_campaign(settings: Settings, flights: int, workers: int | None = None,
+                 progress=None, indices=None):
+    """Run flights 0..flights-1 (or ``indices``); returns (records sorted by index, wall s).
+    ``progress``: an object with ``update(n)`` (e.g. a tqdm bar), told of each finished flight."""
+    # import the simulation (and the compiled controller) once, before forking: every worker
+    # then flies the same loaded code, even if the sources or the extension change meanwhile
+    from .. import closed_loop  # noqa: F401
+
+    idx = list(range(int(flights))) if indices is None else [int(i) for i in indices]
+    workers = max(1, int(workers or os.cpu_count() or 1))
+    tasks = [(settings, i) for i in idx]
+    records = []
+    wall0 = time.perf_counter()
+    if workers == 1 or len(tasks) <= 1:
+        for t in tasks:
+            records.append(run_flight(t))
+            if progress is not None:
+                progress.update(1)
+    else:
+        import multiprocessing as mp
+
+        # small chunks: progress moves and the two cores stay balanced at the tail
+        chunk = max(1, min(8, len(tasks) // (workers * 16)))
+        with mp.get_context().Pool(workers) as pool:
+            for rec in pool.imap_unordered(run_flight, tasks, chunksize=chunk):
+                records.append(rec)
+                if progress is not None:
+                    progress.update(1)
+    wall = time.perf_counter() - wall0
+    records.sort(key=lambda r: r["index"])
+    return records, wall
+
+

@@ -1,0 +1,107 @@
+"""`quadmpc sim`: fly one path in the simulator and write trajectory.csv, summary.json and
+flight.png."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+import numpy as np
+
+PATHS = ("line", "circle", "sine", "waypoints")
+
+
+def flight_path(kind: str, radius: float, waypoints: Path | None):
+    """(path, start) for the CLI's --path, as click parameter errors."""
+    from quadmpc import paths
+
+    from firmware_sim import scenarios
+
+    if kind != "waypoints":
+        try:
+            return scenarios.report_path(kind, radius)
+        except ValueError as exc:      # e.g. a radius outside what the C guidance accepts
+            raise click.BadParameter(str(exc), param_hint="--radius") from None
+    if waypoints is None:
+        raise click.BadParameter("--path waypoints needs --waypoints FILE.csv")
+    try:
+        poly = paths.load_waypoints_csv(waypoints)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--waypoints") from None
+    return poly, scenarios.waypoint_start(poly)
+
+
+@click.command()
+@click.option("--path", "kind", type=click.Choice(PATHS), default="circle", show_default=True)
+@click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option("--radius", type=float, default=50.0, show_default=True, help="circle radius, m")
+@click.option("--lookahead", type=float, default=5.0, show_default=True, help="NLGL L, m")
+@click.option("--duration", type=float, default=60.0, show_default=True, help="s")
+@click.option("--wind", type=float, default=0.0, show_default=True, help="gust std, m/s")
+@click.option("--wind-mean", type=(float, float, float), default=(0.0, 0.0, 0.0),
+              show_default=True, help="mean wind velocity, m/s (x y z)")
+@click.option("--thrust-scale", type=float, default=1.0, show_default=True,
+              help="model mismatch: achieved thrust / commanded")
+@click.option("--rate-lag", type=float, default=0.0, show_default=True,
+              help="model mismatch: body-rate lag time constant, s")
+@click.option("--noise/--no-noise", default=True, show_default=True,
+              help="state-estimate noise (0.01 m, 0.02 m/s, 0.05 m/s^2 std)")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
+              show_default=True, help="solver instance (float32 is what flies)")
+@click.option("--cost", type=click.Choice(["smooth", "report"]), default="smooth",
+              show_default=True, help="report: the report's cost exactly; smooth: plus a small "
+              "jerk weight (no acceleration chatter at velocity bounds)")
+@click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
+              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
+              show_default=True)
+def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
+        noise, seed, precision, cost, vehicle_file, out):
+    """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
+    from tqdm import tqdm
+
+    from quadmpc import Controller, Vehicle
+
+    from firmware_sim import scenarios
+    from firmware_sim.closed_loop import fly
+    from firmware_sim.quadrotor import Quadrotor, Wind
+
+    from .flight_files import save_flight
+
+    if not (np.isfinite(radius) and radius > 0):
+        raise click.BadParameter(f"--radius must be > 0, got {radius}")
+    if not (np.isfinite(wind) and wind >= 0):
+        raise click.BadParameter(f"--wind (gust std) must be finite and >= 0, got {wind}")
+    try:
+        vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else scenarios.report_vehicle()
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--vehicle") from None
+    path, start = flight_path(kind, radius, waypoints)
+    try:
+        ctrl = Controller(vehicle, path, L=lookahead, precision=precision, cost=cost,
+                          initial_position=start)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    if not (np.isfinite(duration) and duration >= ctrl.dt):
+        raise click.BadParameter(f"--duration must be finite and at least one control step "
+                                 f"({ctrl.dt:g} s), got {duration}")
+    try:
+        gusts = Wind(mean=wind_mean, gust_std=wind, seed=seed) if wind > 0 or any(wind_mean) \
+            else None
+        params = scenarios.plant_params(vehicle, thrust_scale=thrust_scale, rate_lag_tau=rate_lag)
+        quad = Quadrotor(params, p0=start, wind=gusts,
+                         noise=scenarios.estimate_noise(seed) if noise else None)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+    steps = int(round(duration / ctrl.dt))
+    with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
+        flight = fly(ctrl, quad, duration, progress=bar)
+    save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {cost} cost",
+                path=kind, lookahead_m=lookahead, precision=precision, cost=cost, seed=seed)
+    s = flight.summary
+    capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
+    click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
+               f"{s['cross_track_max_m']:.3f} m after capture at {capture}; "
+               f"statuses {s['solver_status_counts']}; real-time factor "
+               f"{s['real_time_factor']:.0f}x")
+    click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'flight.png'}")
