@@ -3,26 +3,28 @@ PYTHON ?= python3
 OUT ?= out
 PATH_KIND ?= circle
 
-.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case fuzz firmware sil loop clean
+.PHONY: help install codegen check-codegen test sim experiments demo bench worst-case fuzz firmware sil loop icount clean
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
-	@echo "make codegen        regenerate generated/ from codegen/ (CasADi model + C templates)"
+	@echo "make codegen        regenerate generated/ (the packaged drop) from codegen/ and csrc/"
 	@echo "make check-codegen  fail if generated/ differs from what the generator writes"
 	@echo "make sim            fly the simulated quadrotor on the report's circle ($(OUT)/)"
 	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"
-	@echo "make demo           solve one axis with both instances and plot the plan ($(OUT)/)"
+	@echo "make demo           solve one axis with both costs and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"
 	@echo "make bench          solver benchmark (bench-out/)"
 	@echo "make worst-case     dense search of the solver's worst-case iteration count"
 	@echo "make fuzz           libFuzzer on the axis and flight entry points (600 s each)"
 	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
 	@echo "make sil            replay recorded inputs under QEMU mps2-an386, compare bit-exactly"
+	@echo "make icount         Cortex-M4F instructions per axis solve and per flight step"
 	@echo "make loop           C-only host firmware loop flying the simulated quadrotor, vs the Python loop"
 
 install:
 	$(PYTHON) -m pip install -e '.[test]'
 
+# `python -m codegen` runs from the checkout (the installed name is quadmpc_codegen)
 codegen:
 	$(PYTHON) -m codegen --out generated
 
@@ -36,18 +38,19 @@ experiments:
 	quadmpc experiments --out $(OUT)/experiments
 
 demo:
-	$(PYTHON) -m quadmpc.demo --out $(OUT)
+	$(PYTHON) -m quadmpc_tools.demo --out $(OUT)
 
 test: check-codegen
 	$(PYTHON) -m pytest tests
 
 bench:
-	$(PYTHON) -m quadmpc.bench --out bench-out
+	$(PYTHON) -m quadmpc_tools.bench --out bench-out
 
 # Dense search for the worst-case iteration count (docs/worst-case.md)
 worst-case:
 	mkdir -p build
-	$(CC) -O2 -std=c99 -ffp-contract=off -Igenerated generated/*.c firmware_sim/c/worst_case.c -lm -o build/worst_case
+	$(CC) -O2 -std=c99 -ffp-contract=off -Igenerated/include -Igenerated/src generated/src/*.c \
+	    firmware/bench/worst_case.c -lm -o build/worst_case
 	for seed in 1 2 3; do build/worst_case 1000000 $$seed; done
 
 # libFuzzer + ASan/UBSan on the C entry points, FUZZ_SECONDS per target (tests/fuzz/)
@@ -55,15 +58,9 @@ FUZZ_SECONDS ?= 600
 fuzz:
 	bash tests/fuzz/run_fuzz.sh $(FUZZ_SECONDS)
 
-# PYTHON must be on PATH or absolute: the sub-make runs in firmware_sim/arm.
-firmware:
-	$(MAKE) -C firmware_sim/arm firmware PYTHON="$(PYTHON)"
-
-sil:
-	$(MAKE) -C firmware_sim/arm sil PYTHON="$(PYTHON)"
-
-loop:
-	$(MAKE) -C firmware_sim/arm loop PYTHON="$(PYTHON)"
+# PYTHON must be on PATH or absolute: the sub-make runs in firmware/.
+firmware sil loop icount:
+	$(MAKE) -C firmware $@ PYTHON="$(PYTHON)"
 
 clean:
-	rm -rf build build/firmware *.egg-info quadmpc/_native*.so quadmpc/_native.c $(OUT) bench-out
+	rm -rf build *.egg-info quadmpc/_native*.so quadmpc/_native.c $(OUT) bench-out
