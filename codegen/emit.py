@@ -125,7 +125,7 @@ def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
 
 def build_files(w: Writer, instances: list[Instance]) -> None:
     """qmpc.mk and CMakeLists.txt with the exact source list of each precision."""
-    spec, d = w.spec, w.spec.name
+    d = w.spec.name
     src = sorted(r for r in w.files if r.startswith("src/") and r.endswith(".c"))
     common = [r for r in src if not any(r.startswith(f"src/{i.precision_prefix}")
                                         or r.startswith(f"src/{i.prefix}") for i in instances)]

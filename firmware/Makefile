@@ -1,14 +1,14 @@
 # quadmpc firmware checks: Cortex-M4F cross build, symbol/size/stack reports, and the
 # software-in-the-loop (SIL) replay under QEMU compared bit-for-bit with a host build.
 #
-#   make -C firmware_sim/arm firmware   # ARM libqmpc.a (-Werror), nm/size/stack reports,
+#   make -C firmware firmware   # ARM libqmpc.a (-Werror), nm/size/stack reports,
 #                                       # replay ELF, example controller, CMake build
-#   make -C firmware_sim/arm sil        # record inputs (axis solves and flight steps), run the
+#   make -C firmware sil        # record inputs (axis solves and flight steps), run the
 #                                       # replay under QEMU and on the host, compare bit-exactly
 #                                       # (and with the Python binding)
-#   make -C firmware_sim/arm icount     # instructions per axis solve and per flight step
+#   make -C firmware icount     # instructions per axis solve and per flight step
 #                                       # (QEMU execution trace); icount-axis / icount-flight
-#   make -C firmware_sim/arm loop       # host firmware loop (C only) flying the simulated
+#   make -C firmware loop       # host firmware loop (C only) flying the simulated
 #                                       # quadrotor over pipes, compared with the Python loop
 #
 # Everything is written under $(BUILD). Tools: arm-none-eabi-gcc + newlib (libnewlib-arm-none-eabi),
@@ -18,7 +18,7 @@
 # Docs: docs/firmware.md.
 
 HERE := $(patsubst %/,%,$(dir $(abspath $(lastword $(MAKEFILE_LIST)))))
-REPO := $(abspath $(HERE)/../..)
+REPO := $(abspath $(HERE)/..)
 GENERATED ?= $(REPO)/generated
 BUILD ?= $(REPO)/build/firmware
 PYTHON ?= python3
@@ -35,10 +35,10 @@ SECTION_FLAGS := -ffunction-sections -fdata-sections
 
 QEMU_FLAGS := -M mps2-an386 -nographic -monitor none -serial none \
               -semihosting-config enable=on,target=native
-FWTOOL := $(PYTHON) $(HERE)/fwtool.py
-RECORDER := $(PYTHON) $(REPO)/firmware_sim/host/record_inputs.py
-DRIVER := $(PYTHON) $(REPO)/firmware_sim/host/drive_loop.py
-# `make loop` arguments for drive_loop.py (--help lists them), e.g. LOOP_ARGS="--path sine"
+FWTOOL := $(PYTHON) -m quadmpc_tools.firmware.fwtool
+RECORDER := $(PYTHON) -m quadmpc_tools.firmware.sil_record
+DRIVER := $(PYTHON) -m quadmpc_tools.firmware.host_loop
+# `make loop` arguments for the host-loop driver (--help lists them), e.g. LOOP_ARGS="--path sine"
 LOOP_ARGS ?= --path circle --duration 24
 
 ARM_DIR ?= $(BUILD)/arm
@@ -61,17 +61,17 @@ firmware-reports: firmware-lib
 	$(FWTOOL) symbols --nm $(CROSS)nm $(ARM_DIR)/qmpc/libqmpc.a
 	$(FWTOOL) size --size $(CROSS)size $(ARM_DIR)/qmpc/libqmpc.a \
 	    --footprint $(ARM_DIR)/footprint.elf --baseline $(ARM_DIR)/footprint_baseline.elf \
-	    --linked qmpc_s32_flight_step $(ARM_DIR)/footprint_flight.elf \
+	    --linked qmpc_smooth_f32_flight_step $(ARM_DIR)/footprint_flight.elf \
 	        $(ARM_DIR)/footprint_flight_baseline.elf
-	$(FWTOOL) stack --objdump $(CROSS)objdump --entry qmpc_f32_axis_solve \
-	    --also qmpc_f32_guidance_update --also qmpc_f32_flight_step \
-	    --also qmpc_s32_axis_solve --also qmpc_s32_guidance_update --also qmpc_s32_flight_step \
+	$(FWTOOL) stack --objdump $(CROSS)objdump --entry qmpc_report_f32_axis_solve \
+	    --also qmpc_f32_guidance_update --also qmpc_report_f32_flight_step \
+	    --also qmpc_smooth_f32_axis_solve --also qmpc_smooth_f32_flight_step \
 	    --elf $(ARM_DIR)/whole_lib.elf $(ARM_DIR)/qmpc/*.ci
 
-# The CMake fragment, cross-compiled through add_subdirectory(generated) (cmake_example/).
+# The CMake fragment, cross-compiled through add_subdirectory(generated) (examples/cmake_example/).
 firmware-cmake:
-	$(CMAKE) -S $(HERE)/cmake_example -B $(BUILD)/cmake -DQMPC_GENERATED_DIR=$(GENERATED) \
-	    -DCMAKE_TOOLCHAIN_FILE=$(HERE)/arm-none-eabi.cmake
+	$(CMAKE) -S $(HERE)/examples/cmake_example -B $(BUILD)/cmake -DQMPC_GENERATED_DIR=$(GENERATED) \
+	    -DCMAKE_TOOLCHAIN_FILE=$(HERE)/arm/arm-none-eabi.cmake
 	$(CMAKE) --build $(BUILD)/cmake
 
 # The float64 instance on the Cortex-M4F: compiles -Werror clean, but every double operation
@@ -93,7 +93,7 @@ $(SIL_DIR)/inputs.txt $(SIL_DIR)/expected_python.txt: FORCE
 	@mkdir -p $(SIL_DIR)
 	$(RECORDER) -o $(SIL_DIR)/inputs.txt --expected $(SIL_DIR)/expected_python.txt
 
-# Flight records: quadmpc.Controller (s32) flying the simulated quadrotor. Twice: with the
+# Flight records: quadmpc.Controller (smooth, float32) flying the simulated quadrotor. Twice: with the
 # platform libm (glibc; what the binding normally uses) and with the SIL libm preloaded
 # (sil_libm.c: the same sinf/cosf/atan2f as the *_sil_libm builds), docs/firmware.md section 4.
 $(SIL_DIR)/flight_inputs.txt $(SIL_DIR)/flight_expected_python.txt: FORCE
@@ -154,12 +154,12 @@ icount-axis: sil-axis
 icount-flight: sil-flight
 	$(FWTOOL) icount --qemu $(QEMU) --elf $(ARM_DIR)/replay.elf --nm $(CROSS)nm \
 	    --objdump $(CROSS)objdump --cwd $(SIL_DIR) --inputs flight_inputs.txt \
-	    --entry qmpc_s32_flight_step --timeout 1200 \
+	    --entry qmpc_smooth_f32_flight_step --timeout 1200 \
 	    --report $(SIL_DIR)/flight_report_qemu.txt --json $(SIL_DIR)/icount_flight.json
 
-# Host firmware loop: firmware_sim/host/firmware_loop.c (C only: the flight step at 1/dt)
-# flying firmware_sim.quadrotor over pipes (drive_loop.py), compared with
-# firmware_sim.closed_loop.fly and the Python Controller on the same path and seeds.
+# Host firmware loop: host/firmware_loop.c (C only: the flight step at 1/dt) flying
+# firmware_sim.quadrotor over pipes through firmware_sim.closed_loop.fly (host_loop.py),
+# compared with the Python Controller on the same path and seeds.
 loop-build:
 	$(MAKE) -f $(HERE)/Makefile TARGET=host firmware-loop
 
@@ -181,9 +181,14 @@ CFLAGS := $(ARM_ARCH) $(OPT_FLAGS) $(WARN_FLAGS) $(SECTION_FLAGS) -fstack-usage 
 QMPC_BUILD_DIR := $(ARM_DIR)/qmpc
 include $(GENERATED)/qmpc.mk
 
-LDFLAGS := $(ARM_ARCH) -nostartfiles -T $(HERE)/mps2_an386.ld -Wl,--gc-sections
+LD_SCRIPT := $(HERE)/arm/mps2_an386.ld
+LDFLAGS := $(ARM_ARCH) -nostartfiles -T $(LD_SCRIPT) -Wl,--gc-sections
 LDLIBS := -Wl,--start-group -lc -lm -lrdimon -lgcc -Wl,--end-group
-APP_CFLAGS := $(ARM_ARCH) $(OPT_FLAGS) $(WARN_FLAGS) $(SECTION_FLAGS) $(QMPC_INCLUDES) -I$(HERE)
+APP_CFLAGS := $(ARM_ARCH) $(OPT_FLAGS) $(WARN_FLAGS) $(SECTION_FLAGS) $(QMPC_INCLUDES) \
+    -I$(HERE)/sil -I$(HERE)/examples
+APP_HEADERS := $(QMPC_HEADERS) $(wildcard $(HERE)/sil/*.h $(HERE)/examples/*.h)
+vpath %.c $(HERE)/arm $(HERE)/sil $(HERE)/examples
+vpath %.S $(HERE)/arm
 
 .PHONY: lib elf example footprint
 lib: $(QMPC_LIB)
@@ -192,56 +197,56 @@ example: $(ARM_DIR)/example_controller.o
 footprint: $(ARM_DIR)/footprint.elf $(ARM_DIR)/footprint_baseline.elf $(ARM_DIR)/whole_lib.elf \
            $(ARM_DIR)/footprint_flight.elf $(ARM_DIR)/footprint_flight_baseline.elf
 
-$(ARM_DIR)/%.o: $(HERE)/%.c $(QMPC_HEADERS) $(wildcard $(HERE)/*.h)
+$(ARM_DIR)/%.o: %.c $(APP_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(APP_CFLAGS) -c $< -o $@
 
-$(ARM_DIR)/%.o: $(HERE)/%.S
+$(ARM_DIR)/%.o: %.S
 	@mkdir -p $(@D)
 	$(CC) $(ARM_ARCH) -c $< -o $@
 
 $(ARM_DIR)/replay.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o $(ARM_DIR)/replay.o \
-                       $(QMPC_LIB) $(HERE)/mps2_an386.ld
+                       $(QMPC_LIB) $(LD_SCRIPT)
 	$(CC) $(LDFLAGS) -Wl,-Map=$(ARM_DIR)/replay.map -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
 # The same replay with the SIL libm (sil_libm.c) instead of newlib's sinf/cosf/atan2f.
-$(ARM_DIR)/sil_libm.o: $(HERE)/sil_libm.c
+$(ARM_DIR)/sil_libm.o: sil_libm.c
 	@mkdir -p $(@D)
 	$(CC) $(APP_CFLAGS) -fno-builtin -c $< -o $@
 
 $(ARM_DIR)/replay_sil_libm.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o \
-                                $(ARM_DIR)/replay.o $(ARM_DIR)/sil_libm.o $(QMPC_LIB) \
-                                $(HERE)/mps2_an386.ld
+                                $(ARM_DIR)/replay.o $(ARM_DIR)/sil_libm.o $(QMPC_LIB) $(LD_SCRIPT)
 	$(CC) $(LDFLAGS) -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
-# Flash/RAM cost of qmpc_f32_axis_solve in an image: footprint.elf minus footprint_baseline.elf.
-$(ARM_DIR)/footprint_baseline.o: $(HERE)/footprint.c $(QMPC_HEADERS)
+# Flash/RAM cost of the report-cost float32 axis solve in an image: footprint.elf minus
+# footprint_baseline.elf.
+$(ARM_DIR)/footprint_baseline.o: footprint.c $(APP_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(APP_CFLAGS) -DFOOTPRINT_BASELINE -c $< -o $@
 
 FOOTPRINT_LINK = $(CC) $(LDFLAGS) -nostdlib -o $@ $< $(QMPC_LIB) -lm -lc -lgcc
-$(ARM_DIR)/footprint.elf: $(ARM_DIR)/footprint.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+$(ARM_DIR)/footprint.elf: $(ARM_DIR)/footprint.o $(QMPC_LIB) $(LD_SCRIPT)
 	$(FOOTPRINT_LINK)
-$(ARM_DIR)/footprint_baseline.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+$(ARM_DIR)/footprint_baseline.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(LD_SCRIPT)
 	$(FOOTPRINT_LINK)
 
-# The same for qmpc_s32_flight_step (+ qmpc_s32_guidance_init).
-$(ARM_DIR)/footprint_flight.o: $(HERE)/footprint.c $(QMPC_HEADERS)
+# The same for the flight default (qmpc_smooth_f32_flight_step + qmpc_f32_guidance_init).
+$(ARM_DIR)/footprint_flight.o: footprint.c $(APP_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(APP_CFLAGS) -DFOOTPRINT_FLIGHT -c $< -o $@
-$(ARM_DIR)/footprint_flight_baseline.o: $(HERE)/footprint.c $(QMPC_HEADERS)
+$(ARM_DIR)/footprint_flight_baseline.o: footprint.c $(APP_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(APP_CFLAGS) -DFOOTPRINT_FLIGHT -DFOOTPRINT_BASELINE -c $< -o $@
-$(ARM_DIR)/footprint_flight.elf: $(ARM_DIR)/footprint_flight.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
+$(ARM_DIR)/footprint_flight.elf: $(ARM_DIR)/footprint_flight.o $(QMPC_LIB) $(LD_SCRIPT)
 	$(FOOTPRINT_LINK)
 $(ARM_DIR)/footprint_flight_baseline.elf: $(ARM_DIR)/footprint_flight_baseline.o $(QMPC_LIB) \
-                                          $(HERE)/mps2_an386.ld
+                                          $(LD_SCRIPT)
 	$(FOOTPRINT_LINK)
 
 # Every library function kept (no --gc-sections): the stack analysis reads the libm/libc
 # functions any qmpc entry point may call (memset, sqrtf, sinf, ...) from this image.
-$(ARM_DIR)/whole_lib.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(HERE)/mps2_an386.ld
-	$(CC) $(ARM_ARCH) -nostartfiles -nostdlib -T $(HERE)/mps2_an386.ld -o $@ $< \
+$(ARM_DIR)/whole_lib.elf: $(ARM_DIR)/footprint_baseline.o $(QMPC_LIB) $(LD_SCRIPT)
+	$(CC) $(ARM_ARCH) -nostartfiles -nostdlib -T $(LD_SCRIPT) -o $@ $< \
 	    -Wl,--whole-archive $(QMPC_LIB) -Wl,--no-whole-archive -lm -lc -lgcc
 
 else ifeq ($(TARGET),host)
@@ -253,26 +258,24 @@ AR := ar
 CFLAGS := $(OPT_FLAGS) $(WARN_FLAGS)
 QMPC_BUILD_DIR := $(HOST_DIR)/qmpc
 include $(GENERATED)/qmpc.mk
+HOST_HEADERS := $(QMPC_HEADERS) $(wildcard $(HERE)/sil/*.h)
+vpath %.c $(HERE)/sil $(HERE)/host
 
 .PHONY: replay sil-libm firmware-loop
 replay: $(HOST_DIR)/replay
 sil-libm: $(HOST_DIR)/replay_sil_libm $(HOST_DIR)/libsil_libm.so
 firmware-loop: $(HOST_DIR)/firmware_loop
 
-$(HOST_DIR)/%.o: $(HERE)/%.c $(QMPC_HEADERS) $(wildcard $(HERE)/*.h)
+$(HOST_DIR)/%.o: %.c $(HOST_HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(QMPC_INCLUDES) -I$(HERE) -c $< -o $@
-
-$(HOST_DIR)/platform_host.o: $(REPO)/firmware_sim/host/platform_host.c $(HERE)/replay_platform.h
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -I$(HERE) -c $< -o $@
+	$(CC) $(CFLAGS) $(QMPC_INCLUDES) -I$(HERE)/sil -c $< -o $@
 
 $(HOST_DIR)/replay: $(HOST_DIR)/replay.o $(HOST_DIR)/platform_host.o $(QMPC_LIB)
 	$(CC) -o $@ $^ -lm
 
 # SIL libm: linked into a replay (its definitions win over libm.so's) and as a shared object
-# for LD_PRELOAD under Python (record_inputs.py), so the cffi extension calls it too.
-$(HOST_DIR)/sil_libm.o: $(HERE)/sil_libm.c
+# for LD_PRELOAD under Python (sil_record.py), so the cffi extension calls it too.
+$(HOST_DIR)/sil_libm.o: sil_libm.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -fno-builtin -c $< -o $@
 
@@ -280,13 +283,9 @@ $(HOST_DIR)/replay_sil_libm: $(HOST_DIR)/replay.o $(HOST_DIR)/platform_host.o \
                              $(HOST_DIR)/sil_libm.o $(QMPC_LIB)
 	$(CC) -o $@ $^ -lm
 
-$(HOST_DIR)/libsil_libm.so: $(HERE)/sil_libm.c
+$(HOST_DIR)/libsil_libm.so: sil_libm.c
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -fno-builtin -fPIC -shared $< -o $@
-
-$(HOST_DIR)/firmware_loop.o: $(REPO)/firmware_sim/host/firmware_loop.c $(QMPC_HEADERS)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(QMPC_INCLUDES) -c $< -o $@
 
 $(HOST_DIR)/firmware_loop: $(HOST_DIR)/firmware_loop.o $(QMPC_LIB)
 	$(CC) -o $@ $^ -lm

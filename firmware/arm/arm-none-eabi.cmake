@@ -1,5 +1,5 @@
 # CMake toolchain file: Cortex-M4F (STM32F4 class), arm-none-eabi-gcc + newlib.
-# cmake -DCMAKE_TOOLCHAIN_FILE=firmware_sim/arm/arm-none-eabi.cmake ...
+# cmake -DCMAKE_TOOLCHAIN_FILE=firmware/arm/arm-none-eabi.cmake ...
 set(CMAKE_SYSTEM_NAME Generic)
 set(CMAKE_SYSTEM_PROCESSOR arm)
 set(CMAKE_C_COMPILER arm-none-eabi-gcc)

@@ -1,12 +1,12 @@
-/* quadmpc: flash/RAM cost of qmpc_f32_axis_solve (default) or, with -DFOOTPRINT_FLIGHT, of
- * qmpc_s32_flight_step (guidance + 3 axis solves + thrust/body rates, the flight default) in
- * a linked Cortex-M4F image.
+/* quadmpc: flash/RAM cost of qmpc_report_f32_axis_solve (default) or, with -DFOOTPRINT_FLIGHT,
+ * of qmpc_smooth_f32_flight_step (guidance + 3 axis solves + thrust/body rates, the flight
+ * default) in a linked Cortex-M4F image.
  *
  * Linked twice with -ffunction-sections -fdata-sections -Wl,--gc-sections against
  * libqmpc.a, libm and libc (no start files, no semihosting): once as is, once with
  * -DFOOTPRINT_BASELINE (the same program without the call). The difference of
  * arm-none-eabi-size between the two images is what the call adds to a firmware,
- * including what it pulls from libm/libc (fwtool.py size). Never run.
+ * including what it pulls from libm/libc (fwtool size). Never run.
  */
 #include <stdint.h>
 
@@ -21,14 +21,14 @@ volatile int fp_status;
 
 #ifdef FOOTPRINT_FLIGHT
 volatile float fp_words[58];
-qmpc_s32_guidance_t fp_guidance;   /* external: kept in both images */
+qmpc_f32_guidance_t fp_guidance;   /* external: kept in both images */
 
 void Reset_Handler(void)
 {
-    qmpc_s32_path_t path;
-    qmpc_s32_flight_config_t cfg;
-    qmpc_s32_flight_state_t st;
-    qmpc_s32_flight_command_t cmd;
+    qmpc_f32_path_t path;
+    qmpc_f32_flight_config_t cfg;
+    qmpc_f32_flight_state_t st;
+    qmpc_f32_flight_command_t cmd;
     int k, i;
     path.kind = (int)fp_words[0];
     for (k = 0; k < 3; ++k) {
@@ -74,8 +74,8 @@ void Reset_Handler(void)
                  + (float)(path.kind + path.clockwise + path.closed) + fp_guidance.s;
     cmd.status = QMPC_SOLVED;
 #else
-    (void)qmpc_s32_guidance_init(&fp_guidance, &path, st.p);
-    (void)qmpc_s32_flight_step(&fp_guidance, &path, &cfg, &st, &cmd);
+    (void)qmpc_f32_guidance_init(&fp_guidance, &path, st.p);
+    (void)qmpc_smooth_f32_flight_step(&fp_guidance, &path, &cfg, &st, &cmd);
 #endif
     fp_out = cmd.thrust;
     fp_status = (int)cmd.status;
@@ -102,7 +102,7 @@ void Reset_Handler(void)
                   + limits.v_max + limits.a_min + limits.a_max + limits.j_max;
     res.status = QMPC_SOLVED;
 #else
-    (void)qmpc_f32_axis_solve(state, fp_in[3], &limits, &res);
+    (void)qmpc_report_f32_axis_solve(state, fp_in[3], &limits, &res);
 #endif
     fp_out = res.jerk[0];
     fp_status = (int)res.status;

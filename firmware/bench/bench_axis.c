@@ -1,15 +1,18 @@
 /* bench_axis: timing / instruction-count harness for the generated per-axis solvers.
  *
- * Build (all four instances are in generated/: f64, f32 = the report's cost in double / float;
- * s64, s32 = "smooth", plus the flight jerk weight):
- *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated generated/\*.c firmware_sim/c/bench_axis.c -lm
+ * Build (the drop in generated/ holds four instances: qmpc_report_f64, qmpc_report_f32 = the
+ * report's cost in double / float; qmpc_smooth_f64, qmpc_smooth_f32 = plus the flight jerk
+ * weight):
+ *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated/include -Igenerated/src generated/src/\*.c \
+ *       firmware/bench/bench_axis.c -lm
  *
  * Usage:
  *   bench_axis PROBLEMS.bin [--instances LIST] [--mode time|count] [--reps R]
  *              [--batch-reps B] [--warmup W] [--worst K] [--timings FILE] [--solutions FILE]
- *   LIST: comma-separated subset of f64,f32,s64,s32 (default: all four, in that order).
+ *   LIST: comma-separated subset of report_f64,report_f32,smooth_f64,smooth_f32 (default: all
+ *   four, in that order). The JSON is keyed by these names.
  *
- * PROBLEMS.bin is written by quadmpc.problem_set.write_binary (little-endian):
+ * PROBLEMS.bin is written by quadmpc_tools/bench/formats.py write_problems (little-endian):
  *   8 bytes magic "QMPCPRB1", uint32 M, uint32 F (= 10), then M records of F float64:
  *   p0, v0, a0, target, p_min, p_max, v_max, a_min, a_max, j_max  (+-inf allowed for p_min/p_max).
  * The float32 instances (f32, s32) get every field cast to float.
@@ -24,13 +27,14 @@
  *      CPU: CLOCK_PROCESS_CPUTIME_ID, which excludes time the process was preempted).
  *   Prints one JSON object on stdout.
  * --mode count: one pass of plain solves, no clock reads (for valgrind --tool=callgrind with
- *   --toggle-collect=qmpc_<tag>_axis_solve: instructions / M = instructions per solve).
+ *   --toggle-collect=qmpc_<instance>_axis_solve: instructions / M = instructions per solve).
  *
  * --timings FILE  (time mode) binary, per selected instance in the order given by --instances:
  *   M float64 single-shot latencies of pass 1 [ns], then M float64 per-problem minima over
  *   the R passes [ns].
  * --solutions FILE  binary, per selected instance in the order given by --instances:
  *   M*N float64 jerk (row-major, float32 widened), M int32 status, M int32 iterations.
+ * (Readers: quadmpc_tools/bench/formats.py read_solutions, read_timings.)
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -44,14 +48,14 @@
 #include "qmpc.h"
 
 #define NFIELDS 10
-#define NSTATUS 4
-#if QMPC_F64_N != QMPC_F32_N || QMPC_F64_N != QMPC_S64_N || QMPC_F64_N != QMPC_S32_N
-#error "all instances must share the horizon"
+#define NSTATUS QMPC_STATUS_COUNT
+#if QMPC_F64_N != QMPC_F32_N
+#error "both precisions must share the horizon"
 #endif
 #define HORIZON QMPC_F64_N
 
 #define NINST 4
-static const char *const g_tags[NINST] = {"f64", "f32", "s64", "s32"};
+static const char *const g_tags[NINST] = {"report_f64", "report_f32", "smooth_f64", "smooth_f32"};
 
 typedef struct {
     int order[NINST];   /* selected instances (indices into g_tags), in output order */
@@ -131,16 +135,18 @@ static void run_alloc(run_t *r, int m, int reps)
     }
 }
 
-/* One runner per instance; the macro keeps the solve call direct (no function pointer). */
-#define DEFINE_RUNNER(TAG, REAL)                                                              \
+/* One runner per instance X of precision P (types qmpc_P_*, functions qmpc_X_*); the macro
+ * keeps the solve call direct (no function pointer). */
+#define DEFINE_RUNNER(TAG, P)                                                                 \
     static void run_##TAG(const options_t *o, run_t *r)                                      \
     {                                                                                         \
+        typedef qmpc_##P##_real REAL;                                                         \
         const int m = g_m;                                                                    \
         REAL *st = (REAL *)malloc(sizeof(REAL) * 3 * (size_t)m);                              \
         REAL *tg = (REAL *)malloc(sizeof(REAL) * (size_t)m);                                  \
-        qmpc_##TAG##_axis_limits_t *lim =                                                     \
-            (qmpc_##TAG##_axis_limits_t *)malloc(sizeof(*lim) * (size_t)m);                   \
-        qmpc_##TAG##_axis_result_t res;                                                       \
+        qmpc_##P##_axis_limits_t *lim =                                                       \
+            (qmpc_##P##_axis_limits_t *)malloc(sizeof(*lim) * (size_t)m);                     \
+        qmpc_##P##_axis_result_t res;                                                         \
         int i, k, rep;                                                                        \
         double acc = 0.0;                                                                     \
         if (!st || !tg || !lim) {                                                             \
@@ -214,18 +220,18 @@ static void run_alloc(run_t *r, int m, int reps)
         free(lim);                                                                            \
     }
 
-DEFINE_RUNNER(f64, qmpc_f64_real)
-DEFINE_RUNNER(f32, qmpc_f32_real)
-DEFINE_RUNNER(s64, qmpc_s64_real)
-DEFINE_RUNNER(s32, qmpc_s32_real)
+DEFINE_RUNNER(report_f64, f64)
+DEFINE_RUNNER(report_f32, f32)
+DEFINE_RUNNER(smooth_f64, f64)
+DEFINE_RUNNER(smooth_f32, f32)
 
 static void run_instance(int which, const options_t *o, run_t *r)
 {
     switch (which) {
-    case 0: run_f64(o, r); break;
-    case 1: run_f32(o, r); break;
-    case 2: run_s64(o, r); break;
-    default: run_s32(o, r); break;
+    case 0: run_report_f64(o, r); break;
+    case 1: run_report_f32(o, r); break;
+    case 2: run_smooth_f64(o, r); break;
+    default: run_smooth_f32(o, r); break;
     }
 }
 
@@ -239,8 +245,6 @@ static void print_precision(const char *tag, const char *real, int max_iter, con
     long it_sum = 0;
     double *tmp = (double *)malloc(sizeof(double) * (size_t)(m > 0 ? m : 1));
     int *order = (int *)malloc(sizeof(int) * (size_t)(m > 0 ? m : 1));
-    static const char *names[NSTATUS + 1] = {"solved", "infeasible", "max_iter", "invalid_input",
-                                            "other"};
     for (i = 0; i < m; ++i) {
         const int s = (r->status[i] >= 0 && r->status[i] < NSTATUS) ? r->status[i] : NSTATUS;
         const int it = r->iters[i];
@@ -256,7 +260,8 @@ static void print_precision(const char *tag, const char *real, int max_iter, con
     printf("  \"%s\": {\n    \"real\": \"%s\",\n    \"max_iter_cap\": %d,\n", tag, real, max_iter);
     printf("    \"status_counts\": {");
     for (i = 0; i <= NSTATUS; ++i) {
-        printf("\"%s\": %d%s", names[i], counts[i], i < NSTATUS ? ", " : "");
+        printf("\"%s\": %d%s", i < NSTATUS ? qmpc_status_name(i) : "other", counts[i],
+               i < NSTATUS ? ", " : "");
     }
     printf("},\n");
     printf("    \"iterations\": {\"mean\": %.4f, \"median\": %.1f, \"p99\": %.1f, \"p999\": %.1f, "
@@ -397,13 +402,18 @@ int main(int argc, char **argv)
     const char *path = 0;
     double ov_med = 0.0, ov_min = 0.0, ov_res = 0.0;
     int i, caps[NINST];
-    caps[0] = qmpc_f64_max_iter;
-    caps[1] = qmpc_f32_max_iter;
-    caps[2] = qmpc_s64_max_iter;
-    caps[3] = qmpc_s32_max_iter;
+    caps[0] = qmpc_report_f64_max_iter;
+    caps[1] = qmpc_report_f32_max_iter;
+    caps[2] = qmpc_smooth_f64_max_iter;
+    caps[3] = qmpc_smooth_f32_max_iter;
+    if (qmpc_report_f64_horizon != HORIZON || qmpc_report_f32_horizon != HORIZON
+        || qmpc_smooth_f64_horizon != HORIZON || qmpc_smooth_f32_horizon != HORIZON) {
+        fprintf(stderr, "bench_axis: the instances' horizons differ from QMPC_F64_N\n");
+        return 2;
+    }
     memset(&o, 0, sizeof o);
     memset(runs, 0, sizeof runs);
-    parse_instances("f64,f32,s64,s32", &o);
+    parse_instances("report_f64,report_f32,smooth_f64,smooth_f32", &o);
     o.reps = 3;
     o.batch_reps = 3;
     o.warmup = 1;
@@ -414,7 +424,7 @@ int main(int argc, char **argv)
         if (strcmp(a, "--instances") == 0 && v) {
             if (!parse_instances(v, &o)) {
                 fprintf(stderr, "bench_axis: --instances: comma-separated subset of "
-                                "f64,f32,s64,s32, got %s\n", v);
+                                "report_f64,report_f32,smooth_f64,smooth_f32, got %s\n", v);
                 return 2;
             }
             ++i;
@@ -446,7 +456,8 @@ int main(int argc, char **argv)
         } else if (a[0] != '-' && !path) {
             path = a;
         } else {
-            fprintf(stderr, "usage: %s PROBLEMS.bin [--instances f64,f32,s64,s32] "
+            fprintf(stderr, "usage: %s PROBLEMS.bin [--instances report_f64,report_f32,"
+                            "smooth_f64,smooth_f32] "
                             "[--mode time|count] [--reps R] [--batch-reps B] [--warmup W] "
                             "[--worst K] [--timings FILE] [--solutions FILE]\n", argv[0]);
             return 2;
@@ -470,7 +481,9 @@ int main(int argc, char **argv)
         run_instance(o.order[i], &o, &runs[i]);
     }
     printf("{\n  \"harness\": \"bench_axis\",\n  \"mode\": \"%s\",\n  \"problems\": %d,\n"
-           "  \"horizon\": %d,\n", o.count_mode ? "count" : "time", g_m, HORIZON);
+           "  \"horizon\": %d,\n  \"dt\": %.17g,\n  \"drop_version\": \"%s\",\n"
+           "  \"drop_content_hash\": \"%s\",\n", o.count_mode ? "count" : "time", g_m, HORIZON,
+           qmpc_report_f64_dt, qmpc_version_string, qmpc_content_hash);
 #ifdef __VERSION__
     printf("  \"compiler\": \"%s\",\n", __VERSION__);
 #endif

@@ -24,7 +24,7 @@ int ctrl_update(const ctrl_config_t *config, const ctrl_state_t *state,
         x0[0] = state->position[k];
         x0[1] = state->velocity[k];
         x0[2] = state->acceleration[k];
-        s = qmpc_f32_axis_solve(x0, setpoint->position[k], &config->axis[k], &plan);
+        s = qmpc_smooth_f32_axis_solve(x0, setpoint->position[k], &config->axis[k], &plan);
         command->jerk[k] = plan.jerk[0];                 /* always written, 0 if invalid */
         command->acceleration[k] = plan.acceleration[0];
         iterations += plan.iterations;

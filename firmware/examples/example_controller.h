@@ -2,7 +2,7 @@
  *
  *     ctrl_update(&config, &state, &setpoint, &command);
  *
- * Three decoupled axis solves (x, y, z) of the generated float32 jerk MPC. No globals, no
+ * Three decoupled axis solves (x, y, z) of the generated float32 jerk MPC (smooth cost). No globals, no
  * heap: the caller owns every struct, and the solver's work arrays live on the stack
  * (about 1.8 KiB, docs/firmware.md). Not part of the generated library - copy and adapt.
  */

@@ -1,34 +1,35 @@
 /* quadmpc host firmware loop: the flight step at a fixed rate, as an autopilot task runs it.
  *
- * One process, C only: it links the generated library (libqmpc.a, instance s32 = float32
- * with the smooth cost, the flight default) and nothing else. Every control period it
- * reads one vehicle state estimate on stdin, runs qmpc_s32_flight_step() with the guidance
- * state it keeps between periods, and writes one command line on stdout. Paired with
- * firmware_sim/host/drive_loop.py (the simulated quadrotor on the other end of the pipes),
- * this flies the closed loop with no Python controller at all.
+ * One process, C only: it links the generated library (libqmpc.a, instance qmpc_smooth_f32:
+ * float32 with the smooth cost, the flight default) and nothing else. Every control period
+ * it reads one vehicle state estimate on stdin, runs qmpc_smooth_f32_flight_step() with the
+ * guidance state it keeps between periods, and writes one command line on stdout. Paired with
+ * quadmpc_tools/firmware/host_loop.py (the simulated quadrotor on the other end of the pipes,
+ * flown by firmware_sim.closed_loop.fly), this flies the closed loop with no Python controller.
  *
  * usage: firmware_loop [-r] [-d]
- *   -r  real time: start each period on an absolute CLOCK_MONOTONIC deadline, QMPC_S32_DT
- *       (0.08 s) apart, and count overruns. Default: lock-step, one period per state line
+ *   -r  real time: start each period on an absolute CLOCK_MONOTONIC deadline, QMPC_F32_DT
+ *       (the instance's control period) apart, and count overruns. Default: lock-step, one period per state line
  *       (the simulator is the clock).
  *   -d  decimal output (%.9g, round-trips float32) instead of C99 hex floats (%a, exact).
  *
  * stdin, one command per line (numbers: anything strtod() reads, e.g. %a or %.17g; each is
  * rounded to float once, as the binding's (cffi) double -> float conversion does):
  *   path <kind> <ox> <oy> <oz> <dx> <dy> <dz> <length> <radius> <clockwise> <amplitude>
- *        <wavelength> <closed> <count>            qmpc_s32_path_t (kind: 1 line, 2 circle,
+ *        <wavelength> <closed> <count>            qmpc_f32_path_t (kind: 1 line, 2 circle,
  *                                                  3 sine, 4 polyline)
  *   point <x> <y> <z>                             polyline points, <count> lines after path
  *   limits <axis 0|1|2> <p_min> <p_max> <v_max> <a_min> <a_max> <j_max>
  *   config <g> <lookahead> <attitude_gain> <cruise_speed> <speed_floor> <f_min> <f_max>
  *          <omega_max> <rate_lead>
- *   init <x> <y> <z>                              qmpc_s32_guidance_init, replies "ready <code>"
+ *   init <x> <y> <z>                              config check, path check, guidance init;
+ *                                                 replies "ready <qmpc_error_t>"
  *   state <p[3]> <v[3]> <a[3]> <R[3][3] row-major>  one control period (18 numbers)
  *   quit                                          (or end of input)
  * stdout, one line per state line (flushed), floats as %a (or %.9g with -d):
- *   cmd <tick> <status> <guidance_code> <mode> <thrust> <w1> <w2> <w3> <jx> <jy> <jz>
+ *   cmd <tick> <status> <error> <mode> <thrust> <w1> <w2> <w3> <jx> <jy> <jz>
  *       <acc_x> <acc_y> <acc_z> <vtp_x> <vtp_y> <vtp_z> <cross_track> <progress>
- *       <iterations_x> <iterations_y> <iterations_z> <thrust_clamped> <rates_clamped>
+ *       <iterations_x> <iterations_y> <iterations_z> <health>
  * stderr, at the end: ticks, statuses, step time (host clock) median and max, overruns.
  * Exit status: 0, or 1 on a malformed line, a bad path/config or an I/O error (message on
  * stderr); an invalid state is not an error: the step returns QMPC_INVALID_INPUT and the
@@ -49,7 +50,7 @@
 #define MAX_FIELDS 24
 #define MAX_TIMED 100000            /* step times kept for the median */
 
-static qmpc_s32_real points[MAX_POINTS][3];
+static qmpc_f32_real points[MAX_POINTS][3];
 static double step_us[MAX_TIMED];
 static char line[MAX_LINE];
 
@@ -62,7 +63,7 @@ static double now_s(void)
 
 static void add_period(struct timespec *t)
 {
-    const long period_ns = (long)(QMPC_S32_DT * 1e9 + 0.5);
+    const long period_ns = (long)(QMPC_F32_DT * 1e9 + 0.5);
     t->tv_nsec += period_ns;
     while (t->tv_nsec >= 1000000000L) {
         t->tv_nsec -= 1000000000L;
@@ -113,9 +114,9 @@ static void put(float x, int decimal)
 
 int main(int argc, char **argv)
 {
-    qmpc_s32_path_t path;
-    qmpc_s32_flight_config_t cfg;
-    qmpc_s32_guidance_t guidance;
+    qmpc_f32_path_t path;
+    qmpc_f32_flight_config_t cfg;
+    qmpc_f32_guidance_t guidance;
     int realtime = 0, decimal = 0, have_path = 0, ready = 0, limits_set = 0, points_due = 0;
     long tick = 0, lineno = 0, overruns = 0, status_count[4] = {0, 0, 0, 0};
     double worst_us = 0.0;
@@ -182,7 +183,7 @@ int main(int argc, char **argv)
             path.wavelength = v[11];
             path.closed = as_int(v[12]);
             path.count = count;
-            path.points = count > 0 ? (const qmpc_s32_real(*)[3])points : 0;
+            path.points = count > 0 ? (const qmpc_f32_real(*)[3])points : 0;
             points_due = count;
             have_path = 1;
             ready = 0;
@@ -193,7 +194,7 @@ int main(int argc, char **argv)
             points[k][2] = v[2];
             points_due -= 1;
         } else if (strcmp(cmd, "limits") == 0 && n == 7 && v[0] >= 0.0f && v[0] <= 2.0f) {
-            qmpc_s32_axis_limits_t *ax = &cfg.axis[as_int(v[0])];
+            qmpc_f32_axis_limits_t *ax = &cfg.axis[as_int(v[0])];
             ax->p_min = v[1];
             ax->p_max = v[2];
             ax->v_max = v[3];
@@ -213,27 +214,30 @@ int main(int argc, char **argv)
             cfg.rate_lead = v[8];
             limits_set |= 8;
         } else if (strcmp(cmd, "init") == 0 && n == 3) {
-            int code;
+            qmpc_error_t code;
             if (!have_path || limits_set != 15) {
                 fprintf(stderr, "firmware_loop: line %ld: init before path, 3 x limits and "
                         "config\n", lineno);
                 return 1;
             }
-            code = qmpc_s32_path_check(&path);
-            if (code == 0) {
-                code = qmpc_s32_guidance_init(&guidance, &path, v);
+            code = qmpc_f32_flight_config_check(&cfg);
+            if (code == QMPC_OK) {
+                code = qmpc_f32_path_check(&path);
             }
-            printf("ready %d\n", code);
+            if (code == QMPC_OK) {
+                code = qmpc_f32_guidance_init(&guidance, &path, v);
+            }
+            printf("ready %d\n", (int)code);
             fflush(stdout);
-            if (code != 0) {
-                fprintf(stderr, "firmware_loop: %s\n", qmpc_s32_path_error_name(code));
+            if (code != QMPC_OK) {
+                fprintf(stderr, "firmware_loop: %s\n", qmpc_error_name((int)code));
                 return 1;
             }
             ready = 1;
             clock_gettime(CLOCK_MONOTONIC, &deadline);
         } else if (strcmp(cmd, "state") == 0 && n == 18 && ready) {
-            qmpc_s32_flight_state_t st;
-            qmpc_s32_flight_command_t out;
+            qmpc_f32_flight_state_t st;
+            qmpc_f32_flight_command_t out;
             qmpc_status_t status;
             double t0, us;
             int k;
@@ -258,7 +262,7 @@ int main(int argc, char **argv)
             }
             memset(&out, 0, sizeof out);
             t0 = now_s();
-            status = qmpc_s32_flight_step(&guidance, &path, &cfg, &st, &out);
+            status = qmpc_smooth_f32_flight_step(&guidance, &path, &cfg, &st, &out);
             us = (now_s() - t0) * 1e6;
             if (tick < MAX_TIMED) {
                 step_us[tick] = us;
@@ -267,7 +271,7 @@ int main(int argc, char **argv)
             if ((int)status >= 0 && (int)status < 4) {
                 status_count[(int)status] += 1;
             }
-            printf("cmd %ld %d %d %d", tick, (int)status, out.guidance_code, out.vtp.mode);
+            printf("cmd %ld %d %d %d", tick, (int)status, (int)out.error, out.vtp.mode);
             put(out.thrust, decimal);
             for (k = 0; k < 3; ++k) put(out.body_rates[k], decimal);
             for (k = 0; k < 3; ++k) put(out.jerk[k], decimal);
@@ -275,8 +279,8 @@ int main(int argc, char **argv)
             for (k = 0; k < 3; ++k) put(out.vtp.vtp[k], decimal);
             put(out.vtp.cross_track, decimal);
             put(out.vtp.progress, decimal);
-            printf(" %d %d %d %d %d\n", out.axis[0].iterations, out.axis[1].iterations,
-                   out.axis[2].iterations, out.thrust_clamped, out.rates_clamped);
+            printf(" %d %d %d %u\n", out.axis[0].iterations, out.axis[1].iterations,
+                   out.axis[2].iterations, (unsigned)out.health);
             if (fflush(stdout) != 0) {
                 fprintf(stderr, "firmware_loop: write error\n");
                 return 1;
@@ -297,7 +301,7 @@ int main(int argc, char **argv)
         qsort(step_us, (size_t)m, sizeof step_us[0], cmp_double);
         fprintf(stderr, "firmware_loop: %ld ticks at %.3g s (%s): solved %ld, infeasible %ld, "
                 "max_iter %ld, invalid %ld; step time median %.1f us, max %.1f us (host)",
-                tick, QMPC_S32_DT, realtime ? "real time" : "lock-step", status_count[0],
+                tick, QMPC_F32_DT, realtime ? "real time" : "lock-step", status_count[0],
                 status_count[1], status_count[2], status_count[3], step_us[m / 2], worst_us);
         if (realtime) {
             fprintf(stderr, "; %ld overruns", overruns);

@@ -1,5 +1,5 @@
 /* quadmpc SIL replay: host (x86-64) platform services - nothing to measure here.
- * See firmware_sim/arm/replay_platform.h; the ARM versions live in firmware_sim/arm/. */
+ * See firmware/sil/replay_platform.h; the ARM versions live in firmware/arm/. */
 #include "replay_platform.h"
 
 uint32_t replay_stack_paint(void)

@@ -1,6 +1,6 @@
 /* quadmpc SIL replay: feed recorded inputs to the generated library, write its outputs.
  *
- * The same source is built twice (firmware_sim/arm/Makefile):
+ * The same source is built twice (firmware/Makefile):
  *   - for the Cortex-M4F (arm-none-eabi-gcc, newlib + rdimon semihosting), run under
  *     qemu-system-arm -M mps2-an386; files are opened on the host through semihosting;
  *   - for the host (gcc, x86-64) with the same -O2 -ffp-contract=off;
@@ -22,31 +22,33 @@
  * Record kinds (RECORD_KINDS below); (i) marks an integer word, every other word is a float:
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
- *                (2 + 4N words) from qmpc_f32_axis_solve()
- *   flight  in:  (69 + 3 count words) for qmpc_s32_flight_step(), the smooth float32 instance
+ *                (2 + 4N words) from qmpc_report_f32_axis_solve()
+ *   flight  in:  (70 + 3 count words) for qmpc_smooth_f32_flight_step(), the smooth float32
+ *                instance (the flight default)
  *             0      chain(i): 0 = start from the guidance state in this record,
  *                    1 = continue from the state the previous flight record left (firmware)
  *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
  *                    amplitude wavelength count(i) closed(i)
- *            15..40  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
- *                    attitude_gain cruise_speed speed_floor f_min f_max omega_max
- *            41..50  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
+ *            15..41  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
+ *                    attitude_gain cruise_speed speed_floor f_min f_max omega_max rate_lead
+ *            42..51  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
  *                    kind(i) segment(i) done(i)
- *            51..68  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
- *            69..    POLYLINE points, count x (x y z)
- *           out: (101 words)
- *             0..2   status(i) (return value) guidance_code(i) chain_ok(i)
+ *            52..69  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
+ *            70..    POLYLINE points, count x (x y z)
+ *           out: (42 + 3 (2 + 4N) + 10 words)
+ *             0..2   status(i) (return value) error(i) chain_ok(i)
  *             3..12  thrust body_rates[3] jerk[3] acc_cmd[3]
- *            13..24  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
- *                    thrust_clamped(i) rates_clamped(i)
- *            25..90  axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
- *                    acceleration[N]
- *            91..100 guidance state after the step (same 10 words as in the input)
+ *            13..23  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
+ *                    health(i)
+ *            24..41  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
+ *            42..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
+ *                    acceleration[N]; then the guidance state after the step (10 words)
+ *           The config is checked first, as a binding does once (qmpc_f32_flight_config_check);
+ *           a refused config gives status INVALID_INPUT, its error, and the zeroed command.
  *           chain_ok is 1 when the state the replay used (carried, for chain = 1) equals the
  *           recorded one bit for bit; a 0 is also reported on stderr (exit status stays 0,
  *           the comparison of the output files decides).
- *           The command struct starts zeroed, as the Python binding's (cffi) does, because
- *           the flight step leaves vtp/axis untouched on invalid input.
+ *           The command struct starts zeroed, as the Python binding's (cffi) does.
  *   To add a kind, write a replay_fn and add a row to RECORD_KINDS.
  *
  * Exit status: 0 on success, 1 on I/O or format errors (message on stderr).
@@ -98,7 +100,7 @@ static void put_int(word_t *out, int *n, int v)
     *n += 1;
 }
 
-/* ---- axis: one qmpc_f32_axis_solve ------------------------------------------------------ */
+/* ---- axis: one qmpc_report_f32_axis_solve ------------------------------------------------------ */
 static int replay_axis(const word_t *in, int n_in, word_t *out, int *n_out,
                        replay_probe_t *probe)
 {
@@ -122,7 +124,8 @@ static int replay_axis(const word_t *in, int n_in, word_t *out, int *n_out,
     limits.j_max = in[9].f;
     memset(&res, 0xff, sizeof res);       /* the solver must write every output field */
 
-    REPLAY_MEASURE(status = qmpc_f32_axis_solve(state, target, &limits, &res), &probe->stack_bytes);
+    REPLAY_MEASURE(status = qmpc_report_f32_axis_solve(state, target, &limits, &res),
+                   &probe->stack_bytes);
 
     if ((int)status != (int)res.status) {
         fprintf(stderr, "replay: axis: returned status %d != out->status %d\n", (int)status,
@@ -140,17 +143,17 @@ static int replay_axis(const word_t *in, int n_in, word_t *out, int *n_out,
     return 0;
 }
 
-/* ---- flight: one qmpc_s32_flight_step (guidance + 3 axis solves + thrust/body rates) ----
- * The smooth float32 instance (s32) is the flight default (quadmpc.Controller). The guidance
+/* ---- flight: one qmpc_smooth_f32_flight_step (guidance + 3 axis solves + thrust/rates) ----
+ * The smooth float32 instance is the flight default (quadmpc.Controller). The guidance
  * state is carried from record to record exactly as the firmware keeps it between control
  * periods; the recorded state is used only to start a sequence (chain = 0) and, for
  * chain = 1, to check the carried one (chain_ok). */
-static qmpc_s32_guidance_t flight_carried;
+static qmpc_f32_guidance_t flight_carried;
 static int flight_have_carried = 0;
 static long flight_chain_mismatches = 0;
-static qmpc_s32_real flight_points[FLIGHT_MAX_POINTS][3];
+static qmpc_f32_real flight_points[FLIGHT_MAX_POINTS][3];
 
-static void get_guidance(const word_t *w, qmpc_s32_guidance_t *g)
+static void get_guidance(const word_t *w, qmpc_f32_guidance_t *g)
 {
     memset(g, 0, sizeof *g);
     g->s = w[0].f;
@@ -158,14 +161,14 @@ static void get_guidance(const word_t *w, qmpc_s32_guidance_t *g)
     g->last_pos[0] = w[2].f;
     g->last_pos[1] = w[3].f;
     g->last_pos[2] = w[4].f;
-    g->lap = (long)(int32_t)w[5].u;
-    g->magic = (long)(int32_t)w[6].u;
-    g->kind = (int)(int32_t)w[7].u;
-    g->segment = (int)(int32_t)w[8].u;
-    g->done = (int)(int32_t)w[9].u;
+    g->lap = (int32_t)w[5].u;
+    g->magic = (int32_t)w[6].u;
+    g->kind = (int32_t)w[7].u;
+    g->segment = (int32_t)w[8].u;
+    g->done = (int32_t)w[9].u;
 }
 
-static void put_guidance(word_t *out, int *n, const qmpc_s32_guidance_t *g)
+static void put_guidance(word_t *out, int *n, const qmpc_f32_guidance_t *g)
 {
     put_float(out, n, g->s);
     put_float(out, n, g->progress);
@@ -174,13 +177,13 @@ static void put_guidance(word_t *out, int *n, const qmpc_s32_guidance_t *g)
     put_float(out, n, g->last_pos[2]);
     put_int(out, n, (int)g->lap);
     put_int(out, n, (int)g->magic);
-    put_int(out, n, g->kind);
-    put_int(out, n, g->segment);
-    put_int(out, n, g->done);
+    put_int(out, n, (int)g->kind);
+    put_int(out, n, (int)g->segment);
+    put_int(out, n, (int)g->done);
 }
 
 /* Bit-for-bit equality of the 10 recorded words (struct padding is not compared). */
-static int guidance_equal(const qmpc_s32_guidance_t *a, const qmpc_s32_guidance_t *b)
+static int guidance_equal(const qmpc_f32_guidance_t *a, const qmpc_f32_guidance_t *b)
 {
     word_t wa[10], wb[10];
     int na = 0, nb = 0, k;
@@ -194,26 +197,27 @@ static int guidance_equal(const qmpc_s32_guidance_t *a, const qmpc_s32_guidance_
     return 1;
 }
 
-static void put_axis_result(word_t *out, int *n, const qmpc_s32_axis_result_t *r)
+static void put_axis_result(word_t *out, int *n, const qmpc_f32_axis_result_t *r)
 {
     int k;
     put_int(out, n, (int)r->status);
     put_int(out, n, r->iterations);
-    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->jerk[k]);
-    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->position[k]);
-    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->velocity[k]);
-    for (k = 0; k < QMPC_S32_N; ++k) put_float(out, n, r->acceleration[k]);
+    for (k = 0; k < QMPC_F32_N; ++k) put_float(out, n, r->jerk[k]);
+    for (k = 0; k < QMPC_F32_N; ++k) put_float(out, n, r->position[k]);
+    for (k = 0; k < QMPC_F32_N; ++k) put_float(out, n, r->velocity[k]);
+    for (k = 0; k < QMPC_F32_N; ++k) put_float(out, n, r->acceleration[k]);
 }
 
 static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
                          replay_probe_t *probe)
 {
-    qmpc_s32_path_t path;
-    qmpc_s32_flight_config_t cfg;
-    qmpc_s32_guidance_t recorded, guidance;
-    qmpc_s32_flight_state_t st;
-    qmpc_s32_flight_command_t cmd;
+    qmpc_f32_path_t path;
+    qmpc_f32_flight_config_t cfg;
+    qmpc_f32_guidance_t recorded, guidance;
+    qmpc_f32_flight_state_t st;
+    qmpc_f32_flight_command_t cmd;
     qmpc_status_t status = QMPC_INVALID_INPUT;
+    qmpc_error_t config_error;
     const uint32_t chain = in[0].u;
     int count, k, i, chain_ok = 1;
 
@@ -246,7 +250,7 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
             flight_points[i][k] = in[FLIGHT_N_FIXED + 3 * i + k].f;
         }
     }
-    path.points = count > 0 ? (const qmpc_s32_real(*)[3])flight_points : 0;
+    path.points = count > 0 ? (const qmpc_f32_real(*)[3])flight_points : 0;
 
     memset(&cfg, 0, sizeof cfg);
     for (k = 0; k < 3; ++k) {
@@ -289,8 +293,14 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     }
     memset(&cmd, 0, sizeof cmd);
 
-    REPLAY_MEASURE(status = qmpc_s32_flight_step(&guidance, &path, &cfg, &st, &cmd),
-                   &probe->stack_bytes);
+    config_error = qmpc_f32_flight_config_check(&cfg);
+    if (config_error == QMPC_OK) {
+        REPLAY_MEASURE(status = qmpc_smooth_f32_flight_step(&guidance, &path, &cfg, &st, &cmd),
+                       &probe->stack_bytes);
+    } else {
+        cmd.status = QMPC_INVALID_INPUT;
+        cmd.error = config_error;
+    }
 
     flight_carried = guidance;
     flight_have_carried = 1;
@@ -298,7 +308,7 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     probe->iterations = cmd.axis[0].iterations + cmd.axis[1].iterations + cmd.axis[2].iterations;
 
     put_int(out, n_out, (int)status);
-    put_int(out, n_out, cmd.guidance_code);
+    put_int(out, n_out, (int)cmd.error);
     put_int(out, n_out, chain_ok);
     put_float(out, n_out, cmd.thrust);
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.body_rates[k]);
@@ -310,8 +320,16 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     put_float(out, n_out, cmd.vtp.progress);
     put_int(out, n_out, cmd.vtp.mode);
     put_int(out, n_out, (int)cmd.status);
-    put_int(out, n_out, cmd.thrust_clamped);
-    put_int(out, n_out, cmd.rates_clamped);
+    put_int(out, n_out, (int)cmd.health);
+    for (k = 0; k < 3; ++k) {
+        const qmpc_f32_axis_limits_t *l = &cmd.limits[k];
+        put_float(out, n_out, l->p_min);
+        put_float(out, n_out, l->p_max);
+        put_float(out, n_out, l->v_max);
+        put_float(out, n_out, l->a_min);
+        put_float(out, n_out, l->a_max);
+        put_float(out, n_out, l->j_max);
+    }
     for (k = 0; k < 3; ++k) put_axis_result(out, n_out, &cmd.axis[k]);
     put_guidance(out, n_out, &guidance);
     return 0;

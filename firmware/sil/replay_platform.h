@@ -1,8 +1,8 @@
 /* quadmpc SIL replay: the few services the replay program needs from its platform.
  *
  * Two implementations:
- *   firmware_sim/arm/startup.c + stack_probe.S  Cortex-M4F under QEMU mps2-an386 (semihosting)
- *   firmware_sim/host/platform_host.c           the host build (gcc, x86-64): no-ops
+ *   firmware/arm/startup.c + stack_probe.S  Cortex-M4F under QEMU mps2-an386 (semihosting)
+ *   firmware/sil/platform_host.c            the host build (gcc, x86-64): no-ops
  */
 #ifndef QMPC_REPLAY_PLATFORM_H
 #define QMPC_REPLAY_PLATFORM_H
@@ -24,7 +24,7 @@ uint32_t replay_stack_paint(void);
 uint32_t replay_stack_used(uint32_t sp_ref);
 
 /* Empty, never-inlined functions bracketing one measured library call. The instruction
- * counter (firmware_sim/arm/fwtool.py icount) counts the instructions executed between
+ * counter (python -m quadmpc_tools.firmware.fwtool icount) counts the instructions executed between
  * their entry points in a QEMU execution trace; it finds them by name in the ELF. */
 void replay_mark_begin(void);
 void replay_mark_end(void);

@@ -64,7 +64,7 @@ def markdown(agg) -> str:
             f"{100 * (g['infeasible_fraction'] or 0):.1f} % | {g['status_counts']['MAX_ITER']} | "
             f"{g['errors']} |")
     a = agg["all"]
-    lines += ["", f"Solver statuses (all steps): " + ", ".join(
+    lines += ["", "Solver statuses (all steps): " + ", ".join(
         f"{k} {v}" for k, v in a["status_counts"].items()) + ".",
         f"Result: {'FAIL' if agg['failed'] else 'PASS'} (NaN {a['nan_count']}, commanded limit "
         f"violations {a['thrust_limit_violations'] + a['rate_limit_violations']}, errors "

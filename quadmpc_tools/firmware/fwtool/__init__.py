@@ -1,0 +1,1 @@
+"""The firmware checks: symbols, size, stack, SIL comparison, instruction counts."""

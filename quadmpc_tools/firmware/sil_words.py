@@ -1,0 +1,118 @@
+"""The SIL record format shared with firmware/sil/replay.c: 32-bit words in hex (IEEE-754
+binary32 bit patterns or integers), and the flight structs written to / read from them in
+the order replay.c's header comment documents."""
+from __future__ import annotations
+
+import struct
+
+FORMAT_VERSION = 3
+FLIGHT_N_FIXED = 70       # flight input words before the polyline points (replay.c)
+LIMIT_FIELDS = ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
+CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor", "f_min",
+                 "f_max", "omega_max", "rate_lead")
+
+
+def bits(x: float) -> str:
+    return f"{struct.unpack('<I', struct.pack('<f', x))[0]:08x}"
+
+
+def ibits(n: int) -> str:
+    return f"{int(n) & 0xFFFFFFFF:08x}"
+
+
+def word_float(w: str) -> float:
+    return struct.unpack("<f", struct.pack("<I", int(w, 16)))[0]
+
+
+def word_int(w: str) -> int:
+    u = int(w, 16)
+    return u - (1 << 32) if u & 0x80000000 else u
+
+
+# ---- structs -> words -------------------------------------------------------------------
+
+def path_words(path) -> tuple[list[str], list[str]]:
+    count = int(path.count)
+    w = [ibits(path.kind), *(bits(path.origin[k]) for k in range(3)),
+         *(bits(path.direction[k]) for k in range(3)), bits(path.length), bits(path.radius),
+         ibits(path.clockwise), bits(path.amplitude), bits(path.wavelength), ibits(count),
+         ibits(path.closed)]
+    points = [bits(path.points[i][k]) for i in range(count) for k in range(3)] if count else []
+    return w, points
+
+
+def config_words(cfg) -> list[str]:
+    w = [bits(getattr(cfg.axis[k], f)) for k in range(3) for f in LIMIT_FIELDS]
+    return w + [bits(getattr(cfg, f)) for f in CONFIG_FIELDS]
+
+
+def guidance_words(g) -> list[str]:
+    return [bits(g.s), bits(g.progress), *(bits(g.last_pos[k]) for k in range(3)),
+            ibits(g.lap), ibits(g.magic), ibits(g.kind), ibits(g.segment), ibits(g.done)]
+
+
+def state_words(st) -> list[str]:
+    return [*(bits(st.p[k]) for k in range(3)), *(bits(st.v[k]) for k in range(3)),
+            *(bits(st.a[k]) for k in range(3)),
+            *(bits(st.R[i][k]) for i in range(3) for k in range(3))]
+
+
+def flight_input_words(chain: int, path, cfg, guidance, st) -> list[str]:
+    path_w, points_w = path_words(path)
+    return [ibits(chain), *path_w, *config_words(cfg), *guidance_words(guidance),
+            *state_words(st), *points_w]
+
+
+def output_words(status: int, cmd, guidance, chain_ok: int) -> list[str]:
+    w = [ibits(status), ibits(cmd.error), ibits(chain_ok), bits(cmd.thrust)]
+    for arr in (cmd.body_rates, cmd.jerk, cmd.acc_cmd, cmd.vtp.vtp, cmd.vtp.nearest):
+        w += [bits(arr[k]) for k in range(3)]
+    w += [bits(cmd.vtp.cross_track), bits(cmd.vtp.progress), ibits(cmd.vtp.mode),
+          ibits(cmd.status), ibits(cmd.health)]
+    w += [bits(getattr(cmd.limits[k], f)) for k in range(3) for f in LIMIT_FIELDS]
+    for k in range(3):
+        r = cmd.axis[k]
+        w += [ibits(r.status), ibits(r.iterations)]
+        for arr in (r.jerk, r.position, r.velocity, r.acceleration):
+            w += [bits(arr[i]) for i in range(len(arr))]
+    return w + guidance_words(guidance)
+
+
+# ---- words -> structs ---------------------------------------------------------------------
+
+def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
+    """The structs of one flight input record (points kept alive in the result)."""
+    f, i = word_float, word_int
+    count = i(w[13])
+    if len(w) != FLIGHT_N_FIXED + 3 * count:
+        raise ValueError(f"flight record with count {count} has {len(w)} words")
+    path = ffi.new(f"{types}path_t *")
+    path.kind = i(w[1])
+    path.origin = [f(x) for x in w[2:5]]
+    path.direction = [f(x) for x in w[5:8]]
+    path.length, path.radius = f(w[8]), f(w[9])
+    path.clockwise = i(w[10])
+    path.amplitude, path.wavelength = f(w[11]), f(w[12])
+    path.count, path.closed = count, i(w[14])
+    pts = w[FLIGHT_N_FIXED:]
+    points = ffi.new(f"{types}real[{max(count, 1)}][3]",
+                     [[f(pts[3 * j + k]) for k in range(3)] for j in range(count)] or None)
+    path.points = points if count else ffi.NULL
+    cfg = ffi.new(f"{types}flight_config_t *")
+    for k in range(3):
+        for n, name in enumerate(LIMIT_FIELDS):
+            setattr(cfg.axis[k], name, f(w[15 + 6 * k + n]))
+    for n, name in enumerate(CONFIG_FIELDS):
+        setattr(cfg, name, f(w[33 + n]))
+    g = ffi.new(f"{types}guidance_t *")
+    gw = w[42:52]
+    g.s, g.progress = f(gw[0]), f(gw[1])
+    g.last_pos = [f(x) for x in gw[2:5]]
+    g.lap, g.magic, g.kind, g.segment, g.done = (i(x) for x in gw[5:10])
+    st = ffi.new(f"{types}flight_state_t *")
+    st.p = [f(x) for x in w[52:55]]
+    st.v = [f(x) for x in w[55:58]]
+    st.a = [f(x) for x in w[58:61]]
+    st.R = [[f(x) for x in w[61 + 3 * r:64 + 3 * r]] for r in range(3)]
+    return {"chain": i(w[0]), "path": path, "points": points, "config": cfg, "guidance": g,
+            "guidance_words": gw, "state": st}
