@@ -471,8 +471,8 @@ def test_unusual_but_valid_waypoints_csv(tmp_path, text, n_points, dropped):
 # ================================================================== Controller
 
 def _vehicle() -> Vehicle:
-    from quadmpc.cli import DEFAULT_VEHICLE
-    return DEFAULT_VEHICLE()
+    from firmware_sim.scenarios import report_vehicle
+    return report_vehicle()
 
 
 CIRCLE = qp.Circle((0.0, 0.0, 2.0), 20.0)
@@ -662,7 +662,7 @@ _CLI = [
 def test_cli_sim_bad_option(tmp_path, cli_files, argv, match):
     from click.testing import CliRunner
 
-    from quadmpc.cli import main
+    from quadmpc_tools.cli import main
 
     argv = [a.format(**cli_files) for a in argv]
     if "--out" not in argv:

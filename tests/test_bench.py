@@ -1,24 +1,27 @@
 """Benchmark smoke test and deterministic instruction-count bounds (no wall-clock asserts).
 
 Instruction-count bounds (valgrind --tool=callgrind), measured with gcc 12.2 -O2 -std=c99
--ffp-contract=off on x86-64 with the generated code of 2026-12-14 06:19:
+-ffp-contract=off on x86-64 with the drop in generated/ of 2026-12-16 (csrc/ layout, content
+hash aa2ac75d):
 
-* per axis solve: instructions inside qmpc_<tag>_axis_solve on bench.callgrind_problems()
-  (256 problems spread evenly over problem_set.generate(10_000, seed=0));
-* per flight step: instructions inside qmpc_<tag>_flight_step (via the harness's tail-call
-  wrapper, +1 per step) replaying the report flights (variant 0, seed 0) of the four path
-  kinds: the exact mean per step overall and per kind, and the maximum over the measured steps
-  (the 20 with the most solver iterations and every 10th).
+* per axis solve: instructions inside qmpc_<instance>_axis_solve on
+  callgrind.callgrind_problems() (256 problems spread evenly over
+  problems.generate(10_000, seed=0));
+* per flight step: instructions inside qmpc_<instance>_flight_step (via the harness's
+  tail-call wrapper, +1 per step) replaying the report flights (variant 0, seed 0) of the four
+  path kinds: the exact mean per step overall and per kind, and the maximum over the measured
+  steps (the 20 with the most solver iterations and every 10th).
 
-    axis solve   mean / solve   max / solve        flight step  mean / step   sine mean   max
-    f64            26,838         98,356           s32            40,076       58,508     77,262
-    f32            25,546        102,179           s64            45,770       75,872     94,329
-    s64            15,559         58,633
-    s32            14,926         57,658
+    axis solve         mean / solve  max / solve   flight step        mean / step  sine mean   max
+    f64 (report_f64)     25,379        94,824      s32 (smooth_f32)     36,371      57,341   66,896
+    f32 (report_f32)     22,759        92,340      s64 (smooth_f64)     43,356      76,830   85,908
+    s64 (smooth_f64)     14,425        59,093
+    s32 (smooth_f32)     12,991        54,056
 
-The asserted bounds are ~1.5x those: a regression guard, not a performance claim. If the
+The asserted bounds are ~1.5-1.7x those: a regression guard, not a performance claim. If the
 solver gets faster, tighten them; if a deliberate change makes it slower, re-measure
-(``python -m quadmpc.bench --out DIR --quick``, section "Instructions") and update both tables.
+(``python -m quadmpc_tools.bench --out DIR --quick``, section "Instructions") and update both
+tables.
 """
 from __future__ import annotations
 
@@ -29,10 +32,10 @@ import shutil
 import numpy as np
 import pytest
 
-from quadmpc import bench, problem_set
-from quadmpc._native import lib
-from quadmpc.axis import AxisMPC
-from quadmpc.limits import AxisLimits
+from quadmpc import AxisLimits, AxisMPC
+from quadmpc_tools.bench import callgrind, flights, formats, harness, problems
+from quadmpc_tools.bench import instances as bi
+from quadmpc_tools.bench.run import run
 
 #: upper bounds on instructions per axis solve (see the module docstring)
 INSTR_BOUNDS = {
@@ -54,20 +57,20 @@ needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not inst
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    res = bench.run(out, n_problems=1500, seed=0, quick=True)
+    res = run(out, n_problems=1500, seed=0, quick=True)
     return out, res
 
 
 # ------------------------------------------------------------------ problem set
 def test_problem_set_deterministic_and_exact_count():
-    a = problem_set.generate(3001, seed=7)
-    b = problem_set.generate(3001, seed=7)
+    a = problems.generate(3001, seed=7)
+    b = problems.generate(3001, seed=7)
     assert len(a) == 3001
     assert np.array_equal(a.records(), b.records())
-    assert set(a.source_counts()) == set(problem_set.SOURCE_NAMES)
+    assert set(a.source_counts()) == set(problems.SOURCE_NAMES)
     assert all(v > 0 for v in a.source_counts().values())
     assert np.all(np.isfinite(a.state)) and np.all(np.isfinite(a.target))
-    flight = a.source < problem_set.N_FLIGHT_SOURCES
+    flight = a.source < problems.N_FLIGHT_SOURCES
     assert flight.sum() == round(0.6 * 3001)
     # flight problems carry their own per-step box, random ones a limit-table box
     assert np.all(a.limit_id[flight] == -1) and np.all(a.flight[flight] >= 0)
@@ -75,7 +78,7 @@ def test_problem_set_deterministic_and_exact_count():
     rows = np.array([l.as_tuple() for l in a.limit_table])
     assert np.array_equal(a.limits[~flight], rows[a.limit_id[~flight]])
     # step-major x, y, z; the flight vehicle's boxes with a direction-scaled v_max
-    box = np.array([l.as_tuple() for l in problem_set.flight_vehicle().axis_limits()])
+    box = np.array([l.as_tuple() for l in flights.flight_vehicle().axis_limits()])
     ax = a.axis[flight]
     lim = a.limits[flight]
     assert np.array_equal(ax[:6], [0, 1, 2, 0, 1, 2])
@@ -83,27 +86,29 @@ def test_problem_set_deterministic_and_exact_count():
     assert np.all(lim[:, 2] >= 0.1 * box[ax, 2] * (1 - 1e-6))
     assert np.allclose(lim[:, [3, 4, 5]], box[ax][:, [3, 4, 5]], rtol=1e-6)
     assert a.flights[0]["variant"] == 0 and a.flights[0]["kind"] == "line"
-    c = problem_set.generate(3001, seed=8)
+    c = problems.generate(3001, seed=8)
     assert not np.array_equal(a.records(), c.records())
 
 
 def test_problem_set_binary_roundtrip(tmp_path):
-    ps = problem_set.generate(500, seed=1)
-    path = problem_set.write_binary(tmp_path / "p.bin", ps)
+    ps = problems.generate(500, seed=1)
+    path = formats.write_problems(tmp_path / "p.bin", ps)
     raw = path.read_bytes()
-    assert raw[:8] == problem_set.MAGIC
+    assert raw[:8] == formats.PROBLEMS_MAGIC
     assert len(raw) == 16 + 8 * 10 * 500
-    back = problem_set.read_binary(path)
+    back = formats.read_problems(path)
     assert np.array_equal(back, ps.records())       # +-inf position limits survive
+    assert np.isinf(back[:, 4:6]).any()
 
 
 def test_recorded_flight_problems_reproduce_the_flight_bit_for_bit():
     """The recorded (state, VTP, step limits) are exactly the problems the float32 flight
     step solved: re-solving them with its instance gives its plans bit for bit."""
-    spec = problem_set.flight_spec("sine", 1, seed=0)       # wind and sensor noise
+    spec = flights.flight_spec("sine", 1, seed=0)           # wind and sensor noise
     assert spec.wind is not None and spec.noise is not None
-    rec = problem_set.record_flight(spec, duration=8.0)
-    assert rec.steps == 100
+    rec = flights.record_flight(spec, duration=8.0)
+    assert rec.dt == bi.instance("s32").dt
+    assert rec.steps == round(8.0 / rec.dt)
     states, targets, limits, axis, step = rec.axis_problems()
     mpc = AxisMPC(rec.precision, rec.cost)
     scaled = 0
@@ -113,6 +118,18 @@ def test_recorded_flight_problems_reproduce_the_flight_bit_for_bit():
         assert np.array_equal(sol.jerk, rec.axis_jerk[step[i], axis[i]]), i
         scaled += limits[i, 2] < rec.config["axis_limits"][axis[i]][2]
     assert scaled > len(targets) // 2                          # the scaling is really in there
+
+
+def test_command_line_help_lists_every_option(capsys):
+    from quadmpc_tools.bench.run import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"], prog="quadmpc bench")
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    assert text.startswith("usage: quadmpc bench")
+    for option in ("--out", "--problems", "--seed", "--quick"):
+        assert option in text, option
 
 
 # ------------------------------------------------------------------ quick run
@@ -129,7 +146,7 @@ def test_quick_run_outputs(quick_run):
     assert "| solver |" in md and "quadmpc C f64" in md and "C flight step s32" in md
     assert "Controller.step" in md and "-O3" in md
 
-    for tag in bench.INSTANCES:
+    for tag in bi.INSTANCES:
         c = res["c"][tag]
         assert sum(c["status_counts"].values()) == 1500
         assert c["status_counts"]["invalid_input"] == 0
@@ -137,7 +154,7 @@ def test_quick_run_outputs(quick_run):
         assert 0 < s["median_us"] <= s["p99_us"] <= s["max_us"]
         assert c["batch"]["mean_us"] > 0
         assert sum(c["iterations"]["histogram"]) == 1500
-        for opt in bench.OPT_LEVELS:
+        for opt in harness.OPT_LEVELS:
             assert res["compiler_flags"]["axis"][tag][opt]["median_us"] > 0
             # -O3 must not change a single bit of the answers (no fast-math, no contraction)
             assert res["compiler_flags"]["answers_identical_to_default"][opt][tag]
@@ -151,15 +168,18 @@ def test_quick_run_flight_step(quick_run):
     _, res = quick_run
     fs = res["flight_step"]
     kinds = {d["kind"] for d in fs["dataset"]}
-    assert kinds == set(problem_set.FLIGHT_STEP_KINDS)
+    assert kinds == set(flights.FLIGHT_STEP_KINDS)
     assert fs["steps"] == sum(d["steps"] for d in fs["dataset"]) > 0
     rp = fs["replay"]
-    # the C replay of the recorded inputs reproduces the Python flight exactly
+    # the C replay of the recorded inputs reproduces the Python flight exactly (every field of
+    # the harness output: command, status, iterations, error and health)
+    assert rp["compared_fields"] == list(formats.FLIGHT_OUT_FIELDS)
     assert rp["s32_steps_identical_to_python_flight"] == fs["steps"]
-    for opt in bench.OPT_LEVELS:
-        for tag in bench.FLIGHT_INSTANCES:
+    for opt in harness.OPT_LEVELS:
+        for tag in bi.FLIGHT_INSTANCES:
             e = fs["c"][opt][tag]
-            assert e["path_errors"] == 0
+            assert e["path_errors"] == 0 and e["config_errors"] == 0
+            assert e["error_steps"] == 0
             assert e["all"]["n"] == fs["steps"]
             assert 0 < e["all"]["median_us"] <= e["all"]["max_us"]
             assert set(e["by_kind"]) == kinds
@@ -173,8 +193,8 @@ def test_quick_run_flight_step(quick_run):
 @needs_gcc
 def test_quick_run_worst_iterations_within_cap(quick_run):
     _, res = quick_run
-    for tag in bench.INSTANCES:
-        cap = getattr(lib, f"qmpc_{tag}_max_iter")
+    for tag in bi.INSTANCES:
+        cap = bi.max_iter(tag)
         assert res["c"][tag]["max_iter_cap"] == cap
         assert res["c"][tag]["iterations"]["max"] <= cap
         for w in res["c"][tag]["iterations"]["worst"]:
@@ -227,10 +247,11 @@ def test_quick_run_agreement_sane(quick_run):
 def test_callgrind_axis_instruction_bounds(quick_run):
     _, res = quick_run
     cg = res["callgrind"]
-    assert cg["available"] and cg["problems"] == bench.CALLGRIND_SUBSET
-    for tag in bench.INSTANCES:
-        cap = getattr(lib, f"qmpc_{tag}_max_iter")
+    assert cg["available"] and cg["problems"] == callgrind.CALLGRIND_SUBSET
+    for tag in bi.INSTANCES:
+        cap = bi.max_iter(tag)
         e = cg[tag]
+        assert e["function"] == bi.c_function(tag, "axis_solve")
         assert e["per_call_sum_matches_total"], tag
         assert e["iterations_max"] <= cap, tag
         assert 0 < e["per_solve_min"] <= e["per_solve_mean"] <= e["per_solve_max"]
@@ -245,9 +266,9 @@ def test_callgrind_flight_step_instruction_bounds(quick_run):
     cgf = res["callgrind"]["flight_step"]
     assert cgf is not None and cgf["available"]
     assert res["flight_step"]["callgrind"] == cgf
-    assert {f["kind"] for f in cgf["flights"]} == set(problem_set.FLIGHT_STEP_KINDS)
-    assert all(f["variant"] == 0 and f["seed"] == bench.CALLGRIND_SEED for f in cgf["flights"])
-    for tag in bench.FLIGHT_INSTANCES:
+    assert {f["kind"] for f in cgf["flights"]} == set(flights.FLIGHT_STEP_KINDS)
+    assert all(f["variant"] == 0 and f["seed"] == callgrind.CALLGRIND_SEED for f in cgf["flights"])
+    for tag in bi.FLIGHT_INSTANCES:
         e = cgf[tag]
         bound = FLIGHT_INSTR_BOUNDS[tag]
         assert e["steps"] == sum(f["steps"] for f in cgf["flights"])

@@ -15,8 +15,10 @@ WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"]
 
 def build(tmp_path: Path, name: str, flags: list[str]) -> Path:
     exe = tmp_path / name
-    sources = sorted(str(p) for p in GEN.glob("*.c")) + [str(ROOT / "tests/c/axis_sanitize.c")]
-    subprocess.run(["gcc", *WARN, *flags, f"-I{GEN}", *sources, "-o", str(exe), "-lm"],
+    sources = sorted(str(p) for p in (GEN / "src").glob("*.c")) + [
+        str(ROOT / "tests/c/axis_sanitize.c")]
+    subprocess.run(["gcc", *WARN, *flags, f"-I{GEN / 'include'}", f"-I{GEN / 'src'}", *sources,
+                    "-o", str(exe), "-lm"],
                    check=True, capture_output=True, text=True)
     return exe
 

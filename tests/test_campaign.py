@@ -1,4 +1,4 @@
-"""`quadmpc campaign` (firmware_sim/campaign.py, quadmpc/campaign_cli.py): a short seeded
+"""`quadmpc campaign` (firmware_sim/campaign/, quadmpc_tools/campaign_cmd.py): a short seeded
 campaign (24 flights x 15 s, 2 workers) must have no NaN, no commanded limit violation and no
 exception, write its outputs, and be reproducible: same seed -> identical flights.csv (except
 the timing columns), `--only` reproduces a row, and the worker count does not matter."""
@@ -11,7 +11,8 @@ import pytest
 from click.testing import CliRunner
 
 from firmware_sim import campaign as cp
-from quadmpc.campaign_cli import campaign
+from firmware_sim.campaign import run as cp_run
+from quadmpc_tools.campaign_cmd import campaign
 
 FLIGHTS, DURATION, SEED = 24, 15.0, 7
 BASE = ["--flights", str(FLIGHTS), "--duration", str(DURATION), "--seed", str(SEED), "--quiet"]
@@ -146,7 +147,7 @@ def test_any_nan_or_limit_violation_fails_the_exit_code(monkeypatch, tmp_path):
             rec["thrust_limit_violations"] = 1
         return rec
 
-    monkeypatch.setattr(cp, "run_flight", poisoned)
+    monkeypatch.setattr(cp_run, "run_flight", poisoned)
     res = CliRunner().invoke(campaign, ["--flights", "2", "--duration", "2", "--workers", "1",
                                         "--quiet", "--out", str(tmp_path)])
     assert res.exit_code == 1, res.output
@@ -163,7 +164,7 @@ def test_exception_in_a_flight_is_recorded_not_raised(monkeypatch):
     def boom(spec, settings):
         raise RuntimeError("plant exploded")
 
-    monkeypatch.setattr(cp, "simulate", boom)
+    monkeypatch.setattr(cp_run, "simulate", boom)
     rec = cp.run_flight((cp.Settings(duration=2.0), 4))
     assert rec["error"] == "RuntimeError: plant exploded" and rec["diverged"]
     agg = cp.aggregate([rec], cp.Settings(duration=2.0), 1.0, 1)

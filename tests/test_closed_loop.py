@@ -9,19 +9,19 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from firmware_sim.closed_loop import COLUMNS, fly
-from quadmpc.cli import DEFAULT_VEHICLE, build_path, main
+from firmware_sim.closed_loop import COLUMNS, fly_path
+from firmware_sim.scenarios import moving_target, report_path, report_vehicle
 from quadmpc.controller import Controller
-from quadmpc.experiments import moving_target
+from quadmpc_tools.cli import main
 
 BOUNDS = {"line": 0.6, "circle": 0.6, "sine": 1.2}
 
 
 @pytest.mark.parametrize("kind", sorted(BOUNDS))
 def test_report_paths_are_captured_and_followed(kind):
-    vehicle = DEFAULT_VEHICLE()
-    path, start = build_path(kind, 50.0, None, 2.0)
-    flight = fly(path, vehicle, start, L=5.0, duration=40.0)
+    vehicle = report_vehicle()
+    path, start = report_path(kind)
+    flight = fly_path(path, vehicle, start, L=5.0, duration=40.0)
     s = flight.summary
     assert s["nan_count"] == 0
     assert s["thrust_limit_violations"] == 0 and s["rate_limit_violations"] == 0
@@ -39,9 +39,9 @@ def test_rate_lead_removes_the_report_cost_chatter():
     """Measured (README "Closed loop"): holding the step-start rates, the report's exact cost
     chatters at the velocity bound (relaxed steps, ~8-9 rad/s rms); the rate lead (default
     0.02 s) removes it, and the smooth cost is at least as calm."""
-    vehicle = DEFAULT_VEHICLE()
-    path, start = build_path("circle", 50.0, None, 2.0)
-    runs = {(cost, lead): fly(path, vehicle, start, duration=30.0, cost=cost,
+    vehicle = report_vehicle()
+    path, start = report_path("circle", 50.0)
+    runs = {(cost, lead): fly_path(path, vehicle, start, duration=30.0, cost=cost,
                               controller_options={"rate_lead": lead}).summary
             for cost in ("report", "smooth") for lead in (0.0, 0.02)}
     held = runs[("report", 0.0)]
@@ -57,18 +57,18 @@ def test_rate_lead_removes_the_report_cost_chatter():
 
 
 def test_open_paths_end_in_hover_and_closed_paths_count_laps():
-    vehicle = DEFAULT_VEHICLE()
-    path, start = build_path("line", 50.0, None, 2.0)
-    flight = fly(path, vehicle, start, L=5.0, duration=60.0)
-    assert flight.summary["path_completed"] and flight.modes[-1] == 2
-    path, start = build_path("circle", 8.0, None, 2.0)     # 50 m lap at <= 3 m/s
-    flight = fly(path, vehicle, start, L=3.0, duration=25.0)
+    vehicle = report_vehicle()
+    path, start = report_path("line", 50.0)
+    flight = fly_path(path, vehicle, start, L=5.0, duration=60.0)
+    assert flight.summary["path_completed"] and flight.modes[-1] == 2   # GuidanceMode.END
+    path, start = report_path("circle", 8.0)     # 50 m lap at <= 3 m/s
+    flight = fly_path(path, vehicle, start, L=3.0, duration=25.0)
     assert flight.summary["path_completed"]
     assert flight.progress[-1] > path.length
 
 
 def test_moving_target_is_chased():
-    flight = fly(None, DEFAULT_VEHICLE(), (0.0, 0.0, 2.0), duration=20.0, target_fn=moving_target,
+    flight = fly_path(None, report_vehicle(), (0.0, 0.0, 2.0), duration=20.0, target_fn=moving_target,
                  capture_m=1.0)
     s = flight.summary
     assert s["capture_time_s"] is not None and s["cross_track_max_m"] < 1.2
@@ -78,7 +78,7 @@ def test_moving_target_is_chased():
 
 
 def test_target_mode_rejects_bad_target_and_pathless_step():
-    ctrl = Controller(DEFAULT_VEHICLE(), None)
+    ctrl = Controller(report_vehicle(), None)
     state = (np.zeros(3), np.zeros(3), np.zeros(3), np.eye(3))
     with pytest.raises(ValueError, match="target"):
         ctrl.step(*state)

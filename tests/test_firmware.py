@@ -1,13 +1,12 @@
 """Firmware checks: Cortex-M4F cross build, forbidden symbols, stack/size, SIL under QEMU.
 
-Drives firmware_sim/arm/Makefile (the commands behind `make firmware` / `make sil`) into a
+Drives firmware/Makefile (the commands behind `make firmware` / `make sil`) into a
 temporary build directory. Needs arm-none-eabi-gcc + newlib, qemu-system-arm, gcc, make and
 cmake (CI installs them with apt-get). A missing tool FAILS these tests with the install
 command; set QUADMPC_SKIP_FIRMWARE=1 to skip them deliberately. Docs: docs/firmware.md.
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import shutil
@@ -18,10 +17,14 @@ from pathlib import Path
 
 import pytest
 
+from quadmpc.status import Error
+
 ROOT = Path(__file__).resolve().parent.parent
-ARM = ROOT / "firmware_sim" / "arm"
+FIRMWARE = ROOT / "firmware"
 GENERATED = ROOT / "generated"
-FWTOOL = [sys.executable, str(ARM / "fwtool.py")]
+FWTOOL = [sys.executable, "-m", "quadmpc_tools.firmware.fwtool"]
+AXIS_ENTRY = "qmpc_report_f32_axis_solve"       # what the axis replay calls
+FLIGHT_ENTRY = "qmpc_smooth_f32_flight_step"    # what the flight replay calls
 ARM_FLAGS = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"]
 TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-ar", "arm-none-eabi-nm", "arm-none-eabi-size",
          "arm-none-eabi-objdump", "qemu-system-arm", "gcc", "make", "cmake")
@@ -66,7 +69,7 @@ def build(toolchain, tmp_path_factory) -> Path:
 
 def make(build: Path, *targets: str, timeout: float = 300) -> subprocess.CompletedProcess:
     jobs = f"-j{min(4, os.cpu_count() or 1)}"
-    return check(["make", "--no-print-directory", jobs, "-C", str(ARM), f"BUILD={build}",
+    return check(["make", "--no-print-directory", jobs, "-C", str(FIRMWARE), f"BUILD={build}",
                   f"PYTHON={sys.executable}", *targets], timeout=timeout)
 
 
@@ -86,29 +89,40 @@ def sil(arm_lib, build) -> Path:
     return build / "sil"
 
 
-def test_build_snippets_in_generated_match_templates():
-    for name in ("qmpc.mk", "CMakeLists.txt"):
-        template = (ROOT / "codegen" / "templates" / name).read_text()
-        assert (GENERATED / name).read_text() == template, \
-            f"generated/{name} differs from codegen/templates/{name}: run python -m codegen"
-
-
-def test_qmpc_mk_lists_all_float32_sources_and_keeps_default_goal(toolchain, tmp_path):
+def test_qmpc_mk_lists_every_float32_source_and_keeps_default_goal(toolchain, tmp_path):
     (tmp_path / "Makefile").write_text(
         f"include {GENERATED}/qmpc.mk\n"
         "all:\n\t@echo GOAL-IS-ALL\n"
-        "show:\n\t@echo $(QMPC_SOURCES)\n")
+        "show:\n\t@echo $(QMPC_SOURCES)\n"
+        "flags:\n\t@echo $(QMPC_INCLUDES)\n")
     assert "GOAL-IS-ALL" in check(["make", "-C", str(tmp_path)]).stdout
     listed = {Path(p).name for p in check(["make", "-s", "-C", str(tmp_path), "show"]).stdout.split()}
-    expected = {"qmpc_status.c"} | {p.name for tag in ("f32", "s32")
-                                    for p in GENERATED.glob(f"qmpc_{tag}_*.c")}
+    src = GENERATED / "src"
+    expected = {"qmpc_status.c", "qmpc_version.c"} | {
+        p.name for pattern in ("qmpc_f32_*.c", "qmpc_*_f32_*.c") for p in src.glob(pattern)}
     assert listed == expected
+    assert "-DQMPC_WITH_F64=0" in check(["make", "-s", "-C", str(tmp_path), "flags"]).stdout
 
 
-def test_arm_library_has_only_float32_instance(arm_lib):
+def test_unbuilt_precision_is_a_compile_error(toolchain, tmp_path):
+    """qmpc.h declares only what qmpc.mk builds: using the float64 instance of a float32
+    build fails to compile (an undeclared type), not to link."""
+    (tmp_path / "use.c").write_text('#include "qmpc.h"\n'
+                                    "int f(void) { qmpc_f64_axis_limits_t l; (void)l; return 0; }\n")
+    inc = ["-I", str(GENERATED / "include")]
+    ok = run(["gcc", "-std=c99", "-Werror", *inc, "-c", str(tmp_path / "use.c"), "-o",
+              str(tmp_path / "a.o")])
+    assert ok.returncode == 0, ok.stderr
+    hidden = run(["gcc", "-std=c99", "-Werror", *inc, "-DQMPC_WITH_F64=0", "-c",
+                  str(tmp_path / "use.c"), "-o", str(tmp_path / "b.o")])
+    assert hidden.returncode != 0 and "qmpc_f64_axis_limits_t" in hidden.stderr
+
+
+def test_arm_library_has_only_float32_instances(arm_lib):
     members = check(["arm-none-eabi-ar", "t", str(arm_lib)]).stdout.split()
-    assert "qmpc_status.o" in members and "qmpc_f32_axis.o" in members
-    assert not [m for m in members if m.startswith("qmpc_f64_")]
+    assert {"qmpc_status.o", "qmpc_report_f32_axis.o", "qmpc_smooth_f32_axis.o",
+            "qmpc_f32_guidance.o"} <= set(members)
+    assert not [m for m in members if "f64" in m]
 
 
 def test_no_forbidden_symbols(arm_lib, build):
@@ -116,7 +130,7 @@ def test_no_forbidden_symbols(arm_lib, build):
     check([*FWTOOL, "symbols", str(arm_lib), "--json", str(out)])
     report = json.loads(out.read_text())
     assert report["forbidden"] == []
-    assert "sqrtf" in report["externals"]["qmpc_f32_axis.o"]
+    assert "sqrtf" in report["externals"]["qmpc_report_f32_axis.o"]
 
 
 def test_symbol_check_catches_soft_double_heap_and_stdio(toolchain, build):
@@ -124,7 +138,7 @@ def test_symbol_check_catches_soft_double_heap_and_stdio(toolchain, build):
     proc = run([*FWTOOL, "symbols", str(build / "arm-f64" / "qmpc" / "libqmpc.a")])
     assert proc.returncode == 1
     assert "__aeabi_dadd: software double-precision helper" in proc.stderr
-    assert "qmpc_f64_axis.o: sqrt: double-precision libm" in proc.stderr
+    assert "qmpc_report_f64_axis.o: sqrt: double-precision libm" in proc.stderr
     bad = build / "bad.c"
     bad.write_text("#include <stdio.h>\n#include <stdlib.h>\n"
                    "float f(float x) { float *p = malloc(4); printf(\"%p\", (void*)p);"
@@ -154,7 +168,7 @@ def test_static_stack_bound_covers_measured_stack(sil, build):
     out = build / "stack.json"
     ci = sorted(str(p) for p in (build / "arm" / "qmpc").glob("*.ci"))
     assert ci, "no .ci files: the library must be compiled with -fcallgraph-info=su"
-    check([*FWTOOL, "stack", "--entry", "qmpc_f32_axis_solve", "--also", "qmpc_f32_flight_step",
+    check([*FWTOOL, "stack", "--entry", AXIS_ENTRY, "--also", FLIGHT_ENTRY,
            "--elf", str(build / "arm" / "whole_lib.elf"), *ci, "--json", str(out)])
     bound = json.loads(out.read_text())["entries"][0]["bytes"]
     measured = max(int(line.split()[4]) for line in
@@ -180,7 +194,7 @@ def test_sil_qemu_bit_exact_with_python_binding(sil):
     proc = run([*FWTOOL, "compare", str(sil / "outputs_qemu.txt"),
                 str(sil / "expected_python.txt")])
     assert proc.returncode == 0, (
-        "the Cortex-M4F build disagrees with quadmpc._native (if generated/ changed, rebuild "
+        "the Cortex-M4F build disagrees with the Python binding (if generated/ changed, rebuild "
         "the extension: pip install -e .)\n" + proc.stderr)
 
 
@@ -201,7 +215,7 @@ def test_cmake_add_subdirectory_cross_build_runs_under_qemu(toolchain, build):
 
 
 # ------------------------------------------------------------------------------------------
-# flight step (qmpc_s32_flight_step): SIL records, stack, instructions, flash, host loop
+# flight step (the smooth float32 instance): SIL records, stack, instructions, flash, host loop
 # ------------------------------------------------------------------------------------------
 
 def words(path: Path) -> list[list[str]]:
@@ -234,7 +248,7 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
     proc = run([*FWTOOL, "compare", str(sil / "flight_outputs_host.txt"),
                 str(sil / "flight_expected_python.txt")])
     assert proc.returncode == 0, (
-        "host flight replay disagrees with quadmpc._native (if generated/ changed, rebuild the "
+        "host flight replay disagrees with the Python binding (if generated/ changed, rebuild the "
         "extension: pip install -e .)\n" + proc.stderr)
     out = words(sil / "flight_outputs_host.txt")
     assert all(r[3] == "00000001" for r in out), "carried guidance state != recorded one"
@@ -243,7 +257,9 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
     assert len(out) == len(flights) > 800
     assert sum(r[1] == "00000001" for r in flights) > 700          # chained records
     assert {as_int(r[1]) for r in out} == {0, 1, 3}                  # solved, infeasible, invalid
-    assert {as_int(r[2]) for r in out} == {0, -13, -15}              # guidance codes
+    # errors: position out of range, uninitialised guidance, NaN state, g = 0 in the config
+    assert {Error(as_int(r[2])) for r in out} == {Error.OK, Error.POSITION, Error.GUIDANCE_STATE,
+                                                  Error.STATE, Error.CONFIG_GRAVITY}
     assert {as_int(r[22]) for r in out} >= {0, 2}                    # intersect, end (hover)
     assert any(as_int(r[14]) > 0 for r in flights)                   # polyline points
 
@@ -270,7 +286,7 @@ def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
     assert len(names) == len(qemu) == len(host)
     for name, q, h in zip(names, qemu, host):
         if name.split(":")[0] in ("circle", "sine"):
-            assert q[1:3] == h[1:3]                                  # status, guidance code
+            assert q[1:3] == h[1:3]                                  # status, error
             assert abs(as_float(q[4]) - as_float(h[4])) < 1e-4       # thrust, m/s^2
             for k in (5, 6, 8, 9, 10):                               # rates, jerk
                 assert abs(as_float(q[k]) - as_float(h[k])) < 0.05, (name, k)
@@ -297,7 +313,7 @@ def test_flight_replay_checks_the_carried_guidance_state(sil, build, tmp_path):
 
 def test_flight_evaluate_in_python_matches_recording(sil, tmp_path):
     out = tmp_path / "eval.txt"
-    check([sys.executable, str(ROOT / "firmware_sim" / "host" / "record_inputs.py"),
+    check([sys.executable, "-m", "quadmpc_tools.firmware.sil_record",
            "--evaluate", str(sil / "flight_inputs.txt"), "-o", str(out)])
     assert out.read_text() == (sil / "flight_expected_python.txt").read_text()
 
@@ -305,7 +321,7 @@ def test_flight_evaluate_in_python_matches_recording(sil, tmp_path):
 def test_flight_static_stack_bound_covers_measured_stack(sil, build):
     out = build / "stack_flight.json"
     ci = sorted(str(p) for p in (build / "arm" / "qmpc").glob("*.ci"))
-    check([*FWTOOL, "stack", "--entry", "qmpc_s32_flight_step", "--elf",
+    check([*FWTOOL, "stack", "--entry", FLIGHT_ENTRY, "--elf",
            str(build / "arm" / "whole_lib.elf"), *ci, "--json", str(out)])
     bound = json.loads(out.read_text())["entries"][0]["bytes"]
     measured = [int(line.split()[4]) for line in
@@ -316,24 +332,24 @@ def test_flight_static_stack_bound_covers_measured_stack(sil, build):
 def test_flight_instruction_count_trace(sil, build):
     out = build / "icount_flight.json"
     check([*FWTOOL, "icount", "--elf", str(build / "arm" / "replay.elf"), "--cwd", str(sil),
-           "--inputs", "flight_inputs.txt", "--entry", "qmpc_s32_flight_step",
+           "--inputs", "flight_inputs.txt", "--entry", FLIGHT_ENTRY,
            "--report", str(sil / "flight_report_qemu.txt"), "--limit", "12",
            "--json", str(out)], timeout=120)
     result = json.loads(out.read_text())
     assert result["calls"] == 12 and result["calibration"] == 1
     assert 5_000 < result["instructions"]["median"] <= result["instructions"]["max"] < 5_000_000
-    assert "qmpc_s32_guidance_update" in result["functions"]
+    assert "qmpc_f32_guidance_update" in result["functions"]
 
 
 def test_flight_step_linked_flash(arm_lib, build):
     out = build / "size_flight.json"
     arm = build / "arm"
-    check([*FWTOOL, "size", str(arm_lib), "--linked", "qmpc_s32_flight_step",
+    check([*FWTOOL, "size", str(arm_lib), "--linked", FLIGHT_ENTRY,
            str(arm / "footprint_flight.elf"), str(arm / "footprint_flight_baseline.elf"),
            "--json", str(out)])
     report = json.loads(out.read_text())
-    assert report["instances"]["s32"]["data"] == report["instances"]["s32"]["bss"] == 0
-    linked = report["linked"]["qmpc_s32_flight_step"]
+    assert report["instances"]["smooth_f32"]["data"] == report["instances"]["smooth_f32"]["bss"] == 0
+    linked = report["linked"][FLIGHT_ENTRY]
     assert 10_000 < linked["text"] < 64_000 and linked["bss"] == 0, linked
 
 
@@ -345,40 +361,45 @@ def firmware_loop(build) -> Path:
     return exe
 
 
-def drive_loop_module():
-    if "quadmpc_drive_loop" not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            "quadmpc_drive_loop", ROOT / "firmware_sim" / "host" / "drive_loop.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = mod          # dataclasses look their module up there
-        spec.loader.exec_module(mod)
-    return sys.modules["quadmpc_drive_loop"]
-
-
 @pytest.mark.parametrize("kind, duration, wind", [("circle", 24.0, 0.0), ("sine", 20.0, 1.0)])
 def test_c_firmware_loop_flies_the_same_trajectory_as_python(firmware_loop, kind, duration,
                                                              wind):
-    """C-only loop over pipes == firmware_sim.closed_loop.fly with the Python Controller,
-    bit for bit (same C, same flags, same libm; states and commands cross the pipe exactly)."""
+    """The C-only loop over pipes and the Python Controller, each flown by
+    firmware_sim.closed_loop.fly on the same plant and seeds: bit for bit the same
+    trajectory (same C, same flags, same libm; states and commands cross the pipe exactly)."""
+    from quadmpc import Controller
+
+    from firmware_sim import scenarios
     from firmware_sim.closed_loop import fly
-    from firmware_sim.quadrotor import SensorNoise, Wind
-    dl = drive_loop_module()
-    path, start, vehicle = dl.build(kind, 50.0)
-    noise = SensorNoise(pos_std=0.01, vel_std=0.02, acc_std=0.05, seed=5)
-    gusts = Wind(gust_std=wind, seed=5) if wind else None
-    c_flight = dl.fly_c(firmware_loop, path, vehicle, start, duration=duration, wind=gusts,
-                        noise=noise)
-    py_flight = fly(path, vehicle, start, duration=duration, wind=gusts, noise=noise)
-    res = dl.compare(c_flight, py_flight)
+    from firmware_sim.quadrotor import Wind
+    from quadmpc_tools.firmware import host_loop
+
+    path, start = scenarios.report_path(kind)
+    vehicle = scenarios.report_vehicle()
+
+    def plant():
+        gusts = Wind(gust_std=wind, seed=5) if wind else None
+        return host_loop.plant(vehicle, start, gusts, scenarios.estimate_noise(5))
+
+    loop = host_loop.FirmwareLoop(firmware_loop, path, vehicle, start)
+    try:
+        c_flight = fly(loop, plant(), duration)
+    finally:
+        assert loop.close() == 0, loop.stderr
+    py_flight = fly(Controller(vehicle, path, initial_position=start), plant(), duration)
+    res = host_loop.compare(c_flight, py_flight)
     assert res["bit_exact"], res
-    assert res["steps_c"] == int(round(duration / 0.08))
-    assert "ticks" in c_flight.loop_stderr
+    assert res["steps_c"] == int(round(duration / loop.dt))
+    assert "ticks" in loop.stderr
 
 
 def test_c_firmware_loop_safe_command_and_bad_input(firmware_loop):
-    dl = drive_loop_module()
-    path, start, vehicle = dl.build("line", 50.0)
-    setup = "".join(line + "\n" for line in dl.setup_lines(path, vehicle, start, 5.0))
+    from firmware_sim import scenarios
+    from quadmpc_tools.firmware import host_loop
+
+    path, start = scenarios.report_path("line")
+    vehicle = scenarios.report_vehicle()
+    setup = "".join(line + "\n" for line in host_loop.setup_lines(path, vehicle, start, 5.0))
     R = " ".join(["1", "0", "0", "0", "1", "0", "0", "0", "1"])
     states = (f"state {' '.join(map(str, start))} nan 0 0 0 0 0 {R}\n"
               f"state {' '.join(map(str, start))} 0 0 0 0 0 0 {R}\n")
@@ -386,8 +407,9 @@ def test_c_firmware_loop_safe_command_and_bad_input(firmware_loop):
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert lines[0] == "ready 0"
-    first, second = dl.parse_cmd(lines[1]), dl.parse_cmd(lines[2])
-    assert first["status"] == 3 and first["thrust"] == pytest.approx(vehicle.g, rel=1e-6)
+    first, second = host_loop.parse_cmd(lines[1]), host_loop.parse_cmd(lines[2])
+    assert first["status"] == 3 and first["error"] == Error.STATE
+    assert first["thrust"] == pytest.approx(vehicle.g, rel=1e-6)
     assert first["w1"] == first["w2"] == 0.0
     assert second["status"] == 0 and second["mode"] == 0     # guidance state kept intact
     bad = run([str(firmware_loop)], input=setup + "state 1 2 3\n", timeout=30)

@@ -27,7 +27,7 @@ SECONDS = int(os.environ.get("FUZZ_SECONDS", "20"))
 CC = os.environ.get("CC", "clang")
 SAN = ["-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=all",
        "-fno-omit-frame-pointer"]
-CFLAGS = ["-g", "-O1", "-std=c99", "-Wall", "-Wextra", f"-I{GEN}"]
+CFLAGS = ["-g", "-O1", "-std=c99", "-Wall", "-Wextra", f"-I{GEN / 'include'}", f"-I{GEN / 'src'}"]
 ENV = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:symbolize=1",
            UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
 SIGNATURE = re.compile(r"runtime error.*|property violated.*|ERROR: \w+Sanitizer.*|"
@@ -56,7 +56,7 @@ def fuzzers(tmp_path_factory) -> dict[str, Path]:
     if r.returncode != 0:
         _skip_or_fail(f"{CC} cannot link -fsanitize=fuzzer (no libFuzzer runtime): "
                       f"{r.stderr.strip()[-500:]}")
-    sources = sorted(str(p) for p in GEN.glob("*.c"))
+    sources = sorted(str(p) for p in (GEN / "src").glob("*.c"))
     bins = {}
     for t in TARGETS:
         exe = out / f"fuzz_{t}"

@@ -27,8 +27,10 @@ if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
 from quadmpc import paths as qp  # noqa: E402
+from quadmpc.status import Error, GuidanceMode  # noqa: E402
 
-TEMPLATES = REPO / "codegen" / "templates"
+CSRC = REPO / "csrc"
+GEN = REPO / "generated"
 CDIR = REPO / "tests" / "c"
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wdouble-promotion", "-Wconversion",
           "-Werror"]
@@ -37,23 +39,35 @@ SAN = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-fno-omit-f
 SAN_ENV = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:halt_on_error=1",
                UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
 
-INTERSECT, NO_INTERSECTION, END, ENCLOSED = 0, 1, 2, 3
+# guidance modes and error codes: read from the binding (never a copy)
+INTERSECT, NO_INTERSECTION, END, ENCLOSED = (int(GuidanceMode.INTERSECT),
+                                             int(GuidanceMode.NO_INTERSECTION),
+                                             int(GuidanceMode.END), int(GuidanceMode.ENCLOSED))
 WINDOW_FACTOR = 3.0
 
-ERR = {
-    "NULL": -1, "KIND": -2, "NONFINITE": -3, "RANGE": -4, "DIRECTION": -5,
-    "NOT_HORIZONTAL": -6, "LENGTH": -7, "RADIUS": -8, "WAVELENGTH": -9, "SLOPE": -10,
-    "POINTS_NULL": -11, "TOO_FEW_POINTS": -12, "POSITION": -13, "LOOKAHEAD": -14,
-    "STATE": -15, "NUMERIC": -16,
-}
+# test label -> the C error (qmpc_status.h)
+ERR = {label: int(Error[name]) for label, name in {
+    "NULL": "NULL", "KIND": "PATH_KIND", "NONFINITE": "PATH_NONFINITE", "RANGE": "PATH_RANGE",
+    "DIRECTION": "PATH_DIRECTION", "NOT_HORIZONTAL": "PATH_NOT_HORIZONTAL",
+    "LENGTH": "PATH_LENGTH", "RADIUS": "PATH_RADIUS", "WAVELENGTH": "PATH_WAVELENGTH",
+    "SLOPE": "PATH_SLOPE", "POINTS_NULL": "PATH_POINTS_NULL",
+    "TOO_FEW_POINTS": "PATH_TOO_FEW_POINTS", "POSITION": "POSITION", "LOOKAHEAD": "LOOKAHEAD",
+    "STATE": "GUIDANCE_STATE", "NUMERIC": "NUMERIC"}.items()}
 
 
 # =========================================================================== C driver
 
-def _compile(out: Path, include: Path, extra=()):
-    cmd = ["gcc", *STRICT, *SAN, *extra, f"-I{include}", f"-I{TEMPLATES}",
-           str(CDIR / "guidance_driver.c"), str(TEMPLATES / "qmpc_x_guidance.c"), "-lm",
-           "-o", str(out)]
+def guidance_sources(tag: str) -> list[str]:
+    """The generated guidance of one precision (path geometry, NLGL) and the status names."""
+    src = GEN / "src"
+    return sorted(str(p) for p in src.glob(f"qmpc_{tag}_path*.c")) + [
+        str(src / f"qmpc_{tag}_guidance.c"), str(src / "qmpc_status.c")]
+
+
+def _compile(out: Path, tag: str, extra=(), cc="gcc"):
+    cmd = [cc, *STRICT, *SAN, *extra, f"-I{GEN / 'include'}", f"-I{GEN / 'src'}",
+           f"-DDRV_PREFIX=qmpc_{tag}_", f'-DDRV_HEADER="qmpc_{tag}_guidance.h"',
+           str(CDIR / "guidance_driver.c"), *guidance_sources(tag), "-lm", "-o", str(out)]
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return out
@@ -64,7 +78,7 @@ def drivers(tmp_path_factory):
     if shutil.which("gcc") is None:
         pytest.skip("gcc not available")
     d = tmp_path_factory.mktemp("guidance_driver")
-    return {"f64": _compile(d / "driver_f64", CDIR), "f32": _compile(d / "driver_f32", CDIR / "float")}
+    return {tag: _compile(d / f"driver_{tag}", tag) for tag in ("f64", "f32")}
 
 
 def run_driver(exe, lines):
@@ -386,54 +400,61 @@ def assert_matches_oracle(c: dict, o: dict, L: float, where: str, tol: float = 1
 # =========================================================================== build / conventions
 
 @pytest.mark.parametrize("cc", ["gcc", "clang"])
-@pytest.mark.parametrize("precision", ["double", "float"])
-def test_template_compiles_strict(cc, precision, tmp_path):
+@pytest.mark.parametrize("tag", ["f64", "f32"])
+def test_generated_guidance_compiles_strict(cc, tag, tmp_path):
     if shutil.which(cc) is None:
         pytest.skip(f"{cc} not available")
-    inc = CDIR if precision == "double" else CDIR / "float"
-    obj = tmp_path / "g.o"
-    r = subprocess.run([cc, *STRICT, "-O2", f"-I{inc}", f"-I{TEMPLATES}", "-c",
-                        str(TEMPLATES / "qmpc_x_guidance.c"), "-o", str(obj)],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    nm = shutil.which("nm")
-    if nm:
-        syms = subprocess.run([nm, str(obj)], capture_output=True, text=True).stdout.split("\n")
-        for line in syms:
+    for src in guidance_sources(tag):
+        obj = tmp_path / (Path(src).stem + ".o")
+        r = subprocess.run([cc, *STRICT, "-O2", f"-I{GEN / 'include'}", f"-I{GEN / 'src'}", "-c",
+                            src, "-o", str(obj)], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        nm = shutil.which("nm")
+        if not nm:
+            continue
+        for line in subprocess.run([nm, str(obj)], capture_output=True, text=True).stdout.split("\n"):
             parts = line.split()
             if len(parts) == 3 and parts[1] in "TDBRC":
-                assert parts[2].startswith("qmpc_x_"), f"exported symbol {parts[2]}"
+                assert parts[2].startswith(("qmpc_f32_", "qmpc_f64_", "qmpc_status", "qmpc_error",
+                                            "qmpc_guidance_mode")), f"exported symbol {parts[2]}"
             if len(parts) == 3:
                 assert parts[1] not in "DdBb", f"mutable global data {parts[2]}"
 
 
-def test_template_naming_conventions():
-    head = "/* quadmpc: NLGL guidance (template; the generator copies it into generated/). */"
-    for name in ("qmpc_x_guidance.h", "qmpc_x_guidance.c"):
-        text = (TEMPLATES / name).read_text()
-        assert text.splitlines()[0] == head
+def test_library_naming_conventions():
+    """csrc/: every name carries its placeholder prefix (qmpc_p_ precision, qmpc_x_ instance,
+    qmpc_ drop), and no file allocates, prints or jumps."""
+    files = sorted(CSRC.glob("include/*.h")) + sorted(CSRC.glob("src/*.[ch]"))
+    assert len(files) > 15
+    for path in files:
+        text = path.read_text()
+        assert text.startswith("/* quadmpc: "), path.name
+        assert "template" not in text.splitlines()[0], path.name
         code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
         code = re.sub(r'"[^"\n]*"', '""', code)
-        for macro in re.findall(r"#\s*(?:define|ifndef)\s+(\w+)", code):
-            assert macro.startswith("QMPC_X_"), macro
+        if path.suffix == ".h":          # a header's macros reach every includer
+            for macro in re.findall(r"#\s*(?:define|ifndef)\s+(\w+)", code):
+                assert macro.startswith("QMPC_"), (path.name, macro)
         for banned in ("malloc", "calloc", "realloc", "free(", "printf", "stdio.h", "goto"):
-            assert banned not in code, banned
-    h = re.sub(r"/\*.*?\*/", "", (TEMPLATES / "qmpc_x_guidance.h").read_text(), flags=re.S)
-    for body in re.findall(r"enum\s*\{(.*?)\}", h, flags=re.S):
-        for const in re.findall(r"(\w+)\s*=", body):
-            assert const.startswith("QMPC_X_"), const
-    for tname in re.findall(r"\}\s*(\w+)\s*;", h):
-        assert tname.startswith("qmpc_x_"), tname
-    for fname in re.findall(r"^\s*(?:const\s+)?\w+(?:\s+|\s*\*\s*)(\w+)\s*\(", h, flags=re.M):
-        assert fname.startswith("qmpc_x_"), fname
-    c = re.sub(r"/\*.*?\*/", "", (TEMPLATES / "qmpc_x_guidance.c").read_text(), flags=re.S)
-    for m in re.finditer(r"^(?!static)(?:const\s+)?[a-z_]\w*\s+\**\s*(\w+)\s*\(", c, flags=re.M):
-        assert m.group(1).startswith("qmpc_x_"), m.group(1)
+            assert banned not in code, (path.name, banned)
+        level = "QMPC_X_" if path.name.startswith("qmpc_x_") else \
+            "QMPC_P_" if path.name.startswith("qmpc_p_") else "QMPC_"
+        for body in re.findall(r"enum\s*\{(.*?)\}", code, flags=re.S):
+            for const in re.findall(r"(\w+)\s*=", body):
+                assert const.startswith("QMPC_"), const
+        for tname in re.findall(r"typedef\s+(?:struct|enum)\s*\{.*?\}\s*(\w+)\s*;", code,
+                                flags=re.S):
+            if path.suffix == ".h":       # a .c file's own types are its business
+                assert tname.startswith(level.lower()) or tname.startswith("qmpc_p_"), \
+                    (path.name, tname)
+        for m in re.finditer(r"^(?!static)(?:const\s+)?[a-z_]\w*\s+\**\s*(\w+)\s*\(", code,
+                             flags=re.M):
+            assert m.group(1).startswith("qmpc_"), (path.name, m.group(1))
 
 
 def test_c_fields_mirror_struct():
-    h = re.sub(r"/\*.*?\*/", "", (TEMPLATES / "qmpc_x_guidance.h").read_text(), flags=re.S)
-    body = re.search(r"typedef struct \{(.*?)\}\s*qmpc_x_path_t;", h, flags=re.S).group(1)
+    h = re.sub(r"/\*.*?\*/", "", (CSRC / "include" / "qmpc_p_path.h").read_text(), flags=re.S)
+    body = re.search(r"typedef struct \{(.*?)\}\s*qmpc_p_path_t;", h, flags=re.S).group(1)
     names = []
     for decl in body.split(";"):
         decl = decl.strip()
@@ -445,17 +466,10 @@ def test_c_fields_mirror_struct():
         assert list(p.c_fields().keys()) == names
 
 
-def test_two_renamed_instances_link_together(tmp_path):
-    """The generator's plain text substitution must give two linkable instances."""
+def test_both_precisions_link_together(tmp_path):
+    """The two precisions' guidance (one renamed copy each) link into one program."""
     if shutil.which("gcc") is None:
         pytest.skip("gcc not available")
-    for tag, stub in (("f32", CDIR / "float" / "qmpc_x_config.h"), ("f64", CDIR / "qmpc_x_config.h")):
-        def sub(text):
-            return text.replace("qmpc_x_", f"qmpc_{tag}_").replace("QMPC_X_", f"QMPC_{tag.upper()}_")
-        (tmp_path / f"qmpc_{tag}_config.h").write_text(sub(stub.read_text()))
-        for ext in ("h", "c"):
-            (tmp_path / f"qmpc_{tag}_guidance.{ext}").write_text(
-                sub((TEMPLATES / f"qmpc_x_guidance.{ext}").read_text()))
     (tmp_path / "main.c").write_text(r'''
 #include <stdio.h>
 #include "qmpc_f32_guidance.h"
@@ -464,8 +478,8 @@ int main(void) {
     qmpc_f32_path_t p32 = {0}; qmpc_f64_path_t p64 = {0};
     qmpc_f32_guidance_t g32; qmpc_f64_guidance_t g64; qmpc_f32_vtp_t o32; qmpc_f64_vtp_t o64;
     float x32[3] = {12.0f, 1.0f, 0.0f}; double x64[3] = {12.0, 1.0, 0.0};
-    p32.kind = QMPC_F32_PATH_CIRCLE; p32.radius = 10.0f;
-    p64.kind = QMPC_F64_PATH_CIRCLE; p64.radius = 10.0;
+    p32.kind = QMPC_PATH_CIRCLE; p32.radius = 10.0f;
+    p64.kind = QMPC_PATH_CIRCLE; p64.radius = 10.0;
     if (qmpc_f32_guidance_init(&g32, &p32, x32) || qmpc_f64_guidance_init(&g64, &p64, x64)) return 1;
     if (qmpc_f32_guidance_update(&g32, &p32, x32, 4.0f, &o32)) return 2;
     if (qmpc_f64_guidance_update(&g64, &p64, x64, 4.0, &o64)) return 3;
@@ -474,8 +488,9 @@ int main(void) {
 }
 ''')
     exe = tmp_path / "two"
-    r = subprocess.run(["gcc", *STRICT, f"-I{tmp_path}", str(tmp_path / "main.c"),
-                        str(tmp_path / "qmpc_f32_guidance.c"), str(tmp_path / "qmpc_f64_guidance.c"),
+    r = subprocess.run(["gcc", *STRICT, f"-I{GEN / 'include'}", f"-I{GEN / 'src'}",
+                        str(tmp_path / "main.c"), *guidance_sources("f32"),
+                        *[s for s in guidance_sources("f64") if "status" not in s],
                         "-lm", "-o", str(exe)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     out = subprocess.run([str(exe)], capture_output=True, text=True)
@@ -561,13 +576,14 @@ def test_path_check_codes(drivers):
 
 
 def test_error_names_distinct(drivers):
-    codes = list(range(0, -17, -1)) + [-99, 5]
+    n = len(Error)
+    codes = list(range(n)) + [-1, n]
     out = run_driver(drivers["f64"], [f"name {c}" for c in codes])
     names = [line.split()[2] for line in out]
-    assert len(set(names[:17])) == 17
-    assert names[-1] == names[-2] == "UNKNOWN"
-    for want, code in ERR.items():
-        assert names[-code].endswith(want)
+    assert len(set(names[:n])) == n
+    assert names[-1] == names[-2] == "unknown"
+    for code in range(n):
+        assert names[code] == Error(code).name
 
 
 # =========================================================================== geometry vs oracle

@@ -1,38 +1,44 @@
 /* bench_flight: timing / instruction-count harness for the generated C flight step
- * (qmpc_<tag>_flight_step: NLGL guidance + 3 axis solves + thrust/body-rate map).
+ * (qmpc_<instance>_flight_step: NLGL guidance + 3 axis solves + thrust/body-rate map).
  *
  * Build:
- *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated generated/\*.c firmware_sim/c/bench_flight.c -lm
+ *   gcc -O2 -std=c99 -ffp-contract=off -Igenerated/include -Igenerated/src generated/src/\*.c \
+ *       firmware/bench/bench_flight.c -lm
  *
  * Usage:
  *   bench_flight FLIGHTS.bin [--instances LIST] [--mode time|count] [--reps R] [--warmup W]
  *                [--timings FILE] [--outputs FILE]
- *   LIST: comma-separated subset of s32,s64,f32,f64 (default s32,s64).
+ *   LIST: comma-separated subset of smooth_f32,smooth_f64,report_f32,report_f64 (default
+ *   smooth_f32,smooth_f64). The JSON is keyed by these names.
  *   count mode: [--count-top K] [--count-stride S]  (defaults 20, 10)
  *
- * FLIGHTS.bin is written by quadmpc.bench.write_flight_binary (little-endian): the inputs of
- * every flight-step call of recorded closed-loop flights (docs/benchmark.md):
+ * FLIGHTS.bin is written by quadmpc_tools/bench/formats.py write_flights (little-endian): the
+ * inputs of every flight-step call of recorded closed-loop flights (docs/benchmark.md):
  *   8 bytes magic "QMPCFLT3", uint32 flight count F, uint32 0; then per flight:
  *   int32 kind, clockwise, count, closed, steps, 0
  *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
  *   float64 points[count][3]                                     (polyline vertices)
  *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), g, lookahead,
  *           attitude_gain, cruise_speed, speed_floor, f_min, f_max, omega_max, rate_lead
- *   float64 initial position[3]                                  (qmpc_<tag>_guidance_init)
+ *   float64 initial position[3]                                  (qmpc_<p>_guidance_init)
  *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
- * The float32 instances get every field cast to float (as the Python Controller does).
+ * The float32 instances get every field cast to float (as the Python Controller does). Each
+ * flight's path is checked once with qmpc_<p>_path_check() and its config once with
+ * qmpc_<p>_flight_config_check() (the step trusts a checked config); a flight that fails
+ * either is skipped and counted in path_errors / config_errors.
  *
  * Replay: the flight step is stateful only through the guidance progress, so each pass starts
- * with qmpc_<tag>_guidance_init() at the initial position and feeds the recorded states in
+ * with qmpc_<p>_guidance_init() at the initial position and feeds the recorded states in
  * order; every pass computes the same commands.
  *
  * --mode time (default), per instance: W warm-up passes (the last one records the outputs),
  *   then R timed passes; each flight_step call is bracketed by its own pair of
  *   clock_gettime(CLOCK_MONOTONIC) calls (the pair's cost is reported, not subtracted).
  * --mode count: no clock reads; for valgrind --tool=callgrind
- *   --toggle-collect=bench_measured_step --dump-after=bench_dump_point (one instance per run).
- *   Pass 1 calls every step through bench_measured_step() (a noinline tail call of
- *   qmpc_<tag>_flight_step) and calls bench_dump_point() after each flight: one dump per flight,
+ *   --toggle-collect=bench_measured_step_<instance> --dump-after=bench_dump_point (one instance
+ *   per run). Pass 1 calls every step through bench_measured_step_<instance>() (a noinline tail
+ *   call of qmpc_<instance>_flight_step) and calls bench_dump_point() after each flight: one
+ *   dump per flight,
  *   i.e. the exact instruction total of each flight's steps. Pass 2 replays all flights again
  *   but calls only the selected steps through the wrapper, with bench_dump_point() after each:
  *   one dump per selected step. Selected: the --count-top K steps with the most solver
@@ -42,9 +48,12 @@
  * --timings FILE  (time mode) per selected instance, in order: S float64 latencies of the first
  *   timed pass [ns], then S float64 per-step minima over the R passes [ns] (S = all steps of
  *   all flights, in file order).
- * --outputs FILE  per selected instance: S records of 12 float64: thrust, body_rates[3],
- *   jerk[3], vtp[3], status, iterations (sum over the three axes).
- * Prints one JSON object on stdout.
+ * --outputs FILE  per selected instance: S records of 14 float64: thrust, body_rates[3],
+ *   jerk[3], vtp[3], status, iterations (sum over the three axes), error (qmpc_error_t),
+ *   health (QMPC_HEALTH_* bits).
+ * (Readers: quadmpc_tools/bench/formats.py read_flight_outputs, read_timings.)
+ * Prints one JSON object on stdout: per instance path_errors, config_errors, status_counts,
+ * error_steps (steps whose command reports an error) and health_counts (steps per health bit).
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -58,8 +67,13 @@
 #include "qmpc.h"
 
 #define NSTATE 18
-#define NOUT 12
+#define NOUT 14
 #define NINST 4
+#define NSTATUS QMPC_STATUS_COUNT
+#define NHEALTH 4   /* QMPC_HEALTH_* bits reported */
+#if QMPC_F64_N != QMPC_F32_N
+#error "both precisions must share the horizon"
+#endif
 #define NCFG 27   /* 18 axis-limit values + 9 scalars of the flight config */
 
 typedef struct {
@@ -80,31 +94,39 @@ typedef struct {
 
 typedef struct {
     double *single_ns, *min_ns, *out;
-    int status_counts[5];
-    int path_errors;
+    int status_counts[NSTATUS + 1];
+    int health_counts[NHEALTH];
+    int path_errors, config_errors, error_steps;
     double wall_s;
 } run_t;
 
-static const char *const g_tags[NINST] = {"s32", "s64", "f32", "f64"};
+static const char *const g_tags[NINST] = {"smooth_f32", "smooth_f64", "report_f32", "report_f64"};
+static const uint32_t g_health_bits[NHEALTH] = {QMPC_HEALTH_THRUST_SATURATED,
+                                                QMPC_HEALTH_RATES_SATURATED,
+                                                QMPC_HEALTH_AXIS_INFEASIBLE,
+                                                QMPC_HEALTH_AXIS_MAX_ITER};
+static const char *const g_health_names[NHEALTH] = {"thrust_saturated", "rates_saturated",
+                                                    "axis_infeasible", "axis_max_iter"};
 static flight_t *g_fl = 0;
 static int g_nfl = 0, g_steps = 0;
 static volatile double g_sink = 0.0;
 static unsigned char *g_selected = 0;   /* count mode, pass 2: step goes through the wrapper */
 static volatile int g_dumps = 0;
 
-/* count mode: the only function callgrind collects in (--toggle-collect) and the dump points */
-#define DEFINE_WRAPPER(TAG)                                                                    \
+/* count mode: the only function callgrind collects in (--toggle-collect) and the dump points.
+ * TAG is the instance (functions qmpc_TAG_*), P its precision (types qmpc_P_*). */
+#define DEFINE_WRAPPER(TAG, P)                                                                 \
     __attribute__((noinline)) qmpc_status_t bench_measured_step_##TAG(                         \
-        qmpc_##TAG##_guidance_t *g, const qmpc_##TAG##_path_t *p,                              \
-        const qmpc_##TAG##_flight_config_t *c, const qmpc_##TAG##_flight_state_t *s,           \
-        qmpc_##TAG##_flight_command_t *cmd)                                                    \
+        qmpc_##P##_guidance_t *g, const qmpc_##P##_path_t *p,                                  \
+        const qmpc_##P##_flight_config_t *c, const qmpc_##P##_flight_state_t *s,               \
+        qmpc_##P##_flight_command_t *cmd)                                                      \
     {                                                                                          \
         return qmpc_##TAG##_flight_step(g, p, c, s, cmd);                                      \
     }
-DEFINE_WRAPPER(s32)
-DEFINE_WRAPPER(s64)
-DEFINE_WRAPPER(f32)
-DEFINE_WRAPPER(f64)
+DEFINE_WRAPPER(smooth_f32, f32)
+DEFINE_WRAPPER(smooth_f64, f64)
+DEFINE_WRAPPER(report_f32, f32)
+DEFINE_WRAPPER(report_f64, f64)
 
 __attribute__((noinline)) void bench_dump_point(void)
 {
@@ -189,25 +211,26 @@ static void load(const char *path)
 }
 
 /* One runner per instance (direct calls, no function pointers in the timed loop). */
-#define DEFINE_FLIGHT(TAG)                                                                     \
+#define DEFINE_FLIGHT(TAG, P)                                                                  \
     static void run_##TAG(const options_t *o, run_t *r)                                       \
     {                                                                                          \
-        typedef qmpc_##TAG##_real real;                                                        \
+        typedef qmpc_##P##_real real;                                                          \
         int f, base = 0, i, k, rep;                                                            \
         double acc = 0.0;                                                                      \
         const int64_t w0 = now_ns();                                                           \
         for (f = 0; f < g_nfl; ++f) {                                                          \
             const flight_t *fl = &g_fl[f];                                                     \
-            qmpc_##TAG##_path_t path;                                                          \
-            qmpc_##TAG##_flight_config_t cfg;                                                  \
-            qmpc_##TAG##_guidance_t guid;                                                      \
-            qmpc_##TAG##_flight_command_t cmd;                                                 \
-            qmpc_##TAG##_flight_state_t *st = (qmpc_##TAG##_flight_state_t *)xmalloc(        \
+            qmpc_##P##_path_t path;                                                            \
+            qmpc_##P##_flight_config_t cfg;                                                    \
+            qmpc_##P##_guidance_t guid;                                                        \
+            qmpc_##P##_flight_command_t cmd;                                                   \
+            qmpc_##P##_flight_state_t *st = (qmpc_##P##_flight_state_t *)xmalloc(            \
                 sizeof(*st) * (size_t)fl->steps);                                              \
             real(*pts)[3] = (real(*)[3])xmalloc(sizeof(real) * 3 * (size_t)fl->count);         \
             real init[3];                                                                      \
             const int passes = o->count_mode ? 1 : (o->warmup > 0 ? o->warmup : 1) + o->reps;  \
             const int pass2 = o->count_mode == 2;                                              \
+            int path_ok, config_ok;                                                            \
             memset(&path, 0, sizeof path);                                                     \
             memset(&cfg, 0, sizeof cfg);                                                       \
             path.kind = fl->kind;                                                              \
@@ -258,8 +281,11 @@ static void load(const char *path)
                     st[i].R[k][2] = (real)x[11 + 3 * k];                                       \
                 }                                                                              \
             }                                                                                  \
-            if (qmpc_##TAG##_path_check(&path) != 0) {                                         \
-                r->path_errors += 1;                                                           \
+            path_ok = qmpc_##P##_path_check(&path) == QMPC_OK;                                 \
+            config_ok = qmpc_##P##_flight_config_check(&cfg) == QMPC_OK; /* once per flight */ \
+            if (!path_ok || !config_ok) {                                                      \
+                r->path_errors += !path_ok;                                                    \
+                r->config_errors += !config_ok;                                                \
                 base += fl->steps;                                                             \
                 free(st);                                                                      \
                 free(pts);                                                                     \
@@ -269,7 +295,7 @@ static void load(const char *path)
                 const int timed = !o->count_mode && rep >= passes - o->reps;                   \
                 const int first_timed = timed && rep == passes - o->reps;                      \
                 const int record = o->count_mode || rep == passes - o->reps - 1;               \
-                qmpc_##TAG##_guidance_init(&guid, &path, init);                                \
+                qmpc_##P##_guidance_init(&guid, &path, init);                                  \
                 for (i = 0; i < fl->steps; ++i) {                                              \
                     qmpc_status_t s;                                                           \
                     if (o->count_mode) {                                                       \
@@ -309,7 +335,14 @@ static void load(const char *path)
                         y[10] = (double)s;                                                     \
                         y[11] = (double)(cmd.axis[0].iterations + cmd.axis[1].iterations       \
                                          + cmd.axis[2].iterations);                            \
-                        r->status_counts[(s >= 0 && s < 4) ? (int)s : 4] += 1;                 \
+                        y[12] = (double)cmd.error;                                             \
+                        y[13] = (double)cmd.health;                                            \
+                        r->status_counts[((int)s >= 0 && (int)s < NSTATUS) ? (int)s : NSTATUS] \
+                            += 1;                                                              \
+                        r->error_steps += cmd.error != QMPC_OK;                                \
+                        for (k = 0; k < NHEALTH; ++k) {                                        \
+                            r->health_counts[k] += (cmd.health & g_health_bits[k]) != 0;       \
+                        }                                                                      \
                     }                                                                          \
                 }                                                                              \
             }                                                                                  \
@@ -324,18 +357,18 @@ static void load(const char *path)
         g_sink += acc;                                                                         \
     }
 
-DEFINE_FLIGHT(s32)
-DEFINE_FLIGHT(s64)
-DEFINE_FLIGHT(f32)
-DEFINE_FLIGHT(f64)
+DEFINE_FLIGHT(smooth_f32, f32)
+DEFINE_FLIGHT(smooth_f64, f64)
+DEFINE_FLIGHT(report_f32, f32)
+DEFINE_FLIGHT(report_f64, f64)
 
 static void run_instance(int which, const options_t *o, run_t *r)
 {
     switch (which) {
-    case 0: run_s32(o, r); break;
-    case 1: run_s64(o, r); break;
-    case 2: run_f32(o, r); break;
-    default: run_f64(o, r); break;
+    case 0: run_smooth_f32(o, r); break;
+    case 1: run_smooth_f64(o, r); break;
+    case 2: run_report_f32(o, r); break;
+    default: run_report_f64(o, r); break;
     }
 }
 
@@ -347,8 +380,6 @@ static int parse_instances(const char *list, options_t *o)
 
 int main(int argc, char **argv)
 {
-    static const char *const names[5] = {"solved", "infeasible", "max_iter", "invalid_input",
-                                         "other"};
     options_t o;
     run_t runs[NINST];
     const char *path = 0;
@@ -357,7 +388,7 @@ int main(int argc, char **argv)
     FILE *f;
     memset(&o, 0, sizeof o);
     memset(runs, 0, sizeof runs);
-    parse_instances("s32,s64", &o);
+    parse_instances("smooth_f32,smooth_f64", &o);
     o.reps = 5;
     o.warmup = 1;
     o.count_top = 20;
@@ -368,7 +399,7 @@ int main(int argc, char **argv)
         if (strcmp(a, "--instances") == 0 && v) {
             if (!parse_instances(v, &o)) {
                 fprintf(stderr, "bench_flight: --instances: comma-separated subset of "
-                                "s32,s64,f32,f64, got %s\n", v);
+                                "smooth_f32,smooth_f64,report_f32,report_f64, got %s\n", v);
                 return 2;
             }
             ++i;
@@ -400,7 +431,8 @@ int main(int argc, char **argv)
         } else if (a[0] != '-' && !path) {
             path = a;
         } else {
-            fprintf(stderr, "usage: %s FLIGHTS.bin [--instances s32,s64,f32,f64] "
+            fprintf(stderr, "usage: %s FLIGHTS.bin [--instances smooth_f32,smooth_f64,"
+                            "report_f32,report_f64] "
                             "[--mode time|count] [--reps R] [--warmup W] [--count-top K] "
                             "[--count-stride S] [--timings FILE] [--outputs FILE]\n", argv[0]);
             return 2;
@@ -435,7 +467,8 @@ int main(int argc, char **argv)
         run_instance(o.order[i], &o, &runs[i]);
     }
     printf("{\n  \"harness\": \"bench_flight\",\n  \"mode\": \"%s\",\n  \"flights\": %d,\n"
-           "  \"steps\": %d,\n", o.count_mode ? "count" : "time", g_nfl, g_steps);
+           "  \"steps\": %d,\n  \"horizon\": %d,\n  \"drop_content_hash\": \"%s\",\n",
+           o.count_mode ? "count" : "time", g_nfl, g_steps, QMPC_F64_N, qmpc_content_hash);
     if (o.count_mode) {
         /* pass 2: the top-K steps by iterations and every S-th step, one dump each */
         options_t o2 = o;
@@ -476,10 +509,17 @@ int main(int argc, char **argv)
     }
     printf("  \"instances\": {");
     for (i = 0; i < o.n_inst; ++i) {
-        printf("%s\n    \"%s\": {\"path_errors\": %d, \"wall_s\": %.6f, \"status_counts\": {",
-               i ? "," : "", g_tags[o.order[i]], runs[i].path_errors, runs[i].wall_s);
-        for (j = 0; j < 5; ++j) {
-            printf("\"%s\": %d%s", names[j], runs[i].status_counts[j], j < 4 ? ", " : "");
+        printf("%s\n    \"%s\": {\"path_errors\": %d, \"config_errors\": %d, \"wall_s\": %.6f, "
+               "\"error_steps\": %d, \"status_counts\": {", i ? "," : "", g_tags[o.order[i]],
+               runs[i].path_errors, runs[i].config_errors, runs[i].wall_s, runs[i].error_steps);
+        for (j = 0; j <= NSTATUS; ++j) {
+            printf("\"%s\": %d%s", j < NSTATUS ? qmpc_status_name(j) : "other",
+                   runs[i].status_counts[j], j < NSTATUS ? ", " : "");
+        }
+        printf("}, \"health_counts\": {");
+        for (j = 0; j < NHEALTH; ++j) {
+            printf("\"%s\": %d%s", g_health_names[j], runs[i].health_counts[j],
+                   j + 1 < NHEALTH ? ", " : "");
         }
         printf("}}");
     }

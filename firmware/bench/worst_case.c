@@ -1,6 +1,10 @@
 /* Dense search for the worst-case iteration count of the generated axis solvers over the
  * supported parameter box (docs/worst-case.md): random sampling plus a greedy local search
- * from the worst samples. Prints one JSON object. Usage: worst_case [samples] [seed]. */
+ * from the worst samples. Prints one JSON object keyed by instance (report_f64, report_f32,
+ * smooth_f64, smooth_f32). Usage: worst_case [samples] [seed].
+ *
+ * Build: gcc -O2 -std=c99 -ffp-contract=off -Igenerated/include -Igenerated/src \
+ *            generated/src/\*.c firmware/bench/worst_case.c -lm -o worst_case */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +13,9 @@
 #include "qmpc.h"
 
 #define NPAR 10   /* p0 v0 a0 target p_min p_max v_max a_min a_max j_max */
+#define NINST 4
+
+static const char *const NAMES[NINST] = {"report_f64", "report_f32", "smooth_f64", "smooth_f32"};
 
 typedef struct { double lo, hi; } range_t;
 
@@ -53,95 +60,94 @@ static void decode(const double u[NPAR], double st[3], double *tgt, double lim[6
     lim[1] = x[5] >= 90 ? INFINITY : x[0] + x[5];
 }
 
-static int iterations(int inst, const double u[NPAR], int *status)
+/* A double as JSON: %.17g, with infinite position limits as Infinity / -Infinity (what
+ * Python's json module reads; %g would print "inf"). */
+static void print_num(const char *sep, double x)
 {
-    double st[3], tgt, lim[6];
-    decode(u, st, &tgt, lim);
+    if (isinf(x)) {
+        printf("%s%sInfinity", sep, x < 0 ? "-" : "");
+    } else {
+        printf("%s%.17g", sep, x);
+    }
+}
+
+static int max_iter_of(int inst)
+{
+    switch (inst) {
+    case 0: return qmpc_report_f64_max_iter;
+    case 1: return qmpc_report_f32_max_iter;
+    case 2: return qmpc_smooth_f64_max_iter;
+    default: return qmpc_smooth_f32_max_iter;
+    }
+}
+
+/* One solve of instance `inst` (index into NAMES); float32 instances get every value cast. */
+static int solve(int inst, const double st[3], double tgt, const double lim[6], int *status)
+{
     if (inst == 0 || inst == 2) {
-        qmpc_f64_axis_limits_t l = {lim[0], lim[1], lim[2], lim[3], lim[4], lim[5]};
+        const qmpc_f64_axis_limits_t l = {lim[0], lim[1], lim[2], lim[3], lim[4], lim[5]};
         qmpc_f64_axis_result_t r;
-        if (inst == 0) {
-            *status = (int)qmpc_f64_axis_solve(st, tgt, &l, &r);
-        } else {
-            *status = (int)qmpc_s64_axis_solve(st, tgt, (const qmpc_s64_axis_limits_t *)&l,
-                                               (qmpc_s64_axis_result_t *)&r);
-        }
+        *status = inst == 0 ? (int)qmpc_report_f64_axis_solve(st, tgt, &l, &r)
+                            : (int)qmpc_smooth_f64_axis_solve(st, tgt, &l, &r);
         return r.iterations;
     } else {
-        float s32[3] = {(float)st[0], (float)st[1], (float)st[2]};
-        qmpc_f32_axis_limits_t l = {(float)lim[0], (float)lim[1], (float)lim[2], (float)lim[3],
-                                    (float)lim[4], (float)lim[5]};
+        const float s32[3] = {(float)st[0], (float)st[1], (float)st[2]};
+        const qmpc_f32_axis_limits_t l = {(float)lim[0], (float)lim[1], (float)lim[2],
+                                          (float)lim[3], (float)lim[4], (float)lim[5]};
         qmpc_f32_axis_result_t r;
-        if (inst == 1) {
-            *status = (int)qmpc_f32_axis_solve(s32, (float)tgt, &l, &r);
-        } else {
-            *status = (int)qmpc_s32_axis_solve(s32, (float)tgt, (const qmpc_s32_axis_limits_t *)&l,
-                                               (qmpc_s32_axis_result_t *)&r);
-        }
+        *status = inst == 1 ? (int)qmpc_report_f32_axis_solve(s32, (float)tgt, &l, &r)
+                            : (int)qmpc_smooth_f32_axis_solve(s32, (float)tgt, &l, &r);
         return r.iterations;
     }
 }
 
+static int iterations(int inst, const double u[NPAR], int *status)
+{
+    double st[3], tgt, lim[6];
+    decode(u, st, &tgt, lim);
+    return solve(inst, st, tgt, lim, status);
+}
+
 /* `worst_case solve INSTANCE p0 v0 a0 target p_min p_max v_max a_min a_max j_max`: one solve
- * (for instruction counting with callgrind --toggle-collect=qmpc_*_axis_solve). */
+ * (for instruction counting with callgrind --toggle-collect=qmpc_<instance>_axis_solve). */
 static int solve_once(int argc, char **argv)
 {
-    const char *names[4] = {"f64", "f32", "s64", "s32"};
-    double x[NPAR], st[3], u[NPAR];
-    int inst, i, status = 0, it = 0;
+    double x[NPAR];
+    int inst, i, status = 0, it;
     if (argc != 13) {
-        fprintf(stderr, "usage: worst_case solve f64|f32|s64|s32 p0 v0 a0 target p_min p_max "
-                        "v_max a_min a_max j_max\n");
+        fprintf(stderr, "usage: worst_case solve report_f64|report_f32|smooth_f64|smooth_f32 "
+                        "p0 v0 a0 target p_min p_max v_max a_min a_max j_max\n");
         return 2;
     }
-    for (inst = 0; inst < 4 && strcmp(argv[2], names[inst]) != 0; ++inst) {
+    for (inst = 0; inst < NINST && strcmp(argv[2], NAMES[inst]) != 0; ++inst) {
     }
-    if (inst == 4) {
+    if (inst == NINST) {
         fprintf(stderr, "unknown instance %s\n", argv[2]);
         return 2;
     }
     for (i = 0; i < NPAR; ++i) {
         x[i] = strtod(argv[3 + i], 0);
     }
-    st[0] = x[0];
-    st[1] = x[1];
-    st[2] = x[2];
-    (void)st;
-    (void)u;
-    if (inst == 0 || inst == 2) {
-        qmpc_f64_axis_limits_t l = {x[4], x[5], x[6], x[7], x[8], x[9]};
-        qmpc_f64_axis_result_t r;
-        status = inst == 0 ? (int)qmpc_f64_axis_solve(x, x[3], &l, &r)
-                           : (int)qmpc_s64_axis_solve(x, x[3], (const qmpc_s64_axis_limits_t *)&l,
-                                                      (qmpc_s64_axis_result_t *)&r);
-        it = r.iterations;
-    } else {
-        float s32[3] = {(float)x[0], (float)x[1], (float)x[2]};
-        qmpc_f32_axis_limits_t l = {(float)x[4], (float)x[5], (float)x[6], (float)x[7],
-                                    (float)x[8], (float)x[9]};
-        qmpc_f32_axis_result_t r;
-        status = inst == 1 ? (int)qmpc_f32_axis_solve(s32, (float)x[3], &l, &r)
-                           : (int)qmpc_s32_axis_solve(s32, (float)x[3],
-                                                      (const qmpc_s32_axis_limits_t *)&l,
-                                                      (qmpc_s32_axis_result_t *)&r);
-        it = r.iterations;
-    }
-    printf("{\"instance\": \"%s\", \"status\": %d, \"iterations\": %d}\n", names[inst], status, it);
+    it = solve(inst, x, x[3], x + 4, &status);
+    printf("{\"instance\": \"%s\", \"status\": %d, \"iterations\": %d}\n", NAMES[inst], status,
+           it);
     return 0;
 }
 
 int main(int argc, char **argv)
 {
-    const char *names[4] = {"f64", "f32", "s64", "s32"};
     if (argc > 1 && strcmp(argv[1], "solve") == 0) {
         return solve_once(argc, argv);
     }
     long samples = argc > 1 ? atol(argv[1]) : 1000000;
     unsigned long long seed = argc > 2 ? strtoull(argv[2], 0, 10) : 1;
-    int inst;
+    int inst, cap = max_iter_of(0);
+    for (inst = 1; inst < NINST; ++inst) {
+        cap = max_iter_of(inst) > cap ? max_iter_of(inst) : cap;
+    }
     printf("{\"samples\": %ld, \"seed\": %llu, \"max_iter_cap\": %d, \"instances\": {", samples,
-           seed, qmpc_f64_max_iter);
-    for (inst = 0; inst < 4; ++inst) {
+           seed, cap);
+    for (inst = 0; inst < NINST; ++inst) {
         double best_u[NPAR], u[NPAR], cand[NPAR];
         long hist[256] = {0}, n_cap = 0, s;
         int best = -1, status, i, k, round;
@@ -178,11 +184,19 @@ int main(int argc, char **argv)
         {
             double st[3], tgt, lim[6];
             decode(best_u, st, &tgt, lim);
-            printf("%s\"%s\": {\"mean\": %.4f, \"worst\": %d, \"at_cap_in_sampling\": %ld, "
-                   "\"worst_problem\": {\"state\": [%.17g, %.17g, %.17g], \"target\": %.17g, "
-                   "\"limits\": [%.17g, %.17g, %.17g, %.17g, %.17g, %.17g]}, \"histogram\": [",
-                   inst ? ", " : "", names[inst], sum / (double)samples, best, n_cap, st[0], st[1],
-                   st[2], tgt, lim[0], lim[1], lim[2], lim[3], lim[4], lim[5]);
+            printf("%s\"%s\": {\"max_iter_cap\": %d, \"mean\": %.4f, \"worst\": %d, "
+                   "\"at_cap_in_sampling\": %ld, \"worst_problem\": {\"state\": [",
+                   inst ? ", " : "", NAMES[inst], max_iter_of(inst), sum / (double)samples, best,
+                   n_cap);
+            for (i = 0; i < 3; ++i) {
+                print_num(i ? ", " : "", st[i]);
+            }
+            print_num("], \"target\": ", tgt);
+            printf(", \"limits\": [");
+            for (i = 0; i < 6; ++i) {
+                print_num(i ? ", " : "", lim[i]);
+            }
+            printf("]}, \"histogram\": [");
             for (i = 0; i <= best && i < 256; ++i) {
                 printf("%s%ld", i ? ", " : "", hist[i]);
             }

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from quadmpc import Controller, Instance, paths, packaged
+from quadmpc import Controller, Instance, packaged, paths
 from quadmpc.vehicle import Vehicle
 
 from .instances import FLIGHT_COST, FLIGHT_PRECISION

@@ -1,5 +1,5 @@
 /* Host driver for the sanitizer test: random, boundary and invalid problems through both
- * instances; exits non-zero if any output is non-finite or out of the jerk box. */
+ * precisions of the report-cost instance; exits non-zero if any output is non-finite or out of the jerk box. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,8 +58,8 @@ int main(int argc, char **argv)
         l32.p_min = (float)lim[0]; l32.p_max = (float)lim[1]; l32.v_max = (float)lim[2];
         l32.a_min = (float)lim[3]; l32.a_max = (float)lim[4]; l32.j_max = (float)lim[5];
         st32[0] = (float)st[0]; st32[1] = (float)st[1]; st32[2] = (float)st[2];
-        counts[0][qmpc_f64_axis_solve(st, tgt, &l64, &r64)]++;
-        counts[1][qmpc_f32_axis_solve(st32, (float)tgt, &l32, &r32)]++;
+        counts[0][qmpc_report_f64_axis_solve(st, tgt, &l64, &r64)]++;
+        counts[1][qmpc_report_f32_axis_solve(st32, (float)tgt, &l32, &r32)]++;
         CHECK_RESULT(r64, (isfinite(lim[5]) && lim[5] > 0) ? lim[5] : 0.0);
         CHECK_RESULT(r32, (isfinite(lim[5]) && lim[5] > 0) ? lim[5] : 0.0);
     }

@@ -1,4 +1,6 @@
-/* quadmpc: host test driver for the NLGL guidance template (tests/test_guidance.py).
+/* quadmpc: host test driver for the generated NLGL guidance of one precision
+ * (tests/test_guidance.py). Build with -DDRV_PREFIX=qmpc_f32_ or qmpc_f64_ and
+ * -DDRV_HEADER='"qmpc_f32_guidance.h"'.
  *
  * Reads whitespace-separated commands from stdin, one per line:
  *   path KIND ox oy oz dx dy dz length radius clockwise amplitude wavelength closed count
@@ -19,27 +21,31 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "qmpc_x_guidance.h"
+#include DRV_HEADER
 
-static qmpc_x_real rd(double x) { return (qmpc_x_real)x; }
+#define DRV_CAT(a, b) a##b
+#define DRV_XCAT(a, b) DRV_CAT(a, b)
+#define G(name) DRV_XCAT(DRV_PREFIX, name)
+
+static G(real) rd(double x) { return (G(real))x; }
 
 static void pr(double x) { printf(" %.17g", x); }
 
 static int read_d(double *x) { return scanf("%lf", x) == 1; }
 
-static void print_state(const qmpc_x_guidance_t *g)
+static void print_state(const G(guidance_t) *g)
 {
     pr((double)g->s);
     pr((double)g->progress);
-    printf(" %ld %d %d", g->lap, g->done, g->segment);
+    printf(" %ld %d %d", (long)g->lap, (int)g->done, (int)g->segment);
 }
 
 int main(void)
 {
     char cmd[64];
-    qmpc_x_path_t path;
-    qmpc_x_guidance_t g;
-    qmpc_x_real (*pts)[3] = NULL;
+    G(path_t) path;
+    G(guidance_t) g;
+    G(real) (*pts)[3] = NULL;
     memset(&path, 0, sizeof path);
     memset(&g, 0, sizeof g);
     while (scanf("%63s", cmd) == 1) {
@@ -87,24 +93,24 @@ int main(void)
             path.wavelength = rd(f[11]);
             path.closed = closed;
             path.count = count;
-            path.points = (const qmpc_x_real(*)[3])pts;
+            path.points = (const G(real)(*)[3])pts;
         } else if (strcmp(cmd, "nullpoints") == 0) {
             path.points = NULL;
         } else if (strcmp(cmd, "check") == 0) {
-            int rc = qmpc_x_path_check(&path);
-            printf("check %d %s\n", rc, qmpc_x_path_error_name(rc));
+            int rc = (int)G(path_check)(&path);
+            printf("check %d %s\n", rc, qmpc_error_name(rc));
         } else if (strcmp(cmd, "name") == 0) {
             int code;
             if (scanf("%d", &code) != 1) {
                 return 2;
             }
-            printf("name %d %s\n", code, qmpc_x_path_error_name(code));
+            printf("name %d %s\n", code, qmpc_error_name(code));
         } else if (strcmp(cmd, "garble") == 0) {
             memset(&g, 0xA5, sizeof g);
         } else if (strcmp(cmd, "init") == 0) {
             double p[3];
-            qmpc_x_real pos[3];
-            qmpc_x_guidance_t before;
+            G(real) pos[3];
+            G(guidance_t) before;
             int rc, j;
             for (j = 0; j < 3; ++j) {
                 if (!read_d(&p[j])) {
@@ -113,15 +119,15 @@ int main(void)
                 pos[j] = rd(p[j]);
             }
             memcpy(&before, &g, sizeof g);
-            rc = qmpc_x_guidance_init(&g, &path, pos);
+            rc = (int)G(guidance_init)(&g, &path, pos);
             printf("init %d %d", rc, memcmp(&before, &g, sizeof g) == 0);
             print_state(&g);
             printf("\n");
         } else if (strcmp(cmd, "update") == 0) {
             double p[4];
-            qmpc_x_real pos[3];
-            qmpc_x_guidance_t before;
-            qmpc_x_vtp_t out, out_before;
+            G(real) pos[3];
+            G(guidance_t) before;
+            G(vtp_t) out, out_before;
             int rc, j, same;
             for (j = 0; j < 4; ++j) {
                 if (!read_d(&p[j])) {
@@ -134,7 +140,7 @@ int main(void)
             memset(&out, 0x5A, sizeof out);
             memcpy(&out_before, &out, sizeof out);
             memcpy(&before, &g, sizeof g);
-            rc = qmpc_x_guidance_update(&g, &path, pos, rd(p[3]), &out);
+            rc = (int)G(guidance_update)(&g, &path, pos, rd(p[3]), &out);
             same = memcmp(&before, &g, sizeof g) == 0 && memcmp(&out_before, &out, sizeof out) == 0;
             printf("update %d %d", rc, same);
             if (rc == 0) {
@@ -154,9 +160,9 @@ int main(void)
             printf("\n");
         } else if (strcmp(cmd, "nulls") == 0) {
             double p[4];
-            qmpc_x_real pos[3];
-            qmpc_x_vtp_t out;
-            qmpc_x_guidance_t before;
+            G(real) pos[3];
+            G(vtp_t) out;
+            G(guidance_t) before;
             int j;
             for (j = 0; j < 4; ++j) {
                 if (!read_d(&p[j])) {
@@ -168,12 +174,12 @@ int main(void)
             }
             memcpy(&before, &g, sizeof g);
             printf("nulls %d %d %d %d %d %d %d %d %d\n",
-                   qmpc_x_guidance_update(NULL, &path, pos, rd(p[3]), &out),
-                   qmpc_x_guidance_update(&g, NULL, pos, rd(p[3]), &out),
-                   qmpc_x_guidance_update(&g, &path, NULL, rd(p[3]), &out),
-                   qmpc_x_guidance_update(&g, &path, pos, rd(p[3]), NULL),
-                   qmpc_x_guidance_init(NULL, &path, pos), qmpc_x_guidance_init(&g, NULL, pos),
-                   qmpc_x_guidance_init(&g, &path, NULL), qmpc_x_path_check(NULL),
+                   G(guidance_update)(NULL, &path, pos, rd(p[3]), &out),
+                   G(guidance_update)(&g, NULL, pos, rd(p[3]), &out),
+                   G(guidance_update)(&g, &path, NULL, rd(p[3]), &out),
+                   G(guidance_update)(&g, &path, pos, rd(p[3]), NULL),
+                   G(guidance_init)(NULL, &path, pos), G(guidance_init)(&g, NULL, pos),
+                   G(guidance_init)(&g, &path, NULL), G(path_check)(NULL),
                    memcmp(&before, &g, sizeof g) == 0);
         } else {
             fprintf(stderr, "unknown command %s\n", cmd);

@@ -3,7 +3,8 @@
  *
  * Build (tests/fuzz/run_fuzz.sh does this):
  *   clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
- *         -Igenerated generated/[*].c tests/fuzz/fuzz_axis.c -lm -o fuzz_axis
+ *         -Igenerated/include -Igenerated/src generated/src/[*].c tests/fuzz/fuzz_axis.c -lm \
+ *         -o fuzz_axis
  * Replay one input with the decoded case printed: QMPC_FUZZ_VERBOSE=1 ./fuzz_axis FILE
  *
  * The fuzz bytes are decoded (never read as a C struct) into a state (p0, v0, a0), a target
@@ -182,19 +183,15 @@ static int verbose(void)
 
 DEFINE_CONTRACT(d, double)
 DEFINE_CONTRACT(f, float)
-#ifdef QMPC_S64_N
 DEFINE_CONTRACT(sd, double)
-#endif
-#ifdef QMPC_S32_N
 DEFINE_CONTRACT(sf, float)
-#endif
 
 /* One instance: solve, check P1-P8, P10; returns the status. */
-#define DEFINE_CHECK(tag, pfx, real, NN)                                                    \
+#define DEFINE_CHECK(tag, tpfx, pfx, real, NN)                                                    \
     static int check_##tag(const real st[3], real tgt, const real lim[6], int nulls)        \
     {                                                                                       \
-        pfx##_axis_limits_t L;                                                              \
-        pfx##_axis_result_t out, again;                                                     \
+        tpfx##_axis_limits_t L;                                                              \
+        tpfx##_axis_result_t out, again;                                                     \
         qmpc_status_t s;                                                                    \
         int k, valid, finite_in, moderate;                                                  \
         for (k = 0; k < 3; ++k) g_in[k] = (double)st[k];                                    \
@@ -250,7 +247,7 @@ DEFINE_CONTRACT(sf, float)
             || out.iterations != again.iterations)                                          \
             FAIL(#tag ": second solve differs (not deterministic)");                        \
         if (nulls) {                                                                        \
-            pfx##_axis_result_t z;                                                          \
+            tpfx##_axis_result_t z;                                                          \
             memset(&z, 0x77, sizeof z);                                                     \
             if (pfx##_axis_solve(NULL, tgt, &L, &z) != QMPC_INVALID_INPUT                   \
                 || z.status != QMPC_INVALID_INPUT)                                          \
@@ -265,27 +262,23 @@ DEFINE_CONTRACT(sf, float)
         return (int)s;                                                                      \
     }
 
-DEFINE_CHECK(d, qmpc_f64, double, QMPC_F64_N)
-DEFINE_CHECK(f, qmpc_f32, float, QMPC_F32_N)
-#ifdef QMPC_S64_N   /* the "smooth" (jerk-weighted) instances, when the generator emits them */
-DEFINE_CHECK(sd, qmpc_s64, double, QMPC_S64_N)
-#endif
-#ifdef QMPC_S32_N
-DEFINE_CHECK(sf, qmpc_s32, float, QMPC_S32_N)
-#endif
+DEFINE_CHECK(d, qmpc_f64, qmpc_report_f64, double, QMPC_F64_N)
+DEFINE_CHECK(f, qmpc_f32, qmpc_report_f32, float, QMPC_F32_N)
+DEFINE_CHECK(sd, qmpc_f64, qmpc_smooth_f64, double, QMPC_F64_N)
+DEFINE_CHECK(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N)
 
 /* P9: batch of m rows (the first row is the checked case) equals single solves. */
-#define DEFINE_BATCH(tag, pfx, real, NN)                                                    \
+#define DEFINE_BATCH(tag, tpfx, pfx, real, NN)                                                    \
     static void batch_##tag(int m, const real *states, const real *tg, const real lim[6])   \
     {                                                                                       \
-        pfx##_axis_limits_t L;                                                              \
+        tpfx##_axis_limits_t L;                                                              \
         real jerk[4 * NN];                                                                  \
         int status[4], iters[4], i;                                                         \
         L.p_min = lim[0]; L.p_max = lim[1]; L.v_max = lim[2];                               \
         L.a_min = lim[3]; L.a_max = lim[4]; L.j_max = lim[5];                               \
         pfx##_axis_solve_batch(m, states, tg, &L, jerk, status, iters);                     \
         for (i = 0; i < m; ++i) {                                                           \
-            pfx##_axis_result_t one;                                                        \
+            tpfx##_axis_result_t one;                                                        \
             const qmpc_status_t s = pfx##_axis_solve(states + 3 * i, tg[i], &L, &one);      \
             if ((int)s != status[i] || one.iterations != iters[i]                           \
                 || memcmp(one.jerk, jerk + NN * i, sizeof one.jerk) != 0)                   \
@@ -293,14 +286,10 @@ DEFINE_CHECK(sf, qmpc_s32, float, QMPC_S32_N)
         }                                                                                   \
     }
 
-DEFINE_BATCH(d, qmpc_f64, double, QMPC_F64_N)
-DEFINE_BATCH(f, qmpc_f32, float, QMPC_F32_N)
-#ifdef QMPC_S64_N
-DEFINE_BATCH(sd, qmpc_s64, double, QMPC_S64_N)
-#endif
-#ifdef QMPC_S32_N
-DEFINE_BATCH(sf, qmpc_s32, float, QMPC_S32_N)
-#endif
+DEFINE_BATCH(d, qmpc_f64, qmpc_report_f64, double, QMPC_F64_N)
+DEFINE_BATCH(f, qmpc_f32, qmpc_report_f32, float, QMPC_F32_N)
+DEFINE_BATCH(sd, qmpc_f64, qmpc_smooth_f64, double, QMPC_F64_N)
+DEFINE_BATCH(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N)
 
 /* ------------------------------------------------------------------ entry point */
 
@@ -368,22 +357,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const int nulls = i == 0 && (flags & 0x40) != 0;
         check_d(st[i], tg[i], lim, nulls);
         check_f(st32[i], tg32[i], lim32, nulls);
-#ifdef QMPC_S64_N
         check_sd(st[i], tg[i], lim, nulls);
-#endif
-#ifdef QMPC_S32_N
         check_sf(st32[i], tg32[i], lim32, nulls);
-#endif
     }
     if (m > 1) {
         batch_d(m, &st[0][0], tg, lim);
         batch_f(m, &st32[0][0], tg32, lim32);
-#ifdef QMPC_S64_N
         batch_sd(m, &st[0][0], tg, lim);
-#endif
-#ifdef QMPC_S32_N
         batch_sf(m, &st32[0][0], tg32, lim32);
-#endif
     }
     if (flags & 0x80) {
         const int code = (int)(int32_t)rd_bytes(&r, 4);

@@ -1,8 +1,10 @@
-/* libFuzzer target: path check, NLGL guidance and the flight step, both generated instances.
+/* libFuzzer target: path check, NLGL guidance, the config check and the flight step of every
+ * instance of the packaged drop (report and smooth cost, float64 and float32).
  *
  * Build (tests/fuzz/run_fuzz.sh does this):
  *   clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
- *         -Igenerated generated/[*].c tests/fuzz/fuzz_flight.c -lm -o fuzz_flight
+ *         -Igenerated/include -Igenerated/src generated/src/[*].c tests/fuzz/fuzz_flight.c \
+ *         -lm -o fuzz_flight
  * Replay one input with the decoded case printed: QMPC_FUZZ_VERBOSE=1 ./fuzz_flight FILE
  *
  * The fuzz bytes are decoded into a path (kind, origin, direction, sizes, up to 24 polyline
@@ -17,29 +19,33 @@
  * Properties, per instance and step (abort() on violation):
  *  G1 path_check: NaN/Inf in a used field (other than LINE length = +Inf) or an unknown
  *     kind is rejected; update() on an invalid path returns the path_check code
- *  G2 every return code is 0 or a known negative code (path_error_name != "UNKNOWN")
+ *  G2 every return code is QMPC_OK or a known qmpc_error_t (qmpc_error_name != "unknown")
  *  G3 init()/update() failing -> *g (and *out for update) byte-identical to before (memcmp)
  *  G4 update() success -> VTP, nearest point, cross-track (>= 0), progress finite, mode in
  *     0..3, progress >= the previous progress (monotonic)
  *  F1 flight status in [0, QMPC_STATUS_COUNT) and == command->status
  *  F2 flight INVALID_INPUT -> *guidance byte-identical to before (memcmp); safe command:
  *     finite positive thrust, zero rates and jerk, finite acc_cmd
- *  F3 NaN/Inf state, bad g / attitude gain, guidance error, or an invalid axis box
- *     -> INVALID_INPUT (and guidance_code == the update() code when the state was valid)
+ *  C1 flight_config_check accepts exactly the configs of the contract (finite g > 0, L in the
+ *     guidance range, gains, speeds and actuator limits in range, valid axis boxes)
+ *  F0 a config the check refused: the step is outside its contract, but still writes a
+ *     finite command with a status in range and never crashes
+ *  F3 (checked config) NaN/Inf state, or a guidance error -> INVALID_INPUT with
+ *     command->error = QMPC_ERR_STATE, or the update() code
  *  F4 flight success -> every command field finite (thrust, rates, jerk, acc_cmd, VTP,
  *     the three plans), |jerk_k| <= j_max_k, jerk_k == plan_k.jerk[0], rate w3 == 0,
  *     status == worst axis status, guidance state and VTP equal to a direct update(),
  *     plans bit-identical to direct qmpc_<x>_axis_solve() calls with the VTP as target
  *     (when the direction-aware speed scaling is off)
- *  F5 NULL guidance / path / config / state -> INVALID_INPUT; NULL command -> no crash
+ *  F5 NULL guidance / path / config / state -> INVALID_INPUT (error NULL); NULL command -> no
+ *     crash
  *  F6 flight success -> thrust in [f_min, f_max], ||(w1, w2)|| <= omega_max (actuator clamps)
  *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes <= 1e4, |R_ij| <= 2,
  *     g, gain <= 1e3) is never INVALID_INPUT (nothing can overflow: a false alarm, or a
  *     harness that left a new config field 0)
  *  T1-T3 the same checks for qmpc_<x>_flight_step_to_target() (moving target), see below
  * Attitudes are rotations from a quaternion, rotations times an arbitrary finite scale, or
- * arbitrary (possibly non-finite) matrices. The s32/s64 ("smooth") instances are fuzzed too
- * when generated/ has them.
+ * arbitrary (possibly non-finite) matrices.
  */
 #include <float.h>
 #include <math.h>
@@ -173,8 +179,8 @@ static void decode_path(rd_t *r, path_in_t *p, int repair)
     memset(p, 0, sizeof *p);
     switch (ks % 8) {
     case 0: case 1: case 2: case 3: p->kind = 1 + ks % 4; break;
-    case 4: p->kind = QMPC_F64_PATH_LINE; break;
-    case 5: p->kind = QMPC_F64_PATH_POLYLINE; break;
+    case 4: p->kind = QMPC_PATH_LINE; break;
+    case 5: p->kind = QMPC_PATH_POLYLINE; break;
     case 6: p->kind = (int)(ks / 8) % 7 - 1; break;              /* -1 .. 5 */
     default: p->kind = (int)(int32_t)rd_bytes(r, 4); break;
     }
@@ -215,13 +221,13 @@ static void decode_path(rd_t *r, path_in_t *p, int repair)
             p->origin[k] = isfinite(p->origin[k]) ? clampd(p->origin[k], -1e4, 1e4) : 0.0;
             p->direction[k] = isfinite(p->direction[k]) ? clampd(p->direction[k], -1e3, 1e3) : 0.0;
         }
-        if (p->kind == QMPC_F64_PATH_SINE) {
+        if (p->kind == QMPC_PATH_SINE) {
             p->direction[2] = 0.0;
         }
         if (p->direction[0] == 0.0 && p->direction[1] == 0.0 && p->direction[2] == 0.0) {
             p->direction[0] = 1.0;
         }
-        if (!(isinf(p->length) && p->length > 0 && p->kind == QMPC_F64_PATH_LINE)) {
+        if (!(isinf(p->length) && p->length > 0 && p->kind == QMPC_PATH_LINE)) {
             repair_size(&p->length, 100.0);
         }
         repair_size(&p->radius, 30.0);
@@ -368,7 +374,7 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
     c->init = (f0 & 0x10) == 0;
     c->nulls = (f0 & 0x20) != 0;
     c->nsteps = 1 + (f1 % MAX_STEPS);
-    if (c->path.kind == QMPC_F64_PATH_POLYLINE && c->path.count > 0) {
+    if (c->path.kind == QMPC_PATH_POLYLINE && c->path.count > 0) {
         for (k = 0; k < 3; ++k) base[k] = c->path.points[0][k];
     } else {
         for (k = 0; k < 3; ++k) base[k] = c->path.origin[k];
@@ -508,7 +514,7 @@ static int lim_valid(const double l[6])
     return l[2] >= 0 && l[5] >= 0 && l[3] <= l[4];
 }
 
-static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
+static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 
 /* ------------------------------------------------------------------ one instance */
 
@@ -566,11 +572,10 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
  *  T1 status in range and == command->status; T2 NaN/Inf state, target or bad config, or an
  *  invalid box -> INVALID_INPUT with the safe command; T3 otherwise every command field
  *  finite, |jerk_k| <= j_max_k, vtp = target, mode = TARGET, w3 = 0. */
-#ifdef QMPC_F64_GUIDANCE_TARGET
-#define DEFINE_TARGET_CHECK(tag, pfx, PFX, real)                                             \
+#define DEFINE_TARGET_CHECK(tag, pfx, fpfx, PFX, real)                                             \
     static void tag##_target_check(const pfx##_flight_config_t *cfg,                         \
                                    const pfx##_flight_state_t *st, const double tgt_in[3],   \
-                                   int pre_ok, int axes_ok, int nulls)                       \
+                                   int cfg_ok, int state_ok, int nulls)                       \
     {                                                                                        \
         pfx##_flight_command_t cmd;                                                          \
         real tgt[3];                                                                         \
@@ -581,18 +586,21 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             tgt_ok = tgt_ok && isfinite(tgt[k]);                                             \
         }                                                                                    \
         memset(&cmd, 0xFF, sizeof cmd);                                                      \
-        fs = pfx##_flight_step_to_target(cfg, st, tgt, &cmd);                                \
+        fs = fpfx##_flight_step_to_target(cfg, st, tgt, &cmd);                                \
         if (!(fs >= 0 && fs < QMPC_STATUS_COUNT) || cmd.status != fs)                        \
             FAIL(#tag ": to_target status %d / command->status %d", (int)fs, (int)cmd.status); \
-        if (!isfinite(cmd.thrust) || !(cmd.thrust > 0))                                      \
+        if (!isfinite(cmd.thrust) || (cfg_ok && !(cmd.thrust > 0)))                          \
             FAIL(#tag ": to_target thrust %g (status %d)", (double)cmd.thrust, (int)fs);     \
         for (k = 0; k < 3; ++k) {                                                            \
             if (!isfinite(cmd.body_rates[k]) || !isfinite(cmd.jerk[k]) || !isfinite(cmd.acc_cmd[k])) \
                 FAIL(#tag ": to_target command NaN/Inf (status %d)", (int)fs);               \
         }                                                                                    \
-        if ((!pre_ok || !tgt_ok || !axes_ok) && fs != QMPC_INVALID_INPUT)                    \
-            FAIL(#tag ": to_target invalid input (state/config %d, target %d, boxes %d) gave " \
-                 "status %d", pre_ok, tgt_ok, axes_ok, (int)fs);                             \
+        if (!cfg_ok) {            /* F0: outside the contract, finite is all that is promised */ \
+            return;                                                                          \
+        }                                                                                    \
+        if ((!state_ok || !tgt_ok) && fs != QMPC_INVALID_INPUT)                              \
+            FAIL(#tag ": to_target invalid input (state %d, target %d) gave status %d",       \
+                 state_ok, tgt_ok, (int)fs);                                                 \
         if (fs == QMPC_INVALID_INPUT) {                                                      \
             for (k = 0; k < 3; ++k) {                                                        \
                 if (cmd.body_rates[k] != 0 || cmd.jerk[k] != 0)                              \
@@ -603,7 +611,7 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                 FAIL(#tag ": to_target thrust %.9g / rates (%.9g, %.9g) outside the actuator " \
                      "limits", (double)cmd.thrust, (double)cmd.body_rates[0],                \
                      (double)cmd.body_rates[1]);                                             \
-            if (cmd.vtp.mode != PFX##_GUIDANCE_TARGET || !isfinite(cmd.vtp.cross_track)      \
+            if (cmd.vtp.mode != QMPC_GUIDANCE_TARGET || !isfinite(cmd.vtp.cross_track)      \
                 || !(cmd.vtp.cross_track >= 0) || cmd.body_rates[2] != 0)                    \
                 FAIL(#tag ": to_target mode %d cross-track %g", cmd.vtp.mode,                \
                      (double)cmd.vtp.cross_track);                                           \
@@ -621,25 +629,16 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             }                                                                                \
         }                                                                                    \
         if (nulls) {                                                                         \
-            if (pfx##_flight_step_to_target(NULL, st, tgt, &cmd) != QMPC_INVALID_INPUT       \
-                || pfx##_flight_step_to_target(cfg, NULL, tgt, &cmd) != QMPC_INVALID_INPUT   \
-                || pfx##_flight_step_to_target(cfg, st, NULL, &cmd) != QMPC_INVALID_INPUT    \
-                || pfx##_flight_step_to_target(cfg, st, tgt, NULL) != QMPC_INVALID_INPUT)    \
+            if (fpfx##_flight_step_to_target(NULL, st, tgt, &cmd) != QMPC_INVALID_INPUT       \
+                || fpfx##_flight_step_to_target(cfg, NULL, tgt, &cmd) != QMPC_INVALID_INPUT   \
+                || fpfx##_flight_step_to_target(cfg, st, NULL, &cmd) != QMPC_INVALID_INPUT    \
+                || fpfx##_flight_step_to_target(cfg, st, tgt, NULL) != QMPC_INVALID_INPUT)    \
                 FAIL(#tag ": to_target accepted a NULL argument");                           \
         }                                                                                    \
     }
-#else
-#define DEFINE_TARGET_CHECK(tag, pfx, PFX, real)                                             \
-    static void tag##_target_check(const pfx##_flight_config_t *cfg,                         \
-                                   const pfx##_flight_state_t *st, const double tgt_in[3],   \
-                                   int pre_ok, int axes_ok, int nulls)                       \
-    {                                                                                        \
-        (void)cfg; (void)st; (void)tgt_in; (void)pre_ok; (void)axes_ok; (void)nulls;         \
-    }
-#endif
 
-#define DEFINE_INSTANCE(tag, pfx, PFX, real)                                                 \
-    DEFINE_TARGET_CHECK(tag, pfx, PFX, real)                                                 \
+#define DEFINE_INSTANCE(tag, pfx, fpfx, PFX, real)                                           \
+    DEFINE_TARGET_CHECK(tag, pfx, fpfx, PFX, real)                                                 \
                                                                                              \
     static real tag##_pts[MAX_POINTS][3];                                                    \
     static real tag##_pts2[MAX_POINTS][3];                                                   \
@@ -693,15 +692,16 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
         pfx##_flight_config_t cfg;                                                           \
         pfx##_guidance_t g;                                                                  \
         real pos0[3];                                                                        \
-        int rc, i, k, chk, chk2, cfg_moderate;                                               \
+        int rc, i, k, chk, chk2, cfg_moderate, cfg_ok;                                       \
+        qmpc_error_t cfg_err;                                                                \
         tag##_make_path(&c->path, &path, tag##_pts);                                         \
         tag##_make_path(&c->path2, &path2, tag##_pts2);                                      \
         chk = pfx##_path_check(&path);                                                       \
         chk2 = pfx##_path_check(&path2);                                                     \
         if (!known_code(chk) || !known_code(chk2))                                           \
             FAIL(#tag ": path_check returned unknown code %d / %d", chk, chk2);              \
-        if (strcmp(pfx##_path_error_name(chk), "UNKNOWN") == 0)                              \
-            FAIL(#tag ": path_error_name(%d) is UNKNOWN", chk);                              \
+        if (strcmp(qmpc_error_name(chk), "unknown") == 0)                                    \
+            FAIL(#tag ": qmpc_error_name(%d) is unknown", chk);                              \
         if (chk == 0 && !used_fields_finite(&c->path))                                       \
             FAIL(#tag ": path with a NaN/Inf field accepted");                               \
         if (chk == 0 && (c->path.kind < 1 || c->path.kind > 4))                              \
@@ -728,6 +728,26 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                            && (isinf(cfg.axis[k].p_min) || MODERATE(cfg.axis[k].p_min, 1e5)) \
                            && (isinf(cfg.axis[k].p_max) || MODERATE(cfg.axis[k].p_max, 1e5)); \
         }                                                                                    \
+        cfg_err = pfx##_flight_config_check(&cfg);                                           \
+        cfg_ok = cfg_err == QMPC_OK;                                                         \
+        {                                                                                    \
+            int rule = isfinite(cfg.g) && cfg.g > 0 && isfinite(cfg.attitude_gain)           \
+                       && cfg.attitude_gain >= 0 && CRUISE_OK(cfg) && ACTUATOR_OK(cfg)       \
+                       && isfinite(cfg.lookahead)                                            \
+                       && (double)cfg.lookahead >= pfx##_guidance_min_size                   \
+                       && (double)cfg.lookahead <= pfx##_guidance_max_coord                  \
+                       && cfg.rate_lead >= 0 && cfg.rate_lead <= 1;                          \
+            for (k = 0; k < 3; ++k) {                                                        \
+                double ld[6];                                                                \
+                ld[0] = (double)cfg.axis[k].p_min; ld[1] = (double)cfg.axis[k].p_max;        \
+                ld[2] = (double)cfg.axis[k].v_max; ld[3] = (double)cfg.axis[k].a_min;        \
+                ld[4] = (double)cfg.axis[k].a_max; ld[5] = (double)cfg.axis[k].j_max;        \
+                rule = rule && lim_valid(ld);                                                \
+            }                                                                                \
+            if (rule != cfg_ok)                                                              \
+                FAIL(#tag ": flight_config_check gave %d (%s), the contract says %s", (int)cfg_err, \
+                     qmpc_error_name((int)cfg_err), rule ? "valid" : "invalid");             \
+        }                                                                                    \
         memset(&g, 0, sizeof g);                                                             \
         for (k = 0; k < 3; ++k) pos0[k] = (real)c->st[0].p[k];                               \
         g_step = -1;                                                                         \
@@ -749,17 +769,19 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             pfx##_vtp_t out;                                                                 \
             memset(&st, 0, sizeof st);                                                       \
             st.R[0][0] = st.R[1][1] = st.R[2][2] = (real)1;                                  \
-            if (pfx##_path_check(NULL) != PFX##_ERR_NULL) FAIL(#tag ": path_check(NULL)");    \
-            if (pfx##_guidance_init(NULL, &path, pos0) != PFX##_ERR_NULL                     \
-                || pfx##_guidance_init(&g, NULL, pos0) >= 0                                  \
-                || pfx##_guidance_update(&g, &path, NULL, cfg.lookahead, &out) >= 0          \
-                || pfx##_guidance_update(&g, &path, pos0, cfg.lookahead, NULL) >= 0)         \
+            if (pfx##_path_check(NULL) != QMPC_ERR_NULL) FAIL(#tag ": path_check(NULL)");     \
+            if (pfx##_flight_config_check(NULL) != QMPC_ERR_NULL)                            \
+                FAIL(#tag ": flight_config_check(NULL)");                                    \
+            if (pfx##_guidance_init(NULL, &path, pos0) != QMPC_ERR_NULL                      \
+                || pfx##_guidance_init(&g, NULL, pos0) != QMPC_ERR_NULL                      \
+                || pfx##_guidance_update(&g, &path, NULL, cfg.lookahead, &out) != QMPC_ERR_NULL \
+                || pfx##_guidance_update(&g, &path, pos0, cfg.lookahead, NULL) != QMPC_ERR_NULL) \
                 FAIL(#tag ": guidance accepted a NULL argument");                            \
-            if (pfx##_flight_step(NULL, &path, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
-                || pfx##_flight_step(&g, NULL, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
-                || pfx##_flight_step(&g, &path, NULL, &st, &cmd) != QMPC_INVALID_INPUT       \
-                || pfx##_flight_step(&g, &path, &cfg, NULL, &cmd) != QMPC_INVALID_INPUT      \
-                || pfx##_flight_step(&g, &path, &cfg, &st, NULL) != QMPC_INVALID_INPUT)      \
+            if (fpfx##_flight_step(NULL, &path, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
+                || fpfx##_flight_step(&g, NULL, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
+                || fpfx##_flight_step(&g, &path, NULL, &st, &cmd) != QMPC_INVALID_INPUT       \
+                || fpfx##_flight_step(&g, &path, &cfg, NULL, &cmd) != QMPC_INVALID_INPUT      \
+                || fpfx##_flight_step(&g, &path, &cfg, &st, NULL) != QMPC_INVALID_INPUT)      \
                 FAIL(#tag ": flight_step accepted a NULL argument");                         \
         }                                                                                    \
         for (i = 0; i < c->nsteps; ++i) {                                                    \
@@ -771,7 +793,7 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             pfx##_guidance_t before = g, gu = g, gf = g;                                     \
             pfx##_vtp_t out, out_before;                                                     \
             qmpc_status_t fs, worst = QMPC_SOLVED;                                           \
-            int urc, pre_ok, axes_ok = 1, j, moderate;                                       \
+            int urc, state_ok = 1, j, moderate;                                              \
             g_step = i;                                                                      \
             for (k = 0; k < 3; ++k) {                                                        \
                 st.p[k] = (real)s->p[k];                                                     \
@@ -809,25 +831,16 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             }                                                                                \
             /* --- flight step */                                                           \
             memset(&cmd, 0xFF, sizeof cmd);          /* all-ones bytes: NaN reals */         \
-            fs = pfx##_flight_step(&gf, pp, &cfg, &st, &cmd);                                \
+            fs = fpfx##_flight_step(&gf, pp, &cfg, &st, &cmd);                                \
             if (!(fs >= 0 && fs < QMPC_STATUS_COUNT)) FAIL(#tag ": flight status %d", (int)fs); \
             if (cmd.status != fs)                                                            \
                 FAIL(#tag ": flight returned %d, command->status %d", (int)fs, (int)cmd.status); \
-            pre_ok = isfinite(cfg.g) && cfg.g > 0 && isfinite(cfg.attitude_gain)             \
-                     && cfg.attitude_gain >= 0 && CRUISE_OK(cfg) && ACTUATOR_OK(cfg);        \
             for (k = 0; k < 3; ++k) {                                                        \
-                pre_ok = pre_ok && isfinite(st.p[k]) && isfinite(st.v[k]) && isfinite(st.a[k]); \
-                for (j = 0; j < 3; ++j) pre_ok = pre_ok && isfinite(st.R[k][j]);             \
+                state_ok = state_ok && isfinite(st.p[k]) && isfinite(st.v[k])                \
+                           && isfinite(st.a[k]);                                             \
+                for (j = 0; j < 3; ++j) state_ok = state_ok && isfinite(st.R[k][j]);         \
             }                                                                                \
-            for (k = 0; k < 3; ++k) {                                                        \
-                real l[6];                                                                   \
-                double ld[6];                                                                \
-                l[0] = cfg.axis[k].p_min; l[1] = cfg.axis[k].p_max; l[2] = cfg.axis[k].v_max; \
-                l[3] = cfg.axis[k].a_min; l[4] = cfg.axis[k].a_max; l[5] = cfg.axis[k].j_max; \
-                for (j = 0; j < 6; ++j) ld[j] = (double)l[j];                                \
-                axes_ok = axes_ok && lim_valid(ld);                                          \
-            }                                                                                \
-            moderate = pre_ok && axes_ok && urc == 0 && MODERATE(cfg.g, 1e3)                 \
+            moderate = cfg_ok && state_ok && urc == 0 && MODERATE(cfg.g, 1e3)                \
                        && MODERATE(cfg.attitude_gain, 1e3) && cfg_moderate;                  \
             for (k = 0; k < 3; ++k) {                                                        \
                 moderate = moderate && MODERATE(st.p[k], 1e5) && MODERATE(st.v[k], 1e4)      \
@@ -836,7 +849,7 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
             }                                                                                \
             if (moderate && fs == QMPC_INVALID_INPUT)                                        \
                 FAIL(#tag ": moderate valid step gave INVALID_INPUT");                       \
-            if (!isfinite(cmd.thrust) || !(cmd.thrust > 0))                                  \
+            if (!isfinite(cmd.thrust) || (cfg_ok && !(cmd.thrust > 0)))                      \
                 FAIL(#tag ": thrust %g (status %d)", (double)cmd.thrust, (int)fs);           \
             for (k = 0; k < 3; ++k) {                                                        \
                 if (!isfinite(cmd.body_rates[k]) || !isfinite(cmd.jerk[k])                   \
@@ -844,13 +857,24 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                     FAIL(#tag ": command NaN/Inf (status %d): rate %g jerk %g acc %g", (int)fs, \
                          (double)cmd.body_rates[k], (double)cmd.jerk[k], (double)cmd.acc_cmd[k]); \
             }                                                                                \
-            if (pre_ok && cmd.guidance_code != urc)                                          \
-                FAIL(#tag ": flight guidance_code %d, update() gave %d", cmd.guidance_code, urc); \
-            if (!pre_ok && cmd.guidance_code != 0)                                           \
-                FAIL(#tag ": invalid state but guidance_code %d", cmd.guidance_code);        \
-            if ((!pre_ok || urc != 0 || !axes_ok) && fs != QMPC_INVALID_INPUT)               \
-                FAIL(#tag ": invalid input (state/config ok %d, guidance %d, boxes ok %d) gave " \
-                     "status %d", pre_ok, urc, axes_ok, (int)fs);                            \
+            if (fs == QMPC_INVALID_INPUT && memcmp(&gf, &before, sizeof gf) != 0)            \
+                FAIL(#tag ": flight INVALID_INPUT but the guidance state changed");          \
+            if (!cfg_ok) {      /* F0: outside the contract; finite is all that is promised */ \
+                tag##_target_check(&cfg, &st, c->target[i], cfg_ok, state_ok, 0);             \
+                g = gf;                                                                      \
+                continue;                                                                    \
+            }                                                                                \
+            if (!state_ok && cmd.error != QMPC_ERR_STATE)                                    \
+                FAIL(#tag ": invalid state but error %d", (int)cmd.error);                   \
+            if (state_ok && urc != 0 && (int)cmd.error != urc)                               \
+                FAIL(#tag ": flight error %d, update() gave %d", (int)cmd.error, urc);       \
+            if ((!state_ok || urc != 0) && fs != QMPC_INVALID_INPUT)                         \
+                FAIL(#tag ": invalid input (state ok %d, guidance %d) gave status %d", state_ok, \
+                     urc, (int)fs);                                                          \
+            if (fs == QMPC_INVALID_INPUT && state_ok && urc == 0 && cmd.error != QMPC_ERR_OVERFLOW) \
+                FAIL(#tag ": refused a valid step with error %d", (int)cmd.error);           \
+            if (fs != QMPC_INVALID_INPUT && cmd.error != QMPC_OK)                            \
+                FAIL(#tag ": status %d with error %d", (int)fs, (int)cmd.error);             \
             if (fs == QMPC_INVALID_INPUT) {                                                  \
                 if (memcmp(&gf, &before, sizeof gf) != 0)                                    \
                     FAIL(#tag ": flight INVALID_INPUT but the guidance state changed");      \
@@ -859,7 +883,7 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                         FAIL(#tag ": safe command with non-zero rate/jerk");                 \
                 }                                                                            \
             } else {                                                                         \
-                if (urc != 0 || cmd.guidance_code != 0)                                      \
+                if (urc != 0)                                                                \
                     FAIL(#tag ": flight succeeded although update() gave %d", urc);          \
                 if (!tag##_same_guidance(&gf, &gu))                                          \
                     FAIL(#tag ": flight guidance state differs from a direct update()");     \
@@ -893,7 +917,7 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                     }                                                                        \
                     memset(&direct, 0, sizeof direct);                                       \
                     if (CRUISE_OFF(cfg)                                                      \
-                        && (pfx##_axis_solve(x0, out.vtp[k], &cfg.axis[k], &direct) != ax->status \
+                        && (fpfx##_axis_solve(x0, out.vtp[k], &cfg.axis[k], &direct) != ax->status \
                             || memcmp(direct.jerk, ax->jerk, sizeof direct.jerk) != 0        \
                             || memcmp(direct.position, ax->position, sizeof direct.position) != 0 \
                             || direct.iterations != ax->iterations))                         \
@@ -901,19 +925,15 @@ static int known_code(int rc) { return rc == 0 || (rc <= -1 && rc >= -16); }
                 }                                                                            \
                 if (worst != fs) FAIL(#tag ": status %d but worst axis %d", (int)fs, (int)worst); \
             }                                                                                \
-            tag##_target_check(&cfg, &st, c->target[i], pre_ok, axes_ok, c->nulls && i == 0); \
+            tag##_target_check(&cfg, &st, c->target[i], cfg_ok, state_ok, c->nulls && i == 0); \
             g = gf;                                                                          \
         }                                                                                    \
     }
 
-DEFINE_INSTANCE(d, qmpc_f64, QMPC_F64, double)
-DEFINE_INSTANCE(f, qmpc_f32, QMPC_F32, float)
-#ifdef QMPC_S64_N   /* the "smooth" flight instances, when the generator emits them */
-DEFINE_INSTANCE(sd, qmpc_s64, QMPC_S64, double)
-#endif
-#ifdef QMPC_S32_N
-DEFINE_INSTANCE(sf, qmpc_s32, QMPC_S32, float)
-#endif
+DEFINE_INSTANCE(d, qmpc_f64, qmpc_report_f64, QMPC_F64, double)
+DEFINE_INSTANCE(f, qmpc_f32, qmpc_report_f32, QMPC_F32, float)
+DEFINE_INSTANCE(sd, qmpc_f64, qmpc_smooth_f64, QMPC_F64, double)
+DEFINE_INSTANCE(sf, qmpc_f32, qmpc_smooth_f32, QMPC_F32, float)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -924,11 +944,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     d_run(&g_case);
     f_run(&g_case);
-#ifdef QMPC_S64_N
     sd_run(&g_case);
-#endif
-#ifdef QMPC_S32_N
     sf_run(&g_case);
-#endif
     return 0;
 }

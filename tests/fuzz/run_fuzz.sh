@@ -3,7 +3,7 @@
 #
 #   bash tests/fuzz/run_fuzz.sh [SECONDS]     # SECONDS per target, default 600 (make fuzz)
 #
-# 1. builds tests/fuzz/fuzz_axis.c and tests/fuzz/fuzz_flight.c against generated/*.c with
+# 1. builds tests/fuzz/fuzz_axis.c and tests/fuzz/fuzz_flight.c against generated/src/*.c with
 #    clang -fsanitize=fuzzer,address,undefined (every sanitizer report aborts);
 # 2. replays every file in tests/fuzz/regressions/ (axis-* through fuzz_axis, flight-*
 #    through fuzz_flight, anything else through both): each must run clean;
@@ -13,7 +13,7 @@
 #    crashing input is written to $FUZZ_OUT/artifacts/<target>/;
 # 4. prints per target: executions, edge coverage and features (libFuzzer's cov/ft over the
 #    final corpus), corpus size, crash count and the distinct crash signatures; with
-#    FUZZ_COVERAGE=1 (default) also llvm-cov line/region coverage of generated/*.c.
+#    FUZZ_COVERAGE=1 (default) also llvm-cov line/region coverage of generated/src/*.c.
 #
 # Exit status: 0 when every regression replays clean and no crash was found, 1 otherwise,
 # 2 when the toolchain lacks libFuzzer.
@@ -36,7 +36,7 @@ COVERAGE=${FUZZ_COVERAGE:-1}
 EXTRA=${FUZZ_CFLAGS:-}
 SAN="-fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 SRC="$OUT/src"   # snapshot of generated/ (it may be regenerated while a long run goes on)
-CFLAGS="-g -O1 -std=c99 -Wall -Wextra -I$SRC/generated"
+CFLAGS="-g -O1 -std=c99 -Wall -Wextra -I$SRC/generated/include -I$SRC/generated/src"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
@@ -60,13 +60,13 @@ fi
 # ---------------------------------------------------------------- build
 rm -rf "$SRC"
 mkdir -p "$SRC/generated"
-cp generated/*.c generated/*.h "$SRC/generated/" || { echo "run_fuzz.sh: cannot copy generated/" >&2; exit 1; }
+cp -r generated/include generated/src "$SRC/generated/" || { echo "run_fuzz.sh: cannot copy generated/" >&2; exit 1; }
 cp tests/fuzz/fuzz_*.c "$SRC/"
 echo "== sources: generated/ snapshot in $SRC ($(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo no-git)$(git -C "$ROOT" status --porcelain generated 2>/dev/null | grep -q . && echo ', generated/ modified'))"
 for t in $TARGETS; do
     echo "== build fuzz_$t"
     # shellcheck disable=SC2086
-    if ! "$CC" $CFLAGS $SAN $EXTRA "$SRC"/generated/*.c "$SRC/fuzz_$t.c" -lm -o "$OUT/bin/fuzz_$t"; then
+    if ! "$CC" $CFLAGS $SAN $EXTRA "$SRC"/generated/src/*.c "$SRC/fuzz_$t.c" -lm -o "$OUT/bin/fuzz_$t"; then
         echo "run_fuzz.sh: build of fuzz_$t failed" >&2
         exit 1
     fi
@@ -153,7 +153,7 @@ if [ "$COVERAGE" = 1 ] && [ "$SECONDS_PER_TARGET" -gt 0 ]; then
             bin="$OUT/bin/cov_$t"
             # shellcheck disable=SC2086
             "$CC" $CFLAGS $EXTRA -fsanitize=fuzzer -fprofile-instr-generate -fcoverage-mapping \
-                "$SRC"/generated/*.c "$SRC/fuzz_$t.c" -lm -o "$bin" || continue
+                "$SRC"/generated/src/*.c "$SRC/fuzz_$t.c" -lm -o "$bin" || continue
             LLVM_PROFILE_FILE="$OUT/cov_$t.profraw" "$bin" -runs=0 -max_len="$(max_len "$t")" \
                 "$OUT/corpus/$t" >/dev/null 2>&1
             profiles+=("$OUT/cov_$t.profraw")
@@ -162,7 +162,7 @@ if [ "$COVERAGE" = 1 ] && [ "$SECONDS_PER_TARGET" -gt 0 ]; then
         if [ "${#profiles[@]}" -gt 0 ]; then
             "$PROFDATA" merge -sparse "${profiles[@]}" -o "$OUT/cov.profdata"
             echo "== source coverage of generated/ by the final corpora (llvm-cov report)"
-            "$LCOV" report "${objs[@]:1}" -instr-profile="$OUT/cov.profdata" "$SRC"/generated/*.c \
+            "$LCOV" report "${objs[@]:1}" -instr-profile="$OUT/cov.profdata" "$SRC"/generated/src/*.c \
                 | sed 's/^/   /'
         fi
     else
