@@ -15,7 +15,7 @@ import numpy as np
 
 from quadmpc.controller import Controller
 from quadmpc.paths import Path
-from quadmpc.status import GuidanceMode
+from quadmpc.status import GuidanceMode, Health
 from quadmpc.vehicle import Vehicle
 
 from .quadrotor import Quadrotor, QuadrotorParams, SensorNoise, Wind
@@ -88,8 +88,8 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
             thrust_viol += 1
         if np.hypot(cmd.body_rates[0], cmd.body_rates[1]) > limits.omega_max * (1 + 1e-6):
             rate_viol += 1
-        thrust_clamps += cmd.thrust_clamped
-        rate_clamps += cmd.rates_clamped
+        thrust_clamps += bool(cmd.health & Health.THRUST_SATURATED)
+        rate_clamps += bool(cmd.health & Health.RATES_SATURATED)
         rows.append([k * dt, *plant.p, *plant.v, *plant.acceleration(), *cmd.jerk, cmd.thrust,
                      *cmd.body_rates, *cmd.target, cmd.cross_track, solve_us])
         statuses.append(cmd.status.name)

@@ -136,6 +136,12 @@ def _cvxopt_call(qp, *args):
         return {"status": f"exception: {exc}", "x": None}
 
 
+def _result_arrays(m: int, n: int):
+    """Per-problem outputs of a reference run: jerk (NaN until solved), ok, solve times,
+    statuses, times including the data preparation."""
+    return np.full((m, n), np.nan), np.zeros(m, bool), np.zeros(m), [], np.zeros(m)
+
+
 def cvxopt_jerk(cond: Condensed, probs: ProblemSet, w_jerk: float = 0.0):
     """The report's QP: variables = jerk, cost sum (target - p_i)^2 (condensed, cond ~1.6e9);
     with w_jerk > 0, plus w_jerk sum j_i^2 (the smooth instances' cost)."""
@@ -146,11 +152,7 @@ def cvxopt_jerk(cond: Condensed, probs: ProblemSet, w_jerk: float = 0.0):
     Gfull = np.vstack([cond.Sp, -cond.Sp, cond.Sv, -cond.Sv, cond.Sa, -cond.Sa, np.eye(n), -np.eye(n)])
     Gs = {True: matrix(Gfull), False: matrix(Gfull[2 * n:])}
     m = len(probs)
-    jerk = np.full((m, n), np.nan)
-    ok = np.zeros(m, bool)
-    times = np.zeros(m)
-    statuses = []
-    prep = np.zeros(m)
+    jerk, ok, times, statuses, prep = _result_arrays(m, n)
     for i in range(m):
         tp = time.perf_counter_ns()
         x0, tg, lim = probs.state[i], probs.target[i], probs.limits[i]
@@ -213,11 +215,7 @@ def cvxopt_statespace(cond: Condensed, probs: ProblemSet):
     P, q, A = matrix(np.diag(Pdiag)), matrix(np.zeros(4 * n)), matrix(Aeq)
     cache: dict = {}
     m = len(probs)
-    jerk = np.full((m, n), np.nan)
-    ok = np.zeros(m, bool)
-    times = np.zeros(m)
-    statuses = []
-    prep = np.zeros(m)
+    jerk, ok, times, statuses, prep = _result_arrays(m, n)
     for i in range(m):
         tp = time.perf_counter_ns()
         beq, lb, ub = _ss_bounds(cond, probs.state[i], probs.target[i], probs.limits[i])
@@ -270,12 +268,8 @@ def osqp_statespace(cond: Condensed, probs: ProblemSet, tight: bool):
     solver = osqp.OSQP()
     solver.setup(P, q, A, lo, hi, **osqp_settings(tight))
     m = len(probs)
-    jerk = np.full((m, n), np.nan)
-    ok = np.zeros(m, bool)
-    times = np.zeros(m)
-    statuses, iters, polish = [], np.zeros(m, int), []
-    internal = np.zeros(m)
-    prep = np.zeros(m)
+    jerk, ok, times, statuses, prep = _result_arrays(m, n)
+    iters, polish, internal = np.zeros(m, int), [], np.zeros(m)
     for i in range(m):
         tp = time.perf_counter_ns()
         lo, hi = osqp_bounds(cond, probs.state[i], probs.target[i], probs.limits[i])
@@ -318,11 +312,8 @@ def daqp_solve(cond: Condensed, probs: ProblemSet, form: str):
         Arows = np.ascontiguousarray(G / scale[:, None])
     sense = np.zeros(n + 3 * n, dtype=np.intc)
     m = len(probs)
-    jerk = np.full((m, n), np.nan)
-    ok = np.zeros(m, bool)
-    times = np.zeros(m)
-    statuses = []
-    prep, internal, d_iters = np.zeros(m), np.zeros(m), np.zeros(m, int)
+    jerk, ok, times, statuses, prep = _result_arrays(m, n)
+    internal, d_iters = np.zeros(m), np.zeros(m, int)
     for i in range(m):
         tp = time.perf_counter_ns()
         x0, tg, lim = probs.state[i], probs.target[i], probs.limits[i]

@@ -55,14 +55,6 @@ class LoopCommand(NamedTuple):
     health: Health
     axes: None = None                  # the plans do not cross the pipe
 
-    @property
-    def thrust_clamped(self) -> bool:
-        return bool(self.health & Health.THRUST_SATURATED)
-
-    @property
-    def rates_clamped(self) -> bool:
-        return bool(self.health & Health.RATES_SATURATED)
-
 
 def controller_defaults() -> dict:
     """The Controller's keyword defaults (attitude gain, cruise speed, floor, rate lead), read
