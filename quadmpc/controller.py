@@ -16,8 +16,18 @@ from .paths import Path
 from .status import Error, GuidanceMode, Health, Status, error_name
 from .vehicle import Vehicle
 
-_STATUS = tuple(Status(code) for code in range(len(Status)))   # fast code -> enum lookup
+# fast code -> enum lookups (an enum call costs more than the rest of a field's conversion)
+_STATUS = tuple(Status(code) for code in range(len(Status)))
 _MODES = tuple(GuidanceMode(code) for code in range(len(GuidanceMode)))
+_ERRORS = tuple(Error(code) for code in range(len(Error)))
+_HEALTH: dict[int, Health] = {}
+
+
+def _health(bits: int) -> Health:
+    h = _HEALTH.get(bits)
+    if h is None:
+        h = _HEALTH[bits] = Health(bits)
+    return h
 
 #: which argument a configuration error is about
 _CONFIG_ARGUMENT = {
@@ -49,7 +59,12 @@ class Command(NamedTuple):         # immutable, cheap to build every control ste
     status: Status                # worst of the three axes; INVALID_INPUT: see error
     error: Error                  # OK, or why the step refused its input (safe command)
     health: Health                # saturations and relaxed axes of this step
-    limits: tuple[AxisLimits, AxisLimits, AxisLimits]   # the boxes the axes solved with
+    limits: np.ndarray            # (3, 6) boxes the axes solved with: rows x, y, z of
+                                  # (p_min, p_max, v_max, a_min, a_max, j_max)
+
+    def axis_limits(self, k: int) -> AxisLimits:
+        """The box axis k (0 x, 1 y, 2 z) solved with, as AxisLimits."""
+        return AxisLimits(*self.limits[k])
 
     @property
     def thrust_clamped(self) -> bool:
@@ -254,14 +269,13 @@ class Controller:
                                   plans["position"][k], plans["velocity"][k],
                                   plans["acceleration"][k], int(ax["iterations"][k]))
                      for k in range(3))
-        lims = raw["limits"].tolist()
-        limits = tuple(AxisLimits._trusted(*row) for row in lims)
+        limits = raw["limits"].view((self._dtype, 6)).astype(float)
         vtp = raw["vtp"]
         return Command(float(raw["thrust"]), raw["body_rates"].astype(float),
                        raw["jerk"].astype(float), raw["acc_cmd"].astype(float),
                        vtp["vtp"].astype(float), float(vtp["cross_track"]),
                        float(vtp["progress"]), _MODES[int(vtp["mode"])], axes, status,
-                       Error(int(raw["error"])), Health(int(raw["health"])), limits)
+                       _ERRORS[int(raw["error"])], _health(int(raw["health"])), limits)
 
 
 __all__ = ["Command", "Controller", "lookahead_range"]

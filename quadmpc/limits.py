@@ -45,14 +45,5 @@ class AxisLimits:
         if self.a_min > self.a_max:
             raise ValueError(f"AxisLimits.a_min ({self.a_min}) > a_max ({self.a_max})")
 
-    @classmethod
-    def _trusted(cls, p_min, p_max, v_max, a_min, a_max, j_max) -> "AxisLimits":
-        """Limits the C flight step already validated (no checks: built every step)."""
-        obj = object.__new__(cls)
-        for name, value in zip(("p_min", "p_max", "v_max", "a_min", "a_max", "j_max"),
-                               (p_min, p_max, v_max, a_min, a_max, j_max)):
-            object.__setattr__(obj, name, float(value))
-        return obj
-
     def as_tuple(self) -> tuple[float, float, float, float, float, float]:
         return (self.p_min, self.p_max, self.v_max, self.a_min, self.a_max, self.j_max)
