@@ -167,6 +167,7 @@ def instance_umbrella(inst) -> str:
 
 #include "{d}_status.h"
 #include "{d}_version.h"
+#include "{d}_{inst.precision}_vehicle.h"
 #include "{n}_axis.h"
 #include "{n}_flight.h"
 

@@ -27,7 +27,7 @@ import casadi as ca
 from . import ctext
 from .csrc import csrc_root
 from .model import N_PARAM, PARAM_NAMES, AxisModel
-from .spec import PRECISIONS, DropSpec, Instance
+from .spec import PRECISIONS, DropSpec, Instance, stack_estimate
 from .version import __version__
 
 # CasADi's generic signature leaves work arguments unused, and its helper functions have no
@@ -104,6 +104,21 @@ def _sources(level: str) -> list[str]:
             if kind == level and path.suffix in (".c", ".h"):
                 out.append(f"{sub}/{stem}")
     return out
+
+
+#: Conditioning of the d -> jerk map (cond R) above which a precision's rounding errors no
+#: longer leave a usable plan: float32 resolves ~7 digits; the packaged float32 instances
+#: have cond R of 200-600 at N = 3..40 (docs/codegen.md).
+MAX_CONDITION = {"float": 1e4, "double": 1e10}
+
+
+def check_usable(inst: Instance, meta: dict) -> None:
+    cond = meta["condition_d_map"]
+    if not cond <= MAX_CONDITION[inst.real]:
+        raise ValueError(f"instance {inst.name}: the cost's d -> jerk map has condition "
+                         f"{cond:.3g}, beyond {MAX_CONDITION[inst.real]:g} for {inst.real}: "
+                         "its solutions would be rounding noise; raise the jerk weight or "
+                         "lower the velocity/acceleration weights")
 
 
 def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
@@ -188,9 +203,11 @@ def render(spec: DropSpec) -> tuple[dict[str, str], dict]:
             w.template(rel, precision=inst.precision, inst=inst)
         w.add(f"include/{inst.name}.h", banner("codegen/ctext.py instance_umbrella") +
               ctext.instance_umbrella(inst))
-        meta_instances[inst.name] = dict(model.metadata(), real=inst.real,
-                                         precision=inst.precision, cost=inst.cost,
-                                         prefix=inst.prefix)
+        meta_instances[inst.name] = dict(
+            model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
+            prefix=inst.prefix,
+            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8))
+        check_usable(inst, meta_instances[inst.name])
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +
           ctext.drop_umbrella(spec, instances))
     w.add(f"src/{d}_version.c", banner("codegen/ctext.py version_source") +

@@ -129,7 +129,10 @@ class AxisModel:
         W = np.array(self._W(p0))
         C = np.array(self._C(p0))
         if np.linalg.matrix_rank(W) < n:
-            raise ValueError("weights leave the cost singular in jerk: need w_p > 0 or w_j > 0")
+            raise ValueError(
+                f"the cost {self.weights.as_dict()} is singular in jerk at N = {n}, dt = "
+                f"{self.dt:g} s (cond {np.linalg.cond(W):.2g}): the position terms alone cannot "
+                "resolve every jerk in double precision; add a jerk weight (e.g. --w-jerk 1e-6)")
 
         # ------------------------------------------------------------ reformulation
         Q, R = np.linalg.qr(W)                       # W = Q R, R upper triangular N x N
@@ -203,6 +206,8 @@ class AxisModel:
     def metadata(self) -> dict:
         cond_jerk = float(np.linalg.cond(self.hessian_jerk))
         return {
+            "condition_d_map": float(np.linalg.cond(self.R)),
+            "row_norm_range": [float(self.row_norm.min()), float(self.row_norm.max())],
             "horizon": self.horizon,
             "dt": self.dt,
             "weights": self.weights.as_dict(),

@@ -23,9 +23,19 @@ C_KEYWORDS = frozenset("""auto break case char const continue default do double 
     switch typedef union unsigned void volatile while _Bool _Complex _Imaginary""".split())
 NAME_RE = re.compile(r"[a-z][a-z0-9_]*")
 MAX_NAME = 24
-#: N at which the dense solver's stack (J, R: (N+3)^2 reals each, plus the scan rows) passes
-#: what a small MCU task can give it; docs/codegen.md lists the footprint per N.
+#: Largest horizon: the dense solver's work arrays grow as (N + 3)^2 (stack_estimate).
 MAX_HORIZON = 60
+#: Stack a float32 axis solve may need (bytes): what a flight-controller task can spare.
+MAX_STACK_F32 = 32 * 1024
+
+
+def stack_estimate(horizon: int, real_bytes: int) -> int:
+    """Worst-case stack of one axis solve, bytes: the solver's work arrays (J and R are
+    (N+3)^2 reals, the bounds and scans 6 x 4N reals) and frames. Calibrated on the
+    Cortex-M4F figure of the packaged drop (N = 5: 1,936 B measured, docs/firmware.md)."""
+    nv, m = horizon + 3, 4 * horizon
+    reals = 2 * nv * nv + 6 * nv + 6 * m + 12
+    return int(1.4 * (real_bytes * reals + 4 * (nv + 8) + 2 * m + 64))
 #: Active-set change cap per solve. The dense worst-case search of docs/worst-case.md found
 #: at most 76 changes at N = 5; the cap leaves ~30 % above the worst seen.
 MAX_ITER = 100
@@ -117,9 +127,13 @@ class DropSpec:
         check_name(self.name)
         if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) \
                 or not 1 <= self.horizon <= MAX_HORIZON:
-            raise ValueError(f"horizon must be an integer in 1..{MAX_HORIZON} (larger N "
-                             f"overflows a small MCU stack, docs/codegen.md), got "
+            raise ValueError(f"horizon must be an integer in 1..{MAX_HORIZON}, got "
                              f"{self.horizon!r}")
+        if stack_estimate(self.horizon, 4) > MAX_STACK_F32:
+            raise ValueError(f"horizon {self.horizon} needs about "
+                             f"{stack_estimate(self.horizon, 4)} B of stack per float32 axis "
+                             f"solve, more than the {MAX_STACK_F32} B a flight-controller task "
+                             "can spare (docs/codegen.md); use a shorter horizon")
         if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
             raise ValueError(f"dt must be a finite number of seconds > 0, got {self.dt!r}")
         if not (1e-4 <= self.dt <= 10.0):

@@ -10,6 +10,8 @@
 #                                       # (QEMU execution trace); icount-axis / icount-flight
 #   make -C firmware loop       # host firmware loop (C only) flying the simulated
 #                                       # quadrotor over pipes, compared with the Python loop
+#   make -C firmware figures    # all of the above measured, one markdown file:
+#                                       # $(BUILD)/figures.md (quoted by docs/firmware.md)
 #
 # Everything is written under $(BUILD). Tools: arm-none-eabi-gcc + newlib (libnewlib-arm-none-eabi),
 # qemu-system-arm, gcc, cmake (firmware-cmake only), $(PYTHON) with quadmpc importable.
@@ -50,7 +52,7 @@ ifeq ($(TARGET),)
 # Orchestration (no TARGET given)
 # ------------------------------------------------------------------------------------------
 .PHONY: firmware firmware-lib firmware-reports firmware-cmake firmware-f64 cmake-demo sil sil-run \
-        sil-axis sil-flight icount icount-axis icount-flight host loop loop-build clean
+        sil-axis sil-flight icount icount-axis icount-flight host loop loop-build figures clean
 
 firmware: firmware-reports firmware-cmake
 
@@ -156,6 +158,24 @@ icount-flight: sil-flight
 	    --objdump $(CROSS)objdump --cwd $(SIL_DIR) --inputs flight_inputs.txt \
 	    --entry qmpc_smooth_f32_flight_step --timeout 1200 \
 	    --report $(SIL_DIR)/flight_report_qemu.txt --json $(SIL_DIR)/icount_flight.json
+
+# Every measured figure docs/firmware.md and the README quote, in $(BUILD)/figures.md (and
+# figures.json): fwtool figures over what firmware, sil, icount and firmware-f64 leave in
+# $(BUILD), plus two flag variants of the replay run on the same SIL inputs (the library with
+# -ffp-contract=fast, as GNU C modes default to; and with -fno-math-errno) and fwtool's own
+# probes (struct sizes, the guidance's linked cost, newlib vs glibc sinf/cosf/atan2f).
+figures: firmware sil icount firmware-f64
+	$(MAKE) -f $(HERE)/Makefile TARGET=arm ARM_DIR=$(BUILD)/arm-fp-contract \
+	    QMPC_CFLAGS="-O2 -ffp-contract=fast" lib elf
+	$(MAKE) -f $(HERE)/Makefile TARGET=arm ARM_DIR=$(BUILD)/arm-no-math-errno \
+	    QMPC_CFLAGS="-O2 -ffp-contract=off -fno-math-errno" lib elf footprint
+	cd $(SIL_DIR) && \
+	    $(call QEMU_REPLAY,inputs.txt,outputs_qemu_fp_contract.txt,report_qemu_fp_contract.txt,$(BUILD)/arm-fp-contract/replay.elf) && \
+	    $(call QEMU_REPLAY,flight_inputs.txt,flight_outputs_qemu_fp_contract.txt,flight_report_qemu_fp_contract.txt,$(BUILD)/arm-fp-contract/replay.elf) && \
+	    $(call QEMU_REPLAY,inputs.txt,outputs_qemu_no_math_errno.txt,report_qemu_no_math_errno.txt,$(BUILD)/arm-no-math-errno/replay.elf) && \
+	    $(call QEMU_REPLAY,flight_inputs.txt,flight_outputs_qemu_no_math_errno.txt,flight_report_qemu_no_math_errno.txt,$(BUILD)/arm-no-math-errno/replay.elf)
+	$(FWTOOL) figures --build $(BUILD) --out $(BUILD)/figures.md --generated $(GENERATED) \
+	    --firmware-dir $(HERE) --cross $(CROSS) --host-cc $(HOST_CC) --qemu $(QEMU) --probe
 
 # Host firmware loop: host/firmware_loop.c (C only: the flight step at 1/dt) flying
 # firmware_sim.quadrotor over pipes through firmware_sim.closed_loop.fly (host_loop.py),

@@ -26,6 +26,7 @@ set(QMPC_SOURCES_f64
     src/qmpc_f64_path_line.c
     src/qmpc_f64_path_polyline.c
     src/qmpc_f64_path_sine.c
+    src/qmpc_f64_vehicle.c
     src/qmpc_report_f64_axis.c
     src/qmpc_report_f64_flight.c
     src/qmpc_report_f64_maps.c
@@ -41,6 +42,7 @@ set(QMPC_SOURCES_f32
     src/qmpc_f32_path_line.c
     src/qmpc_f32_path_polyline.c
     src/qmpc_f32_path_sine.c
+    src/qmpc_f32_vehicle.c
     src/qmpc_report_f32_axis.c
     src/qmpc_report_f32_flight.c
     src/qmpc_report_f32_maps.c

@@ -25,6 +25,7 @@ QMPC_SOURCES_f64 := $(QMPC_DIR)/src/qmpc_f64_axis_limits.c \
     $(QMPC_DIR)/src/qmpc_f64_path_line.c \
     $(QMPC_DIR)/src/qmpc_f64_path_polyline.c \
     $(QMPC_DIR)/src/qmpc_f64_path_sine.c \
+    $(QMPC_DIR)/src/qmpc_f64_vehicle.c \
     $(QMPC_DIR)/src/qmpc_report_f64_axis.c \
     $(QMPC_DIR)/src/qmpc_report_f64_flight.c \
     $(QMPC_DIR)/src/qmpc_report_f64_maps.c \
@@ -39,6 +40,7 @@ QMPC_SOURCES_f32 := $(QMPC_DIR)/src/qmpc_f32_axis_limits.c \
     $(QMPC_DIR)/src/qmpc_f32_path_line.c \
     $(QMPC_DIR)/src/qmpc_f32_path_polyline.c \
     $(QMPC_DIR)/src/qmpc_f32_path_sine.c \
+    $(QMPC_DIR)/src/qmpc_f32_vehicle.c \
     $(QMPC_DIR)/src/qmpc_report_f32_axis.c \
     $(QMPC_DIR)/src/qmpc_report_f32_flight.c \
     $(QMPC_DIR)/src/qmpc_report_f32_maps.c \

@@ -14,6 +14,16 @@ from .vehicle import Vehicle
 #: the version of the generator that wrote the packaged drop (its binding says so)
 __version__ = _ffi.string(_lib.qmpc_version_string).decode()
 
+
+
+def __getattr__(name: str):
+    """quadmpc.codegen is imported on first use (it needs the code generator, not the runtime)."""
+    if name == "codegen":
+        import importlib
+        return importlib.import_module(".codegen", __name__)
+    raise AttributeError(f"module 'quadmpc' has no attribute {name!r}")
+
+
 __all__ = ["AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller",
            "Error", "GuidanceMode", "Health", "Instance", "Status", "Vehicle", "__version__",
            "error_name", "load", "packaged", "status_name"]

@@ -18,7 +18,7 @@ from cffi import FFI
 #: -ffp-contract=off: no FMA fusion, so the binding is bit-identical to the firmware build
 COMPILE_ARGS = ["-std=c99", "-O2", "-fno-fast-math", "-ffp-contract=off"]
 #: public headers that declare something, in dependency order (umbrellas only include these)
-HEADER_ORDER = ("status", "version", "config", "path", "guidance", "axis_types",
+HEADER_ORDER = ("status", "version", "config", "path", "guidance", "axis_types", "vehicle",
                 "flight_types", "axis", "flight")
 _INT_DEFINE = re.compile(r"^\s*#define\s+(\w+)\s+(-?(?:0[xX][0-9a-fA-F]+|\d+))[uUlL]*\s*(?:/\*.*)?$")
 

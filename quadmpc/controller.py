@@ -121,7 +121,9 @@ class Controller:
         self._step_target_fn = inst.fn(precision, "flight_step_to_target")
         self._real = f"{t}real"
         self._cfg = ffi.new(f"{t}flight_config_t *")
-        for k, lim in enumerate(vehicle.axis_limits()):
+        # the boxes derived in the instance's real type: a vehicle valid in double but not in
+        # float32 (omega_max 1e300) is refused here, naming the field
+        for k, lim in enumerate(vehicle.axis_limits_for(precision)):
             ax = self._cfg.axis[k]
             ax.p_min, ax.p_max, ax.v_max, ax.a_min, ax.a_max, ax.j_max = lim.as_tuple()
         self._cfg.g = vehicle.g

@@ -30,14 +30,43 @@ from quadmpc.limits import AxisLimits
 
 __all__ = ["Vehicle", "JERK_RATE_GAIN", "SAFETY_MARGIN"]
 
+from ._native import lib as _lib
+from .status import Error
+
 #: sup of |j x t| / |t|^2 * f_min / j_max over the unit jerk cube and all t with
 #: t_z >= f_min; attained at t = f_min * (-(sqrt(1.5) - 1), -(sqrt(1.5) - 1), 1),
-#: j = j_max * (1, 1, 1).  See docs/vehicle-limits.md.  (The cruder bound
-#: |j_perp| <= |j| <= sqrt(3) j_max gives sqrt(3) = 1.732 instead.)
-JERK_RATE_GAIN: float = (math.sqrt(3.0) + math.sqrt(2.0)) / 2.0
+#: j = j_max * (1, 1, 1) = (sqrt(3) + sqrt(2)) / 2.  See docs/vehicle-limits.md.  (The
+#: cruder bound |j_perp| <= |j| <= sqrt(3) j_max gives sqrt(3) = 1.732 instead.)
+#: Read from the C derivation, which is the one implementation.
+JERK_RATE_GAIN: float = float(_lib.qmpc_f64_vehicle_jerk_rate_gain)
 
-#: relative shrink applied to the derived bounds to absorb rounding error.
-SAFETY_MARGIN: float = 1e-9
+#: relative shrink applied to the derived bounds (float64) to absorb rounding error.
+SAFETY_MARGIN: float = float(_lib.qmpc_f64_vehicle_margin)
+
+#: what a refusal of the C derivation means, for the vehicle's fields ({v}) and precision ({p})
+_NO_ROOM = {
+    Error.VEHICLE_NO_DESCENT:
+        "Vehicle.f_min ({v.f_min}) is too close to g ({v.g}): after the safety margin of {p} "
+        "the z box allows no downward acceleration (a_min_z >= 0: cannot descend from hover)",
+    Error.VEHICLE_NO_CLIMB:
+        "Vehicle.f_max ({v.f_max}) is too close to g ({v.g}): after the safety margin of {p} "
+        "no thrust is left over hover, so there is no room for horizontal or climb "
+        "acceleration",
+    Error.VEHICLE_GRAVITY: "Vehicle.g ({v.g}) is not a positive finite number in {p}",
+    Error.VEHICLE_THRUST: "Vehicle.f_min / f_max ({v.f_min}, {v.f_max}) do not satisfy "
+                          "0 < f_min < g < f_max in {p}",
+    Error.VEHICLE_RATE: "Vehicle.omega_max ({v.omega_max}) is not a positive finite number in {p}",
+    Error.VEHICLE_SPEED: "Vehicle.v_max_xy / v_max_z ({v.v_max_xy}, {v.v_max_z}) are not positive "
+                         "finite numbers in {p}",
+    Error.VEHICLE_SHARE: "Vehicle.horizontal_share ({v.horizontal_share}) is not inside (0, 1) "
+                         "in {p}",
+    Error.VEHICLE_POSITION_BOX: "Vehicle position box p_min {v.p_min} / p_max {v.p_max} is "
+                                "empty in {p}",
+    Error.VEHICLE_NO_ROOM:
+        "Vehicle limits leave no room in {p}: a derived bound is empty or not finite "
+        "(f_min {v.f_min}, f_max {v.f_max}, omega_max {v.omega_max}, horizontal_share "
+        "{v.horizontal_share}); move them into {p}'s range",
+}
 
 _INF = math.inf
 
@@ -150,43 +179,36 @@ class Vehicle:
 
     # --------------------------------------------------------------- derivation
     def _derive(self) -> tuple[float, float, float, float]:
-        """Return (a_h, a_min_z, a_max_z, j_max); raise ValueError if no room."""
-        g, s = self.g, self.horizontal_share
-        delta = SAFETY_MARGIN * self.f_max  # absolute thrust margin [m/s^2]
-        f_hi = self.f_max - delta
-        f_lo = self.f_min + delta
-        excess = (f_hi - g) * (f_hi + g)  # F^2 - g^2, thrust^2 left after hover
-        a_min_z = f_lo - g
-        if a_min_z >= 0:
-            raise ValueError(
-                f"Vehicle.f_min ({self.f_min}) is too close to g ({g}): after the "
-                f"{SAFETY_MARGIN:g} safety margin a_min_z = {a_min_z} >= 0, so the z box "
-                "allows no downward acceleration (cannot descend from hover)"
-            )
-        if excess <= 0:
-            raise ValueError(
-                f"Vehicle.f_max ({self.f_max}) is too close to g ({g}): after the "
-                f"{SAFETY_MARGIN:g} safety margin no thrust is left over hover, so there is "
-                "no room for horizontal or climb acceleration (a_h = a_max_z = 0)"
-            )
-        a_h = math.sqrt(s * excess / 2.0)
-        z_excess = (1.0 - s) * excess
-        a_max_z = z_excess / (math.sqrt(g * g + z_excess) + g)  # sqrt(g^2 + x) - g, no cancellation
-        j_max = self.omega_max * self.f_min / JERK_RATE_GAIN * (1.0 - SAFETY_MARGIN)
-        if not (a_h > 0 and a_max_z > 0 and j_max > 0):
-            raise ValueError(
-                f"Vehicle limits leave no room: a_h = {a_h}, a_max_z = {a_max_z}, "
-                f"j_max = {j_max} (all must be > 0); widen f_max - g or move horizontal_share "
-                "away from 0 and 1"
-            )
-        # float self-check of the guarantee at the box corners (cheap, 2 distinct cases)
-        top = math.sqrt(2.0 * a_h * a_h + (a_max_z + g) ** 2)
-        if not (a_min_z + g >= self.f_min and top <= self.f_max):
-            raise ValueError(
-                f"Vehicle limits fail the thrust guarantee in floating point "
-                f"(min {a_min_z + g} vs f_min {self.f_min}, max {top} vs f_max {self.f_max})"
-            )
-        return a_h, a_min_z, a_max_z, j_max
+        """(a_h, a_min_z, a_max_z, j_max) from the C derivation (float64; the same function
+        firmware calls); ValueError if the limits leave no room after the margin."""
+        lim = self._c_limits("float64")
+        return -lim[0].a_min, lim[2].a_min, lim[2].a_max, lim[0].j_max
+
+    def _c_limits(self, precision: str):
+        from ._native import ffi, lib
+
+        tag = {"float64": "f64", "float32": "f32"}[precision]
+        v = ffi.new(f"qmpc_{tag}_vehicle_t *")
+        for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z",
+                     "horizontal_share"):
+            setattr(v, name, getattr(self, name))
+        v.p_min, v.p_max = list(self.p_min), list(self.p_max)
+        out = ffi.new(f"qmpc_{tag}_axis_limits_t[3]")
+        code = getattr(lib, f"qmpc_{tag}_vehicle_limits")(v, out)
+        if code != 0:
+            raise ValueError(_NO_ROOM.get(Error(code), f"Vehicle limits refused in {precision}: "
+                                          f"{Error(code).name}").format(v=self, p=precision))
+        return [out[k] for k in range(3)]
+
+    def axis_limits_for(self, precision: str) -> tuple[AxisLimits, AxisLimits, AxisLimits]:
+        """The boxes derived in the instance's real type (float32 derives with a margin of
+        its own rounding, so the guarantees hold for the values the float32 solver sees);
+        ValueError if this vehicle does not fit that precision (e.g. omega_max 1e300)."""
+        if precision not in ("float64", "float32"):
+            raise ValueError(f"precision must be float64 or float32, got {precision!r}")
+        lim = self._c_limits(precision)
+        return tuple(AxisLimits(l.p_min, l.p_max, l.v_max, l.a_min, l.a_max, l.j_max)
+                     for l in lim)  # noqa: E741
 
     def axis_limits(self) -> tuple[AxisLimits, AxisLimits, AxisLimits]:
         """Box limits (x, y, z).  Any a inside the three acceleration boxes has
@@ -266,3 +288,4 @@ class Vehicle:
             return cls.from_dict(data)
         except ValueError as exc:
             raise ValueError(f"{os.fspath(path)}: {exc}") from exc
+

@@ -7,6 +7,7 @@ import click
 import quadmpc
 
 from .campaign_cmd import campaign
+from .codegen_cmd import codegen
 from .experiments import experiments
 from .sim_cmd import sim
 
@@ -29,6 +30,7 @@ def bench(args):
 main.add_command(sim)
 main.add_command(experiments)
 main.add_command(campaign)
+main.add_command(codegen)
 
 if __name__ == "__main__":
     main()

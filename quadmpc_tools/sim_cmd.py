@@ -30,6 +30,21 @@ def flight_path(kind: str, radius: float, waypoints: Path | None):
     return poly, scenarios.waypoint_start(poly)
 
 
+def load_instance(instance_dir: Path | None, cost: str | None):
+    """The drop of --instance (None: the packaged drop), as click parameter errors."""
+    if instance_dir is None:
+        return None
+    import quadmpc
+
+    if cost is not None:
+        raise click.BadParameter("--cost chooses a cost of the packaged drop; a drop from "
+                                 "--instance has its own", param_hint="--cost")
+    try:
+        return quadmpc.load(instance_dir)
+    except (ValueError, RuntimeError) as exc:
+        raise click.BadParameter(str(exc), param_hint="--instance") from None
+
+
 @click.command()
 @click.option("--path", "kind", type=click.Choice(PATHS), default="circle", show_default=True)
 @click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path))
@@ -48,15 +63,18 @@ def flight_path(kind: str, radius: float, waypoints: Path | None):
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
-@click.option("--cost", type=click.Choice(["smooth", "report"]), default="smooth",
-              show_default=True, help="report: the report's cost exactly; smooth: plus a small "
-              "jerk weight (no acceleration chatter at velocity bounds)")
+@click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
+              help="packaged drop's cost: report (the report's cost exactly) or smooth (plus a "
+              "small jerk weight, no acceleration chatter at velocity bounds)  [default: smooth]")
+@click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
+              path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
+              "(its horizon, weights and control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
               path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True)
 def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
-        noise, seed, precision, cost, vehicle_file, out):
+        noise, seed, precision, cost, instance_dir, vehicle_file, out):
     """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
     from tqdm import tqdm
 
@@ -77,11 +95,13 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--vehicle") from None
     path, start = flight_path(kind, radius, waypoints)
+    instance = load_instance(instance_dir, cost)
     try:
         ctrl = Controller(vehicle, path, L=lookahead, precision=precision, cost=cost,
-                          initial_position=start)
+                          instance=instance, initial_position=start)
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
+    cost = ctrl.cost
     if not (np.isfinite(duration) and duration >= ctrl.dt):
         raise click.BadParameter(f"--duration must be finite and at least one control step "
                                  f"({ctrl.dt:g} s), got {duration}")
@@ -96,8 +116,10 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     steps = int(round(duration / ctrl.dt))
     with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
         flight = fly(ctrl, quad, duration, progress=bar)
-    save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {cost} cost",
-                path=kind, lookahead_m=lookahead, precision=precision, cost=cost, seed=seed)
+    save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {ctrl.instance.name} "
+                f"({cost} cost), dt = {ctrl.dt:g} s", path=kind, lookahead_m=lookahead,
+                precision=precision, cost=cost, instance=ctrl.instance.name,
+                horizon=ctrl.instance.horizon, seed=seed)
     s = flight.summary
     capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
     click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "

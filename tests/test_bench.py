@@ -78,7 +78,7 @@ def test_problem_set_deterministic_and_exact_count():
     rows = np.array([l.as_tuple() for l in a.limit_table])
     assert np.array_equal(a.limits[~flight], rows[a.limit_id[~flight]])
     # step-major x, y, z; the flight vehicle's boxes with a direction-scaled v_max
-    box = np.array([l.as_tuple() for l in flights.flight_vehicle().axis_limits()])
+    box = np.array([l.as_tuple() for l in flights.flight_vehicle().axis_limits_for("float32")])
     ax = a.axis[flight]
     lim = a.limits[flight]
     assert np.array_equal(ax[:6], [0, 1, 2, 0, 1, 2])

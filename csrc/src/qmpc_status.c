@@ -43,6 +43,15 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_CONFIG_THRUST_LIMITS: return "CONFIG_THRUST_LIMITS";
     case QMPC_ERR_CONFIG_RATE_LIMIT: return "CONFIG_RATE_LIMIT";
     case QMPC_ERR_CONFIG_RATE_LEAD: return "CONFIG_RATE_LEAD";
+    case QMPC_ERR_VEHICLE_GRAVITY: return "VEHICLE_GRAVITY";
+    case QMPC_ERR_VEHICLE_THRUST: return "VEHICLE_THRUST";
+    case QMPC_ERR_VEHICLE_RATE: return "VEHICLE_RATE";
+    case QMPC_ERR_VEHICLE_SPEED: return "VEHICLE_SPEED";
+    case QMPC_ERR_VEHICLE_SHARE: return "VEHICLE_SHARE";
+    case QMPC_ERR_VEHICLE_POSITION_BOX: return "VEHICLE_POSITION_BOX";
+    case QMPC_ERR_VEHICLE_NO_DESCENT: return "VEHICLE_NO_DESCENT";
+    case QMPC_ERR_VEHICLE_NO_CLIMB: return "VEHICLE_NO_CLIMB";
+    case QMPC_ERR_VEHICLE_NO_ROOM: return "VEHICLE_NO_ROOM";
     default: return "unknown";
     }
 }

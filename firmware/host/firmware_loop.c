@@ -19,7 +19,9 @@
  *        <wavelength> <closed> <count>            qmpc_f32_path_t (kind: 1 line, 2 circle,
  *                                                  3 sine, 4 polyline)
  *   point <x> <y> <z>                             polyline points, <count> lines after path
- *   limits <axis 0|1|2> <p_min> <p_max> <v_max> <a_min> <a_max> <j_max>
+ *   vehicle <f_min> <f_max> <omega_max> <g> <v_max_xy> <v_max_z> <horizontal_share>
+ *           <p_min[3]> <p_max[3]>            the airframe: the loop derives the three axis
+ *                                             boxes itself (qmpc_f32_vehicle_limits)
  *   config <g> <lookahead> <attitude_gain> <cruise_speed> <speed_floor> <f_min> <f_max>
  *          <omega_max> <rate_lead>
  *   init <x> <y> <z>                              config check, path check, guidance init;
@@ -193,15 +195,27 @@ int main(int argc, char **argv)
             points[k][1] = v[1];
             points[k][2] = v[2];
             points_due -= 1;
-        } else if (strcmp(cmd, "limits") == 0 && n == 7 && v[0] >= 0.0f && v[0] <= 2.0f) {
-            qmpc_f32_axis_limits_t *ax = &cfg.axis[as_int(v[0])];
-            ax->p_min = v[1];
-            ax->p_max = v[2];
-            ax->v_max = v[3];
-            ax->a_min = v[4];
-            ax->a_max = v[5];
-            ax->j_max = v[6];
-            limits_set |= 1 << as_int(v[0]);
+        } else if (strcmp(cmd, "vehicle") == 0 && n == 13) {
+            qmpc_f32_vehicle_t veh;
+            qmpc_error_t code;
+            veh.f_min = v[0];
+            veh.f_max = v[1];
+            veh.omega_max = v[2];
+            veh.g = v[3];
+            veh.v_max_xy = v[4];
+            veh.v_max_z = v[5];
+            veh.horizontal_share = v[6];
+            for (i = 0; i < 3; ++i) {
+                veh.p_min[i] = v[7 + i];
+                veh.p_max[i] = v[10 + i];
+            }
+            code = qmpc_f32_vehicle_limits(&veh, cfg.axis);
+            if (code != QMPC_OK) {
+                fprintf(stderr, "firmware_loop: line %ld: vehicle refused: %s\n", lineno,
+                        qmpc_error_name((int)code));
+                return 1;
+            }
+            limits_set |= 7;
         } else if (strcmp(cmd, "config") == 0 && n == 9) {
             cfg.g = v[0];
             cfg.lookahead = v[1];
@@ -216,7 +230,7 @@ int main(int argc, char **argv)
         } else if (strcmp(cmd, "init") == 0 && n == 3) {
             qmpc_error_t code;
             if (!have_path || limits_set != 15) {
-                fprintf(stderr, "firmware_loop: line %ld: init before path, 3 x limits and "
+                fprintf(stderr, "firmware_loop: line %ld: init before path, vehicle and "
                         "config\n", lineno);
                 return 1;
             }

@@ -5,6 +5,7 @@
 
 #include "qmpc_status.h"
 #include "qmpc_version.h"
+#include "qmpc_f32_vehicle.h"
 #include "qmpc_report_f32_axis.h"
 #include "qmpc_report_f32_flight.h"
 

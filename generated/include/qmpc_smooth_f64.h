@@ -5,6 +5,7 @@
 
 #include "qmpc_status.h"
 #include "qmpc_version.h"
+#include "qmpc_f64_vehicle.h"
 #include "qmpc_smooth_f64_axis.h"
 #include "qmpc_smooth_f64_flight.h"
 

@@ -56,10 +56,22 @@ typedef enum {
     QMPC_ERR_CONFIG_SPEED_FLOOR = 24,   /* speed_floor outside [0, 1] */
     QMPC_ERR_CONFIG_THRUST_LIMITS = 25, /* not 0 < f_min < f_max, both finite */
     QMPC_ERR_CONFIG_RATE_LIMIT = 26,    /* omega_max not finite and > 0 */
-    QMPC_ERR_CONFIG_RATE_LEAD = 27      /* rate_lead outside [0, 1] s */
+    QMPC_ERR_CONFIG_RATE_LEAD = 27,     /* rate_lead outside [0, 1] s */
+    /* vehicle limits (qmpc_<p>_vehicle_limits) */
+    QMPC_ERR_VEHICLE_GRAVITY = 28,      /* g not finite and > 0 */
+    QMPC_ERR_VEHICLE_THRUST = 29,       /* not 0 < f_min < g < f_max, all finite */
+    QMPC_ERR_VEHICLE_RATE = 30,         /* omega_max not finite and > 0 */
+    QMPC_ERR_VEHICLE_SPEED = 31,        /* v_max_xy or v_max_z not finite and > 0 */
+    QMPC_ERR_VEHICLE_SHARE = 32,        /* horizontal_share not in (0, 1) */
+    QMPC_ERR_VEHICLE_POSITION_BOX = 33, /* a position box NaN or empty */
+    QMPC_ERR_VEHICLE_NO_DESCENT = 34,   /* f_min so close to g that, after the safety margin,
+                                           the z box allows no downward acceleration */
+    QMPC_ERR_VEHICLE_NO_CLIMB = 35,     /* f_max so close to g that no thrust is left over hover */
+    QMPC_ERR_VEHICLE_NO_ROOM = 36       /* another derived bound is empty or not finite in this
+                                           precision (e.g. omega_max * f_min overflows) */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 28
+#define QMPC_ERROR_COUNT 37
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {

@@ -233,10 +233,9 @@ def record_flight(spec: FlightSpec, duration: float | None = None,
     if len(steps) != flight.rows.shape[0] or not np.array_equal(vtp, flight.rows[:, col:col + 3]):
         raise RuntimeError("recording the flight-step calls failed: the recorded steps do not "
                            "match the flight log")
-    # the C config in float64: read from a float64 twin of the flight's controller (same
-    # arguments), so the values are exact; cast to float they are what the float32 step saw
-    config = config_values(Controller(vehicle, spec.path, precision="float64",
-                                      instance=instance, **options))
+    # the C config the flight's step saw (its limits derived in its own precision), exact in
+    # float64; the float64 timing runs use the same values
+    config = config_values(ctrl)
     options.update({k: config[k] for k in ("attitude_gain", "cruise_speed", "speed_floor",
                                            "rate_lead")})
     arr = lambda i: np.array([s[i] for s in steps], dtype=float)  # noqa: E731

@@ -71,7 +71,7 @@ def h(x: float) -> str:
 
 
 def setup_lines(path, vehicle, start, L: float) -> list[str]:
-    """Path, limits, config and guidance-init lines, with the values Controller.__init__
+    """Path, vehicle, config and guidance-init lines, with the values Controller.__init__
     writes into the C structs (the C side rounds each to float, as cffi does)."""
     d = controller_defaults()
     cruise = vehicle.v_max_xy if d["cruise_speed"] is None else d["cruise_speed"]
@@ -82,8 +82,11 @@ def setup_lines(path, vehicle, start, L: float) -> list[str]:
                                  h(f["wavelength"]), str(int(f["closed"])),
                                  str(int(f["count"]))])]
     lines += ["point " + " ".join(map(h, p)) for p in f["points"]]
-    for k, lim in enumerate(vehicle.axis_limits()):
-        lines.append(f"limits {k} " + " ".join(map(h, lim.as_tuple())))
+    # the airframe, not its boxes: the firmware derives them (qmpc_f32_vehicle_limits)
+    lines.append("vehicle " + " ".join(map(h, (vehicle.f_min, vehicle.f_max, vehicle.omega_max,
+                                                 vehicle.g, vehicle.v_max_xy, vehicle.v_max_z,
+                                                 vehicle.horizontal_share, *vehicle.p_min,
+                                                 *vehicle.p_max))))
     lines.append("config " + " ".join(map(h, (vehicle.g, L, d["attitude_gain"], cruise,
                                                 d["speed_floor"], vehicle.f_min,
                                                 vehicle.f_max, vehicle.omega_max,

@@ -12,6 +12,8 @@
     fwtool report REPORT                 summary of the replay's per-record report
     fwtool icount --elf ELF ...          instructions per measured call, from a QEMU
                                             single-step execution trace (docs/firmware.md)
+    fwtool figures --build DIR --out MD  every measured figure the docs quote, one markdown
+                                            file (make -C firmware figures)
 
 Only the standard library; the binutils are passed in (--nm, --objdump, --size) so the same
 code serves arm-none-eabi-* and host tools. Every subcommand exits 1 on a failed check and
@@ -21,9 +23,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from .common import CheckFailed
 from .disasm import cmd_stack
+from .figures import cmd_figures
 from .icount import cmd_icount
 from .sil import cmd_compare, cmd_report
 from .size import cmd_size
@@ -104,7 +108,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json")
     p.set_defaults(fn=cmd_icount)
 
+    p = sub.add_parser("figures", help="every measured firmware figure, one markdown file")
+    p.add_argument("--build", default="build/firmware", help="firmware/Makefile's BUILD")
+    p.add_argument("--out", help="markdown file (default BUILD/figures.md)")
+    p.add_argument("--json", help="the figures as JSON (default: --out with .json)")
+    p.add_argument("--generated", help="the drop (default: the checkout's generated/)")
+    p.add_argument("--firmware-dir", help="firmware/ (linker script for the probes)")
+    p.add_argument("--cross", default="arm-none-eabi-", help="binutils/gcc prefix")
+    p.add_argument("--host-cc", default="gcc")
+    p.add_argument("--qemu", default="qemu-system-arm")
+    p.add_argument("--mhz", type=float, default=168.0)
+    p.add_argument("--cpi", type=float, default=1.25)
+    p.add_argument("--probe", action="store_true",
+                   help="also compile and run the probes: struct sizes, guidance footprint, libm")
+    p.add_argument("--libm-samples", type=int, default=20000)
+    p.set_defaults(fn=cmd_figures)
+
     args = ap.parse_args(argv)
+    if args.cmd == "figures" and not args.out:
+        args.out = str(Path(args.build) / "figures.md")
     try:
         return args.fn(args)
     except CheckFailed as exc:

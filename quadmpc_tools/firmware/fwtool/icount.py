@@ -98,6 +98,13 @@ def trace_windows(lines, begin: str, end: str, seq_next: dict[str, str],
     return Trace(windows, cycles, mix, functions)
 
 
+def measured_rows(report: list[dict], limit: int = 0) -> list[dict]:
+    """The report rows of the records whose call the replay measured, in trace-window order.
+    A record the replay refuses before the call (a flight config that fails its check) has
+    no marker window and a painted stack of 0."""
+    return [r for r in (report[:limit] if limit else report) if r["stack"] > 0]
+
+
 def cmd_icount(args) -> int:
     funcs = disassemble(args.objdump, args.elf)
     for marker in (args.begin, args.end, args.entry):
@@ -161,7 +168,7 @@ def cmd_icount(args) -> int:
     calib, calib_c = tr.windows[0], tr.cycles[0]
     counts = [w - calib for w in tr.windows[1:]]
     cycles = [c - calib_c for c in tr.cycles[1:]]
-    report = read_report(args.report)[:len(counts)] if args.report else []
+    report = measured_rows(read_report(args.report), args.limit) if args.report else []
     mhz, cpi = args.mhz, args.cpi
     med, mx = statistics.median(counts), max(counts)
     print(f"instructions per measured call ({len(counts)} calls of {args.entry}, "
@@ -193,11 +200,15 @@ def cmd_icount(args) -> int:
         "entry": args.entry, "calls": len(counts), "calibration": calib,
         "instructions": {"median": med, "max": mx, "min": min(counts),
                          "mean": statistics.mean(counts)},
-        "cycles_model": {"median": cmed, "max": cmx},
+        "cycles_model": {"median": cmed, "max": cmx,
+                         "cpi": sum(cycles) / max(1, sum(counts))},
         "mhz": mhz, "cpi": cpi,
         "time_us_flat_cpi": {"median": med * cpi / mhz, "max": mx * cpi / mhz},
         "time_us_model": {"median": cmed / mhz, "max": cmx / mhz},
         "by_status": {str(s): {"calls": len(ns), "median": statistics.median(ns), "max": max(ns)}
                       for s, ns in by_status.items()},
-        "per_call": counts, "mix": dict(tr.mix), "functions": dict(tr.functions)})
+        "per_call": counts,
+        "per_call_record": ([r["index"] for r in report] if len(report) == len(counts)
+                            else None),
+        "mix": dict(tr.mix), "functions": dict(tr.functions)})
     return 0

@@ -49,25 +49,16 @@ def _as_float(u: int) -> float:
     return struct.unpack("<f", struct.pack("<I", u))[0]
 
 
-def cmd_compare(args) -> int:
-    a = Path(args.a).read_text().splitlines()
-    b = Path(args.b).read_text().splitlines()
-    la, lb = args.label_a or args.a, args.label_b or args.b
-    if a == b:
-        words = len(a[0].split()) - 1 if a else 0
-        print(f"bit-exact: {la} == {lb} ({len(a)} records, {words} words each)")
-        return 0
-    out = sys.stdout if args.informational else sys.stderr
-    print(f"{'DIFFERENT (informational)' if args.informational else 'MISMATCH'}: {la} vs {lb}",
-          file=out)
-    if len(a) != len(b):
-        print(f"  record counts differ: {len(a)} vs {len(b)}", file=out)
-    diffs, worst = 0, 0
+def field_differences(a: list[str], b: list[str]) -> dict:
+    """Records that differ between two replay output files (lists of lines) and, per output
+    field, [records, max ulp, max |difference|] (ulp and difference for float fields only)."""
+    differ: list[int] = []
+    worst = 0
     per_field: dict[str, list] = {}        # name -> [records, max ulp, max |difference|]
     for i, (x, y) in enumerate(zip(a, b)):
         if x == y:
             continue
-        diffs += 1
+        differ.append(i)
         tx, ty = x.split(), y.split()
         fields = OUTPUT_FIELDS.get(tx[0], [])
         for k, (u, v) in enumerate(zip(tx, ty)):
@@ -86,9 +77,29 @@ def cmd_compare(args) -> int:
                 worst = max(worst, ulp)
                 row[1] = max(row[1], ulp)
                 row[2] = max(row[2], abs(_as_float(ua) - _as_float(ub)))
-        if diffs <= args.show:
-            cols = [k for k, (u, v) in enumerate(zip(tx, ty)) if u != v]
-            print(f"  record {i}: words {cols}\n    {la}: {x}\n    {lb}: {y}", file=out)
+    return {"records": min(len(a), len(b)), "differ": differ, "max_ulp": worst,
+            "fields": per_field}
+
+
+def cmd_compare(args) -> int:
+    a = Path(args.a).read_text().splitlines()
+    b = Path(args.b).read_text().splitlines()
+    la, lb = args.label_a or args.a, args.label_b or args.b
+    if a == b:
+        words = len(a[0].split()) - 1 if a else 0
+        print(f"bit-exact: {la} == {lb} ({len(a)} records, {words} words each)")
+        return 0
+    out = sys.stdout if args.informational else sys.stderr
+    print(f"{'DIFFERENT (informational)' if args.informational else 'MISMATCH'}: {la} vs {lb}",
+          file=out)
+    if len(a) != len(b):
+        print(f"  record counts differ: {len(a)} vs {len(b)}", file=out)
+    d = field_differences(a, b)
+    diffs, worst, per_field = len(d["differ"]), d["max_ulp"], d["fields"]
+    for i in d["differ"][:args.show]:
+        tx, ty = a[i].split(), b[i].split()
+        cols = [k for k, (u, v) in enumerate(zip(tx, ty)) if u != v]
+        print(f"  record {i}: words {cols}\n    {la}: {a[i]}\n    {lb}: {b[i]}", file=out)
     print(f"  {diffs} of {min(len(a), len(b))} records differ; largest float difference "
           f"{worst} ulp", file=out)
     if per_field:
@@ -120,11 +131,13 @@ def cmd_report(args) -> int:
     rows = read_report(args.report)
     if not rows:
         raise CheckFailed(f"{args.report} is empty")
-    stacks = [r["stack"] for r in rows]
+    stacks = [r["stack"] for r in rows if r["stack"] > 0]    # 0: refused before the call
+    if not stacks:
+        raise CheckFailed(f"{args.report}: no measured call")
     iters = [r["iterations"] for r in rows]
     status = Counter(r["status"] for r in rows)
-    print(f"{len(rows)} measured calls: status counts {dict(sorted(status.items()))} "
-          "(0 solved, 1 infeasible, 2 max_iter, 3 invalid_input)")
+    print(f"{len(rows)} records, {len(stacks)} measured calls: status counts "
+          f"{dict(sorted(status.items()))} (0 solved, 1 infeasible, 2 max_iter, 3 invalid_input)")
     print(f"  iterations median {statistics.median(iters):g}, max {max(iters)}")
     print(f"  measured stack (painted high-water mark) median {statistics.median(stacks):g} B, "
           f"max {max(stacks)} B")

@@ -18,6 +18,30 @@ def berkeley(size: str, path: str) -> list[tuple[int, int, int, str]]:
     return rows
 
 
+def member_group(member: str) -> str | None:
+    """Precision ("f32") or instance ("smooth_f32") of an archive member, None if shared."""
+    m = re.match(r"^qmpc_((?:[a-z]+_)?f\d+)_", member)
+    return m.group(1) if m else None
+
+
+def linked_cost(size: str, nm: str, footprint: str, baseline: str) -> dict:
+    """What an image gains over its baseline: text/data/bss/flash/ram in bytes, and the
+    `nm -S` lines of the RAM symbols the baseline does not have."""
+    (ft, fd, fb, _), = berkeley(size, footprint)
+    (bt, bd, bb, _), = berkeley(size, baseline)
+    dt, dd, db = ft - bt, fd - bd, fb - bb
+    extra: list[str] = []
+    if dd + db:
+        def ram_symbols(elf: str) -> dict[str, str]:
+            return {line.split()[-1]: line for line in
+                    run([nm, "-S", "--size-sort", elf]).splitlines()
+                    if re.search(r"\s[dDbB]\s", line)}
+        base = ram_symbols(baseline)
+        extra = [line for name, line in ram_symbols(footprint).items() if name not in base]
+    return {"text": dt, "data": dd, "bss": db, "flash": dt + dd, "ram": dd + db,
+            "ram_symbols": extra}
+
+
 def cmd_size(args) -> int:
     rows = berkeley(args.size, args.lib)
     print(f"{args.lib}: per member (text = code + read-only data, data/bss = static RAM)")
@@ -29,9 +53,9 @@ def cmd_size(args) -> int:
     print(f"  flash {total[0] + total[1]} B, static RAM {total[1] + total[2]} B (whole archive)")
     instances: dict[str, list[int]] = {}
     for text, data, bss, name in rows:
-        m = re.match(r"^qmpc_((?:[a-z]+_)?f\d+)_", name)
-        if m:
-            acc = instances.setdefault(m.group(1), [0, 0, 0])
+        group = member_group(name)
+        if group:
+            acc = instances.setdefault(group, [0, 0, 0])
             for i, v in enumerate((text, data, bss)):
                 acc[i] += v
     for tag, (text, data, bss) in sorted(instances.items()):
@@ -52,25 +76,17 @@ def cmd_size(args) -> int:
     if args.footprint and args.baseline:
         linked.insert(0, [args.footprint_entry, args.footprint, args.baseline])
     for entry, footprint, baseline in linked:
-        (ft, fd, fb, _), = berkeley(args.size, footprint)
-        (bt, bd, bb, _), = berkeley(args.size, baseline)
-        dt, dd, db = ft - bt, fd - bd, fb - bb
+        cost = linked_cost(args.size, args.nm, footprint, baseline)
+        dt, dd, db = cost["text"], cost["data"], cost["bss"]
         print(f"linked cost of {entry} (--gc-sections, with the libm/libc it pulls):"
               f" text {dt} B, data {dd} B, bss {db} B -> flash {dt + dd} B, static RAM {dd + db} B")
-        cost = {"text": dt, "data": dd, "bss": db, "flash": dt + dd, "ram": dd + db}
-        result["linked"][entry] = cost
+        result["linked"][entry] = {k: cost[k] for k in ("text", "data", "bss", "flash", "ram")}
         if entry == args.footprint_entry:
-            result["linked_solve"] = cost
-        if dd + db:
-            def ram_symbols(elf: str) -> dict[str, str]:
-                return {line.split()[-1]: line for line in
-                        run([args.nm, "-S", "--size-sort", elf]).splitlines()
-                        if re.search(r"\s[dDbB]\s", line)}
-            base = ram_symbols(baseline)
-            extra = [line for name, line in ram_symbols(footprint).items() if name not in base]
+            result["linked_solve"] = result["linked"][entry]
+        if cost["ram_symbols"]:
             print("  static RAM it adds to the image (libc/libm state, e.g. newlib's reentrancy "
                   "struct reached through sqrtf's errno path; see docs/firmware.md):")
-            for line in extra:
+            for line in cost["ram_symbols"]:
                 print("   ", line)
     emit_json(args.json, result)
     return rc

@@ -1,0 +1,58 @@
+"""Generate a drop for your horizon, step and weights, and bind it: the runtime's face of the
+code generator (which lives in quadmpc_codegen and needs CasADi: ``pip install
+'quadmpc[codegen]'``).
+
+    inst = quadmpc.codegen.generate("build/mympc", name="mympc", horizon=10, dt=0.04,
+                                    weights={"position": 1, "jerk": 1e-4})
+    quadmpc.AxisMPC("float32", instance=inst); quadmpc.Controller(..., instance=inst)
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping
+
+from .instance import Instance, load
+
+INSTALL_HINT = "pip install 'quadmpc[codegen]'"
+
+
+def _codegen():
+    try:
+        import casadi  # noqa: F401
+    except ImportError:
+        raise RuntimeError(f"generating a drop needs CasADi: {INSTALL_HINT}") from None
+    from quadmpc_codegen import emit, spec
+    return emit, spec
+
+
+def spec_of(name: str, horizon: int, dt: float, weights: Mapping[str, float] | None = None,
+            max_iter: int | None = None):
+    """The validated DropSpec (ValueError naming the bad option); needs no CasADi."""
+    from quadmpc_codegen.spec import MAX_ITER, DropSpec, Weights
+
+    w = dict(weights or {})
+    allowed = set(Weights().as_dict())
+    unknown = sorted(set(w) - allowed)
+    if unknown:
+        raise ValueError(f"unknown weight(s) {unknown}; allowed: {sorted(allowed)}")
+    for key, value in w.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"weight {key} must be a number, got {value!r}")
+    return DropSpec(name=name, horizon=horizon, dt=dt,
+                    costs={name: Weights(**{k: float(v) for k, v in w.items()})},
+                    max_iter=MAX_ITER if max_iter is None else max_iter)
+
+
+def generate(out_dir, name: str, horizon: int, dt: float,
+             weights: Mapping[str, float] | None = None, max_iter: int | None = None,
+             bind: bool = True) -> Instance | dict:
+    """Write the drop ``name`` (float32 and float64 of one cost) into ``out_dir``, build its
+    Python binding (cached by content hash) and return its Instance (``bind=False``: only
+    write, return the model metadata)."""
+    spec = spec_of(name, horizon, dt, weights, max_iter)
+    emit, _ = _codegen()
+    meta = emit.generate(Path(out_dir), spec)
+    return load(out_dir) if bind else meta
+
+
+__all__ = ["INSTALL_HINT", "generate", "spec_of"]

@@ -1,0 +1,61 @@
+"""`quadmpc codegen`: write a drop for your horizon, step and weights (float32 and float64 of
+one cost), from an installed package: sources, public headers, qmpc.mk, CMakeLists.txt and
+model.json (docs/codegen.md)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="directory of the drop (created; its include/, src/, cmake/ are replaced)")
+@click.option("--name", required=True,
+              help="C prefix of every symbol, e.g. mympc -> mympc_f32_axis_solve")
+@click.option("--horizon", type=int, required=True, help="prediction steps N (report: 5)")
+@click.option("--dt", type=float, required=True,
+              help="step and control period, s (report: 0.08)")
+@click.option("--w-position", type=float, default=1.0, show_default=True,
+              help="weight of (target - p_i)^2")
+@click.option("--w-velocity", type=float, default=0.0, show_default=True, help="of v_i^2")
+@click.option("--w-acceleration", type=float, default=0.0, show_default=True, help="of a_i^2")
+@click.option("--w-jerk", type=float, default=0.0, show_default=True,
+              help="of j_i^2 (the flight default uses 1e-4; float32 adds at least 1e-9)")
+@click.option("--max-iter", type=int, default=None,
+              help="active-set change cap per solve  [default: from the horizon, "
+                   "docs/worst-case.md]")
+@click.option("--bind/--no-bind", default=False, show_default=True,
+              help="also build and load the drop's Python binding (needs a C compiler)")
+def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_jerk, max_iter,
+            bind):
+    """Generate a solver drop. Use it from Python with quadmpc.load(OUT), from C with
+    include OUT/qmpc.mk or add_subdirectory(OUT)."""
+    from quadmpc import codegen as cg
+
+    weights = {"position": w_position, "velocity": w_velocity, "acceleration": w_acceleration,
+               "jerk": w_jerk}
+    try:
+        spec = cg.spec_of(name, horizon, dt, weights, max_iter)
+    except ValueError as exc:
+        raise click.UsageError(str(exc)) from None
+    try:
+        meta = cg.generate(out, name=name, horizon=horizon, dt=dt, weights=weights,
+                           max_iter=spec.max_iter, bind=False)
+    except RuntimeError as exc:          # no CasADi
+        raise click.ClickException(str(exc)) from None
+    except ValueError as exc:            # e.g. a cost the precision cannot resolve
+        raise click.UsageError(str(exc)) from None
+    click.echo(f"wrote drop {name!r} to {out}/ (N = {horizon}, dt = {dt:g} s, max_iter "
+               f"{spec.max_iter}, content {meta['content_hash'][:12]})")
+    for inst, m in meta["instances"].items():
+        click.echo(f"  {inst}: {m['real']}, weights {m['weights']}, cond(R) "
+                   f"{m['condition_d_map']:.3g}, stack estimate {m['stack_bytes_estimate']} B")
+    click.echo(f"  C: #include \"{name}.h\"; make: include {out}/qmpc.mk; CMake: "
+               f"add_subdirectory({out})")
+    if bind:
+        import quadmpc
+        inst = quadmpc.load(out)
+        click.echo(f"  Python: quadmpc.load({str(out)!r}) -> {inst}")
+    else:
+        click.echo(f"  Python: quadmpc.load({str(out)!r})")
