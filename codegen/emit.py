@@ -25,7 +25,7 @@ from pathlib import Path
 import casadi as ca
 
 from . import ctext
-from .csrc import csrc_root
+from .sources import csrc_root
 from .model import N_PARAM, PARAM_NAMES, AxisModel
 from .spec import PRECISIONS, DropSpec, Instance, stack_estimate
 from .version import __version__

@@ -107,6 +107,16 @@ def _packaged_drop() -> Drop:
         return _LOADED[""]
 
 
+def packaged_drop_dir() -> Path:
+    """The packaged drop's C (what the extension was built from): inside the wheel, or
+    generated/ of a source checkout. Copy it into a firmware tree as it is."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "drop", here.parent / "generated"):
+        if (candidate / "model.json").is_file():
+            return candidate
+    raise FileNotFoundError("the packaged drop's C files are missing from this installation")
+
+
 def packaged(cost: str = "smooth") -> Instance:
     """The packaged drop's instance of ``cost`` ("report" or "smooth")."""
     return _packaged_drop().instance(cost)

@@ -11,11 +11,9 @@ import click
 @click.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
               help="directory of the drop (created; its include/, src/, cmake/ are replaced)")
-@click.option("--name", required=True,
-              help="C prefix of every symbol, e.g. mympc -> mympc_f32_axis_solve")
-@click.option("--horizon", type=int, required=True, help="prediction steps N (report: 5)")
-@click.option("--dt", type=float, required=True,
-              help="step and control period, s (report: 0.08)")
+@click.option("--name", help="C prefix of every symbol, e.g. mympc -> mympc_f32_axis_solve")
+@click.option("--horizon", type=int, help="prediction steps N (report: 5)")
+@click.option("--dt", type=float, help="step and control period, s (report: 0.08)")
 @click.option("--w-position", type=float, default=1.0, show_default=True,
               help="weight of (target - p_i)^2")
 @click.option("--w-velocity", type=float, default=0.0, show_default=True, help="of v_i^2")
@@ -27,11 +25,22 @@ import click
                    "docs/worst-case.md]")
 @click.option("--bind/--no-bind", default=False, show_default=True,
               help="also build and load the drop's Python binding (needs a C compiler)")
+@click.option("--packaged", is_flag=True,
+              help="copy the packaged drop (the report and smooth costs, N = 5, dt = 0.08 s) "
+                   "instead; needs no CasADi")
 def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_jerk, max_iter,
-            bind):
+            bind, packaged):
     """Generate a solver drop. Use it from Python with quadmpc.load(OUT), from C with
     include OUT/qmpc.mk or add_subdirectory(OUT)."""
     from quadmpc import codegen as cg
+
+    if packaged:
+        copy_packaged(out)
+        return
+    missing = [opt for opt, v in (("--name", name), ("--horizon", horizon), ("--dt", dt))
+               if v is None]
+    if missing:
+        raise click.UsageError(f"missing {', '.join(missing)} (or --packaged)")
 
     weights = {"position": w_position, "velocity": w_velocity, "acceleration": w_acceleration,
                "jerk": w_jerk}
@@ -59,3 +68,15 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
         click.echo(f"  Python: quadmpc.load({str(out)!r}) -> {inst}")
     else:
         click.echo(f"  Python: quadmpc.load({str(out)!r})")
+
+
+def copy_packaged(out: Path) -> None:
+    import shutil
+
+    from quadmpc.instance import packaged_drop_dir
+
+    src = packaged_drop_dir()
+    if out.exists() and any(out.iterdir()):
+        raise click.UsageError(f"--out {out} is not empty")
+    shutil.copytree(src, out, dirs_exist_ok=True, ignore=shutil.ignore_patterns("__pycache__"))
+    click.echo(f"copied the packaged drop 'qmpc' to {out}/")
