@@ -37,6 +37,9 @@ def _positive(name: str, value: float) -> None:
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
               help="MPC cost  [default: the Controller's, smooth]")
+@click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
+              path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` (its "
+              "control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
               path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) [default: the report's airframe]")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
@@ -45,7 +48,7 @@ def _positive(name: str, value: float) -> None:
               help="also exit non-zero if any flight diverged")
 @click.option("--quiet", is_flag=True, help="no progress bar")
 def campaign(flights, seed, duration, lookahead, workers, capture_m, only, precision, cost,
-             vehicle_file, out, fail_on_divergence, quiet):
+             instance_dir, vehicle_file, out, fail_on_divergence, quiet):
     """Seeded robustness campaign: random paths (line, circle, sine, open/closed polylines,
     figure-eight/Lissajous), starts up to L off the path, wind gusts, sensor noise and model
     mismatch. Writes flights.csv, campaign.json, campaign.md and plots to --out.
@@ -60,6 +63,7 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
     from firmware_sim import campaign as cp
 
     from .campaign_plots import plots
+    from .sim_cmd import load_instance
 
     _positive("--duration", duration)
     _positive("--lookahead", lookahead)
@@ -68,8 +72,10 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
         vehicle = Vehicle.from_json(vehicle_file).to_dict() if vehicle_file else None
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
+    load_instance(instance_dir, cost)            # a bad drop fails here, not in every worker
     settings = cp.Settings(seed=seed, duration=duration, L=lookahead, precision=precision,
-                           vehicle=vehicle, cost=cost, capture_m=capture_m)
+                           vehicle=vehicle, cost=cost, capture_m=capture_m,
+                           instance=str(instance_dir.resolve()) if instance_dir else None)
     workers = workers or os.cpu_count() or 1
     out.mkdir(parents=True, exist_ok=True)
 
@@ -106,6 +112,7 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
                + (f" --cost {cost}" if cost else "")
                + (f" --capture {capture_m:g}" if capture_m != 1.0 else "")
                + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
+               + (f" --instance {shlex.quote(str(instance_dir))}" if instance_dir else "")
                + f" --out {shlex.quote(str(out))}")
     agg = cp.aggregate(records, settings, wall, workers, command=command)
     files = cp.write_outputs(records, agg, out) + plots(records, out, capture_m)

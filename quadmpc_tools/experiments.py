@@ -27,14 +27,19 @@ SUMMARY_KEYS = ("capture_time_s", "cross_track_rms_m", "cross_track_max_m", "pat
 MOVING_TARGET_CAPTURE_M = 1.0
 
 
-def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None) -> dict:
+def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None,
+        instance=None) -> dict:
+    """Both packaged costs on every report path (compared side by side), and the moving
+    target; with ``instance``, that drop's one cost instead of the two."""
     vehicle = scenarios.report_vehicle()
     results: dict[str, dict] = {}
     flights = {}
+    costs = COSTS if instance is None else (instance.name,)
     for kind in PATH_KINDS:
         path, start = scenarios.report_path(kind)
-        for cost in COSTS:
-            flight = fly_path(path, vehicle, start, duration=duration, cost=cost,
+        for cost in costs:
+            flight = fly_path(path, vehicle, start, duration=duration,
+                              cost=None if instance else cost, instance=instance,
                               noise=scenarios.estimate_noise(seed))
             name = f"{kind}_{cost}"
             results[name] = save_flight(flight, out / name, path, vehicle,
@@ -42,14 +47,17 @@ def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None) -> dict
             flights[name] = flight
             if progress:
                 progress.update(1)
-        compare_costs(flights[f"{kind}_report"], flights[f"{kind}_smooth"], path, vehicle,
-                      out / f"compare_{kind}.png", kind)
+        if instance is None:
+            compare_costs(flights[f"{kind}_report"], flights[f"{kind}_smooth"], path, vehicle,
+                          out / f"compare_{kind}.png", kind)
     flight = fly_path(None, vehicle, (0.0, 0.0, 2.0), duration=min(duration, 30.0),
                       target_fn=scenarios.moving_target, capture_m=MOVING_TARGET_CAPTURE_M,
-                      noise=scenarios.estimate_noise(seed))
+                      instance=instance, noise=scenarios.estimate_noise(seed))
     results["moving_target"] = save_flight(flight, out / "moving_target", None, vehicle,
                                            "moving target (2 m/s circle, climbing)",
-                                           path="moving_target", cost="smooth", seed=seed)
+                                           path="moving_target",
+                                           cost=instance.name if instance else "smooth",
+                                           seed=seed)
     if progress:
         progress.update(1)
     (out / "experiments.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -109,13 +117,20 @@ def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
               default=Path("out/experiments"), show_default=True)
 @click.option("--duration", type=float, default=60.0, show_default=True, help="s per flight")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
-def experiments(out, duration, seed):
+@click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
+              path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
+              "instead of the packaged drop's two costs")
+def experiments(out, duration, seed, instance_dir):
     """The report's experiments: line, sine, circle r=50 with both costs, and a moving target."""
     from tqdm import tqdm
 
     if not (np.isfinite(duration) and duration >= 1.0):
         raise click.BadParameter(f"--duration must be at least 1 s, got {duration}")
-    with tqdm(total=len(PATH_KINDS) * len(COSTS) + 1, desc="experiments", leave=False) as bar:
-        run(out, duration=duration, seed=seed, progress=bar)
+    from .sim_cmd import load_instance
+
+    instance = load_instance(instance_dir, None)
+    runs = len(PATH_KINDS) * (len(COSTS) if instance is None else 1) + 1
+    with tqdm(total=runs, desc="experiments", leave=False) as bar:
+        run(out, duration=duration, seed=seed, progress=bar, instance=instance)
     click.echo((out / "experiments.md").read_text())
     click.echo(f"wrote {out}/ (per-run trajectory.csv, summary.json, flight.png; compare_*.png)")

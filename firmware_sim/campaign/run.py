@@ -24,6 +24,16 @@ class Settings:
     vehicle: dict | None = None   # quadmpc.Vehicle.to_dict(); None = scenarios.report_vehicle()
     cost: str | None = None       # the packaged drop's cost; None = the Controller default
     capture_m: float = CAPTURE_M
+    instance: str | None = None   # directory of a drop (quadmpc codegen); None = packaged
+
+
+def instance_of(settings: Settings):
+    """The drop's Instance (each worker binds it once, from the content-hash cache)."""
+    if settings.instance is None:
+        return None
+    import quadmpc
+
+    return quadmpc.load(settings.instance)
 
 
 def vehicle_of(settings: Settings) -> Vehicle:
@@ -43,8 +53,8 @@ def simulate(spec: FlightSpec, settings: Settings):
     params = plant_params(vehicle, rate_lag_tau=spec.rate_lag_tau_s,
                           thrust_scale=spec.thrust_scale)
     flight = fly_path(path, vehicle, start, L=settings.L, duration=settings.duration,
-                      precision=settings.precision, cost=settings.cost, wind=wind, noise=noise,
-                      params=params)
+                      precision=settings.precision, cost=settings.cost,
+                      instance=instance_of(settings), wind=wind, noise=noise, params=params)
     return flight, path
 
 
