@@ -139,6 +139,26 @@ static const qmpc_p_real QMPC_X_SLACK_COEF[QMPC_X_M] = {{{", ".join(L(v) for v i
 """
 
 
+def flight_defaults_header(defaults, leads: dict[str, float]) -> str:
+    """Defaults of this instance's flight_config_default() (private): the drop's settings and
+    the leads designed for this cost (codegen/loop_model.py)."""
+    rows = [(k, v) for k, v in defaults.__dict__.items()] + list(leads.items())
+    lines = []
+    for key, value in rows:
+        text = str(int(value)) if key == "yaw_mode" else c_literal(value, "double")
+        lines.append(f"#define QMPC_X_DEFAULT_{key.upper()} {text}")
+    body = "\n".join(lines)
+    return f"""/* Defaults of this instance's flight step (docs/flight.md): spec.FlightDefaults at this dt
+ * and the damping / feed-forward leads designed for this cost by loop_model.py (private). */
+#ifndef QMPC_X_FLIGHT_DEFAULTS_H
+#define QMPC_X_FLIGHT_DEFAULTS_H
+
+{body}
+
+#endif
+"""
+
+
 MAP_FUNCTIONS = ("qp_bounds", "jerk_bounds", "jerk_from_d", "predict")
 
 

@@ -7,7 +7,7 @@ Layout of a drop DIR (name d, precisions p, instances i):
               d_p_config.h (type, N, dt), d_p_{path,guidance,axis_types,flight_types}.h,
               i_axis.h, i_flight.h                                        (public)
     src/      every .c, d_p_math.h, d_p_geometry.h, d_p_flight_internal.h,
-              i_axis_data.h, i_maps.h                                     (private)
+              i_axis_data.h, i_maps.h, i_flight_defaults.h                (private)
     qmpc.mk  CMakeLists.txt  model.json
 
 Output is deterministic (byte-for-byte for the same spec and CasADi version), so CI can
@@ -26,8 +26,9 @@ import casadi as ca
 
 from . import ctext
 from .sources import csrc_root
+from .loop_model import designed_leads
 from .model import N_PARAM, PARAM_NAMES, AxisModel
-from .spec import PRECISIONS, DropSpec, Instance, stack_estimate
+from .spec import PRECISIONS, DropSpec, FlightDefaults, Instance, stack_estimate
 from .version import __version__
 
 # CasADi's generic signature leaves work arguments unused, and its helper functions have no
@@ -199,13 +200,18 @@ def render(spec: DropSpec) -> tuple[dict[str, str], dict]:
                      inst.precision, inst))
         w.add(f"src/{inst.prefix}maps.h", banner("codegen/ctext.py maps_header") +
               rename(ctext.maps_header(), d, inst.precision, inst))
+        flight = FlightDefaults().for_dt(spec.dt)
+        leads = designed_leads(model.unconstrained_gain(), spec.dt, flight)
+        w.add(f"src/{inst.prefix}flight_defaults.h",
+              banner("codegen/loop_model.py + codegen/ctext.py flight_defaults_header") +
+              rename(ctext.flight_defaults_header(flight, leads), d, inst.precision, inst))
         for rel in _sources("instance"):
             w.template(rel, precision=inst.precision, inst=inst)
         w.add(f"include/{inst.name}.h", banner("codegen/ctext.py instance_umbrella") +
               ctext.instance_umbrella(inst))
         meta_instances[inst.name] = dict(
             model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
-            prefix=inst.prefix,
+            prefix=inst.prefix, flight_defaults=dict(flight.__dict__, **leads),
             stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8))
         check_usable(inst, meta_instances[inst.name])
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +

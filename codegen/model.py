@@ -199,6 +199,13 @@ class AxisModel:
         A, B = zoh(self.dt)
         return np.array(ca.evalf(A)), np.array(ca.evalf(B)).ravel()
 
+    def unconstrained_gain(self) -> np.ndarray:
+        """(N, 3) K of the unconstrained optimum j = K (p0 - target, v0, a0), in double:
+        u* = -R^-1 Q^T c(param), c affine in the parameters (the flight loop's linear model)."""
+        dc = np.array(ca.evalf(ca.jacobian(self._c(self.param), self.param)))
+        cols = [PARAM_NAMES.index(name) for name in ("p0", "v0", "a0")]
+        return -self.R_inv @ (self.Q.T @ dc[:, cols])
+
     def cost_of(self, jerk: np.ndarray, param: np.ndarray) -> float:
         f = ca.Function("cost", [self.u, self.param], [self.cost])
         return float(f(jerk, param))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import keyword
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 #: real type of each precision tag, in the order instances are written
 PRECISIONS = {"f64": "double", "f32": "float"}
@@ -39,11 +39,40 @@ def stack_estimate(horizon: int, real_bytes: int) -> int:
 #: Active-set change cap per solve. The dense worst-case search of docs/worst-case.md found
 #: at most 76 changes at N = 5; the cap leaves ~30 % above the worst seen.
 MAX_ITER = 100
-#: float32 cannot resolve the report's pure position cost (cond 1.6e9 in jerk): its instances
-#: get at least this jerk weight (README, "float32 gets the smallest jerk weight that passes").
-F32_JERK_REGULARIZATION = 1e-9
+#: The smallest jerk weight any instance solves with (both precisions). float32 cannot resolve
+#: the report's pure position cost (cond 1.6e9 in jerk; README "the smallest jerk weight that
+#: passes"), and with w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose
+#: sampling zero -(2 + sqrt 3) becomes a closed-loop pole: the loop is unstable in any
+#: precision (docs/flight.md, "Linearised loop"). 1e-9 costs <= 2.6e-5 of optimality.
+JERK_FLOOR = 1e-9
 #: jerk weight of the packaged "smooth" cost, the flight default (README, "Two costs")
 SMOOTH_JERK_WEIGHT = 1e-4
+
+
+@dataclass(frozen=True)
+class FlightDefaults:
+    """The flight step's settings that ``{instance}_flight_config_default()`` fills in (C
+    field names; docs/flight.md gives each one's reason and measurement). The damping and
+    feed-forward leads are not here: they are designed per cost on the linear loop these
+    settings make (loop_model.design_leads)."""
+
+    lookahead: float = 5.0          # m, NLGL sphere radius
+    attitude_gain: float = 4.0      # 1/s
+    cruise_share: float = 0.9       # cruise_speed / v_max_xy: the speed box stays slack
+    speed_floor: float = 0.1
+    speed_margin: float = 0.2
+    rate_lead: float = 0.0          # s; the loop flies a 100 ms rate lag without it
+    pos_blend: float = 1.0          # plan from the measured position,
+    vel_blend: float = 0.5          # the mean of measured and predicted velocity,
+    acc_blend: float = 0.0          # and its own acceleration (no accelerometer noise)
+    disturbance_gain: float = 10.0  # 1/s, capped at 1/dt
+    yaw_mode: int = 0               # YAW_HOLD
+    yaw_gain: float = 2.5           # 1/s
+    yaw_min_distance: float = 1.0   # m
+
+    def for_dt(self, dt: float) -> "FlightDefaults":
+        """The settings at control period dt (the estimator gain is at most 1/dt)."""
+        return replace(self, disturbance_gain=min(self.disturbance_gain, 1.0 / dt))
 
 
 @dataclass(frozen=True)
@@ -68,10 +97,10 @@ class Weights:
         return {"position": self.position, "velocity": self.velocity,
                 "acceleration": self.acceleration, "jerk": self.jerk}
 
-    def for_precision(self, tag: str, f32_jerk: float) -> "Weights":
-        """The weights an instance of this precision really solves with."""
-        if tag == "f32" and self.jerk < f32_jerk:
-            return Weights(self.position, self.velocity, self.acceleration, f32_jerk)
+    def floored(self, jerk_floor: float) -> "Weights":
+        """The weights an instance really solves with (jerk weight at least the floor)."""
+        if self.jerk < jerk_floor:
+            return Weights(self.position, self.velocity, self.acceleration, jerk_floor)
         return self
 
 
@@ -92,7 +121,7 @@ class Instance:
     drop: str
     cost: str | None          # None: the drop's single cost (no label in the prefix)
     precision: str            # "f32" / "f64"
-    weights: Weights          # as solved (float32 regularisation applied)
+    weights: Weights          # as solved (jerk floor applied)
 
     @property
     def real(self) -> str:
@@ -121,7 +150,7 @@ class DropSpec:
     dt: float = 0.08
     costs: dict = field(default_factory=lambda: {"report": Weights()})
     max_iter: int = MAX_ITER
-    f32_jerk_regularization: float = F32_JERK_REGULARIZATION
+    jerk_floor: float = JERK_FLOOR
 
     def __post_init__(self) -> None:
         check_name(self.name)
@@ -148,9 +177,9 @@ class DropSpec:
                 check_name(label)
             if not isinstance(w, Weights):
                 raise ValueError(f"cost {label!r}: weights must be a Weights, got {w!r}")
-        if not (math.isfinite(self.f32_jerk_regularization)
-                and self.f32_jerk_regularization >= 0):
-            raise ValueError("f32_jerk_regularization must be finite and >= 0")
+        if not (isinstance(self.jerk_floor, (int, float)) and math.isfinite(self.jerk_floor)
+                and self.jerk_floor >= 0):
+            raise ValueError(f"jerk_floor must be a finite number >= 0, got {self.jerk_floor!r}")
 
     @property
     def single_cost(self) -> bool:
@@ -161,13 +190,13 @@ class DropSpec:
         for label, w in self.costs.items():
             for tag in PRECISIONS:
                 out.append(Instance(self.name, None if self.single_cost else label, tag,
-                                    w.for_precision(tag, self.f32_jerk_regularization)))
+                                    w.floored(self.jerk_floor)))
         return out
 
     def options(self) -> dict:
         return {"name": self.name, "horizon": self.horizon, "dt": self.dt,
                 "max_iter": self.max_iter,
-                "f32_jerk_regularization": self.f32_jerk_regularization,
+                "jerk_floor": self.jerk_floor,
                 "costs": {k: w.as_dict() for k, w in self.costs.items()}}
 
 

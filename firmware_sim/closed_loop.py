@@ -2,8 +2,9 @@
 period, with a log per control step and a summary.
 
 ``fly(controller, plant, duration)`` takes any object with ``dt``, ``path`` and
-``step(p, v, a, R, target=None)`` returning a command (``quadmpc.Controller``, or the
-host firmware loop's adapter); ``on_step`` sees every step, so recording needs no patching.
+``step(p, v, a, R, target=None, target_velocity=None, target_acceleration=None)`` returning
+a command (``quadmpc.Controller``, or the host firmware loop's adapter); ``on_step`` sees
+every step, so recording needs no patching.
 ``fly_path`` builds the usual Controller and plant first.
 """
 from __future__ import annotations
@@ -22,7 +23,7 @@ from .quadrotor import Quadrotor, QuadrotorParams, SensorNoise, Wind
 from .scenarios import plant_params
 
 COLUMNS = ("t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,thrust,wx,wy,wz,vtp_x,vtp_y,vtp_z,"
-           "cross_track,solve_us").split(",")
+           "cross_track,yaw,yaw_ref,dx,dy,dz,health,solve_us").split(",")
 CAPTURE_M = 0.5          # cross-track below this counts as captured (m)
 HOVER_POS_M, HOVER_SPEED = 0.3, 0.2
 STATUSES = ("SOLVED", "INFEASIBLE", "MAX_ITER", "INVALID_INPUT")
@@ -60,7 +61,9 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
         limits: Vehicle | None = None) -> Flight:
     """Fly ``plant`` with ``controller`` for ``duration`` s at ``controller.dt``.
 
-    ``target_fn(t) -> (3,)``: chase a moving target (the controller must have no path).
+    ``target_fn(t)``: chase a moving target (the controller must have no path); it returns
+    the position (3,), or a tuple (p, v, a) that also gives the target's velocity and
+    acceleration as feed-forward.
     ``stop_at_end``: an open path ends once the vehicle hovers at its end point.
     ``limits``: the vehicle whose thrust/rate limits commanded values are checked against
     (default: the controller's)."""
@@ -73,7 +76,8 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
                          f"({dt:g} s)")
     end = _end_point(path) if stop_at_end else None
     rows, statuses, modes, progress_m, mismatch = [], [], [], [], []
-    thrust_viol = rate_viol = thrust_clamps = rate_clamps = 0
+    thrust_viol = rate_viol = 0
+    health_counts = {flag.name.lower(): 0 for flag in Health}
     wall0 = time.perf_counter()
     for k in range(steps):
         p, v, a = plant.measured_state()
@@ -82,16 +86,24 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
         if target_fn is None:
             cmd = controller.step(p, v, a, R)
         else:
-            cmd = controller.step(p, v, a, R, target=target_fn(k * dt))
+            goal = target_fn(k * dt)             # p, or (p, v, a) with feed-forward
+            if isinstance(goal, tuple):
+                cmd = controller.step(p, v, a, R, target=goal[0], target_velocity=goal[1],
+                                      target_acceleration=goal[2])
+            else:
+                cmd = controller.step(p, v, a, R, target=goal)
         solve_us = (time.perf_counter() - t0) * 1e6
         if not (limits.f_min - 1e-6 <= cmd.thrust <= limits.f_max + 1e-6):
             thrust_viol += 1
-        if np.hypot(cmd.body_rates[0], cmd.body_rates[1]) > limits.omega_max * (1 + 1e-6):
+        if np.hypot(cmd.body_rates[0], cmd.body_rates[1]) > limits.omega_max * (1 + 1e-6) \
+                or abs(cmd.body_rates[2]) > limits.omega_max * (1 + 1e-6):
             rate_viol += 1
-        thrust_clamps += bool(cmd.health & Health.THRUST_SATURATED)
-        rate_clamps += bool(cmd.health & Health.RATES_SATURATED)
+        for flag in Health:
+            health_counts[flag.name.lower()] += bool(cmd.health & flag)
         rows.append([k * dt, *plant.p, *plant.v, *plant.acceleration(), *cmd.jerk, cmd.thrust,
-                     *cmd.body_rates, *cmd.target, cmd.cross_track, solve_us])
+                     *cmd.body_rates, *cmd.target, cmd.cross_track,
+                     np.arctan2(plant.R[1, 0], plant.R[0, 0]), getattr(cmd, "yaw_ref", np.nan),
+                     *getattr(cmd, "disturbance", (np.nan,) * 3), int(cmd.health), solve_us])
         statuses.append(cmd.status.name)
         modes.append(int(cmd.guidance_mode))
         progress_m.append(cmd.progress)
@@ -114,8 +126,9 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
     lap = path.length if path is not None and path.closed else None
     flight.summary = summarize(flight, thrust_viol, rate_viol, wall, end, plant, lap, capture_m)
     flight.summary["model_mismatch"] = mismatch_summary(np.asarray(mismatch), dt)
-    # how often the flight step had to clamp its own command into the actuator limits
-    flight.summary["flight_step_clamps"] = {"thrust": int(thrust_clamps), "rates": int(rate_clamps)}
+    # how often each health flag was raised (clamps, relaxed axes, estimator at its bound,
+    # guidance jumps): the faults a flight log should show
+    flight.summary["health_counts"] = health_counts
     return flight
 
 

@@ -48,6 +48,14 @@ def moving_target(t: float) -> np.ndarray:
     return np.array([10.0 * np.cos(0.2 * t), 10.0 * np.sin(0.2 * t), 2.0 + 0.1 * t])
 
 
+def moving_target_state(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """moving_target(t) with its velocity and acceleration (the feed-forward)."""
+    w = 0.2
+    v = np.array([-10.0 * w * np.sin(w * t), 10.0 * w * np.cos(w * t), 0.1])
+    a = np.array([-10.0 * w * w * np.cos(w * t), -10.0 * w * w * np.sin(w * t), 0.0])
+    return moving_target(t), v, a
+
+
 def estimate_noise(seed: int = 0, scale: float = 1.0) -> SensorNoise:
     p, v, a = (scale * s for s in NOISE_STD)
     return SensorNoise(pos_std=p, vel_std=v, acc_std=a, seed=seed)

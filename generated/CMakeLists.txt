@@ -19,7 +19,10 @@ option(QMPC_FP_CONTRACT_OFF
 set(QMPC_SOURCES_COMMON src/qmpc_status.c src/qmpc_version.c)
 set(QMPC_SOURCES_f64
     src/qmpc_f64_axis_limits.c
+    src/qmpc_f64_flight_config.c
     src/qmpc_f64_flight_map.c
+    src/qmpc_f64_flight_memory.c
+    src/qmpc_f64_flight_target.c
     src/qmpc_f64_guidance.c
     src/qmpc_f64_path.c
     src/qmpc_f64_path_circle.c
@@ -35,7 +38,10 @@ set(QMPC_SOURCES_f64
     src/qmpc_smooth_f64_maps.c)
 set(QMPC_SOURCES_f32
     src/qmpc_f32_axis_limits.c
+    src/qmpc_f32_flight_config.c
     src/qmpc_f32_flight_map.c
+    src/qmpc_f32_flight_memory.c
+    src/qmpc_f32_flight_target.c
     src/qmpc_f32_guidance.c
     src/qmpc_f32_path.c
     src/qmpc_f32_path_circle.c

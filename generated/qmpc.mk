@@ -18,7 +18,10 @@ QMPC_PRECISIONS ?= f32
 
 QMPC_SOURCES_COMMON := $(QMPC_DIR)/src/qmpc_status.c $(QMPC_DIR)/src/qmpc_version.c
 QMPC_SOURCES_f64 := $(QMPC_DIR)/src/qmpc_f64_axis_limits.c \
+    $(QMPC_DIR)/src/qmpc_f64_flight_config.c \
     $(QMPC_DIR)/src/qmpc_f64_flight_map.c \
+    $(QMPC_DIR)/src/qmpc_f64_flight_memory.c \
+    $(QMPC_DIR)/src/qmpc_f64_flight_target.c \
     $(QMPC_DIR)/src/qmpc_f64_guidance.c \
     $(QMPC_DIR)/src/qmpc_f64_path.c \
     $(QMPC_DIR)/src/qmpc_f64_path_circle.c \
@@ -33,7 +36,10 @@ QMPC_SOURCES_f64 := $(QMPC_DIR)/src/qmpc_f64_axis_limits.c \
     $(QMPC_DIR)/src/qmpc_smooth_f64_flight.c \
     $(QMPC_DIR)/src/qmpc_smooth_f64_maps.c
 QMPC_SOURCES_f32 := $(QMPC_DIR)/src/qmpc_f32_axis_limits.c \
+    $(QMPC_DIR)/src/qmpc_f32_flight_config.c \
     $(QMPC_DIR)/src/qmpc_f32_flight_map.c \
+    $(QMPC_DIR)/src/qmpc_f32_flight_memory.c \
+    $(QMPC_DIR)/src/qmpc_f32_flight_target.c \
     $(QMPC_DIR)/src/qmpc_f32_guidance.c \
     $(QMPC_DIR)/src/qmpc_f32_path.c \
     $(QMPC_DIR)/src/qmpc_f32_path_circle.c \

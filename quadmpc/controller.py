@@ -1,10 +1,13 @@
 """`Controller`: the Python face of the C flight step (csrc/src/qmpc_x_flight.c).
 
-Guidance, the three axis solves and the thrust/body-rate map all run in C — the same code a
-firmware build links. This module only marshals structs; it holds no control logic.
+Guidance, the carried state, the three axis solves and the thrust/body-rate map all run in C,
+the same code a firmware build links. The defaults come from the instance's C
+``flight_config_default`` (designed per cost at codegen). This module only marshals
+structs; it holds no control logic.
 """
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -29,28 +32,55 @@ def _health(bits: int) -> Health:
         h = _HEALTH[bits] = Health(bits)
     return h
 
-#: which argument a configuration error is about
+
+#: config->yaw_mode values (qmpc_p_yaw_mode_t)
+YAW_MODES = {"hold": 0, "path": 1}
+
+#: the tunable fields of the C config, in the order the docs list them; None = the
+#: instance's default (C flight_config_default, docs/flight.md)
+OPTIONS = ("attitude_gain", "cruise_speed", "speed_floor", "speed_margin", "rate_lead",
+           "pos_blend", "vel_blend", "acc_blend", "disturbance_gain", "damping_lead_v",
+           "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_gain", "yaw_min_distance")
+
+#: which argument a configuration error is about, and the rule it broke
 _CONFIG_ARGUMENT = {
-    Error.CONFIG_AXIS_LIMITS: "vehicle (its axis limits)",
-    Error.CONFIG_GRAVITY: "vehicle.g",
-    Error.LOOKAHEAD: "L (lookahead)",
-    Error.CONFIG_ATTITUDE_GAIN: "attitude_gain",
-    Error.CONFIG_CRUISE_SPEED: "cruise_speed",
-    Error.CONFIG_SPEED_FLOOR: "speed_floor",
-    Error.CONFIG_THRUST_LIMITS: "vehicle.f_min / vehicle.f_max",
-    Error.CONFIG_RATE_LIMIT: "vehicle.omega_max",
-    Error.CONFIG_RATE_LEAD: "rate_lead",
+    Error.CONFIG_AXIS_LIMITS: ("vehicle (its axis limits)", ()),
+    Error.CONFIG_GRAVITY: ("vehicle.g", ("g",)),
+    Error.LOOKAHEAD: ("L (lookahead)", ("lookahead",)),
+    Error.CONFIG_ATTITUDE_GAIN: ("attitude_gain", ("attitude_gain",), "finite and >= 0"),
+    Error.CONFIG_CRUISE_SPEED: ("cruise_speed", ("cruise_speed",), "finite and >= 0"),
+    Error.CONFIG_SPEED_FLOOR: ("speed_floor", ("speed_floor",), "in [0, 1]"),
+    Error.CONFIG_SPEED_MARGIN: ("speed_margin", ("speed_margin",), "finite and >= 0"),
+    Error.CONFIG_THRUST_LIMITS: ("vehicle.f_min / vehicle.f_max", ("f_min", "f_max")),
+    Error.CONFIG_RATE_LIMIT: ("vehicle.omega_max", ("omega_max",)),
+    Error.CONFIG_RATE_LEAD: ("rate_lead", ("rate_lead",), "in [0, 1] s"),
+    Error.CONFIG_POS_BLEND: ("pos_blend", ("pos_blend",), "in [0, 1]"),
+    Error.CONFIG_VEL_BLEND: ("vel_blend", ("vel_blend",), "in [0, 1]"),
+    Error.CONFIG_ACC_BLEND: ("acc_blend", ("acc_blend",), "in [0, 1]"),
+    Error.CONFIG_DISTURBANCE_GAIN: ("disturbance_gain", ("disturbance_gain",),
+                                    "in [0, 1/dt] 1/s"),
+    Error.CONFIG_DAMPING_LEAD: ("damping_lead_v / damping_lead_a",
+                                ("damping_lead_v", "damping_lead_a"), "finite and >= 0"),
+    Error.CONFIG_FEEDFORWARD_LEAD: ("ff_lead_v / ff_lead_a", ("ff_lead_v", "ff_lead_a"),
+                                    "finite"),
+    Error.CONFIG_YAW_GAIN: ("yaw_gain", ("yaw_gain",), "finite and >= 0"),
+    Error.CONFIG_YAW_DISTANCE: ("yaw_min_distance", ("yaw_min_distance",), "finite and >= 0"),
 }
 #: errors of a step that are the caller's input, raised as ValueError naming it
 _STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
-               Error.STATE: "v, a or R", Error.GUIDANCE_STATE: "the guidance state"}
+               Error.STATE: "v, a or R", Error.GUIDANCE_STATE: "the guidance state",
+               Error.MEMORY: "the flight memory", Error.YAW: "yaw",
+               Error.TARGET_MOTION: "target_velocity / target_acceleration"}
+_ZERO3 = np.zeros(3)
 
 
 class Command(NamedTuple):         # immutable, cheap to build every control step
     thrust: float                 # mass-normalised collective thrust, m/s^2
-    body_rates: np.ndarray        # (3,) rad/s, body frame; w3 = 0 (zero yaw rate)
+    body_rates: np.ndarray        # (3,) rad/s, body frame; w3 from the yaw error
     jerk: np.ndarray              # (3,) first planned jerk per axis
-    acc_cmd: np.ndarray           # (3,) acceleration the thrust realises
+    acc_cmd: np.ndarray           # (3,) net acceleration the command holds (mid-step)
+    disturbance: np.ndarray       # (3,) disturbance estimate the command compensates, m/s^2
+    yaw_ref: float                # yaw reference of this step, rad
     target: np.ndarray            # (3,) virtual target point
     cross_track: float            # m
     progress: float               # m along the path (monotonic)
@@ -58,7 +88,7 @@ class Command(NamedTuple):         # immutable, cheap to build every control ste
     axes: tuple[AxisSolution, AxisSolution, AxisSolution]
     status: Status                # worst of the three axes; INVALID_INPUT: see error
     error: Error                  # OK, or why the step refused its input (safe command)
-    health: Health                # saturations and relaxed axes of this step
+    health: Health                # saturations, relaxed axes, estimator, guidance jumps
     limits: np.ndarray            # (3, 6) boxes the axes solved with: rows x, y, z of
                                   # (p_min, p_max, v_max, a_min, a_max, j_max)
 
@@ -83,88 +113,117 @@ def lookahead_range(instance: Instance, precision: str) -> tuple[float, float]:
             float(getattr(lib, f"{p}guidance_max_coord")))
 
 
+def _number(name: str, value) -> float:
+    if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float, np.number)):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    return float(value)
+
+
 class Controller:
     """NLGL + per-axis jerk MPC for one vehicle on one path (default: float32, what flies).
 
     With ``path=None`` the controller only flies to targets given to ``step(..., target=)``
     (a moving target: the report's "desired end state evolves over time"). ``instance``
     picks the generated solver (default: the packaged drop's ``cost``); ``dt`` is its
-    control period, the one ``step`` must be called at."""
+    control period, the one ``step`` must be called at.
 
-    def __init__(self, vehicle: Vehicle, path: Path | None, L: float = 5.0,
+    Every option left at None takes the instance's default (its C
+    ``flight_config_default``; ``config`` shows the values in use). The options, their units
+    and ranges (docs/flight.md):
+
+    L                  m, NLGL lookahead (default 5)
+    attitude_gain      1/s, thrust-axis error correction
+    cruise_speed       m/s along paths (default 0.9 vehicle.v_max_xy); speed_floor,
+                       speed_margin: the direction-aware speed bounds
+    rate_lead          s in [0, 1]: rates lead toward the next planned step
+    pos_blend, vel_blend, acc_blend   [0, 1]: share of the measurement in the plan's
+                       initial p, v, a (the rest: the last step's prediction)
+    disturbance_gain   1/s in [0, 1/dt]: disturbance-estimator bandwidth (0 = off)
+    damping_lead_v/_a  s, s^2 (>= 0): target damping leads (designed per cost)
+    ff_lead_v/_a       s, s^2: target feed-forward leads (k_v/k_p, k_a/k_p of the cost)
+    yaw_mode           "hold" (the yaw at the first step after a reset) or "path" (face
+                       along the path / toward the target); yaw_gain 1/s; yaw_min_distance m
+    """
+
+    def __init__(self, vehicle: Vehicle, path: Path | None, L: float | None = None,
                  precision: str = "float32", cost: str | None = None,
-                 attitude_gain: float = 4.0, initial_position=(0.0, 0.0, 0.0),
-                 cruise_speed: float | None = None, speed_floor: float = 0.1,
-                 rate_lead: float = 0.02, instance: Instance | None = None) -> None:
+                 initial_position=(0.0, 0.0, 0.0), instance: Instance | None = None,
+                 yaw_mode: str = "hold", **options) -> None:
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
             raise ValueError(f"path must be a quadmpc.paths Path or None, got {type(path).__name__}")
-        if isinstance(L, (str, bytes)) or L is None:
-            raise ValueError(f"L (lookahead) must be a number, got {L!r}")
+        unknown = sorted(set(options) - set(OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown Controller option(s) {unknown}; options: {list(OPTIONS)}")
+        if yaw_mode not in YAW_MODES:
+            raise ValueError(f"yaw_mode must be one of {sorted(YAW_MODES)}, got {yaw_mode!r}")
+        given = {name: _number(name, value) for name, value in options.items()
+                 if value is not None}
+        if L is not None:
+            given["lookahead"] = _number("L (lookahead)", L)
         self._dtype = dtype_of(precision)
-        self.instance = resolve_instance(instance, cost, "smooth")
-        inst = self.instance
-        cruise_speed = vehicle.v_max_xy if cruise_speed is None else cruise_speed
-        numbers = {"L (lookahead)": L, "attitude_gain": attitude_gain,
-                   "cruise_speed": cruise_speed, "speed_floor": speed_floor,
-                   "rate_lead": rate_lead}
-        for name, value in numbers.items():
-            if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float, np.number)):
-                raise ValueError(f"{name} must be a real number, got {value!r}")
-        self.precision, self.vehicle, self.path, self.L = precision, vehicle, path, float(L)
-        self.cost = inst.cost
-        self.dt = inst.dt
+        self.instance = inst = resolve_instance(instance, cost, "smooth")
+        self.precision, self.vehicle, self.path = precision, vehicle, path
+        self.cost, self.dt = inst.cost, inst.dt
         t, ffi, lib = inst.types(precision), inst.ffi, inst.lib
         self._ffi, self._types = ffi, t
         self._step_fn = inst.fn(precision, "flight_step")
         self._step_target_fn = inst.fn(precision, "flight_step_to_target")
         self._real = f"{t}real"
+        # a vehicle valid in double but not in this precision (omega_max 1e300) is refused
+        # here, naming the field: the boxes are derived in the instance's real type
+        vehicle.axis_limits_for(precision)
         self._cfg = ffi.new(f"{t}flight_config_t *")
-        # the boxes derived in the instance's real type: a vehicle valid in double but not in
-        # float32 (omega_max 1e300) is refused here, naming the field
-        for k, lim in enumerate(vehicle.axis_limits_for(precision)):
-            ax = self._cfg.axis[k]
-            ax.p_min, ax.p_max, ax.v_max, ax.a_min, ax.a_max, ax.j_max = lim.as_tuple()
-        self._cfg.g = vehicle.g
-        self._cfg.lookahead = float(L)
-        self._cfg.attitude_gain = float(attitude_gain)
-        self._cfg.cruise_speed = float(cruise_speed)
-        self._cfg.f_min, self._cfg.f_max = vehicle.f_min, vehicle.f_max
-        self._cfg.omega_max = vehicle.omega_max
-        self._cfg.speed_floor = float(speed_floor)
-        self._cfg.rate_lead = float(rate_lead)
-        code = Error(getattr(lib, f"{t}flight_config_check")(self._cfg))
-        if code != Error.OK:        # checked in the instance's real type (float32 overflow)
-            arg = _CONFIG_ARGUMENT.get(code, code.name)
-            lo, hi = lookahead_range(inst, precision)
-            hint = f" (accepted: [{lo:g}, {hi:g}] m)" if code == Error.LOOKAHEAD else ""
-            raise ValueError(f"{arg} is not valid for the {precision} flight step "
-                             f"({code.name}){hint}: {self._config_values(code)}")
+        code = inst.fn(precision, "flight_config_default")(vehicle.c_struct(ffi, t), self._cfg)
+        if code != Error.OK:
+            raise ValueError(vehicle.refusal(code, precision))
+        for name, value in given.items():
+            setattr(self._cfg, name, value)
+        self._cfg.yaw_mode = YAW_MODES[yaw_mode]
+        self.yaw_mode = yaw_mode
+        self._check_config(getattr(lib, f"{t}flight_config_check")(self._cfg))
+        self.L = float(self._cfg.lookahead)
         self._path = self._c_path(path) if path is not None else None
         self._guidance = ffi.new(f"{t}guidance_t *")
+        self._memory = ffi.new(f"{t}flight_memory_t *")
+        self._memory_reset = getattr(lib, f"{t}flight_memory_reset")
         # reused C buffers: step() fills and reads them, allocating nothing in C
         self._c_state = ffi.new(f"{t}flight_state_t *")
         self._c_cmd = ffi.new(f"{t}flight_command_t *")
-        self._c_target = ffi.new(f"{self._real}[3]")
+        self._c_target = ffi.new(f"{t}flight_target_t *")
+        self._c_yaw = ffi.new(f"{self._real} *")
         self._state_bytes = ffi.sizeof(f"{t}flight_state_t")
-        self._target_bytes = ffi.sizeof(self._c_target)
+        self._motion_bytes = 9 * ffi.sizeof(self._real)
         assert self._state_bytes == 18 * ffi.sizeof(self._real), "state struct layout"
+        assert ffi.offsetof(f"{t}flight_target_t", "yaw") == self._motion_bytes, "target layout"
         self._cmd_dtype = self._command_dtype()
         if path is not None:
             self.reset(initial_position)
 
-    def _config_values(self, code: Error) -> str:
+    # ---- configuration ---------------------------------------------------------------------
+    @property
+    def config(self) -> dict:
+        """The tunable C config in use (after rounding to the instance's real type)."""
         c = self._cfg
-        values = {Error.LOOKAHEAD: f"L = {c.lookahead!r}",
-                  Error.CONFIG_ATTITUDE_GAIN: f"attitude_gain = {c.attitude_gain!r}",
-                  Error.CONFIG_CRUISE_SPEED: f"cruise_speed = {c.cruise_speed!r}",
-                  Error.CONFIG_SPEED_FLOOR: f"speed_floor = {c.speed_floor!r} (must be in [0, 1])",
-                  Error.CONFIG_RATE_LEAD: f"rate_lead = {c.rate_lead!r} s (must be in [0, 1])",
-                  Error.CONFIG_GRAVITY: f"g = {c.g!r}",
-                  Error.CONFIG_THRUST_LIMITS: f"f_min = {c.f_min!r}, f_max = {c.f_max!r}",
-                  Error.CONFIG_RATE_LIMIT: f"omega_max = {c.omega_max!r}"}
-        return values.get(code, "after rounding to the instance's real type")
+        out = {"L": float(c.lookahead), "yaw_mode": self.yaw_mode}
+        out.update({name: float(getattr(c, name)) for name in OPTIONS})
+        return out
+
+    def _check_config(self, code: int) -> None:
+        if code == Error.OK:
+            return
+        code = Error(code)
+        arg, fields, *rule = _CONFIG_ARGUMENT.get(code, (code.name, ()))
+        values = ", ".join(f"{f} = {getattr(self._cfg, f)!r}" for f in fields)
+        if code == Error.LOOKAHEAD:
+            lo, hi = lookahead_range(self.instance, self.precision)
+            rule = [f"in [{lo:g}, {hi:g}] m"]
+        if code == Error.CONFIG_DISTURBANCE_GAIN:
+            rule = [f"in [0, {1.0 / self.dt:g}] 1/s (1/dt)"]
+        must = f"; must be {rule[0]}" if rule else ""
+        raise ValueError(f"{arg} is not valid for the {self.precision} flight step "
+                         f"({code.name}): {values or 'after rounding to the real type'}{must}")
 
     def _c_path(self, path: Path):
         ffi, t = self._ffi, self._types
@@ -184,8 +243,10 @@ class Controller:
             raise ValueError(f"invalid path for the {self.precision} guidance: {error_name(code)}")
         return c_path
 
+    # ---- carried state -----------------------------------------------------------------------
     def reset(self, position) -> None:
-        """Restart guidance progress from the path point nearest to ``position``."""
+        """Restart guidance progress from the path point nearest to ``position`` and forget
+        the carried state (``reset_memory``)."""
         if self._path is None:
             raise ValueError("reset() needs a path (this controller flies to given targets)")
         pos = real_array("position", position, (3,))
@@ -196,34 +257,83 @@ class Controller:
             self._guidance, self._path, c_pos)
         if code != Error.OK:
             raise ValueError(f"guidance init failed: {error_name(code)}")
+        self.reset_memory()
 
-    def step(self, p, v, a, R, target=None) -> Command:
-        """One control period from the estimated state (p, v, a world frame; R body->world).
+    def reset_memory(self) -> None:
+        """Forget the carried state (prediction, planned acceleration, disturbance estimate,
+        yaw hold): the next step seeds it from the measured state. Call it after any pause in
+        stepping."""
+        self._memory_reset(self._memory)
 
+    @property
+    def memory(self) -> dict:
+        """Copy of the carried state (C flight_memory_t) as plain numbers."""
+        m = self._memory
+        out = {name: np.array(list(getattr(m, name)), float)
+               for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")}
+        out.update(thrust=float(m.thrust), yaw_ref=float(m.yaw_ref),
+                   initialized=bool(m.initialized))
+        return out
+
+    def load_memory(self, memory: dict) -> None:
+        """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
+        next step checks it (ValueError naming "the flight memory" if not finite)."""
+        m = self._memory
+        for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat"):
+            setattr(m, name, [float(x) for x in real_array(name, memory[name], (3,))])
+        m.thrust = _number("thrust", memory["thrust"])
+        m.yaw_ref = _number("yaw_ref", memory["yaw_ref"])
+        m.initialized = int(bool(memory["initialized"]))
+
+    # ---- the step ------------------------------------------------------------------------------
+    def step(self, p, v, a, R, target=None, target_velocity=None, target_acceleration=None,
+             yaw=None) -> Command:
+        """One control period from the estimated state (world frame, z up; R body->world).
+
+        ``a`` is the acceleration as an accelerometer gives it: R times the specific force
+        plus g_vec = (0, 0, -g), so 0 at hover (docs/flight.md, "Interface"). Not a finite
+        difference of v: that is noisy and a step late.
         ``target`` (3,) flies to that point instead of following the path (may change every
-        call). Invalid state (NaN/Inf, wrong shape, out of range) -> ValueError naming it,
-        guidance progress unchanged."""
+        call), with optional feed-forward ``target_velocity`` and ``target_acceleration``.
+        ``yaw`` (rad, 0 = +x, counter-clockwise positive) overrides the yaw mode for this
+        step. Invalid input (NaN/Inf, wrong shape, out of range) -> ValueError naming it;
+        guidance progress and carried state unchanged."""
         if target is None and self._path is None:
             raise ValueError("target is required: this controller has no path")
+        if target is None and (target_velocity is not None or target_acceleration is not None):
+            raise ValueError("target_velocity / target_acceleration need a target")
         checks = [("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)), ("R", R, (3, 3))]
         if target is not None:
-            checks.append(("target", target, (3,)))
+            checks += [("target", target, (3,)),
+                       ("target_velocity", _ZERO3 if target_velocity is None
+                        else target_velocity, (3,)),
+                       ("target_acceleration", _ZERO3 if target_acceleration is None
+                        else target_acceleration, (3,))]
         arrays = [real_array(name, value, shape) for name, value, shape in checks]
         packed = np.concatenate([arr.reshape(-1) for arr in arrays])
         if not np.isfinite(packed).all():
             bad = next(name for (name, _, _), arr in zip(checks, arrays)
                        if not np.isfinite(arr).all())
             raise ValueError(f"{bad} contains NaN or Inf")
+        yaw_value = None if yaw is None else _number("yaw", yaw)
         # p, v, a, R are 18 contiguous reals in the flight state struct: one copy fills it
         packed = packed.astype(self._dtype)
         ffi = self._ffi
         ffi.memmove(self._c_state, ffi.from_buffer(packed[:18]), self._state_bytes)
         cmd = self._c_cmd
         if target is not None:
-            ffi.memmove(self._c_target, ffi.from_buffer(packed[18:]), self._target_bytes)
-            status = self._step_target_fn(self._cfg, self._c_state, self._c_target, cmd)
+            tgt = self._c_target
+            ffi.memmove(tgt, ffi.from_buffer(packed[18:27]), self._motion_bytes)
+            tgt.use_yaw = yaw_value is not None
+            tgt.yaw = 0.0 if yaw_value is None else yaw_value
+            status = self._step_target_fn(self._memory, self._cfg, self._c_state, tgt, cmd)
         else:
-            status = self._step_fn(self._guidance, self._path, self._cfg, self._c_state, cmd)
+            yaw_ptr = ffi.NULL
+            if yaw_value is not None:
+                self._c_yaw[0] = yaw_value
+                yaw_ptr = self._c_yaw
+            status = self._step_fn(self._memory, self._guidance, self._path, self._cfg,
+                                   self._c_state, yaw_ptr, cmd)
         if cmd.error in _STEP_INPUT:
             what = _STEP_INPUT[Error(cmd.error)]
             raise ValueError(f"{what} refused by the flight step: {error_name(cmd.error)} "
@@ -233,9 +343,11 @@ class Controller:
     # ---- access to the C structs (SIL recording, debugging) -------------------------------
     def c_structs(self) -> dict:
         """The cffi structs this controller passes to C: config, path (None in target mode),
-        guidance state, and the state and command buffers of the last step."""
+        guidance state, flight memory, and the state, target and command buffers of the
+        last step."""
         return {"config": self._cfg, "path": self._path, "guidance": self._guidance,
-                "state": self._c_state, "command": self._c_cmd, "ffi": self._ffi,
+                "memory": self._memory, "state": self._c_state, "target": self._c_target,
+                "yaw": self._c_yaw, "command": self._c_cmd, "ffi": self._ffi,
                 "types": self._types}
 
     def _command_dtype(self) -> np.dtype:
@@ -258,9 +370,9 @@ class Controller:
                                            ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")])
         return struct(f"{t}flight_command_t",
                       [("thrust", real), ("body_rates", (real, 3)), ("jerk", (real, 3)),
-                       ("acc_cmd", (real, 3)), ("vtp", vtp), ("limits", (lim, 3)),
-                       ("axis", (axis, 3)), ("status", np.intc), ("error", np.intc),
-                       ("health", np.uint32)])
+                       ("acc_cmd", (real, 3)), ("disturbance", (real, 3)), ("yaw_ref", real),
+                       ("vtp", vtp), ("limits", (lim, 3)), ("axis", (axis, 3)),
+                       ("status", np.intc), ("error", np.intc), ("health", np.uint32)])
 
     def _command(self, cmd, status: Status) -> Command:
         raw = np.frombuffer(self._ffi.buffer(cmd), dtype=self._cmd_dtype, count=1)[0]
@@ -275,9 +387,16 @@ class Controller:
         vtp = raw["vtp"]
         return Command(float(raw["thrust"]), raw["body_rates"].astype(float),
                        raw["jerk"].astype(float), raw["acc_cmd"].astype(float),
+                       raw["disturbance"].astype(float), float(raw["yaw_ref"]),
                        vtp["vtp"].astype(float), float(vtp["cross_track"]),
                        float(vtp["progress"]), _MODES[int(vtp["mode"])], axes, status,
                        _ERRORS[int(raw["error"])], _health(int(raw["health"])), limits)
 
 
-__all__ = ["Command", "Controller", "lookahead_range"]
+def yaw_of(R) -> float:
+    """ZYX yaw of an attitude (rad, world z up, 0 = +x, counter-clockwise positive)."""
+    R = np.asarray(R, float)
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+__all__ = ["Command", "Controller", "OPTIONS", "YAW_MODES", "lookahead_range", "yaw_of"]

@@ -184,20 +184,28 @@ class Vehicle:
         lim = self._c_limits("float64")
         return -lim[0].a_min, lim[2].a_min, lim[2].a_max, lim[0].j_max
 
-    def _c_limits(self, precision: str):
-        from ._native import ffi, lib
-
-        tag = {"float64": "f64", "float32": "f32"}[precision]
-        v = ffi.new(f"qmpc_{tag}_vehicle_t *")
+    def c_struct(self, ffi, types: str):
+        """This vehicle as a <types>vehicle_t of a binding (types: e.g. "qmpc_f32_")."""
+        v = ffi.new(f"{types}vehicle_t *")
         for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z",
                      "horizontal_share"):
             setattr(v, name, getattr(self, name))
         v.p_min, v.p_max = list(self.p_min), list(self.p_max)
+        return v
+
+    def refusal(self, code: int, precision: str) -> str:
+        """What a QMPC_ERR_VEHICLE_* of the C derivation means for this vehicle."""
+        return _NO_ROOM.get(Error(code), f"Vehicle limits refused in {precision}: "
+                            f"{Error(code).name}").format(v=self, p=precision)
+
+    def _c_limits(self, precision: str):
+        from ._native import ffi, lib
+
+        tag = {"float64": "f64", "float32": "f32"}[precision]
         out = ffi.new(f"qmpc_{tag}_axis_limits_t[3]")
-        code = getattr(lib, f"qmpc_{tag}_vehicle_limits")(v, out)
+        code = getattr(lib, f"qmpc_{tag}_vehicle_limits")(self.c_struct(ffi, f"qmpc_{tag}_"), out)
         if code != 0:
-            raise ValueError(_NO_ROOM.get(Error(code), f"Vehicle limits refused in {precision}: "
-                                          f"{Error(code).name}").format(v=self, p=precision))
+            raise ValueError(self.refusal(code, precision))
         return [out[k] for k in range(3)]
 
     def axis_limits_for(self, precision: str) -> tuple[AxisLimits, AxisLimits, AxisLimits]:

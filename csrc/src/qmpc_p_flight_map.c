@@ -1,132 +1,94 @@
-/* quadmpc: the flight step's cost-independent parts: configuration check, per-step limits,
- * and the map from the three axis plans to thrust and body rates. */
+/* quadmpc: from the three axis plans to the actuator command: thrust, body rates, yaw rate,
+ * clamps and health flags (docs/flight.md, "Thrust and rates"). */
 #include "qmpc_p_flight_internal.h"
 
-static int all_finite(const qmpc_p_real *v, int n)
+#define QMPC_P_HALF_DT QMPC_P_LIT(0.5 * QMPC_P_DT)
+/* Floor on R22 (cos roll * cos pitch) in the yaw-rate map: beyond ~84 degrees of tilt the
+ * yaw rate is not worth the roll/pitch it costs. */
+#define QMPC_P_YAW_MIN_R22 QMPC_P_LIT(0.1)
+
+/* Angle into (-pi, pi]. Inputs are finite and bounded (|x| < 8 pi here). */
+static qmpc_p_real wrap_angle(qmpc_p_real x)
 {
-    int i;
-    for (i = 0; i < n; ++i) {
-        if (!QMPC_P_ISFINITE(v[i])) {
-            return 0;
-        }
+    const qmpc_p_real two_pi = QMPC_P_LIT(2.0) * QMPC_P_PI;
+    x = QMPC_P_FMOD(x, two_pi);
+    if (x > QMPC_P_PI) {
+        x -= two_pi;
+    } else if (x <= -QMPC_P_PI) {
+        x += two_pi;
     }
-    return 1;
+    return x;
 }
 
-qmpc_error_t qmpc_p_flight_config_check(const qmpc_p_flight_config_t *c)
-{
-    const qmpc_p_real max_coord = QMPC_P_LIT(QMPC_P_GUIDANCE_MAX_COORD);
-    int k;
-    if (c == 0) {
-        return QMPC_ERR_NULL;
-    }
-    for (k = 0; k < 3; ++k) {
-        if (!qmpc_p_axis_limits_valid(&c->axis[k])) {
-            return QMPC_ERR_CONFIG_AXIS_LIMITS;
-        }
-    }
-    if (!(QMPC_P_ISFINITE(c->g) && c->g > QMPC_P_LIT(0.0))) {
-        return QMPC_ERR_CONFIG_GRAVITY;
-    }
-    if (!(QMPC_P_ISFINITE(c->lookahead) && c->lookahead >= QMPC_P_LIT(QMPC_P_GUIDANCE_MIN_SIZE)
-          && c->lookahead <= max_coord)) {
-        return QMPC_ERR_LOOKAHEAD;
-    }
-    if (!(QMPC_P_ISFINITE(c->attitude_gain) && c->attitude_gain >= QMPC_P_LIT(0.0))) {
-        return QMPC_ERR_CONFIG_ATTITUDE_GAIN;
-    }
-    if (!(QMPC_P_ISFINITE(c->cruise_speed) && c->cruise_speed >= QMPC_P_LIT(0.0))) {
-        return QMPC_ERR_CONFIG_CRUISE_SPEED;
-    }
-    if (!(c->speed_floor >= QMPC_P_LIT(0.0) && c->speed_floor <= QMPC_P_LIT(1.0))) {
-        return QMPC_ERR_CONFIG_SPEED_FLOOR;
-    }
-    if (!(QMPC_P_ISFINITE(c->f_min) && QMPC_P_ISFINITE(c->f_max) && c->f_min > QMPC_P_LIT(0.0)
-          && c->f_max > c->f_min)) {
-        return QMPC_ERR_CONFIG_THRUST_LIMITS;
-    }
-    if (!(QMPC_P_ISFINITE(c->omega_max) && c->omega_max > QMPC_P_LIT(0.0))) {
-        return QMPC_ERR_CONFIG_RATE_LIMIT;
-    }
-    if (!(c->rate_lead >= QMPC_P_LIT(0.0) && c->rate_lead <= QMPC_P_LIT(1.0))) {
-        return QMPC_ERR_CONFIG_RATE_LEAD;
-    }
-    return QMPC_OK;
-}
-
-int qmpc_p_flight_state_valid(const qmpc_p_flight_state_t *st)
-{
-    return all_finite(st->p, 3) && all_finite(st->v, 3) && all_finite(st->a, 3)
-        && all_finite(&st->R[0][0], 9);
-}
-
-int qmpc_p_flight_within_range(const qmpc_p_real v[3])
-{
-    int k;
-    for (k = 0; k < 3; ++k) {
-        if (!(QMPC_P_FABS(v[k]) <= QMPC_P_LIT(QMPC_P_GUIDANCE_MAX_COORD))) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* Defined for any input, never NaN/Inf; the rest of the command is already zeroed. */
-void qmpc_p_flight_refuse(const qmpc_p_flight_config_t *config, qmpc_error_t error,
-                          qmpc_p_flight_command_t *cmd)
-{
-    const qmpc_p_real g = config != 0 ? config->g : QMPC_P_LIT(9.81);
-    int k;
-    cmd->thrust = (QMPC_P_ISFINITE(g) && g > QMPC_P_LIT(0.0)) ? g : QMPC_P_LIT(9.81);
-    for (k = 0; k < 3; ++k) {
-        cmd->body_rates[k] = QMPC_P_LIT(0.0);
-        cmd->jerk[k] = QMPC_P_LIT(0.0);
-        cmd->acc_cmd[k] = QMPC_P_LIT(0.0);
-    }
-    cmd->health = 0u;
-    cmd->status = QMPC_INVALID_INPUT;
-    cmd->error = error;
-}
-
-/* Thrust and body rates that realise acceleration a_c and jerk j (differential flatness,
- * zero yaw rate): f = ||a_c - g_vec||, z_d = (a_c - g_vec)/f, the thrust axis must turn at
- * dz/dt = (j - (j.z_d) z_d)/f; a proportional term turns the measured axis z_b toward z_d. */
+/* Over the step the vehicle holds the thrust magnitude and turns the thrust axis at the held
+ * rates. With T0 = a0 - d - g_vec (the thrust vector the plan needs now) and j the first jerk:
+ *   f     = |T0 + j dt/2|        the mid-step magnitude: the exact velocity change along the
+ *                                axis (the along-axis part of the ramp is held);
+ *   z_d   = T0 / |T0|            where the thrust axis must START the step (the mid-step
+ *                                direction would ramp 1 + k_att dt/2 too fast);
+ *   dz/dt = (j - (j.z_d) z_d) / f               the across-axis ramp (differential flatness)
+ *         + attitude_gain (z_d - (z_d.z_b) z_b)  turns the measured axis z_b toward z_d.
+ * Body rates from d(R e3)/dt = R (w x e3) = R (w2, -w1, 0), with the full R: correct at any
+ * yaw (w3 does not move z_b). zdot gets dz/dt (world); tm the mid-step thrust vector. */
 static qmpc_p_real thrust_and_rates(const qmpc_p_flight_state_t *st, qmpc_p_real g,
-                                    qmpc_p_real attitude_gain, const qmpc_p_real a_c[3],
-                                    const qmpc_p_real j[3], qmpc_p_real rates[3])
+                                    qmpc_p_real attitude_gain, const qmpc_p_real a0[3],
+                                    const qmpc_p_real j[3], const qmpc_p_real d[3],
+                                    qmpc_p_real rates[2], qmpc_p_real zdot[3],
+                                    qmpc_p_real tm[3])
 {
-    qmpc_p_real t[3], zd[3], zb[3], zdot[3], b[3];
-    qmpc_p_real f, jz = QMPC_P_LIT(0.0), dz = QMPC_P_LIT(0.0);
+    qmpc_p_real t0[3], zd[3], b[3];
+    qmpc_p_real f, n0, jz = QMPC_P_LIT(0.0), dz = QMPC_P_LIT(0.0);
     int k, i;
-    t[0] = a_c[0];
-    t[1] = a_c[1];
-    t[2] = a_c[2] + g;
-    f = QMPC_P_SQRT(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    for (k = 0; k < 3; ++k) {
+        t0[k] = a0[k] - d[k] + (k == 2 ? g : QMPC_P_LIT(0.0));
+        tm[k] = t0[k] + j[k] * QMPC_P_HALF_DT;
+    }
+    f = QMPC_P_SQRT(tm[0] * tm[0] + tm[1] * tm[1] + tm[2] * tm[2]);
+    n0 = QMPC_P_SQRT(t0[0] * t0[0] + t0[1] * t0[1] + t0[2] * t0[2]);
     if (f < QMPC_P_LIT(1e-3)) {                /* free fall requested: no thrust axis */
         f = QMPC_P_LIT(1e-3);
-        t[2] = f;
+        tm[0] = QMPC_P_LIT(0.0);
+        tm[1] = QMPC_P_LIT(0.0);
+        tm[2] = f;
+    }
+    if (n0 < QMPC_P_LIT(1e-3)) {
+        t0[0] = QMPC_P_LIT(0.0);
+        t0[1] = QMPC_P_LIT(0.0);
+        t0[2] = n0 = QMPC_P_LIT(1e-3);
     }
     for (k = 0; k < 3; ++k) {
-        zd[k] = t[k] / f;
-        zb[k] = st->R[k][2];
+        zd[k] = t0[k] / n0;
         jz += j[k] * zd[k];
-        dz += zd[k] * zb[k];
+        dz += zd[k] * st->R[k][2];
     }
     for (k = 0; k < 3; ++k) {
-        zdot[k] = (j[k] - jz * zd[k]) / f + attitude_gain * (zd[k] - dz * zb[k]);
+        zdot[k] = (j[k] - jz * zd[k]) / f + attitude_gain * (zd[k] - dz * st->R[k][2]);
     }
-    for (i = 0; i < 3; ++i) {                  /* b = R^T zdot, body frame */
+    for (i = 0; i < 2; ++i) {                  /* b = R^T zdot, body frame */
         b[i] = st->R[0][i] * zdot[0] + st->R[1][i] * zdot[1] + st->R[2][i] * zdot[2];
     }
-    /* d(R e3)/dt = R (w x e3) = R (w2, -w1, 0) */
     rates[0] = -b[1];
     rates[1] = b[0];
-    rates[2] = QMPC_P_LIT(0.0);
     return f;
 }
 
-/* Keep the command inside the actuator limits, reporting each clamp. */
-static void clamp_command(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_command_t *cmd)
+/* Yaw-rate command psi_dot = yaw_gain wrap(yaw_ref - psi). ZYX kinematics, psi_dot =
+ * (sin(phi) w2 + cos(phi) w3) / cos(theta), solved for w3 with the roll/pitch rates fixed:
+ *     w3 = (cos^2(theta) psi_dot - R21 w2) / R22,  cos^2(theta) = R00^2 + R10^2. */
+static qmpc_p_real yaw_rate(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight_state_t *st,
+                            qmpc_p_real yaw_ref, qmpc_p_real w2)
+{
+    const qmpc_p_real c2 = st->R[0][0] * st->R[0][0] + st->R[1][0] * st->R[1][0];
+    const qmpc_p_real psi = c2 > QMPC_P_LIT(0.0) ? QMPC_P_ATAN2(st->R[1][0], st->R[0][0])
+                                                 : yaw_ref;   /* body x vertical */
+    const qmpc_p_real psi_dot = cfg->yaw_gain * wrap_angle(yaw_ref - psi);
+    const qmpc_p_real r22 = st->R[2][2] < QMPC_P_YAW_MIN_R22 ? QMPC_P_YAW_MIN_R22 : st->R[2][2];
+    return (c2 * psi_dot - st->R[2][1] * w2) / r22;
+}
+
+/* Keep the command inside the actuator limits, reporting each clamp; returns the factor
+ * (w1, w2) was scaled by (1 if not). */
+static qmpc_p_real clamp_command(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_command_t *cmd)
 {
     const qmpc_p_real f = cmd->thrust;
     const qmpc_p_real w0 = QMPC_P_FABS(cmd->body_rates[0]);
@@ -135,6 +97,7 @@ static void clamp_command(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_comma
     const qmpc_p_real w = big > QMPC_P_LIT(0.0)
         ? big * QMPC_P_SQRT((w0 / big) * (w0 / big) + (w1 / big) * (w1 / big))
         : QMPC_P_LIT(0.0);
+    qmpc_p_real scale = QMPC_P_LIT(1.0);
     if (f < cfg->f_min || f > cfg->f_max) {
         cmd->health |= QMPC_HEALTH_THRUST_SATURATED;
     }
@@ -144,66 +107,68 @@ static void clamp_command(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_comma
         /* divide first: omega_max / w can be subnormal (huge w) and lose precision */
         cmd->body_rates[0] = (cmd->body_rates[0] / w) * cfg->omega_max;
         cmd->body_rates[1] = (cmd->body_rates[1] / w) * cfg->omega_max;
+        scale = cfg->omega_max / w;
     }
+    return scale;
 }
 
-void qmpc_p_flight_step_limits(const qmpc_p_flight_config_t *cfg,
-                               const qmpc_p_flight_state_t *state,
-                               qmpc_p_flight_command_t *command)
+static void clamp_yaw_rate(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_command_t *cmd)
 {
-    qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
-    int k;
-    for (k = 0; k < 3; ++k) {
-        command->limits[k] = cfg->axis[k];
-        d[k] = command->vtp.vtp[k] - state->p[k];
-        n2 += d[k] * d[k];
-    }
-    n = QMPC_P_SQRT(n2);
-    if (!(cfg->cruise_speed > QMPC_P_LIT(0.0)) || n < QMPC_P_LIT(1e-6)) {
-        return;
-    }
-    for (k = 0; k < 3; ++k) {
-        const qmpc_p_real vmax = cfg->axis[k].v_max;
-        const qmpc_p_real floor_v = cfg->speed_floor * vmax;
-        qmpc_p_real v = cfg->cruise_speed * QMPC_P_FABS(d[k]) / n;
-        v = v < floor_v ? floor_v : v;
-        command->limits[k].v_max = v > vmax ? vmax : v;
+    if (QMPC_P_FABS(cmd->body_rates[2]) > cfg->omega_max) {
+        cmd->health |= QMPC_HEALTH_RATES_SATURATED;
+        cmd->body_rates[2] = cmd->body_rates[2] > QMPC_P_LIT(0.0) ? cfg->omega_max
+                                                                  : -cfg->omega_max;
     }
 }
 
 qmpc_status_t qmpc_p_flight_map(const qmpc_p_flight_config_t *config,
                                 const qmpc_p_flight_state_t *state, qmpc_status_t worst,
-                                qmpc_p_flight_command_t *command)
+                                qmpc_p_flight_plan_t *plan, qmpc_p_flight_command_t *command)
 {
+    qmpc_p_real tm[3];
     int k;
     for (k = 0; k < 3; ++k) {
         command->jerk[k] = command->axis[k].jerk[0];
-        command->acc_cmd[k] = state->a[k] + command->jerk[k] * QMPC_P_LIT(0.5 * QMPC_P_DT);
+        command->disturbance[k] = plan->d[k];
         if (command->axis[k].status == QMPC_INFEASIBLE) {
             command->health |= QMPC_HEALTH_AXIS_INFEASIBLE;
         } else if (command->axis[k].status == QMPC_MAX_ITER) {
             command->health |= QMPC_HEALTH_AXIS_MAX_ITER;
         }
     }
-    command->thrust = thrust_and_rates(state, config->g, config->attitude_gain, command->acc_cmd,
-                                       command->jerk, command->body_rates);
+    if (plan->d_at_bound) {
+        command->health |= QMPC_HEALTH_DISTURBANCE_SATURATED;
+    }
+    plan->f_planned = thrust_and_rates(state, config->g, config->attitude_gain, plan->a0,
+                                       command->jerk, plan->d, command->body_rates, plan->zdot,
+                                       tm);
+    command->thrust = plan->f_planned;
 #if QMPC_P_N > 1
     if (config->rate_lead > QMPC_P_LIT(0.0)) {    /* rates the next planned step needs */
-        qmpc_p_real a1[3], j1[3], next_rates[3];
+        qmpc_p_real a1[3], j1[3], next_rates[2], unused[3], unused_tm[3];
         for (k = 0; k < 3; ++k) {
             j1[k] = command->axis[k].jerk[1];
-            a1[k] = command->axis[k].acceleration[0] + j1[k] * QMPC_P_LIT(0.5 * QMPC_P_DT);
+            a1[k] = command->axis[k].acceleration[0];
         }
-        (void)thrust_and_rates(state, config->g, QMPC_P_LIT(0.0), a1, j1, next_rates);
+        (void)thrust_and_rates(state, config->g, QMPC_P_LIT(0.0), a1, j1, plan->d, next_rates,
+                               unused, unused_tm);
         for (k = 0; k < 2; ++k) {
             command->body_rates[k] += config->rate_lead / QMPC_P_LIT(QMPC_P_DT)
                                       * (next_rates[k] - command->body_rates[k]);
         }
     }
 #endif
-    clamp_command(config, command);
-    if (!QMPC_P_ISFINITE(command->thrust) || !all_finite(command->body_rates, 3)
-        || !all_finite(command->acc_cmd, 3)) {
+    plan->rate_scale = clamp_command(config, command);
+    command->body_rates[2] = yaw_rate(config, state, plan->yaw_ref, command->body_rates[1]);
+    clamp_yaw_rate(config, command);
+    command->yaw_ref = plan->yaw_ref;
+    for (k = 0; k < 3; ++k) {                  /* what the (clamped) thrust holds */
+        command->acc_cmd[k] = plan->a0[k] + command->jerk[k] * QMPC_P_HALF_DT
+                              + (command->thrust - plan->f_planned) * tm[k] / plan->f_planned;
+    }
+    if (!QMPC_P_ISFINITE(command->thrust) || !QMPC_P_ISFINITE(plan->f_planned)
+        || !qmpc_p_flight_all_finite(command->body_rates, 3)
+        || !qmpc_p_flight_all_finite(command->acc_cmd, 3)) {
         qmpc_p_flight_refuse(config, QMPC_ERR_OVERFLOW, command);   /* e.g. huge |a| or g */
         return QMPC_INVALID_INPUT;
     }

@@ -20,13 +20,16 @@ volatile float fp_out;
 volatile int fp_status;
 
 #ifdef FOOTPRINT_FLIGHT
-volatile float fp_words[58];
-qmpc_f32_guidance_t fp_guidance;   /* external: kept in both images */
+volatile float fp_words[43];
+/* external: kept in both images (the caller owns them; the config would come from
+ * qmpc_smooth_f32_flight_config_default() once at start-up) */
+qmpc_f32_guidance_t fp_guidance;
+qmpc_f32_flight_memory_t fp_memory;
+qmpc_f32_flight_config_t fp_config;
 
 void Reset_Handler(void)
 {
     qmpc_f32_path_t path;
-    qmpc_f32_flight_config_t cfg;
     qmpc_f32_flight_state_t st;
     qmpc_f32_flight_command_t cmd;
     int k, i;
@@ -34,48 +37,32 @@ void Reset_Handler(void)
     for (k = 0; k < 3; ++k) {
         path.origin[k] = fp_words[1 + k];
         path.direction[k] = fp_words[4 + k];
-        cfg.axis[k].p_min = fp_words[7 + 6 * k];
-        cfg.axis[k].p_max = fp_words[8 + 6 * k];
-        cfg.axis[k].v_max = fp_words[9 + 6 * k];
-        cfg.axis[k].a_min = fp_words[10 + 6 * k];
-        cfg.axis[k].a_max = fp_words[11 + 6 * k];
-        cfg.axis[k].j_max = fp_words[12 + 6 * k];
-        st.p[k] = fp_words[25 + k];
-        st.v[k] = fp_words[28 + k];
-        st.a[k] = fp_words[31 + k];
+        st.p[k] = fp_words[7 + k];
+        st.v[k] = fp_words[10 + k];
+        st.a[k] = fp_words[13 + k];
         for (i = 0; i < 3; ++i) {
-            st.R[k][i] = fp_words[34 + 3 * k + i];
+            st.R[k][i] = fp_words[16 + 3 * k + i];
         }
     }
-    path.length = fp_words[43];
-    path.radius = fp_words[44];
-    path.clockwise = (int)fp_words[45];
-    path.amplitude = fp_words[46];
-    path.wavelength = fp_words[47];
+    path.length = fp_words[25];
+    path.radius = fp_words[26];
+    path.clockwise = (int)fp_words[27];
+    path.amplitude = fp_words[28];
+    path.wavelength = fp_words[29];
     path.points = 0;
     path.count = 0;
-    path.closed = (int)fp_words[48];
-    cfg.g = fp_words[49];
-    cfg.lookahead = fp_words[50];
-    cfg.attitude_gain = fp_words[51];
-    cfg.cruise_speed = fp_words[52];
-    cfg.speed_floor = fp_words[53];
-    cfg.f_min = fp_words[54];
-    cfg.f_max = fp_words[55];
-    cfg.omega_max = fp_words[56];
-    cfg.rate_lead = fp_words[57];
+    path.closed = (int)fp_words[30];
 #ifdef FOOTPRINT_BASELINE
     cmd.thrust = path.origin[0] + path.direction[1] + path.length + path.radius + path.amplitude
-                 + path.wavelength + cfg.g + cfg.lookahead + cfg.attitude_gain
-                 + cfg.cruise_speed + cfg.speed_floor + cfg.f_min + cfg.f_max + cfg.omega_max
-                 + cfg.rate_lead
-                 + cfg.axis[0].p_min + cfg.axis[1].v_max
-                 + cfg.axis[2].j_max + st.p[0] + st.v[1] + st.a[2] + st.R[2][2]
-                 + (float)(path.kind + path.clockwise + path.closed) + fp_guidance.s;
+                 + path.wavelength + fp_config.g + fp_memory.thrust + st.p[0] + st.v[1]
+                 + st.a[2] + st.R[2][2] + (float)(path.kind + path.clockwise + path.closed)
+                 + fp_guidance.s;
     cmd.status = QMPC_SOLVED;
 #else
     (void)qmpc_f32_guidance_init(&fp_guidance, &path, st.p);
-    (void)qmpc_smooth_f32_flight_step(&fp_guidance, &path, &cfg, &st, &cmd);
+    qmpc_f32_flight_memory_reset(&fp_memory);
+    (void)qmpc_smooth_f32_flight_step(&fp_memory, &fp_guidance, &path, &fp_config, &st, 0,
+                                      &cmd);
 #endif
     fp_out = cmd.thrust;
     fp_status = (int)cmd.status;

@@ -14,12 +14,12 @@
  *
  * FLIGHTS.bin is written by quadmpc_tools/bench/formats.py write_flights (little-endian): the
  * inputs of every flight-step call of recorded closed-loop flights (docs/benchmark.md):
- *   8 bytes magic "QMPCFLT3", uint32 flight count F, uint32 0; then per flight:
+ *   8 bytes magic "QMPCFLT4", uint32 flight count F, uint32 0; then per flight:
  *   int32 kind, clockwise, count, closed, steps, 0
  *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
  *   float64 points[count][3]                                     (polyline vertices)
- *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), g, lookahead,
- *           attitude_gain, cruise_speed, speed_floor, f_min, f_max, omega_max, rate_lead
+ *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 21
+ *           scalars of the config in CONFIG_SCALARS order (yaw_mode as a float64)
  *   float64 initial position[3]                                  (qmpc_<p>_guidance_init)
  *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
  * The float32 instances get every field cast to float (as the Python Controller does). Each
@@ -27,9 +27,10 @@
  * qmpc_<p>_flight_config_check() (the step trusts a checked config); a flight that fails
  * either is skipped and counted in path_errors / config_errors.
  *
- * Replay: the flight step is stateful only through the guidance progress, so each pass starts
- * with qmpc_<p>_guidance_init() at the initial position and feeds the recorded states in
- * order; every pass computes the same commands.
+ * Replay: the flight step is stateful through the guidance progress and the flight memory, so
+ * each pass starts with qmpc_<p>_guidance_init() at the initial position and
+ * qmpc_<p>_flight_memory_reset(), then feeds the recorded states in order; every pass
+ * computes the same commands.
  *
  * --mode time (default), per instance: W warm-up passes (the last one records the outputs),
  *   then R timed passes; each flight_step call is bracketed by its own pair of
@@ -70,18 +71,27 @@
 #define NOUT 14
 #define NINST 4
 #define NSTATUS QMPC_STATUS_COUNT
-#define NHEALTH 4   /* QMPC_HEALTH_* bits reported */
+#define NHEALTH 6   /* QMPC_HEALTH_* bits reported */
 #if QMPC_F64_N != QMPC_F32_N
 #error "both precisions must share the horizon"
 #endif
-#define NCFG 27   /* 18 axis-limit values + 9 scalars of the flight config */
+#define NSCALAR 21
+#define NCFG (18 + NSCALAR)   /* axis-limit values + scalars of the flight config */
+
+/* The scalars of qmpc_<p>_flight_config_t in file order (formats.py FLIGHT_CONFIG_FIELDS). */
+#define CONFIG_SCALARS(X)                                                                      \
+    X(0, g) X(1, lookahead) X(2, attitude_gain) X(3, cruise_speed) X(4, speed_floor)           \
+    X(5, speed_margin) X(6, f_min) X(7, f_max) X(8, omega_max) X(9, rate_lead)                 \
+    X(10, pos_blend) X(11, vel_blend) X(12, acc_blend) X(13, disturbance_gain)                 \
+    X(14, damping_lead_v) X(15, damping_lead_a) X(16, ff_lead_v) X(17, ff_lead_a)              \
+    X(19, yaw_gain) X(20, yaw_min_distance)
+#define YAW_MODE_INDEX 18
 
 typedef struct {
     int32_t kind, clockwise, count, closed, steps;
     double origin[3], direction[3], length, radius, amplitude, wavelength;
     double *points;        /* count x 3 */
-    double limits[18], g, lookahead, attitude_gain, cruise_speed, speed_floor;
-    double f_min, f_max, omega_max, rate_lead;
+    double limits[18], scalars[NSCALAR];
     double init_pos[3];
     double *state;         /* steps x NSTATE */
 } flight_t;
@@ -101,12 +111,12 @@ typedef struct {
 } run_t;
 
 static const char *const g_tags[NINST] = {"smooth_f32", "smooth_f64", "report_f32", "report_f64"};
-static const uint32_t g_health_bits[NHEALTH] = {QMPC_HEALTH_THRUST_SATURATED,
-                                                QMPC_HEALTH_RATES_SATURATED,
-                                                QMPC_HEALTH_AXIS_INFEASIBLE,
-                                                QMPC_HEALTH_AXIS_MAX_ITER};
-static const char *const g_health_names[NHEALTH] = {"thrust_saturated", "rates_saturated",
-                                                    "axis_infeasible", "axis_max_iter"};
+static const uint32_t g_health_bits[NHEALTH] = {
+    QMPC_HEALTH_THRUST_SATURATED, QMPC_HEALTH_RATES_SATURATED, QMPC_HEALTH_AXIS_INFEASIBLE,
+    QMPC_HEALTH_AXIS_MAX_ITER, QMPC_HEALTH_DISTURBANCE_SATURATED, QMPC_HEALTH_PROGRESS_JUMP};
+static const char *const g_health_names[NHEALTH] = {
+    "thrust_saturated", "rates_saturated", "axis_infeasible", "axis_max_iter",
+    "disturbance_saturated", "progress_jump"};
 static flight_t *g_fl = 0;
 static int g_nfl = 0, g_steps = 0;
 static volatile double g_sink = 0.0;
@@ -117,11 +127,11 @@ static volatile int g_dumps = 0;
  * TAG is the instance (functions qmpc_TAG_*), P its precision (types qmpc_P_*). */
 #define DEFINE_WRAPPER(TAG, P)                                                                 \
     __attribute__((noinline)) qmpc_status_t bench_measured_step_##TAG(                         \
-        qmpc_##P##_guidance_t *g, const qmpc_##P##_path_t *p,                                  \
+        qmpc_##P##_flight_memory_t *m, qmpc_##P##_guidance_t *g, const qmpc_##P##_path_t *p,   \
         const qmpc_##P##_flight_config_t *c, const qmpc_##P##_flight_state_t *s,               \
         qmpc_##P##_flight_command_t *cmd)                                                      \
     {                                                                                          \
-        return qmpc_##TAG##_flight_step(g, p, c, s, cmd);                                      \
+        return qmpc_##TAG##_flight_step(m, g, p, c, s, 0, cmd);                                \
     }
 DEFINE_WRAPPER(smooth_f32, f32)
 DEFINE_WRAPPER(smooth_f64, f64)
@@ -161,7 +171,7 @@ static void load(const char *path)
         perror(path);
         exit(2);
     }
-    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT3", 8) != 0
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT4", 8) != 0
         || fread(hdr, sizeof(uint32_t), 2, f) != 2) {
         fprintf(stderr, "bench_flight: %s is not a quadmpc flight file\n", path);
         exit(2);
@@ -193,15 +203,7 @@ static void load(const char *path)
         read_exact(f, fl->points, sizeof(double), 3 * (size_t)fl->count, path);
         read_exact(f, cfg, sizeof(double), NCFG, path);
         memcpy(fl->limits, cfg, sizeof fl->limits);
-        fl->g = cfg[18];
-        fl->lookahead = cfg[19];
-        fl->attitude_gain = cfg[20];
-        fl->cruise_speed = cfg[21];
-        fl->speed_floor = cfg[22];
-        fl->f_min = cfg[23];
-        fl->f_max = cfg[24];
-        fl->omega_max = cfg[25];
-        fl->rate_lead = cfg[26];
+        memcpy(fl->scalars, cfg + 18, sizeof fl->scalars);
         read_exact(f, fl->init_pos, sizeof(double), 3, path);
         fl->state = (double *)xmalloc(sizeof(double) * NSTATE * (size_t)fl->steps);
         read_exact(f, fl->state, sizeof(double), NSTATE * (size_t)fl->steps, path);
@@ -209,6 +211,8 @@ static void load(const char *path)
     }
     fclose(f);
 }
+
+#define SET_SCALAR(i, name) cfg.name = (real)fl->scalars[i];
 
 /* One runner per instance (direct calls, no function pointers in the timed loop). */
 #define DEFINE_FLIGHT(TAG, P)                                                                  \
@@ -223,6 +227,7 @@ static void load(const char *path)
             qmpc_##P##_path_t path;                                                            \
             qmpc_##P##_flight_config_t cfg;                                                    \
             qmpc_##P##_guidance_t guid;                                                        \
+            qmpc_##P##_flight_memory_t mem;                                                    \
             qmpc_##P##_flight_command_t cmd;                                                   \
             qmpc_##P##_flight_state_t *st = (qmpc_##P##_flight_state_t *)xmalloc(            \
                 sizeof(*st) * (size_t)fl->steps);                                              \
@@ -261,15 +266,8 @@ static void load(const char *path)
                 cfg.axis[k].a_max = (real)l[4];                                                \
                 cfg.axis[k].j_max = (real)l[5];                                                \
             }                                                                                  \
-            cfg.g = (real)fl->g;                                                               \
-            cfg.lookahead = (real)fl->lookahead;                                               \
-            cfg.attitude_gain = (real)fl->attitude_gain;                                       \
-            cfg.cruise_speed = (real)fl->cruise_speed;                                         \
-            cfg.speed_floor = (real)fl->speed_floor;                                           \
-            cfg.f_min = (real)fl->f_min;                                                       \
-            cfg.f_max = (real)fl->f_max;                                                       \
-            cfg.omega_max = (real)fl->omega_max;                                               \
-            cfg.rate_lead = (real)fl->rate_lead;                                               \
+            CONFIG_SCALARS(SET_SCALAR)                                                         \
+            cfg.yaw_mode = (int32_t)fl->scalars[YAW_MODE_INDEX];                               \
             for (i = 0; i < fl->steps; ++i) {                                                  \
                 const double *x = fl->state + (size_t)NSTATE * i;                              \
                 for (k = 0; k < 3; ++k) {                                                      \
@@ -296,22 +294,24 @@ static void load(const char *path)
                 const int first_timed = timed && rep == passes - o->reps;                      \
                 const int record = o->count_mode || rep == passes - o->reps - 1;               \
                 qmpc_##P##_guidance_init(&guid, &path, init);                                  \
+                qmpc_##P##_flight_memory_reset(&mem);                                          \
                 for (i = 0; i < fl->steps; ++i) {                                              \
                     qmpc_status_t s;                                                           \
                     if (o->count_mode) {                                                       \
                         if (!pass2 || g_selected[base + i]) {                                  \
-                            s = bench_measured_step_##TAG(&guid, &path, &cfg, &st[i], &cmd);   \
+                            s = bench_measured_step_##TAG(&mem, &guid, &path, &cfg, &st[i], \
+                                                          &cmd);                               \
                             if (pass2) {                                                       \
                                 bench_dump_point();                                            \
                             }                                                                  \
                         } else {                                                               \
-                            s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);    \
+                            s = qmpc_##TAG##_flight_step(&mem, &guid, &path, &cfg, &st[i], 0, &cmd);    \
                         }                                                                      \
                     } else if (timed) {                                                        \
                         int64_t t0, t1;                                                        \
                         double dt;                                                             \
                         t0 = now_ns();                                                         \
-                        s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);         \
+                        s = qmpc_##TAG##_flight_step(&mem, &guid, &path, &cfg, &st[i], 0, &cmd);         \
                         t1 = now_ns();                                                         \
                         dt = (double)(t1 - t0);                                                \
                         if (first_timed) {                                                     \
@@ -321,7 +321,7 @@ static void load(const char *path)
                             r->min_ns[base + i] = dt;                                          \
                         }                                                                      \
                     } else {                                                                   \
-                        s = qmpc_##TAG##_flight_step(&guid, &path, &cfg, &st[i], &cmd);         \
+                        s = qmpc_##TAG##_flight_step(&mem, &guid, &path, &cfg, &st[i], 0, &cmd);         \
                     }                                                                          \
                     acc += (double)cmd.thrust;                                                 \
                     if (record && !pass2) {                                                    \

@@ -3,7 +3,8 @@
  * One process, C only: it links the generated library (libqmpc.a, instance qmpc_smooth_f32:
  * float32 with the smooth cost, the flight default) and nothing else. Every control period
  * it reads one vehicle state estimate on stdin, runs qmpc_smooth_f32_flight_step() with the
- * guidance state it keeps between periods, and writes one command line on stdout. Paired with
+ * guidance state and flight memory it keeps between periods, and writes one command line on
+ * stdout. Paired with
  * quadmpc_tools/firmware/host_loop.py (the simulated quadrotor on the other end of the pipes,
  * flown by firmware_sim.closed_loop.fly), this flies the closed loop with no Python controller.
  *
@@ -20,18 +21,19 @@
  *                                                  3 sine, 4 polyline)
  *   point <x> <y> <z>                             polyline points, <count> lines after path
  *   vehicle <f_min> <f_max> <omega_max> <g> <v_max_xy> <v_max_z> <horizontal_share>
- *           <p_min[3]> <p_max[3]>            the airframe: the loop derives the three axis
- *                                             boxes itself (qmpc_f32_vehicle_limits)
- *   config <g> <lookahead> <attitude_gain> <cruise_speed> <speed_floor> <f_min> <f_max>
- *          <omega_max> <rate_lead>
- *   init <x> <y> <z>                              config check, path check, guidance init;
- *                                                 replies "ready <qmpc_error_t>"
+ *           <p_min[3]> <p_max[3]>            the airframe: the whole config comes from
+ *                                             qmpc_smooth_f32_flight_config_default() (boxes
+ *                                             derived on board, the cost's designed leads)
+ *   set <field> <value>                           change one config field afterwards, e.g.
+ *                                                 "set lookahead 5" (names: CONFIG_FIELDS)
+ *   init <x> <y> <z>                              config check, path check, guidance init,
+ *                                                 memory reset; replies "ready <qmpc_error_t>"
  *   state <p[3]> <v[3]> <a[3]> <R[3][3] row-major>  one control period (18 numbers)
  *   quit                                          (or end of input)
  * stdout, one line per state line (flushed), floats as %a (or %.9g with -d):
  *   cmd <tick> <status> <error> <mode> <thrust> <w1> <w2> <w3> <jx> <jy> <jz>
- *       <acc_x> <acc_y> <acc_z> <vtp_x> <vtp_y> <vtp_z> <cross_track> <progress>
- *       <iterations_x> <iterations_y> <iterations_z> <health>
+ *       <acc_x> <acc_y> <acc_z> <d_x> <d_y> <d_z> <yaw_ref> <vtp_x> <vtp_y> <vtp_z>
+ *       <cross_track> <progress> <iterations_x> <iterations_y> <iterations_z> <health>
  * stderr, at the end: ticks, statuses, step time (host clock) median and max, overruns.
  * Exit status: 0, or 1 on a malformed line, a bad path/config or an I/O error (message on
  * stderr); an invalid state is not an error: the step returns QMPC_INVALID_INPUT and the
@@ -40,6 +42,7 @@
 #define _POSIX_C_SOURCE 200112L
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -55,6 +58,49 @@
 static qmpc_f32_real points[MAX_POINTS][3];
 static double step_us[MAX_TIMED];
 static char line[MAX_LINE];
+
+/* The config fields "set" may change (the real-valued tunables; yaw_mode is set as 0/1). */
+#define CONFIG_FIELD(name) {#name, offsetof(qmpc_f32_flight_config_t, name)}
+static const struct {
+    const char *name;
+    size_t offset;
+} CONFIG_FIELDS[] = {
+    CONFIG_FIELD(g), CONFIG_FIELD(lookahead), CONFIG_FIELD(attitude_gain),
+    CONFIG_FIELD(cruise_speed), CONFIG_FIELD(speed_floor), CONFIG_FIELD(speed_margin),
+    CONFIG_FIELD(f_min), CONFIG_FIELD(f_max), CONFIG_FIELD(omega_max), CONFIG_FIELD(rate_lead),
+    CONFIG_FIELD(pos_blend), CONFIG_FIELD(vel_blend), CONFIG_FIELD(acc_blend),
+    CONFIG_FIELD(disturbance_gain), CONFIG_FIELD(damping_lead_v), CONFIG_FIELD(damping_lead_a),
+    CONFIG_FIELD(ff_lead_v), CONFIG_FIELD(ff_lead_a), CONFIG_FIELD(yaw_gain),
+    CONFIG_FIELD(yaw_min_distance),
+};
+
+/* "set <field> <value>": 0 on success. */
+static int set_field(qmpc_f32_flight_config_t *cfg, char *rest)
+{
+    char *name = strtok(rest, " \t\r\n");
+    char *value = strtok(0, " \t\r\n");
+    char *end = 0;
+    double d;
+    size_t i;
+    if (name == 0 || value == 0 || strtok(0, " \t\r\n") != 0) {
+        return -1;
+    }
+    d = strtod(value, &end);
+    if (end == value || *end != '\0') {
+        return -1;
+    }
+    if (strcmp(name, "yaw_mode") == 0) {
+        cfg->yaw_mode = (int32_t)d;
+        return 0;
+    }
+    for (i = 0; i < sizeof CONFIG_FIELDS / sizeof CONFIG_FIELDS[0]; ++i) {
+        if (strcmp(name, CONFIG_FIELDS[i].name) == 0) {
+            *(qmpc_f32_real *)(void *)((char *)cfg + CONFIG_FIELDS[i].offset) = (float)d;
+            return 0;
+        }
+    }
+    return -1;
+}
 
 static double now_s(void)
 {
@@ -119,7 +165,8 @@ int main(int argc, char **argv)
     qmpc_f32_path_t path;
     qmpc_f32_flight_config_t cfg;
     qmpc_f32_guidance_t guidance;
-    int realtime = 0, decimal = 0, have_path = 0, ready = 0, limits_set = 0, points_due = 0;
+    qmpc_f32_flight_memory_t memory;
+    int realtime = 0, decimal = 0, have_path = 0, ready = 0, have_vehicle = 0, points_due = 0;
     long tick = 0, lineno = 0, overruns = 0, status_count[4] = {0, 0, 0, 0};
     double worst_us = 0.0;
     struct timespec deadline;
@@ -154,6 +201,15 @@ int main(int argc, char **argv)
             continue;
         }
         rest = strtok(0, "");
+        if (strcmp(cmd, "set") == 0) {
+            if (!have_vehicle || rest == 0 || set_field(&cfg, rest) != 0) {
+                fprintf(stderr, "firmware_loop: line %ld: bad set line (a config field and a "
+                        "number, after the vehicle line)\n", lineno);
+                return 1;
+            }
+            ready = 0;
+            continue;
+        }
         n = rest != 0 ? parse_numbers(rest, v, MAX_FIELDS) : 0;
         if (n < 0) {
             fprintf(stderr, "firmware_loop: line %ld: malformed numbers after '%s'\n", lineno, cmd);
@@ -209,29 +265,19 @@ int main(int argc, char **argv)
                 veh.p_min[i] = v[7 + i];
                 veh.p_max[i] = v[10 + i];
             }
-            code = qmpc_f32_vehicle_limits(&veh, cfg.axis);
+            code = qmpc_smooth_f32_flight_config_default(&veh, &cfg);
             if (code != QMPC_OK) {
                 fprintf(stderr, "firmware_loop: line %ld: vehicle refused: %s\n", lineno,
                         qmpc_error_name((int)code));
                 return 1;
             }
-            limits_set |= 7;
-        } else if (strcmp(cmd, "config") == 0 && n == 9) {
-            cfg.g = v[0];
-            cfg.lookahead = v[1];
-            cfg.attitude_gain = v[2];
-            cfg.cruise_speed = v[3];
-            cfg.speed_floor = v[4];
-            cfg.f_min = v[5];
-            cfg.f_max = v[6];
-            cfg.omega_max = v[7];
-            cfg.rate_lead = v[8];
-            limits_set |= 8;
+            have_vehicle = 1;
+            ready = 0;
         } else if (strcmp(cmd, "init") == 0 && n == 3) {
             qmpc_error_t code;
-            if (!have_path || limits_set != 15) {
-                fprintf(stderr, "firmware_loop: line %ld: init before path, vehicle and "
-                        "config\n", lineno);
+            if (!have_path || !have_vehicle) {
+                fprintf(stderr, "firmware_loop: line %ld: init before path and vehicle\n",
+                        lineno);
                 return 1;
             }
             code = qmpc_f32_flight_config_check(&cfg);
@@ -241,6 +287,7 @@ int main(int argc, char **argv)
             if (code == QMPC_OK) {
                 code = qmpc_f32_guidance_init(&guidance, &path, v);
             }
+            qmpc_f32_flight_memory_reset(&memory);
             printf("ready %d\n", (int)code);
             fflush(stdout);
             if (code != QMPC_OK) {
@@ -276,7 +323,7 @@ int main(int argc, char **argv)
             }
             memset(&out, 0, sizeof out);
             t0 = now_s();
-            status = qmpc_smooth_f32_flight_step(&guidance, &path, &cfg, &st, &out);
+            status = qmpc_smooth_f32_flight_step(&memory, &guidance, &path, &cfg, &st, 0, &out);
             us = (now_s() - t0) * 1e6;
             if (tick < MAX_TIMED) {
                 step_us[tick] = us;
@@ -290,6 +337,8 @@ int main(int argc, char **argv)
             for (k = 0; k < 3; ++k) put(out.body_rates[k], decimal);
             for (k = 0; k < 3; ++k) put(out.jerk[k], decimal);
             for (k = 0; k < 3; ++k) put(out.acc_cmd[k], decimal);
+            for (k = 0; k < 3; ++k) put(out.disturbance[k], decimal);
+            put(out.yaw_ref, decimal);
             for (k = 0; k < 3; ++k) put(out.vtp.vtp[k], decimal);
             put(out.vtp.cross_track, decimal);
             put(out.vtp.progress, decimal);

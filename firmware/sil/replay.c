@@ -23,31 +23,38 @@
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
  *                (2 + 4N words) from qmpc_report_f32_axis_solve()
- *   flight  in:  (70 + 3 count words) for qmpc_smooth_f32_flight_step(), the smooth float32
+ *   flight  in:  (102 + 3 count words) for qmpc_smooth_f32_flight_step(), the smooth float32
  *                instance (the flight default)
- *             0      chain(i): 0 = start from the guidance state in this record,
- *                    1 = continue from the state the previous flight record left (firmware)
+ *             0      chain(i): 0 = start from the guidance state and memory in this record,
+ *                    1 = continue from what the previous flight record left (firmware)
  *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
  *                    amplitude wavelength count(i) closed(i)
- *            15..41  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
- *                    attitude_gain cruise_speed speed_floor f_min f_max omega_max rate_lead
- *            42..51  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
+ *            15..53  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
+ *                    attitude_gain cruise_speed speed_floor speed_margin f_min f_max
+ *                    omega_max rate_lead pos_blend vel_blend acc_blend disturbance_gain
+ *                    damping_lead_v damping_lead_a ff_lead_v ff_lead_a yaw_mode(i)
+ *                    yaw_gain yaw_min_distance
+ *            54..63  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
  *                    kind(i) segment(i) done(i)
- *            52..69  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
- *            70..    POLYLINE points, count x (x y z)
- *           out: (42 + 3 (2 + 4N) + 10 words)
+ *            64..81  flight memory before the step: p_pred[3] v_pred[3] a_ref[3] a_cmd[3]
+ *                    d_hat[3] thrust yaw_ref initialized(i)
+ *            82..99  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
+ *           100..101 yaw override: use(i) yaw (use 0: NULL, the config's yaw mode)
+ *           102..    POLYLINE points, count x (x y z)
+ *           out: (46 + 3 (2 + 4N) + 28 words)
  *             0..2   status(i) (return value) error(i) chain_ok(i)
- *             3..12  thrust body_rates[3] jerk[3] acc_cmd[3]
- *            13..23  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
+ *             3..16  thrust body_rates[3] jerk[3] acc_cmd[3] disturbance[3] yaw_ref
+ *            17..27  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
  *                    health(i)
- *            24..41  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
- *            42..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
- *                    acceleration[N]; then the guidance state after the step (10 words)
+ *            28..45  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
+ *            46..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
+ *                    acceleration[N]; then the guidance state (10 words) and the flight
+ *                    memory (18 words) after the step
  *           The config is checked first, as a binding does once (qmpc_f32_flight_config_check);
  *           a refused config gives status INVALID_INPUT, its error, and the zeroed command.
- *           chain_ok is 1 when the state the replay used (carried, for chain = 1) equals the
- *           recorded one bit for bit; a 0 is also reported on stderr (exit status stays 0,
- *           the comparison of the output files decides).
+ *           chain_ok is 1 when the guidance state and memory the replay used (carried, for
+ *           chain = 1) equal the recorded ones bit for bit; a 0 is also reported on stderr
+ *           (exit status stays 0, the comparison of the output files decides).
  *           The command struct starts zeroed, as the Python binding's (cffi) does.
  *   To add a kind, write a replay_fn and add a row to RECORD_KINDS.
  *
@@ -63,7 +70,8 @@
 
 #define MAX_WORDS 512          /* per record, inputs and outputs */
 #define MAX_LINE 8192
-#define FLIGHT_N_FIXED 70      /* flight input words before the polyline points */
+#define FLIGHT_N_FIXED 102     /* flight input words before the polyline points */
+#define MEMORY_WORDS 18
 #define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
 
 typedef union {
@@ -149,6 +157,7 @@ static int replay_axis(const word_t *in, int n_in, word_t *out, int *n_out,
  * periods; the recorded state is used only to start a sequence (chain = 0) and, for
  * chain = 1, to check the carried one (chain_ok). */
 static qmpc_f32_guidance_t flight_carried;
+static qmpc_f32_flight_memory_t memory_carried;
 static int flight_have_carried = 0;
 static long flight_chain_mismatches = 0;
 static qmpc_f32_real flight_points[FLIGHT_MAX_POINTS][3];
@@ -197,6 +206,49 @@ static int guidance_equal(const qmpc_f32_guidance_t *a, const qmpc_f32_guidance_
     return 1;
 }
 
+static void get_memory(const word_t *w, qmpc_f32_flight_memory_t *m)
+{
+    int k;
+    memset(m, 0, sizeof *m);
+    for (k = 0; k < 3; ++k) {
+        m->p_pred[k] = w[k].f;
+        m->v_pred[k] = w[3 + k].f;
+        m->a_ref[k] = w[6 + k].f;
+        m->a_cmd[k] = w[9 + k].f;
+        m->d_hat[k] = w[12 + k].f;
+    }
+    m->thrust = w[15].f;
+    m->yaw_ref = w[16].f;
+    m->initialized = (int32_t)w[17].u;
+}
+
+static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
+{
+    int k;
+    for (k = 0; k < 3; ++k) put_float(out, n, m->p_pred[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n, m->v_pred[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n, m->a_ref[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n, m->a_cmd[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n, m->d_hat[k]);
+    put_float(out, n, m->thrust);
+    put_float(out, n, m->yaw_ref);
+    put_int(out, n, (int)m->initialized);
+}
+
+static int memory_equal(const qmpc_f32_flight_memory_t *a, const qmpc_f32_flight_memory_t *b)
+{
+    word_t wa[MEMORY_WORDS], wb[MEMORY_WORDS];
+    int na = 0, nb = 0, k;
+    put_memory(wa, &na, a);
+    put_memory(wb, &nb, b);
+    for (k = 0; k < MEMORY_WORDS; ++k) {
+        if (wa[k].u != wb[k].u) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 static void put_axis_result(word_t *out, int *n, const qmpc_f32_axis_result_t *r)
 {
     int k;
@@ -214,7 +266,10 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     qmpc_f32_path_t path;
     qmpc_f32_flight_config_t cfg;
     qmpc_f32_guidance_t recorded, guidance;
+    qmpc_f32_flight_memory_t recorded_memory, memory;
     qmpc_f32_flight_state_t st;
+    qmpc_f32_real yaw;
+    const qmpc_f32_real *yaw_override;
     qmpc_f32_flight_command_t cmd;
     qmpc_status_t status = QMPC_INVALID_INPUT;
     qmpc_error_t config_error;
@@ -267,35 +322,53 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     cfg.attitude_gain = in[35].f;
     cfg.cruise_speed = in[36].f;
     cfg.speed_floor = in[37].f;
-    cfg.f_min = in[38].f;
-    cfg.f_max = in[39].f;
-    cfg.omega_max = in[40].f;
-    cfg.rate_lead = in[41].f;
+    cfg.speed_margin = in[38].f;
+    cfg.f_min = in[39].f;
+    cfg.f_max = in[40].f;
+    cfg.omega_max = in[41].f;
+    cfg.rate_lead = in[42].f;
+    cfg.pos_blend = in[43].f;
+    cfg.vel_blend = in[44].f;
+    cfg.acc_blend = in[45].f;
+    cfg.disturbance_gain = in[46].f;
+    cfg.damping_lead_v = in[47].f;
+    cfg.damping_lead_a = in[48].f;
+    cfg.ff_lead_v = in[49].f;
+    cfg.ff_lead_a = in[50].f;
+    cfg.yaw_mode = (int32_t)in[51].u;
+    cfg.yaw_gain = in[52].f;
+    cfg.yaw_min_distance = in[53].f;
 
-    get_guidance(&in[42], &recorded);
+    get_guidance(&in[54], &recorded);
+    get_memory(&in[64], &recorded_memory);
     for (k = 0; k < 3; ++k) {
-        st.p[k] = in[52 + k].f;
-        st.v[k] = in[55 + k].f;
-        st.a[k] = in[58 + k].f;
+        st.p[k] = in[82 + k].f;
+        st.v[k] = in[85 + k].f;
+        st.a[k] = in[88 + k].f;
         for (i = 0; i < 3; ++i) {
-            st.R[k][i] = in[61 + 3 * k + i].f;
+            st.R[k][i] = in[91 + 3 * k + i].f;
         }
     }
+    yaw = in[101].f;
+    yaw_override = in[100].u != 0u ? &yaw : 0;
 
     if (chain == 1u) {
         guidance = flight_carried;                 /* what the firmware holds */
-        chain_ok = guidance_equal(&guidance, &recorded);
+        memory = memory_carried;
+        chain_ok = guidance_equal(&guidance, &recorded) && memory_equal(&memory, &recorded_memory);
         if (!chain_ok) {
             flight_chain_mismatches += 1;
         }
     } else {
         guidance = recorded;
+        memory = recorded_memory;
     }
     memset(&cmd, 0, sizeof cmd);
 
     config_error = qmpc_f32_flight_config_check(&cfg);
     if (config_error == QMPC_OK) {
-        REPLAY_MEASURE(status = qmpc_smooth_f32_flight_step(&guidance, &path, &cfg, &st, &cmd),
+        REPLAY_MEASURE(status = qmpc_smooth_f32_flight_step(&memory, &guidance, &path, &cfg,
+                                                            &st, yaw_override, &cmd),
                        &probe->stack_bytes);
     } else {
         cmd.status = QMPC_INVALID_INPUT;
@@ -303,6 +376,7 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     }
 
     flight_carried = guidance;
+    memory_carried = memory;
     flight_have_carried = 1;
     probe->status = (int)status;
     probe->iterations = cmd.axis[0].iterations + cmd.axis[1].iterations + cmd.axis[2].iterations;
@@ -314,6 +388,8 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.body_rates[k]);
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.jerk[k]);
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.acc_cmd[k]);
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.disturbance[k]);
+    put_float(out, n_out, cmd.yaw_ref);
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.vtp.vtp[k]);
     for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.vtp.nearest[k]);
     put_float(out, n_out, cmd.vtp.cross_track);
@@ -332,6 +408,7 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     }
     for (k = 0; k < 3; ++k) put_axis_result(out, n_out, &cmd.axis[k]);
     put_guidance(out, n_out, &guidance);
+    put_memory(out, n_out, &memory);
     return 0;
 }
 
@@ -472,8 +549,8 @@ int main(int argc, char **argv)
         printf("replay: %ld records\n", index);
     }
     if (flight_chain_mismatches != 0) {
-        fprintf(stderr, "replay: %ld flight records: the carried guidance state differs from "
-                "the recorded one (chain_ok = 0)\n", flight_chain_mismatches);
+        fprintf(stderr, "replay: %ld flight records: the carried guidance state or memory "
+                "differs from the recorded one (chain_ok = 0)\n", flight_chain_mismatches);
     }
     return rc;
 }

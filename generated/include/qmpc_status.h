@@ -67,11 +67,27 @@ typedef enum {
     QMPC_ERR_VEHICLE_NO_DESCENT = 34,   /* f_min so close to g that, after the safety margin,
                                            the z box allows no downward acceleration */
     QMPC_ERR_VEHICLE_NO_CLIMB = 35,     /* f_max so close to g that no thrust is left over hover */
-    QMPC_ERR_VEHICLE_NO_ROOM = 36       /* another derived bound is empty or not finite in this
+    QMPC_ERR_VEHICLE_NO_ROOM = 36,      /* another derived bound is empty or not finite in this
                                            precision (e.g. omega_max * f_min overflows) */
+    /* flight configuration, carried state (qmpc_<p>_flight_config_check) */
+    QMPC_ERR_CONFIG_SPEED_MARGIN = 37,  /* speed_margin not finite and >= 0 */
+    QMPC_ERR_CONFIG_POS_BLEND = 38,     /* pos_blend outside [0, 1] */
+    QMPC_ERR_CONFIG_VEL_BLEND = 39,     /* vel_blend outside [0, 1] */
+    QMPC_ERR_CONFIG_ACC_BLEND = 40,     /* acc_blend outside [0, 1] */
+    QMPC_ERR_CONFIG_DISTURBANCE_GAIN = 41, /* disturbance_gain outside [0, 1/dt] 1/s */
+    QMPC_ERR_CONFIG_DAMPING_LEAD = 42,  /* damping_lead_v or _a not finite and >= 0 */
+    QMPC_ERR_CONFIG_FEEDFORWARD_LEAD = 43, /* ff_lead_v or ff_lead_a not finite */
+    QMPC_ERR_CONFIG_YAW_MODE = 44,      /* yaw_mode not a qmpc_<p>_yaw_mode_t */
+    QMPC_ERR_CONFIG_YAW_GAIN = 45,      /* yaw_gain not finite and >= 0 */
+    QMPC_ERR_CONFIG_YAW_DISTANCE = 46,  /* yaw_min_distance not finite and >= 0 */
+    /* flight-step inputs (continued) */
+    QMPC_ERR_MEMORY = 47,               /* flight memory: initialized not 0/1, or NaN/Inf */
+    QMPC_ERR_YAW = 48,                  /* yaw override NaN/Inf or |yaw| > 4 pi */
+    QMPC_ERR_TARGET_MOTION = 49         /* target velocity/acceleration NaN/Inf or beyond the
+                                           coordinate range */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 37
+#define QMPC_ERROR_COUNT 50
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {
@@ -95,9 +111,14 @@ typedef enum {
 
 /* Health flags of a flight command (bit set = the condition held on this step). */
 #define QMPC_HEALTH_THRUST_SATURATED 0x1u   /* thrust clamped into [f_min, f_max] */
-#define QMPC_HEALTH_RATES_SATURATED 0x2u    /* (w1, w2) scaled down to omega_max */
+#define QMPC_HEALTH_RATES_SATURATED 0x2u    /* ||(w1, w2)|| or |w3| cut to omega_max */
 #define QMPC_HEALTH_AXIS_INFEASIBLE 0x4u    /* an axis flew its relaxed (INFEASIBLE) plan */
 #define QMPC_HEALTH_AXIS_MAX_ITER 0x8u      /* an axis hit the iteration cap */
+#define QMPC_HEALTH_DISTURBANCE_SATURATED 0x10u /* a disturbance component sits at its bound:
+                                               the vehicle cannot compensate more */
+#define QMPC_HEALTH_PROGRESS_JUMP 0x20u     /* guidance progress advanced by more than the
+                                               vehicle moved plus L (another branch of the
+                                               path came closer: check the path) */
 
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);

@@ -1,11 +1,12 @@
 """Fly the simulated quadrotor with the C-only host firmware loop (firmware/host/firmware_loop.c).
 
 The C program runs the flight default (qmpc_smooth_f32_flight_step) at the instance's control
-period and keeps the guidance state; ``FirmwareLoop`` is a controller for
+period and keeps the guidance state and flight memory; ``FirmwareLoop`` is a controller for
 ``firmware_sim.closed_loop.fly`` whose ``step`` sends the state estimate over a pipe and reads
 the command back, so the closed loop is the one every other flight uses. No quadmpc
-controller code runs in Python: the driver uses quadmpc only for the path, the vehicle and the
-Controller's configuration defaults, sent to C once at the start.
+controller code runs in Python: the driver sends the path, the airframe and the lookahead
+once at the start; the C loop fills the rest of its config from the instance's
+flight_config_default, as firmware does.
 
 With --compare the trajectory flown through C is checked against fly() with the Python
 Controller on the same plant, wind and noise seeds: the two are bit-identical (docs/firmware.md,
@@ -18,7 +19,6 @@ section 6, says why), except the last column (solve_us: wall time).
 from __future__ import annotations
 
 import argparse
-import inspect
 import math
 import subprocess
 import sys
@@ -36,8 +36,8 @@ from firmware_sim.closed_loop import COLUMNS, STATUSES, fly
 from firmware_sim.quadrotor import Quadrotor, Wind
 
 CMD_FIELDS = ("tick", "status", "error", "mode", "thrust", "w1", "w2", "w3", "jx", "jy", "jz",
-              "acc_x", "acc_y", "acc_z", "vtp_x", "vtp_y", "vtp_z", "cross_track", "progress",
-              "it_x", "it_y", "it_z", "health")
+              "acc_x", "acc_y", "acc_z", "d_x", "d_y", "d_z", "yaw_ref", "vtp_x", "vtp_y",
+              "vtp_z", "cross_track", "progress", "it_x", "it_y", "it_z", "health")
 INT_FIELDS = {"tick", "status", "error", "mode", "it_x", "it_y", "it_z", "health"}
 
 
@@ -47,6 +47,8 @@ class LoopCommand(NamedTuple):
     thrust: float
     body_rates: np.ndarray
     jerk: np.ndarray
+    disturbance: np.ndarray
+    yaw_ref: float
     target: np.ndarray
     cross_track: float
     progress: float
@@ -56,14 +58,6 @@ class LoopCommand(NamedTuple):
     axes: None = None                  # the plans do not cross the pipe
 
 
-def controller_defaults() -> dict:
-    """The Controller's keyword defaults (attitude gain, cruise speed, floor, rate lead), read
-    from its signature so this loop and the Python Controller cannot drift apart."""
-    params = inspect.signature(Controller.__init__).parameters
-    return {name: params[name].default for name in ("attitude_gain", "cruise_speed",
-                                                    "speed_floor", "rate_lead")}
-
-
 def h(x: float) -> str:
     """Exact text for a double (C99 hex float; strtod reads it, including inf)."""
     x = float(x)
@@ -71,10 +65,8 @@ def h(x: float) -> str:
 
 
 def setup_lines(path, vehicle, start, L: float) -> list[str]:
-    """Path, vehicle, config and guidance-init lines, with the values Controller.__init__
-    writes into the C structs (the C side rounds each to float, as cffi does)."""
-    d = controller_defaults()
-    cruise = vehicle.v_max_xy if d["cruise_speed"] is None else d["cruise_speed"]
+    """Path, vehicle, lookahead and guidance-init lines (the C side rounds each number to
+    float, as cffi does)."""
     f = path.c_fields()
     lines = ["path " + " ".join([str(int(f["kind"])), *map(h, f["origin"]),
                                  *map(h, f["direction"]), h(f["length"]), h(f["radius"]),
@@ -87,10 +79,7 @@ def setup_lines(path, vehicle, start, L: float) -> list[str]:
                                                  vehicle.g, vehicle.v_max_xy, vehicle.v_max_z,
                                                  vehicle.horizontal_share, *vehicle.p_min,
                                                  *vehicle.p_max))))
-    lines.append("config " + " ".join(map(h, (vehicle.g, L, d["attitude_gain"], cruise,
-                                                d["speed_floor"], vehicle.f_min,
-                                                vehicle.f_max, vehicle.omega_max,
-                                                d["rate_lead"]))))
+    lines.append(f"set lookahead {h(L)}")
     lines.append("init " + " ".join(map(h, start)))
     return lines
 
@@ -127,7 +116,8 @@ class FirmwareLoop:
             self.close()
             raise RuntimeError(f"firmware_loop did not start: {ready!r} {self.stderr}")
 
-    def step(self, p, v, a, R, target=None) -> LoopCommand:
+    def step(self, p, v, a, R, target=None, target_velocity=None,
+             target_acceleration=None) -> LoopCommand:
         if target is not None:
             raise ValueError("the firmware loop follows its path; it takes no target")
         values = [*p, *v, *a, *np.asarray(R).ravel()]
@@ -141,6 +131,7 @@ class FirmwareLoop:
         self.commands.append(c)
         return LoopCommand(c["thrust"], np.array([c["w1"], c["w2"], c["w3"]]),
                            np.array([c["jx"], c["jy"], c["jz"]]),
+                           np.array([c["d_x"], c["d_y"], c["d_z"]]), c["yaw_ref"],
                            np.array([c["vtp_x"], c["vtp_y"], c["vtp_z"]]), c["cross_track"],
                            c["progress"], GuidanceMode(c["mode"]), Status(c["status"]),
                            Health(c["health"]))

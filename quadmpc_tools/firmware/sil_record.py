@@ -8,14 +8,15 @@ encoding is sil_words.py):
 * flight (--flight): quadmpc.Controller (float32, smooth cost: the flight default, C instance
   qmpc_smooth_f32) flies the simulated quadrotor on the report's circle and sine, a closed
   polyline and a line entered too fast; every flight step is one record with the path, the
-  config, the guidance state before the step and the vehicle state, exactly as the binding
-  passed them to C (read back from the controller's C structs in fly()'s on_step hook), plus
-  the invalid and extreme cases of flight_edge_cases().
+  config, the guidance state and flight memory before the step, the vehicle state and the
+  yaw override, exactly as the binding passed them to C (read back from the controller's C
+  structs in fly()'s on_step hook), plus the invalid and extreme cases of
+  flight_edge_cases().
 
 With --expected, the binding's own outputs are written in the replay's output format, so the
 target and host builds can be compared with it. --evaluate is the replay in Python: it feeds
-an input file record by record to the binding, carrying the flight guidance state as replay.c
-does; under LD_PRELOAD of the SIL libm (firmware/sil/sil_libm.c) it gives the binding's
+an input file record by record to the binding, carrying the flight guidance state and memory
+as replay.c does; under LD_PRELOAD of the SIL libm (firmware/sil/sil_libm.c) it gives the binding's
 outputs with the same sinf/cosf/atan2f as the sil-libm builds (docs/firmware.md, section 4).
 
     python -m quadmpc_tools.firmware.sil_record -o inputs.txt [--expected expected.txt]
@@ -43,8 +44,8 @@ from firmware_sim import scenarios
 from firmware_sim.closed_loop import fly
 from firmware_sim.quadrotor import Quadrotor, Wind
 
-from .sil_words import (FORMAT_VERSION, bits, flight_input_words, guidance_words, output_words,
-                        read_flight_inputs, word_float)
+from .sil_words import (FORMAT_VERSION, bits, flight_input_words, guidance_words,
+                        memory_words, output_words, read_flight_inputs, word_float)
 
 #: the flight step replay.c replays: the flight default (float32, smooth cost)
 FLIGHT_COST, FLIGHT_PRECISION = "smooth", "float32"
@@ -161,6 +162,8 @@ class FlightScenario:
     v0: tuple[float, float, float] = (0.0, 0.0, 0.0)
     wind_std: float = 0.0                   # firmware_sim.quadrotor.Wind gust std, m/s
     seed: int = 0                           # wind and sensor-noise seed
+    yaw_mode: str = "hold"
+    thrust_scale: float = 1.0               # plant thrust deficit (disturbance estimate)
 
 
 def flight_scenarios() -> list[FlightScenario]:
@@ -173,8 +176,8 @@ def flight_scenarios() -> list[FlightScenario]:
     short = paths.Line((0.0, 0.0, 2.0), (1.0, 0.0, 0.0), 20.0)
     return [
         FlightScenario("circle", circle, circle_start, 300, seed=1),
-        FlightScenario("sine", sine, sine_start, 300, wind_std=1.0, seed=2),
-        FlightScenario("polyline", square, (0.0, -2.0, 2.0), 150, seed=3),
+        FlightScenario("sine", sine, sine_start, 300, wind_std=1.0, seed=2, yaw_mode="path"),
+        FlightScenario("polyline", square, (0.0, -2.0, 2.0), 150, seed=3, thrust_scale=0.6),
         # Entered far above the speed limits (|v_xy| <= 3, |v_z| <= 2): infeasible first
         # steps (phase 2, slack), then the end of the open line: hover (guidance mode END).
         FlightScenario("line-fast-entry", short, (0.0, 3.0, 2.0), 200, v0=(6.0, -4.0, 3.5),
@@ -189,14 +192,16 @@ class FlightRecord:
     note: str
 
 
-def replay_step(inst, guidance, path, cfg, st, cmd) -> int:
-    """replay.c's flight record: check the config (as a binding does once), then step."""
+def replay_step(inst, memory, guidance, path, cfg, st, yaw, cmd) -> int:
+    """replay.c's flight record: check the config (as a binding does once), then step.
+    yaw: None or the override (rad)."""
     p = FLIGHT_PRECISION
     err = getattr(inst.lib, f"{inst.types(p)}flight_config_check")(cfg)
     if err != Error.OK:
         cmd.status, cmd.error = Status.INVALID_INPUT, err
         return int(Status.INVALID_INPUT)
-    return inst.fn(p, "flight_step")(guidance, path, cfg, st, cmd)
+    yaw_ptr = inst.ffi.NULL if yaw is None else inst.ffi.new(f"{inst.types(p)}real *", yaw)
+    return inst.fn(p, "flight_step")(memory, guidance, path, cfg, st, yaw_ptr, cmd)
 
 
 class FlightRecorder:
@@ -208,51 +213,59 @@ class FlightRecorder:
         self.ffi, self.types = self.c["ffi"], self.c["types"]
         self.records: list[FlightRecord] = []
         self.chain = 0                       # 1 after the first record: continue the state
-        self.before = self._copy_guidance()
+        self.before = self._copy_state()
 
-    def _copy_guidance(self):
-        g = self.ffi.new(f"{self.types}guidance_t *")
-        self.ffi.memmove(g, self.c["guidance"], self.ffi.sizeof(g[0]))
-        return g
-
-    def _add(self, guidance_before, st, status: int, cmd) -> None:
-        words = flight_input_words(self.chain, self.c["path"], self.c["config"],
-                                   guidance_before, st)
-        self.records.append(FlightRecord(words, output_words(status, cmd, self.c["guidance"], 1),
-                                         self.note))
-        self.chain = 1
-        self.before = self._copy_guidance()
+    def _copy_state(self):
+        """(guidance, memory) as they are now: what the next step starts from."""
+        out = []
+        for name, ctype in (("guidance", "guidance_t"), ("memory", "flight_memory_t")):
+            copy = self.ffi.new(f"{self.types}{ctype} *")
+            self.ffi.memmove(copy, self.c[name], self.ffi.sizeof(copy[0]))
+            out.append(copy)
+        return tuple(out)
 
     def on_step(self, info) -> None:
-        """closed_loop.fly's hook: the step just run used self.before and the state struct."""
-        self._add(self.before, self.c["state"], int(info.command.status), self.c["command"])
+        """closed_loop.fly's hook: the step just run used self.before and the state struct
+        (fly() passes no yaw override)."""
+        guidance, memory = self.before
+        words = flight_input_words(self.chain, self.c["path"], self.c["config"], guidance,
+                                   memory, self.c["state"], None)
+        self.records.append(FlightRecord(
+            words, output_words(int(info.command.status), self.c["command"], self.c["guidance"],
+                                self.c["memory"], 1), self.note))
+        self.chain = 1
+        self.before = self._copy_state()
 
-    def raw(self, p, v, a, R, guidance=None, cfg=None) -> None:
+    def raw(self, p, v, a, R, guidance=None, cfg=None, memory=None, yaw=None) -> None:
         """One step with data Controller.step() would refuse (NaN, a zeroed guidance state,
-        a bad config), straight through the binding's C function."""
+        a bad config or memory) or a yaw override, straight through the binding's C
+        function."""
         ffi, t = self.ffi, self.types
         st = ffi.new(f"{t}flight_state_t *")
         st.p, st.v, st.a = list(map(float, p)), list(map(float, v)), list(map(float, a))
         st.R = [list(map(float, row)) for row in R]
         cmd = ffi.new(f"{t}flight_command_t *")
         g = guidance if guidance is not None else self.c["guidance"]
+        m = memory if memory is not None else self.c["memory"]
         config = cfg if cfg is not None else self.c["config"]
-        before = self.ffi.new(f"{t}guidance_t *", g[0])
-        status = replay_step(self.ctrl.instance, g, self.c["path"], config, st, cmd)
-        words = flight_input_words(self.chain, self.c["path"], config, before, st)
-        self.records.append(FlightRecord(words, output_words(status, cmd, g, 1), self.note))
+        g_before = ffi.new(f"{t}guidance_t *", g[0])
+        m_before = ffi.new(f"{t}flight_memory_t *", m[0])
+        status = replay_step(self.ctrl.instance, m, g, self.c["path"], config, st, yaw, cmd)
+        words = flight_input_words(self.chain, self.c["path"], config, g_before, m_before, st,
+                                   yaw)
+        self.records.append(FlightRecord(words, output_words(status, cmd, g, m, 1), self.note))
         self.chain = 1
-        self.before = self._copy_guidance()
+        self.before = self._copy_state()
 
 
 def fly_scenario(sc: FlightScenario, edge_cases: bool = False) -> list[FlightRecord]:
     """The closed loop of firmware_sim.closed_loop.fly, recorded through its on_step hook."""
     vehicle = scenarios.report_vehicle()
     wind = Wind(gust_std=sc.wind_std, seed=sc.seed) if sc.wind_std > 0 else None
-    quad = Quadrotor(scenarios.plant_params(vehicle), p0=sc.start, v0=sc.v0, wind=wind,
-                     noise=scenarios.estimate_noise(sc.seed))
+    quad = Quadrotor(scenarios.plant_params(vehicle, thrust_scale=sc.thrust_scale),
+                     p0=sc.start, v0=sc.v0, wind=wind, noise=scenarios.estimate_noise(sc.seed))
     ctrl = Controller(vehicle, sc.path, L=5.0, precision=FLIGHT_PRECISION, cost=FLIGHT_COST,
-                      initial_position=sc.start)
+                      initial_position=sc.start, yaw_mode=sc.yaw_mode)
     rec = FlightRecorder(ctrl, sc.name)
     fly(ctrl, quad, sc.steps * ctrl.dt, on_step=rec.on_step)
     if edge_cases:
@@ -261,22 +274,31 @@ def fly_scenario(sc: FlightScenario, edge_cases: bool = False) -> list[FlightRec
 
 
 def flight_edge_cases(rec: FlightRecorder, quad) -> None:
-    """Continuing the chain (the firmware's guidance state must come through untouched):
-    NaN velocity, a position outside the guidance range, an acceleration far outside the
-    boxes (infeasible axes), a vehicle upside down, then a normal step. Standalone (chain 0):
-    an uninitialised guidance state and g = 0 (refused by the config check)."""
+    """Continuing the chain (the firmware's guidance state and memory must come through
+    untouched): NaN velocity, a position outside the guidance range, a NaN yaw override, an
+    acceleration far outside the boxes (infeasible axes), a vehicle upside down, a yaw
+    override of 3 rad, then a normal step. Standalone (chain 0): an uninitialised guidance
+    state, a memory with a NaN, and g = 0 (refused by the config check)."""
     p, v, a = quad.measured_state()
     R = quad.R
-    for note, args in (("edge: NaN velocity", (p, (math.nan, v[1], v[2]), a, R)),
-                       ("edge: position out of the guidance range", ((2.0e6, p[1], p[2]), v, a, R)),
-                       ("edge: acceleration outside the boxes", (p, v, (25.0, -30.0, 18.0), R)),
-                       ("edge: upside down", (p, v, a, np.diag([1.0, -1.0, -1.0]))),
-                       ("edge: back to normal", (p, v, a, R))):
+    for note, args, yaw in (
+            ("edge: NaN velocity", (p, (math.nan, v[1], v[2]), a, R), None),
+            ("edge: position out of the guidance range", ((2.0e6, p[1], p[2]), v, a, R), None),
+            ("edge: NaN yaw override", (p, v, a, R), math.nan),
+            ("edge: acceleration outside the boxes", (p, v, (25.0, -30.0, 18.0), R), None),
+            ("edge: upside down", (p, v, a, np.diag([1.0, -1.0, -1.0])), None),
+            ("edge: yaw override 3 rad", (p, v, a, R), 3.0),
+            ("edge: back to normal", (p, v, a, R), None)):
         rec.note = note
-        rec.raw(*args)
+        rec.raw(*args, yaw=yaw)
     rec.note = "edge: uninitialised guidance state"
     rec.chain = 0
     rec.raw(p, v, a, R, guidance=rec.ffi.new(f"{rec.types}guidance_t *"))
+    rec.note = "edge: memory with a NaN"
+    rec.chain = 0
+    bad_memory = rec.ffi.new(f"{rec.types}flight_memory_t *", rec.c["memory"][0])
+    bad_memory.d_hat[1] = math.nan
+    rec.raw(p, v, a, R, memory=bad_memory)
     rec.note = "edge: config g = 0"
     rec.chain = 0
     bad = rec.ffi.new(f"{rec.types}flight_config_t *", rec.c["config"][0])
@@ -302,7 +324,7 @@ class FlightEvaluator:
     def __init__(self) -> None:
         self.inst = packaged(FLIGHT_COST)
         self.ffi, self.types = self.inst.ffi, self.inst.types(FLIGHT_PRECISION)
-        self.carried = None
+        self.carried = None                  # (guidance, memory) the last record left
         self.mismatches = 0
 
     def __call__(self, w: list[str]) -> list[str]:
@@ -310,17 +332,19 @@ class FlightEvaluator:
         if r["chain"] == 1:
             if self.carried is None:
                 raise ValueError("chain 1 without a previous flight record")
-            guidance = self.carried
-            chain_ok = int(guidance_words(guidance) == r["guidance_words"])
+            guidance, memory = self.carried
+            chain_ok = int(guidance_words(guidance) == r["guidance_words"]
+                           and memory_words(memory) == r["memory_words"])
             self.mismatches += 1 - chain_ok
         elif r["chain"] == 0:
-            guidance, chain_ok = r["guidance"], 1
+            guidance, memory, chain_ok = r["guidance"], r["memory"], 1
         else:
             raise ValueError(f"bad chain word {w[0]}")
         cmd = self.ffi.new(f"{self.types}flight_command_t *")
-        status = replay_step(self.inst, guidance, r["path"], r["config"], r["state"], cmd)
-        self.carried = guidance
-        return output_words(status, cmd, guidance, chain_ok)
+        status = replay_step(self.inst, memory, guidance, r["path"], r["config"], r["state"],
+                             r["yaw"], cmd)
+        self.carried = (guidance, memory)
+        return output_words(status, cmd, guidance, memory, chain_ok)
 
 
 def evaluate(inputs: Path, output: Path) -> int:
@@ -342,8 +366,8 @@ def evaluate(inputs: Path, output: Path) -> int:
             raise ValueError(f"{inputs}: unknown record kind {kind!r}")
     output.write_text("".join(line + "\n" for line in lines))
     if flight.mismatches:
-        print(f"evaluate: {flight.mismatches} flight records: carried guidance state differs "
-              "from the recorded one (chain_ok = 0)", file=sys.stderr)
+        print(f"evaluate: {flight.mismatches} flight records: carried guidance state or memory "
+              "differs from the recorded one (chain_ok = 0)", file=sys.stderr)
     print(f"evaluated {len(lines)} records from {inputs} -> {output}")
     return 0
 
@@ -370,8 +394,8 @@ def main(argv: list[str] | None = None) -> int:
         inst = packaged(FLIGHT_COST)
         header = (f"# quadmpc replay inputs v{FORMAT_VERSION}: {inst.prefix(FLIGHT_PRECISION)}"
                   f"flight_step records from quadmpc.Controller closed loops, {len(recs)} "
-                  "records\n# flight chain path[14] config[27] guidance[10] state[18] "
-                  "points[3 count] (firmware/sil/replay.c)\n")
+                  "records\n# flight chain path[14] config[39] guidance[10] memory[18] "
+                  "state[18] yaw[2] points[3 count] (firmware/sil/replay.c)\n")
         lines, notes = [], None
         for r in recs:
             if r.note != notes:

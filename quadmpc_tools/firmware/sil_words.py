@@ -5,11 +5,18 @@ from __future__ import annotations
 
 import struct
 
-FORMAT_VERSION = 3
-FLIGHT_N_FIXED = 70       # flight input words before the polyline points (replay.c)
+FORMAT_VERSION = 4
+FLIGHT_N_FIXED = 102      # flight input words before the polyline points (replay.c)
 LIMIT_FIELDS = ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
-CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor", "f_min",
-                 "f_max", "omega_max", "rate_lead")
+#: scalar config fields after the three boxes, in replay.c's order (yaw_mode is an integer)
+CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor",
+                 "speed_margin", "f_min", "f_max", "omega_max", "rate_lead", "pos_blend",
+                 "vel_blend", "acc_blend", "disturbance_gain", "damping_lead_v",
+                 "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_mode", "yaw_gain",
+                 "yaw_min_distance")
+CONFIG_INTS = {"yaw_mode"}
+#: flight memory: vector fields (3 words each), then thrust, yaw_ref, initialized(i)
+MEMORY_VECTORS = ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")
 
 
 def bits(x: float) -> str:
@@ -43,7 +50,13 @@ def path_words(path) -> tuple[list[str], list[str]]:
 
 def config_words(cfg) -> list[str]:
     w = [bits(getattr(cfg.axis[k], f)) for k in range(3) for f in LIMIT_FIELDS]
-    return w + [bits(getattr(cfg, f)) for f in CONFIG_FIELDS]
+    return w + [ibits(getattr(cfg, f)) if f in CONFIG_INTS else bits(getattr(cfg, f))
+                for f in CONFIG_FIELDS]
+
+
+def memory_words(m) -> list[str]:
+    w = [bits(getattr(m, f)[k]) for f in MEMORY_VECTORS for k in range(3)]
+    return w + [bits(m.thrust), bits(m.yaw_ref), ibits(m.initialized)]
 
 
 def guidance_words(g) -> list[str]:
@@ -57,15 +70,20 @@ def state_words(st) -> list[str]:
             *(bits(st.R[i][k]) for i in range(3) for k in range(3))]
 
 
-def flight_input_words(chain: int, path, cfg, guidance, st) -> list[str]:
+def flight_input_words(chain: int, path, cfg, guidance, memory, st, yaw) -> list[str]:
+    """yaw: None (the config's yaw mode) or the per-step override, rad."""
     path_w, points_w = path_words(path)
+    yaw_w = [ibits(0), bits(0.0)] if yaw is None else [ibits(1), bits(yaw)]
     return [ibits(chain), *path_w, *config_words(cfg), *guidance_words(guidance),
-            *state_words(st), *points_w]
+            *memory_words(memory), *state_words(st), *yaw_w, *points_w]
 
 
-def output_words(status: int, cmd, guidance, chain_ok: int) -> list[str]:
+def output_words(status: int, cmd, guidance, memory, chain_ok: int) -> list[str]:
     w = [ibits(status), ibits(cmd.error), ibits(chain_ok), bits(cmd.thrust)]
-    for arr in (cmd.body_rates, cmd.jerk, cmd.acc_cmd, cmd.vtp.vtp, cmd.vtp.nearest):
+    for arr in (cmd.body_rates, cmd.jerk, cmd.acc_cmd, cmd.disturbance):
+        w += [bits(arr[k]) for k in range(3)]
+    w.append(bits(cmd.yaw_ref))
+    for arr in (cmd.vtp.vtp, cmd.vtp.nearest):
         w += [bits(arr[k]) for k in range(3)]
     w += [bits(cmd.vtp.cross_track), bits(cmd.vtp.progress), ibits(cmd.vtp.mode),
           ibits(cmd.status), ibits(cmd.health)]
@@ -75,7 +93,7 @@ def output_words(status: int, cmd, guidance, chain_ok: int) -> list[str]:
         w += [ibits(r.status), ibits(r.iterations)]
         for arr in (r.jerk, r.position, r.velocity, r.acceleration):
             w += [bits(arr[i]) for i in range(len(arr))]
-    return w + guidance_words(guidance)
+    return w + guidance_words(guidance) + memory_words(memory)
 
 
 # ---- words -> structs ---------------------------------------------------------------------
@@ -103,16 +121,22 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
         for n, name in enumerate(LIMIT_FIELDS):
             setattr(cfg.axis[k], name, f(w[15 + 6 * k + n]))
     for n, name in enumerate(CONFIG_FIELDS):
-        setattr(cfg, name, f(w[33 + n]))
+        setattr(cfg, name, (i if name in CONFIG_INTS else f)(w[33 + n]))
     g = ffi.new(f"{types}guidance_t *")
-    gw = w[42:52]
+    gw = w[54:64]
     g.s, g.progress = f(gw[0]), f(gw[1])
     g.last_pos = [f(x) for x in gw[2:5]]
     g.lap, g.magic, g.kind, g.segment, g.done = (i(x) for x in gw[5:10])
+    mem = ffi.new(f"{types}flight_memory_t *")
+    mw = w[64:82]
+    for n, name in enumerate(MEMORY_VECTORS):
+        setattr(mem, name, [f(x) for x in mw[3 * n:3 * n + 3]])
+    mem.thrust, mem.yaw_ref, mem.initialized = f(mw[15]), f(mw[16]), i(mw[17])
     st = ffi.new(f"{types}flight_state_t *")
-    st.p = [f(x) for x in w[52:55]]
-    st.v = [f(x) for x in w[55:58]]
-    st.a = [f(x) for x in w[58:61]]
-    st.R = [[f(x) for x in w[61 + 3 * r:64 + 3 * r]] for r in range(3)]
+    st.p = [f(x) for x in w[82:85]]
+    st.v = [f(x) for x in w[85:88]]
+    st.a = [f(x) for x in w[88:91]]
+    st.R = [[f(x) for x in w[91 + 3 * r:94 + 3 * r]] for r in range(3)]
+    yaw = f(w[101]) if i(w[100]) else None
     return {"chain": i(w[0]), "path": path, "points": points, "config": cfg, "guidance": g,
-            "guidance_words": gw, "state": st}
+            "guidance_words": gw, "memory": mem, "memory_words": mw, "state": st, "yaw": yaw}

@@ -21,7 +21,6 @@ import datetime
 import io
 import json
 import math
-import os
 import re
 import statistics
 import struct
@@ -46,7 +45,7 @@ GUIDANCE_ENTRY = "qmpc_f32_guidance_update"
 STATUS = {0: "solved", 1: "infeasible", 2: "max_iter", 3: "invalid input"}
 PATH_KINDS = {1: "line", 2: "circle", 3: "sine", 4: "polyline"}
 GROUP_TITLES = {None: "shared (status, version)",
-                "f32": "f32 precision (paths, guidance, flight map, limits)",
+                "f32": "f32 precision level, shared by both costs (paths, guidance, flight map, …)",
                 "report_f32": "report_f32 instance (axis solve, flight step, CasADi maps)",
                 "smooth_f32": "smooth_f32 instance (axis solve, flight step, CasADi maps)",
                 "f64": "f64 precision", "report_f64": "report_f64 instance",
@@ -96,10 +95,14 @@ class Ctx:
         return self.build / "sil"
 
 
+#: paths in the commands are shown relative to this directory (the checkout, set by main)
+DISPLAY_ROOT = Path.cwd()
+
+
 def rel(path: Path | str) -> str:
     p = Path(path).resolve()
     try:
-        return str(p.relative_to(Path.cwd().resolve()))
+        return str(p.relative_to(DISPLAY_ROOT.resolve()))
     except ValueError:
         return str(p)
 
@@ -131,10 +134,6 @@ def us(instructions: float, ctx: Ctx) -> str:
     return f"{instructions * ctx.cpi / ctx.mhz:,.0f} µs"
 
 
-def as_float(word: str) -> float:
-    return struct.unpack("<f", struct.pack("<I", int(word, 16)))[0]
-
-
 def lines(path: Path) -> list[str]:
     return path.read_text().splitlines()
 
@@ -144,6 +143,11 @@ def error_names(ctx: Ctx) -> dict[int, str]:
     text = (ctx.generated / "include" / "qmpc_status.h").read_text()
     return {int(v): name for name, v in re.findall(r"\b(QMPC_(?:OK|ERR_[A-Z0-9_]+))\s*=\s*(\d+)",
                                                    text)}
+
+
+def max_iter(ctx: Ctx) -> int:
+    """The solver's active-set change cap (the drop's model.json)."""
+    return int(json.loads((ctx.generated / "model.json").read_text())["options"]["max_iter"])
 
 
 def control_period(ctx: Ctx) -> float:
@@ -196,7 +200,8 @@ def sec_members(ctx: Ctx) -> list[str]:
                              else 9, r[3]))
     out = [f"`{FWTOOL} size --size {ctx.bin('size')} {rel(lib)}`", ""]
     out += table(["member", "group", "text B", "data B", "bss B"],
-                 [[r[3], member_group(r[3]) or "shared", n(r[0]), r[1], r[2]] for r in rows])
+                 [[r[3], member_group(r[3]) or "shared", n(r[0]), r[1], r[2]] for r in rows],
+                 "llrrr")
     groups = group_totals(rows)
     total = [sum(r[i] for r in rows) for i in range(3)]
     one_cost = sum(groups.get(g, [0])[0] for g in (None, "f32", "smooth_f32"))
@@ -208,6 +213,12 @@ def sec_members(ctx: Ctx) -> list[str]:
                            ""],
                           ["**whole archive (both costs, float32)**", len(rows),
                            f"**{n(total[0])}**", f"**{total[1] + total[2]}**"]])]
+    example = ctx.arm / "example_controller.o"
+    if example.exists():
+        (et, ed, eb, _), = berkeley(ctx.bin("size"), str(example))
+        out += ["", f"The integration example `{rel(example)}` (`ctrl_update`, three axis "
+                f"solves): {n(et)} B of text, {ed + eb} B of static RAM."]
+        ctx.data["example_controller"] = {"text": et, "ram": ed + eb}
     ctx.data["members"] = {r[3]: {"text": r[0], "data": r[1], "bss": r[2]} for r in rows}
     ctx.data["groups"] = {str(g): {"text": v[0], "data": v[1], "bss": v[2]}
                           for g, v in groups.items()}
@@ -479,17 +490,25 @@ def sec_icount(ctx: Ctx, flight: bool) -> list[str]:
                                for (sc, kind), ks in groups.items()}
     if aligned and report:
         fits = []
+        cap = max_iter(ctx)
+        at_cap = cap * (3 if flight else 1)
         for s in (0, 1):
             pts = [(row["iterations"], k) for row, k in zip(report, counts)
                    if row["status"] == s]
             f = fit(pts) if len(pts) > 2 else None
             if f:
-                fits.append([STATUS[s], len(pts), f"{n(f[0])} + {n(f[1])} · iterations"])
-                data.setdefault("fit", {})[STATUS[s]] = {"intercept": f[0], "slope": f[1]}
+                fits.append([STATUS[s], len(pts), f"{n(f[0])} + {n(f[1])} · iterations",
+                             f"{n(f[0] + f[1] * at_cap)} = {us(f[0] + f[1] * at_cap, ctx)}"])
+                data.setdefault("fit", {})[STATUS[s]] = {"intercept": f[0], "slope": f[1],
+                                                         "at_cap": f[0] + f[1] * at_cap}
         if fits:
             out += ["", "Least-squares fit of instructions against active-set changes"
-                    + (" (summed over the three axes)" if flight else "") + ":", ""]
-            out += table(["status", "calls", "instructions ≈"], fits, "lrl")
+                    + (" (summed over the three axes)" if flight else "")
+                    + f"; the last column extrapolates it to the iteration cap ({cap} per "
+                    "solve" + (", all three axes" if flight else "") + "), which no record "
+                    "reaches: an estimate, not a measurement.", ""]
+            out += table(["status", "calls", "instructions ≈", f"at {at_cap} iterations"], fits,
+                         "lrlr")
     try:
         parts = where_time_goes(ctx, r["functions"], flight)
     except (CheckFailed, OSError) as exc:
@@ -502,7 +521,7 @@ def sec_icount(ctx: Ctx, flight: bool) -> list[str]:
     out += ["", "Top functions: " + ", ".join(f"{k} {100 * v / total:.1f} %" for k, v in top)
             + ". Mix: " + ", ".join(f"{k} {100 * v / total:.1f} %" for k, v in mix)
             + (f". Cycle-model CPI {cm['cpi']:.2f}." if cm.get("cpi") else ".")]
-    data["parts"] = dict((k, v) for k, v in parts)
+    data["parts"] = {row[0]: row[1] for row in parts}
     ctx.data["icount_flight" if flight else "icount_axis"] = data
     return out
 
@@ -547,8 +566,8 @@ def sec_sil(ctx: Ctx) -> list[str]:
             line.split()[CHAIN_OK_TOKEN] != "00000001" for line in out_lines)
     out = ["`make -C firmware sil` (the comparisons it runs)", ""]
     out += table(["comparison", "command", "records", "words", "result"], rows, "llrrl")
-    out += ["", f"Records whose carried guidance state differs from the recorded one "
-            f"(`chain_ok` = 0): " + ", ".join(f"{k} {v}" for k, v in data["chain_ok_0"].items())
+    out += ["", "Records whose carried guidance state differs from the recorded one "
+            "(`chain_ok` = 0): " + ", ".join(f"{k} {v}" for k, v in data["chain_ok_0"].items())
             + "."]
     out += [""] + sil_inputs(ctx, data)
     out += [""] + newlib_vs_glibc(ctx, data)
@@ -668,6 +687,19 @@ def fused_count(objdump: str, path: Path) -> int:
                if re.search(r"\tv(f|fn)m[as]\.f", line))
 
 
+def errno_callers(objdump: str, elf: Path) -> list[str]:
+    """Functions of a linked image that call newlib's __errno (what links its reentrancy
+    state, impure_data)."""
+    out, cur = set(), None
+    for line in run([objdump, "-d", str(elf)]).splitlines():
+        m = re.match(r"^[0-9a-f]{8} <([^>]+)>:$", line)
+        if m:
+            cur = m.group(1)
+        elif re.search(r"\tbl?(\.w)?\s+[0-9a-f]+ <__errno>", line) and cur != "__errno":
+            out.add(cur)
+    return sorted(out)
+
+
 def sec_flags(ctx: Ctx) -> list[str]:
     out, data = [], {}
     fc = ctx.build / "arm-fp-contract"
@@ -707,10 +739,16 @@ def sec_flags(ctx: Ctx) -> list[str]:
             c = linked_cost(ctx.bin("size"), ctx.bin("nm"), str(nm_dir / elf), str(nm_dir / base))
             shipped = ctx.data.get("linked", {}).get(key, {})
             rows.append([f"`{title}` linked: flash / static RAM B",
-                         f"{n(c['flash'])} / {c['ram']}",
-                         f"{n(shipped.get('flash', 0))} / {shipped.get('ram', '?')}"])
+                         f"{n(c['flash'])} / {n(c['ram'])}",
+                         f"{n(shipped.get('flash', 0))} / {n(shipped.get('ram', 0))}"])
+            callers = errno_callers(ctx.bin("objdump"), nm_dir / elf)
+            shipped_callers = errno_callers(ctx.bin("objdump"), ctx.arm / elf)
+            rows.append(["… functions calling `__errno` in that image",
+                         ", ".join(callers) or "none", ", ".join(shipped_callers) or "none"])
             data.setdefault("no_math_errno", {})[key] = {"flash": c["flash"], "ram": c["ram"],
-                                                         "ram_symbols": c["ram_symbols"]}
+                                                         "ram_symbols": c["ram_symbols"],
+                                                         "errno_callers": callers,
+                                                         "errno_callers_shipped": shipped_callers}
         for key, mine, ref in (("axis", "outputs_qemu_no_math_errno.txt", "outputs_qemu.txt"),
                                ("flight", "flight_outputs_qemu_no_math_errno.txt",
                                 "flight_outputs_qemu.txt")):
@@ -967,12 +1005,12 @@ def summary(ctx: Ctx) -> list[str]:
     rows = [
         ["flash added to an image (`--gc-sections`), text + data",
          get(lambda: f"{n(lk['axis']['flash'])} B ({n(lk['axis']['text'])} text + "
-                     f"{lk['axis']['data']} data)"),
+                     f"{n(lk['axis']['data'])} data)"),
          get(lambda: f"{n(lk['flight']['flash'])} B ({n(lk['flight']['text'])} text + "
-                     f"{lk['flight']['data']} data)")],
+                     f"{n(lk['flight']['data'])} data)")],
         ["static RAM of the library / added to an image (newlib state)",
-         get(lambda: f"{d['archive']['ram']} B / {lk['axis']['ram']} B"),
-         get(lambda: f"{d['archive']['ram']} B / {lk['flight']['ram']} B")],
+         get(lambda: f"{d['archive']['ram']} B / {n(lk['axis']['ram'])} B"),
+         get(lambda: f"{d['archive']['ram']} B / {n(lk['flight']['ram'])} B")],
         ["worst-case stack: static bound / painted max",
          get(lambda: f"{n(st[AXIS_ENTRY]['bound'])} B / {n(st[AXIS_ENTRY]['painted']['max'])} B"),
          get(lambda: f"{n(st[FLIGHT_ENTRY]['bound'])} B / "
@@ -984,7 +1022,7 @@ def summary(ctx: Ctx) -> list[str]:
          get(lambda: f"{ia['us_median']:,.0f} µs / {ia['us_max']:,.0f} µs"),
          get(lambda: f"{iflt['us_median']:,.0f} µs / {iflt['us_max']:,.0f} µs ("
                      f"{100 * iflt['us_median'] * 1e-6 / period:.2f}–"
-                     f"{100 * iflt['us_max'] * 1e-6 / period:.2f} % of a "
+                     f"{100 * iflt['us_max'] * 1e-6 / period:.2f} % of an "
                      f"{period * 1e3:g} ms period)")],
         ["SIL records bit-exact (QEMU = host = Python)",
          get(lambda: f"{d['sil']['axis_records']} of {d['sil']['axis_records']}"
@@ -1005,6 +1043,8 @@ def cmd_figures(args) -> int:
               firmware=Path(args.firmware_dir or repo / "firmware").resolve(),
               cross=args.cross, host_cc=args.host_cc, qemu=args.qemu, mhz=args.mhz,
               cpi=args.cpi, libm_samples=args.libm_samples)
+    global DISPLAY_ROOT
+    DISPLAY_ROOT = ctx.firmware.parent
     if not ctx.build.is_dir():
         raise CheckFailed(f"{ctx.build} is not a directory: run make -C firmware figures")
     ctx.work.mkdir(parents=True, exist_ok=True)

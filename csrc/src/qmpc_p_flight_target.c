@@ -1,0 +1,172 @@
+/* quadmpc: what a flight step aims at: the yaw reference, the shaped MPC target and the
+ * per-axis boxes of this step (docs/flight.md, "Target shaping"). */
+#include "qmpc_p_flight_internal.h"
+
+/* YAW_PATH needs a horizontal direction at least this long (m) even if yaw_min_distance = 0. */
+#define QMPC_P_YAW_MIN_DIR QMPC_P_LIT(1e-3)
+
+static qmpc_p_real clampr(qmpc_p_real x, qmpc_p_real lo, qmpc_p_real hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+static qmpc_p_real wrap_pi(qmpc_p_real x)      /* |x| <= 4 pi (checked inputs) */
+{
+    const qmpc_p_real two_pi = QMPC_P_LIT(2.0) * QMPC_P_PI;
+    x = QMPC_P_FMOD(x, two_pi);
+    return x > QMPC_P_PI ? x - two_pi : (x <= -QMPC_P_PI ? x + two_pi : x);
+}
+
+/* Override > mode. HOLD: the stored reference (the measured yaw on the first step after a
+ * reset). PATH: the horizontal direction from p0 to the VTP or target, the last reference
+ * while that is shorter than yaw_min_distance. */
+static qmpc_p_real yaw_reference(const qmpc_p_flight_config_t *cfg,
+                                 const qmpc_p_flight_memory_t *mem,
+                                 const qmpc_p_flight_state_t *st, const qmpc_p_real p0[3],
+                                 const qmpc_p_real toward[3], const qmpc_p_real *yaw)
+{
+    qmpc_p_real held = mem->yaw_ref;
+    if (yaw != 0) {
+        return wrap_pi(*yaw);
+    }
+    if (!mem->initialized) {
+        const int level = st->R[0][0] == QMPC_P_LIT(0.0) && st->R[1][0] == QMPC_P_LIT(0.0);
+        held = level ? QMPC_P_LIT(0.0) : QMPC_P_ATAN2(st->R[1][0], st->R[0][0]);
+    }
+    if (cfg->yaw_mode == QMPC_P_YAW_PATH) {
+        const qmpc_p_real dx = toward[0] - p0[0], dy = toward[1] - p0[1];
+        const qmpc_p_real dist = QMPC_P_SQRT(dx * dx + dy * dy);
+        if (dist >= cfg->yaw_min_distance && dist > QMPC_P_YAW_MIN_DIR) {
+            return QMPC_P_ATAN2(dy, dx);
+        }
+    }
+    return held;
+}
+
+/* Path mode: the point at most D = cruise (ff_lead_v + damping_lead_v) from p0 toward the
+ * VTP. A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
+ * at speed cruise: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0 at v = cruise. */
+static void carrot(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0[3],
+                   const qmpc_p_real vtp[3], qmpc_p_real out[3])
+{
+    const qmpc_p_real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
+    qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        d[k] = vtp[k] - p0[k];
+        n2 += d[k] * d[k];
+        out[k] = vtp[k];
+    }
+    n = QMPC_P_SQRT(n2);
+    if (!(reach > QMPC_P_LIT(0.0)) || n <= reach) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        out[k] = p0[k] + d[k] * (reach / n);
+    }
+}
+
+/* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
+ * (1 + speed_margin) cruise |d_k|, at least speed_floor v_max, at most v_max. */
+static void speed_bounds(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0[3],
+                         const qmpc_p_real toward[3], qmpc_p_axis_limits_t lim[3])
+{
+    qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        lim[k] = cfg->axis[k];
+        d[k] = toward[k] - p0[k];
+        n2 += d[k] * d[k];
+    }
+    n = QMPC_P_SQRT(n2);
+    if (!(cfg->cruise_speed > QMPC_P_LIT(0.0)) || n < QMPC_P_LIT(1e-6)) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        const qmpc_p_real vmax = cfg->axis[k].v_max;
+        const qmpc_p_real floor_v = cfg->speed_floor * vmax;
+        qmpc_p_real v = (QMPC_P_LIT(1.0) + cfg->speed_margin) * cfg->cruise_speed
+                        * (QMPC_P_FABS(d[k]) / n);
+        v = v < floor_v ? floor_v : v;
+        lim[k].v_max = v > vmax ? vmax : v;
+    }
+}
+
+/* Target mode: each axis' speed bound admits (1 + speed_margin) |v_t| (at most v_max), so a
+ * feed-forward velocity is never cut by the direction-aware bound. */
+static void feedforward_speed(const qmpc_p_flight_config_t *cfg, const qmpc_p_real v_t[3],
+                              qmpc_p_axis_limits_t lim[3])
+{
+    int k;
+    for (k = 0; k < 3; ++k) {
+        qmpc_p_real v = (QMPC_P_LIT(1.0) + cfg->speed_margin) * QMPC_P_FABS(v_t[k]);
+        v = v > cfg->axis[k].v_max ? cfg->axis[k].v_max : v;
+        lim[k].v_max = v > lim[k].v_max ? v : lim[k].v_max;
+    }
+}
+
+/* The plan is in net acceleration (what the vehicle does); the thrust realises a - d. So the
+ * thrust boxes become net boxes shifted by d. Under a thrust deficit (d_z < 0) the hover
+ * thrust T_h = g - d_z exceeds g: the budget left above hover, f_max^2 - T_h^2, is re-split
+ * with the configured boxes' horizontal share s = 2 a_h^2 / (f_max^2 - g^2):
+ *     2 a_h'^2 = s (f_max^2 - T_h^2),  T_top^2 = T_h^2 + (1 - s)(f_max^2 - T_h^2),
+ * a_h' capped at the configured a_h. With d = 0 the boxes are the configured ones. */
+static void disturbance_boxes(const qmpc_p_flight_config_t *cfg, const qmpc_p_real d[3],
+                              qmpc_p_axis_limits_t lim[3])
+{
+    const qmpc_p_real g = cfg->g, fmax2 = cfg->f_max * cfg->f_max;
+    const qmpc_p_real t_hover = g - d[2];
+    int k;
+    if (d[2] < QMPC_P_LIT(0.0) && fmax2 > g * g) {
+        const qmpc_p_real top0 = cfg->axis[2].a_max + g;      /* configured thrust top */
+        const qmpc_p_real spare = t_hover < cfg->f_max ? fmax2 - t_hover * t_hover
+                                                       : QMPC_P_LIT(0.0);
+        const qmpc_p_real a_h = cfg->axis[0].a_max < -cfg->axis[0].a_min
+                                ? cfg->axis[0].a_max : -cfg->axis[0].a_min;
+        const qmpc_p_real share = clampr(QMPC_P_LIT(2.0) * a_h * a_h / (fmax2 - g * g),
+                                         QMPC_P_LIT(0.0), QMPC_P_LIT(1.0));
+        const qmpc_p_real top = QMPC_P_SQRT(t_hover * t_hover
+                                            + (QMPC_P_LIT(1.0) - share) * spare);
+        const qmpc_p_real a_h_new = QMPC_P_SQRT(QMPC_P_LIT(0.5) * share * spare);
+        for (k = 0; k < 2; ++k) {
+            const qmpc_p_real a_k = cfg->axis[k].a_max < -cfg->axis[k].a_min
+                                    ? cfg->axis[k].a_max : -cfg->axis[k].a_min;
+            const qmpc_p_real a = a_h_new < a_k ? a_h_new : a_k;
+            lim[k].a_min = -a;
+            lim[k].a_max = a;
+        }
+        lim[2].a_max = (top > top0 ? top : top0) - g;
+    }
+    for (k = 0; k < 3; ++k) {
+        lim[k].a_min += d[k];
+        lim[k].a_max += d[k];
+    }
+}
+
+void qmpc_p_flight_shape(const qmpc_p_flight_config_t *config,
+                         const qmpc_p_flight_memory_t *memory,
+                         const qmpc_p_flight_state_t *state, const qmpc_p_real v_t[3],
+                         const qmpc_p_real a_t[3], const qmpc_p_real *yaw, int path_mode,
+                         qmpc_p_flight_plan_t *plan, qmpc_p_flight_command_t *command)
+{
+    const qmpc_p_real *vtp = command->vtp.vtp;
+    qmpc_p_real aim[3];
+    int k;
+    plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
+    if (path_mode) {
+        carrot(config, plan->p0, vtp, aim);
+    } else {
+        for (k = 0; k < 3; ++k) {
+            aim[k] = vtp[k];
+        }
+    }
+    /* target' = aim + ff_v v_t + ff_a a_t - lead_v (v0 - v_t) - lead_a (a0 - a_t) */
+    for (k = 0; k < 3; ++k) {
+        plan->target[k] = aim[k] + config->ff_lead_v * v_t[k] + config->ff_lead_a * a_t[k]
+                          - config->damping_lead_v * (plan->v0[k] - v_t[k])
+                          - config->damping_lead_a * (plan->a0[k] - a_t[k]);
+    }
+    speed_bounds(config, plan->p0, path_mode ? vtp : plan->target, command->limits);
+    feedforward_speed(config, v_t, command->limits);
+    disturbance_boxes(config, plan->d, command->limits);
+}
