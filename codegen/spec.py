@@ -36,9 +36,16 @@ def stack_estimate(horizon: int, real_bytes: int) -> int:
     nv, m = horizon + 3, 4 * horizon
     reals = 2 * nv * nv + 6 * nv + 6 * m + 12
     return int(1.4 * (real_bytes * reals + 4 * (nv + 8) + 2 * m + 64))
-#: Active-set change cap per solve. The dense worst-case search of docs/worst-case.md found
-#: at most 76 changes at N = 5; the cap leaves ~30 % above the worst seen.
+#: Active-set change cap per solve, per prediction step: the cap is max(100, 20 N). The
+#: dense worst-case search of docs/worst-case.md found at most 76 changes at N = 5 (15 N);
+#: 3,000 random problems per (N, cost) found at most 23, 47, 103, 195 and 419 at N = 3, 5, 10,
+#: 20, 40 (about 10 N; docs/codegen.md), so 20 N leaves ~30 % above the worst seen.
+MAX_ITER_PER_STEP = 20
 MAX_ITER = 100
+
+
+def default_max_iter(horizon: int) -> int:
+    return max(MAX_ITER, MAX_ITER_PER_STEP * horizon)
 #: The smallest jerk weight any instance solves with (both precisions). float32 cannot resolve
 #: the report's pure position cost (cond 1.6e9 in jerk; README "the smallest jerk weight that
 #: passes"), and with w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose
@@ -149,7 +156,7 @@ class DropSpec:
     horizon: int = 5
     dt: float = 0.08
     costs: dict = field(default_factory=lambda: {"report": Weights()})
-    max_iter: int = MAX_ITER
+    max_iter: int | None = None       # None: default_max_iter(horizon)
     jerk_floor: float = JERK_FLOOR
 
     def __post_init__(self) -> None:
@@ -167,6 +174,8 @@ class DropSpec:
             raise ValueError(f"dt must be a finite number of seconds > 0, got {self.dt!r}")
         if not (1e-4 <= self.dt <= 10.0):
             raise ValueError(f"dt must lie in [1e-4, 10] s, got {self.dt!r}")
+        if self.max_iter is None and isinstance(self.horizon, int):
+            object.__setattr__(self, "max_iter", default_max_iter(self.horizon))
         if isinstance(self.max_iter, bool) or not isinstance(self.max_iter, int) \
                 or not 1 <= self.max_iter <= 100_000:
             raise ValueError(f"max_iter must be an integer in 1..100000, got {self.max_iter!r}")

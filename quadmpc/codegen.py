@@ -26,9 +26,10 @@ def _codegen():
 
 
 def spec_of(name: str, horizon: int, dt: float, weights: Mapping[str, float] | None = None,
-            max_iter: int | None = None):
-    """The validated DropSpec (ValueError naming the bad option); needs no CasADi."""
-    from quadmpc_codegen.spec import MAX_ITER, DropSpec, Weights
+            max_iter: int | None = None, jerk_floor: float | None = None):
+    """The validated DropSpec (ValueError naming the bad option); needs no CasADi.
+    max_iter None: 20 per prediction step (at least 100); jerk_floor None: 1e-9."""
+    from quadmpc_codegen.spec import JERK_FLOOR, DropSpec, Weights
 
     w = dict(weights or {})
     allowed = set(Weights().as_dict())
@@ -40,16 +41,17 @@ def spec_of(name: str, horizon: int, dt: float, weights: Mapping[str, float] | N
             raise ValueError(f"weight {key} must be a number, got {value!r}")
     return DropSpec(name=name, horizon=horizon, dt=dt,
                     costs={name: Weights(**{k: float(v) for k, v in w.items()})},
-                    max_iter=MAX_ITER if max_iter is None else max_iter)
+                    max_iter=max_iter,
+                    jerk_floor=JERK_FLOOR if jerk_floor is None else jerk_floor)
 
 
 def generate(out_dir, name: str, horizon: int, dt: float,
              weights: Mapping[str, float] | None = None, max_iter: int | None = None,
-             bind: bool = True) -> Instance | dict:
+             jerk_floor: float | None = None, bind: bool = True) -> Instance | dict:
     """Write the drop ``name`` (float32 and float64 of one cost) into ``out_dir``, build its
     Python binding (cached by content hash) and return its Instance (``bind=False``: only
     write, return the model metadata)."""
-    spec = spec_of(name, horizon, dt, weights, max_iter)
+    spec = spec_of(name, horizon, dt, weights, max_iter, jerk_floor)
     emit, _ = _codegen()
     meta = emit.generate(Path(out_dir), spec)
     return load(out_dir) if bind else meta

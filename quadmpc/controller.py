@@ -85,6 +85,8 @@ class Command(NamedTuple):         # immutable, cheap to build every control ste
     cross_track: float            # m
     progress: float               # m along the path (monotonic)
     guidance_mode: GuidanceMode   # END = end of an open path: hover; TARGET = target mode
+    initial: np.ndarray           # (3, 3) the problem of each axis: its (p0, v0, a0) row,
+    axis_target: np.ndarray       # (3,) its shaped target, and its box (limits)
     axes: tuple[AxisSolution, AxisSolution, AxisSolution]
     status: Status                # worst of the three axes; INVALID_INPUT: see error
     error: Error                  # OK, or why the step refused its input (safe command)
@@ -371,7 +373,8 @@ class Controller:
         return struct(f"{t}flight_command_t",
                       [("thrust", real), ("body_rates", (real, 3)), ("jerk", (real, 3)),
                        ("acc_cmd", (real, 3)), ("disturbance", (real, 3)), ("yaw_ref", real),
-                       ("vtp", vtp), ("limits", (lim, 3)), ("axis", (axis, 3)),
+                       ("vtp", vtp), ("initial", (real, (3, 3))), ("axis_target", (real, 3)),
+                       ("limits", (lim, 3)), ("axis", (axis, 3)),
                        ("status", np.intc), ("error", np.intc), ("health", np.uint32)])
 
     def _command(self, cmd, status: Status) -> Command:
@@ -389,7 +392,8 @@ class Controller:
                        raw["jerk"].astype(float), raw["acc_cmd"].astype(float),
                        raw["disturbance"].astype(float), float(raw["yaw_ref"]),
                        vtp["vtp"].astype(float), float(vtp["cross_track"]),
-                       float(vtp["progress"]), _MODES[int(vtp["mode"])], axes, status,
+                       float(vtp["progress"]), _MODES[int(vtp["mode"])],
+                       raw["initial"].astype(float), raw["axis_target"].astype(float), axes, status,
                        _ERRORS[int(raw["error"])], _health(int(raw["health"])), limits)
 
 

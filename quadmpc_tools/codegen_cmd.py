@@ -19,7 +19,11 @@ import click
 @click.option("--w-velocity", type=float, default=0.0, show_default=True, help="of v_i^2")
 @click.option("--w-acceleration", type=float, default=0.0, show_default=True, help="of a_i^2")
 @click.option("--w-jerk", type=float, default=0.0, show_default=True,
-              help="of j_i^2 (the flight default uses 1e-4; float32 adds at least 1e-9)")
+              help="of j_i^2 (the flight default uses 1e-4)")
+@click.option("--jerk-floor", type=float, default=None,
+              help="smallest jerk weight any instance solves with  [default: 1e-9; 0 solves "
+                   "the cost exactly, but w_j = 0 makes the flight loop unstable "
+                   "(docs/flight.md)]")
 @click.option("--max-iter", type=int, default=None,
               help="active-set change cap per solve  [default: from the horizon, "
                    "docs/worst-case.md]")
@@ -28,8 +32,8 @@ import click
 @click.option("--packaged", is_flag=True,
               help="copy the packaged drop (the report and smooth costs, N = 5, dt = 0.08 s) "
                    "instead; needs no CasADi")
-def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_jerk, max_iter,
-            bind, packaged):
+def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_jerk,
+            jerk_floor, max_iter, bind, packaged):
     """Generate a solver drop. Use it from Python with quadmpc.load(OUT), from C with
     include OUT/qmpc.mk or add_subdirectory(OUT)."""
     from quadmpc import codegen as cg
@@ -45,12 +49,12 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
     weights = {"position": w_position, "velocity": w_velocity, "acceleration": w_acceleration,
                "jerk": w_jerk}
     try:
-        spec = cg.spec_of(name, horizon, dt, weights, max_iter)
+        spec = cg.spec_of(name, horizon, dt, weights, max_iter, jerk_floor)
     except ValueError as exc:
         raise click.UsageError(str(exc)) from None
     try:
         meta = cg.generate(out, name=name, horizon=horizon, dt=dt, weights=weights,
-                           max_iter=spec.max_iter, bind=False)
+                           max_iter=spec.max_iter, jerk_floor=jerk_floor, bind=False)
     except RuntimeError as exc:          # no CasADi
         raise click.ClickException(str(exc)) from None
     except ValueError as exc:            # e.g. a cost the precision cannot resolve

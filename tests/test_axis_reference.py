@@ -1,10 +1,13 @@
 """The generated solver against independent references (tests/reference.py).
 
 10,000 seeded instances (5 families: nothing active, far targets, state on a bound, target
-outside the box, generic) are solved by CVXOPT on the state-space form; OSQP at tight
-tolerance cross-checks a subset. Tolerances (float64 / float32): constraint violation 1e-7
-absolute / 1e-4 relative; cost within 1e-6 / 1e-3 relative of the reference optimum, relative
-to max(J_ref, 1e-2 m^2) so that a reachable target (J_ref ~ 0) is not a division by zero.
+outside the box, generic) are solved by CVXOPT on the state-space form of the packaged report
+instance's problem (its weights as generated: position 1 plus the 1e-9 jerk floor); OSQP at
+tight tolerance cross-checks a subset; 300 more per instance for generated drops of other
+horizons, steps and both costs (tests/drops.py). Tolerances (float64 / float32): constraint
+violation 1e-7 absolute / 1e-4 relative; cost within 1e-6 / 1e-3 relative of the reference
+optimum, relative to max(J_ref, 1e-2 m^2) so that a reachable target (J_ref ~ 0) is not a
+division by zero.
 """
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ import numpy as np
 import pytest
 
 import reference as ref
+from drops import COSTS, SWEEP, sweep_id, sweep_instance
 from quadmpc import AxisLimits, AxisMPC, Status
 
 N_INSTANCES = 10_000
@@ -21,10 +25,18 @@ TOL = {"float64": dict(viol=1e-7, relative=False, cost=1e-6),
 
 
 @pytest.fixture(scope="module")
-def instances():
+def report_ref():
+    """The packaged report instance's problem; both precisions solve the same weights."""
+    r = ref.Reference.of(AxisMPC("float64", cost="report"))
+    assert r.w == ref.Reference.of(AxisMPC("float32", cost="report")).w
+    return r
+
+
+@pytest.fixture(scope="module")
+def instances(report_ref):
     rng = np.random.default_rng(20261214)
     problems = ref.random_problems(rng, N_INSTANCES)
-    return [(p, *ref.solve_cvxopt(p)) for p in problems]
+    return [(p, *report_ref.solve_cvxopt(p)) for p in problems]
 
 
 def test_zoh_model_is_exact_discretization():
@@ -42,23 +54,25 @@ def test_zoh_model_is_exact_discretization():
 
 
 def test_metadata_matches_codegen_defaults():
+    from quadmpc_codegen.spec import JERK_FLOOR, SMOOTH_JERK_WEIGHT
+
     mpc = AxisMPC()
     assert mpc.horizon == ref.N and mpc.dt == ref.DT
+    # the report's cost, with the jerk floor every instance gets (docs/flight.md)
     assert dict(mpc.weights) == {"position": 1.0, "velocity": 0.0, "acceleration": 0.0,
-                                 "jerk": 0.0}
+                                 "jerk": JERK_FLOOR}
+    assert AxisMPC(cost="smooth").weights["jerk"] == SMOOTH_JERK_WEIGHT
     with pytest.raises(AttributeError):
         mpc.horizon = 7
 
 
-@pytest.mark.parametrize("precision", ["float64", "float32"])
-def test_agrees_with_cvxopt_on_seeded_instances(instances, precision):
-    mpc = AxisMPC(precision)
+def check_against_reference(mpc, reference, solved, precision, require_families=True):
+    """Our answer vs the reference optimum on (problem, status, u_ref) triples."""
     tol = TOL[precision]
-    w_jerk = mpc.weights["jerk"]
     compared = worst_cost = worst_viol = 0.0
     families_active = set()
     ref_failures = 0
-    for i, (p, status, u_ref) in enumerate(instances):
+    for i, (p, status, u_ref) in enumerate(solved):
         sol = mpc.solve(p.p0, p.v0, p.a0, p.target, AxisLimits(*p.limits))
         assert np.all(np.isfinite(sol.jerk))
         assert np.all(np.abs(sol.jerk) <= p.limits[5] * (1 + 1e-6))
@@ -67,29 +81,55 @@ def test_agrees_with_cvxopt_on_seeded_instances(instances, precision):
             ref_failures += 1
             continue
         assert sol.status == Status.SOLVED, (i, p, sol)
-        viol = ref.violation(p, sol.jerk, relative=tol["relative"])
+        viol = reference.violation(p, sol.jerk, relative=tol["relative"])
         assert viol <= tol["viol"], (i, p, viol)
-        j_ref = ref.cost(p, u_ref)
-        j_ours = ref.cost(p, sol.jerk)
+        j_ref = reference.cost(p, u_ref)
+        j_ours = reference.cost(p, sol.jerk)
         rel = (j_ours - j_ref) / max(j_ref, COST_FLOOR)
         # one-sided: a feasible answer below a true optimum is impossible, so "ours lower"
         # only measures the reference's own tolerance (CVXOPT stops at ~1e-8 absolute)
         assert rel <= tol["cost"], (i, p, j_ours, j_ref)
-        # the float32 instance carries a tiny jerk weight: its own objective must not lose
-        if w_jerk:
-            assert ref.cost(p, sol.jerk, w_jerk) <= ref.cost(p, u_ref, w_jerk) + 1e-3 * max(j_ref, 1)
         compared += 1
         worst_cost = max(worst_cost, rel)
         worst_viol = max(worst_viol, viol)
         if len(np.flatnonzero(np.isclose(np.abs(sol.jerk), p.limits[5]))) >= 2:
             families_active.add(i % 5)
-    assert compared >= 0.97 * len(instances), (compared, ref_failures)
-    assert families_active >= {1, 3}, "far targets must exercise several active jerk bounds"
+    assert compared >= 0.97 * len(solved), (compared, ref_failures)
+    if require_families:
+        assert families_active >= {1, 3}, "far targets must exercise several active jerk bounds"
+    return compared, worst_cost, worst_viol
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_agrees_with_cvxopt_on_seeded_instances(instances, report_ref, precision):
+    compared, worst_cost, worst_viol = check_against_reference(
+        AxisMPC(precision, cost="report"), report_ref, instances, precision)
     print(f"{precision}: {compared:.0f} compared, worst rel cost {worst_cost:.2e}, "
           f"worst violation {worst_viol:.2e}")
 
 
-def test_osqp_cross_check(instances):
+SWEEP_PROBLEMS = 300
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("cost", COSTS)
+@pytest.mark.parametrize("horizon,dt", [s for s in SWEEP if s != (5, 0.08)],
+                         ids=[sweep_id(*s) for s in SWEEP if s != (5, 0.08)])
+def test_generated_instances_agree_with_cvxopt(horizon, dt, cost, precision):
+    """Drops of other horizons and steps (quadmpc.codegen), both costs and precisions, against
+    the reference built from the instance's own (N, dt, weights)."""
+    mpc = AxisMPC(precision, instance=sweep_instance(horizon, dt, cost))
+    assert (mpc.horizon, mpc.dt) == (horizon, dt)
+    reference = ref.Reference.of(mpc)
+    rng = np.random.default_rng(1000 * horizon + int(1000 * dt))
+    solved = [(p, *reference.solve_cvxopt(p)) for p in ref.random_problems(rng, SWEEP_PROBLEMS)]
+    compared, worst_cost, worst_viol = check_against_reference(mpc, reference, solved, precision,
+                                                               require_families=False)
+    print(f"N={horizon} dt={dt} {cost} {precision}: {compared:.0f} compared, worst rel cost "
+          f"{worst_cost:.2e}, worst violation {worst_viol:.2e}")
+
+
+def test_osqp_cross_check(instances, report_ref):
     """OSQP (eps 1e-9, polished) on a subset: our answer is never worse than OSQP's.
 
     OSQP (first-order ADMM) often stops at max_iter at this tolerance on this problem, so only
@@ -97,11 +137,11 @@ def test_osqp_cross_check(instances):
     mpc = AxisMPC("float64")
     checked = 0
     for p, status, u_ref in instances[:300]:
-        st, u_osqp = ref.solve_osqp(p)
+        st, u_osqp = report_ref.solve_osqp(p)
         if status != "optimal" or st != "optimal":
             continue
         sol = mpc.solve(p.p0, p.v0, p.a0, p.target, AxisLimits(*p.limits))
-        j_osqp, j_ours = ref.cost(p, u_osqp), ref.cost(p, sol.jerk)
+        j_osqp, j_ours = report_ref.cost(p, u_osqp), report_ref.cost(p, sol.jerk)
         # OSQP's own accuracy limits this comparison: ours may only be better, or equal.
         assert j_ours <= j_osqp + 1e-4 * max(j_osqp, COST_FLOOR)
         assert ref.violation(p, u_osqp) < 1e-5

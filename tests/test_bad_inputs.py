@@ -481,14 +481,80 @@ GOOD = [((15.0 + 0.1 * k, 0.2 * k, 2.0), (0.5, 1.0, 0.0), (0.0, 0.2, 0.0), np.ey
         for k in range(4)]
 
 
-@pytest.mark.parametrize("L", [0.0, -1.0, NAN, INF, -INF, 1e-4, 1e7, "x", None],
+@pytest.mark.parametrize("L", [0.0, -1.0, NAN, INF, -INF, 1e-4, 1e7, "x", True],
                          ids=["0", "-1", "nan", "inf", "-inf", "below-MIN_SIZE",
-                              "above-MAX_COORD", "str", "None"])
+                              "above-MAX_COORD", "str", "bool"])
 def test_controller_bad_lookahead(L):
     """L must be rejected at construction (with the C guidance's own range), not at the
-    first step of the flight."""
+    first step of the flight. None means the instance's default (5 m)."""
     with pytest.raises(ValueError, match="L|lookahead"):
         Controller(_vehicle(), CIRCLE, L=L, initial_position=START)
+    assert Controller(_vehicle(), CIRCLE, L=None, initial_position=START).L == 5.0
+
+
+@pytest.mark.parametrize("option, value, rule", [
+    ("pos_blend", 1.5, r"\[0, 1\]"), ("pos_blend", -0.1, r"\[0, 1\]"),
+    ("vel_blend", NAN, r"\[0, 1\]"), ("acc_blend", 2.0, r"\[0, 1\]"),
+    ("disturbance_gain", 13.0, r"\[0, 12.5\] 1/s"), ("disturbance_gain", -1.0, "1/dt"),
+    ("damping_lead_v", -0.1, ">= 0"), ("damping_lead_a", INF, ">= 0"),
+    ("ff_lead_v", NAN, "finite"), ("ff_lead_a", -INF, "finite"),
+    ("yaw_gain", -1.0, ">= 0"), ("yaw_min_distance", NAN, ">= 0"),
+    ("speed_margin", -0.2, ">= 0"), ("rate_lead", 1.5, r"\[0, 1\] s"),
+    ("cruise_speed", INF, ">= 0"), ("speed_floor", 2.0, r"\[0, 1\]"),
+])
+def test_controller_bad_flight_option(option, value, rule):
+    """Every option of the flight step is checked by the C config check in the instance's
+    real type; the error names the option, its value and the rule."""
+    with pytest.raises(ValueError, match=option) as exc:
+        Controller(_vehicle(), CIRCLE, initial_position=START, **{option: value})
+    assert exc.match(rule)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"yaw_mode": "north"}, "yaw_mode"), ({"yaw_mode": 1}, "yaw_mode"),
+    ({"vel_blend": "half"}, "vel_blend"), ({"yaw_gain": True}, "yaw_gain"),
+    ({"velocity_blend": 0.5}, "unknown Controller option"),
+], ids=["yaw-mode-name", "yaw-mode-int", "blend-str", "gain-bool", "misspelt"])
+def test_controller_bad_option_types(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Controller(_vehicle(), CIRCLE, initial_position=START, **kwargs)
+
+
+def _hover_step_args():
+    return (np.array([15.0, 0.0, 2.0]), np.zeros(3), np.zeros(3), np.eye(3))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"yaw": NAN}, "yaw"), ({"yaw": 100.0}, "yaw"), ({"yaw": "north"}, "yaw"),
+    ({"target": (0, 0, 2), "target_velocity": (NAN, 0, 0)}, "target_velocity"),
+    ({"target": (0, 0, 2), "target_velocity": (0, 0)}, "target_velocity"),
+    ({"target": (0, 0, 2), "target_acceleration": (0, 0, 1e7)}, "target_velocity / "
+                                                                "target_acceleration"),
+    ({"target_velocity": (1, 0, 0)}, "need a target"),
+], ids=["yaw-nan", "yaw-100rad", "yaw-str", "tv-nan", "tv-2d", "ta-huge", "tv-no-target"])
+def test_step_bad_yaw_and_target_motion_leave_the_state_untouched(kwargs, match):
+    ctrl = Controller(_vehicle(), CIRCLE, initial_position=START)
+    ctrl.step(*_hover_step_args())
+    memory, guidance = ctrl.memory, bytes(ctrl._ffi.buffer(ctrl.c_structs()["guidance"]))
+    with pytest.raises(ValueError, match=match):
+        ctrl.step(*_hover_step_args(), **kwargs)
+    after = ctrl.memory
+    assert all(np.array_equal(memory[k], after[k]) for k in memory)
+    assert bytes(ctrl._ffi.buffer(ctrl.c_structs()["guidance"])) == guidance
+
+
+def test_step_refuses_a_corrupt_memory_and_names_it():
+    ctrl = Controller(_vehicle(), CIRCLE, initial_position=START)
+    ctrl.step(*_hover_step_args())
+    bad = ctrl.memory
+    bad["d_hat"] = np.array([0.0, NAN, 0.0])
+    ctrl.load_memory(bad)
+    with pytest.raises(ValueError, match="the flight memory"):
+        ctrl.step(*_hover_step_args())
+    with pytest.raises(ValueError, match="p_pred"):
+        ctrl.load_memory(dict(bad, p_pred=(0.0, 1.0)))
+    ctrl.reset_memory()                          # the documented way out
+    assert ctrl.step(*_hover_step_args()).status.name == "SOLVED"
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -84,7 +84,12 @@ def test_problem_set_deterministic_and_exact_count():
     assert np.array_equal(ax[:6], [0, 1, 2, 0, 1, 2])
     assert np.all(lim[:, 2] <= box[ax, 2] * (1 + 1e-6))
     assert np.all(lim[:, 2] >= 0.1 * box[ax, 2] * (1 - 1e-6))
-    assert np.allclose(lim[:, [3, 4, 5]], box[ax][:, [3, 4, 5]], rtol=1e-6)
+    # the jerk box is the vehicle's; the acceleration boxes are shifted by the disturbance
+    # estimate (and the horizontal ones only shrink under a thrust deficit)
+    assert np.allclose(lim[:, 5], box[ax, 5], rtol=1e-6)
+    horizontal = ax < 2
+    width = lim[:, 4] - lim[:, 3]
+    assert np.all(width[horizontal] <= (box[ax, 4] - box[ax, 3])[horizontal] * (1 + 1e-5))
     assert a.flights[0]["variant"] == 0 and a.flights[0]["kind"] == "line"
     c = problems.generate(3001, seed=8)
     assert not np.array_equal(a.records(), c.records())

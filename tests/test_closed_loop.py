@@ -10,7 +10,8 @@ import pytest
 from click.testing import CliRunner
 
 from firmware_sim.closed_loop import COLUMNS, fly_path
-from firmware_sim.scenarios import moving_target, report_path, report_vehicle
+from firmware_sim.scenarios import (moving_target, moving_target_state, report_path,
+                                    report_vehicle)
 from quadmpc.controller import Controller
 from quadmpc_tools.cli import main
 
@@ -35,25 +36,22 @@ def test_report_paths_are_captured_and_followed(kind):
     assert s["model_mismatch"]["steps_outside_model"] <= 0.02 * s["steps"]
 
 
-def test_rate_lead_removes_the_report_cost_chatter():
-    """Measured (README "Closed loop"): holding the step-start rates, the report's exact cost
-    chatters at the velocity bound (relaxed steps, ~8-9 rad/s rms); the rate lead (default
-    0.02 s) removes it, and the smooth cost is at least as calm."""
+def test_no_chatter_with_or_without_the_rate_lead():
+    """With the carrot target the cruise is an equilibrium of the unconstrained law, so no
+    speed bound is active in cruise and the report cost no longer alternates its acceleration
+    at the bound (before: 255 of 375 steps relaxed, 9.4 rad/s without the rate lead). The rate
+    lead is now optional (default 0). The report cost cruises slower (docs/flight.md)."""
     vehicle = report_vehicle()
     path, start = report_path("circle", 50.0)
     runs = {(cost, lead): fly_path(path, vehicle, start, duration=30.0, cost=cost,
-                              controller_options={"rate_lead": lead}).summary
+                                   controller_options={"rate_lead": lead}).summary
             for cost in ("report", "smooth") for lead in (0.0, 0.02)}
-    held = runs[("report", 0.0)]
-    assert held["solver_status_counts"]["INFEASIBLE"] > 0.2 * held["steps"]
-    assert held["body_rate_rms"] > 5.0
     for (cost, lead), s in runs.items():
-        assert s["cross_track_max_m"] < BOUNDS["circle"], (cost, lead)
         assert s["thrust_limit_violations"] == s["rate_limit_violations"] == 0
-        if lead:
-            assert s["solver_status_counts"]["INFEASIBLE"] <= 0.02 * s["steps"], (cost, s)
-            assert s["body_rate_rms"] < 1.5, (cost, s["body_rate_rms"])
-    assert runs[("smooth", 0.02)]["body_rate_rms"] <= runs[("report", 0.02)]["body_rate_rms"]
+        assert s["solver_status_counts"]["INFEASIBLE"] <= 0.02 * s["steps"], (cost, lead, s)
+        assert s["body_rate_rms"] < 1.5, (cost, lead, s["body_rate_rms"])
+        if cost == "smooth":
+            assert s["cross_track_max_m"] < BOUNDS["circle"], (cost, lead)
 
 
 def test_open_paths_end_in_hover_and_closed_paths_count_laps():
@@ -68,10 +66,14 @@ def test_open_paths_end_in_hover_and_closed_paths_count_laps():
 
 
 def test_moving_target_is_chased():
-    flight = fly_path(None, report_vehicle(), (0.0, 0.0, 2.0), duration=20.0, target_fn=moving_target,
-                 capture_m=1.0)
+    """With the target's velocity and acceleration as feed-forward the lag is ~1 cm
+    (position only it is ~1.1 m: tests/test_flight_loop.py)."""
+    flight = fly_path(None, report_vehicle(), (0.0, 0.0, 2.0), duration=20.0,
+                      target_fn=moving_target_state, capture_m=1.0)
     s = flight.summary
     assert s["capture_time_s"] is not None and s["cross_track_max_m"] < 1.2
+    after = flight.rows[flight.rows[:, 0] >= 10.0, COLUMNS.index("cross_track")]
+    assert after.max() < 0.1, after.max()
     assert set(flight.modes) == {4}
     vtp = flight.rows[:, [COLUMNS.index(c) for c in ("vtp_x", "vtp_y", "vtp_z")]]
     np.testing.assert_allclose(vtp[10], moving_target(10 * 0.08), atol=1e-5)

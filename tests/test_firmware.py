@@ -257,10 +257,14 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
     assert len(out) == len(flights) > 800
     assert sum(r[1] == "00000001" for r in flights) > 700          # chained records
     assert {as_int(r[1]) for r in out} == {0, 1, 3}                  # solved, infeasible, invalid
-    # errors: position out of range, uninitialised guidance, NaN state, g = 0 in the config
+    # errors: position out of range, uninitialised guidance, NaN state, NaN yaw override, a
+    # memory with a NaN, g = 0 in the config
     assert {Error(as_int(r[2])) for r in out} == {Error.OK, Error.POSITION, Error.GUIDANCE_STATE,
-                                                  Error.STATE, Error.CONFIG_GRAVITY}
-    assert {as_int(r[22]) for r in out} >= {0, 2}                    # intersect, end (hover)
+                                                  Error.STATE, Error.YAW, Error.MEMORY,
+                                                  Error.CONFIG_GRAVITY}
+    assert {as_int(r[26]) for r in out} >= {0, 2}                    # intersect, end (hover)
+    # the memory after the step (last 18 words) is carried: initialized after a success
+    assert all(as_int(r[-1]) == 1 for r in out if as_int(r[1]) != 3)
     assert any(as_int(r[14]) > 0 for r in flights)                   # polyline points
 
 
@@ -280,12 +284,13 @@ def test_flight_sil_common_libm_qemu_host_python_bit_exact(sil):
 
 def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
     """newlib (QEMU) vs glibc (host): identical wherever the guidance calls no sinf/cosf/
-    atan2f (polyline, line, edge cases); small differences on the circle and the sine."""
+    atan2f (polyline, line); small differences on the circle, the sine and the edge cases
+    that continue the circle's chain (the carried memory holds the difference)."""
     names = flight_scenarios(sil / "flight_inputs.txt")
     qemu, host = words(sil / "flight_outputs_qemu.txt"), words(sil / "flight_outputs_host.txt")
     assert len(names) == len(qemu) == len(host)
     for name, q, h in zip(names, qemu, host):
-        if name.split(":")[0] in ("circle", "sine"):
+        if name.split(":")[0] in ("circle", "sine", "edge"):
             assert q[1:3] == h[1:3]                                  # status, error
             assert abs(as_float(q[4]) - as_float(h[4])) < 1e-4       # thrust, m/s^2
             for k in (5, 6, 8, 9, 10):                               # rates, jerk
@@ -294,19 +299,21 @@ def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
             assert q == h, name
 
 
-def test_flight_replay_checks_the_carried_guidance_state(sil, build, tmp_path):
+@pytest.mark.parametrize("word", [55, 76], ids=["guidance-progress", "memory-d_hat-x"])
+def test_flight_replay_checks_the_carried_state(sil, build, tmp_path, word):
+    """A recorded guidance progress (input word 55) or flight-memory disturbance estimate
+    (word 76) 1 ulp off the carried one is reported (chain_ok = 0) on that record only."""
     rows = (sil / "flight_inputs.txt").read_text().splitlines(keepends=True)
     idx = [i for i, line in enumerate(rows) if line.startswith("flight ")]
     target = idx[10]
     tok = rows[target].split()
     assert tok[1] == "00000001"
-    progress = 1 + 42                       # token of input word 42: recorded guidance progress
-    tok[progress] = f"{int(tok[progress], 16) ^ 1:08x}"            # 1 ulp
+    tok[1 + word] = f"{int(tok[1 + word], 16) ^ 1:08x}"            # 1 ulp
     rows[target] = " ".join(tok) + "\n"
     (tmp_path / "in.txt").write_text("".join(rows[:idx[20]]))
     proc = check([str(build / "host" / "replay"), str(tmp_path / "in.txt"),
                   str(tmp_path / "out.txt")])
-    assert "1 flight records: the carried guidance state differs" in proc.stderr
+    assert "1 flight records: the carried guidance state or memory differs" in proc.stderr
     out = words(tmp_path / "out.txt")
     assert [i for i, r in enumerate(out) if r[3] != "00000001"] == [10]
 

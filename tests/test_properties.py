@@ -36,6 +36,8 @@ COMMON = dict(derandomize=True, database=None, deadline=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 MPC = {p: AxisMPC(p) for p in PRECISIONS}
+#: the problem both precisions solve (the report's cost with the jerk floor)
+REF = ref.Reference.of(MPC["float64"])
 # examples compared with CVXOPT ([precision][True]) or only with the certificate ([False])
 COMPARED = {p: {True: 0, False: 0} for p in PRECISIONS}
 
@@ -96,17 +98,17 @@ def _check_against_reference(precision: str, problem: ref.Problem, u_cert: np.nd
     assert sol.status == Status.SOLVED, (problem, sol)
     viol = violation(problem, sol.jerk, relative=tol["relative"])
     assert viol < tol["viol"], (problem, viol)
-    j_ours = ref.cost(problem, sol.jerk)
+    j_ours = REF.cost(problem, sol.jerk)
     # never worse than the feasibility certificate (a feasible point, independent of CVXOPT)
-    j_cert = ref.cost(problem, u_cert)
+    j_cert = REF.cost(problem, u_cert)
     assert (j_ours - j_cert) / max(j_cert, COST_FLOOR) <= tol["cost"], (problem, j_ours, j_cert)
     try:
-        status, u_ref = ref.solve_cvxopt(problem)
+        status, u_ref = REF.solve_cvxopt(problem)
     except (ValueError, ArithmeticError):      # CVXOPT's "domain error" on some easy problems
         status, u_ref = "reference error", None
     COMPARED[precision][status == "optimal"] += 1
     if status == "optimal":
-        j_ref = ref.cost(problem, u_ref)
+        j_ref = REF.cost(problem, u_ref)
         assert (j_ours - j_ref) / max(j_ref, COST_FLOOR) <= tol["cost"], (problem, j_ours, j_ref)
 
 

@@ -16,15 +16,12 @@ MAIN = r"""
 #include <stdio.h>
 int main(void)
 {
-    qmpc_f32_axis_limits_t lim[3] = {{-1e9f, 1e9f, 3.0f, -8.0f, 8.0f, 60.0f},
-                                     {-1e9f, 1e9f, 3.0f, -8.0f, 8.0f, 60.0f},
-                                     {-1e9f, 1e9f, 2.0f, -4.0f, 6.0f, 60.0f}};
     const float start[3] = {45.0f, 0.0f, 2.0f};
     qmpc_f32_flight_state_t est = {{45.0f, 0.0f, 2.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f},
                                    {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}}};
     qmpc_f32_flight_command_t cmd;
     int k, bad = 0;
-    if (setup(lim, start) != 0) {
+    if (setup(start) != 0) {
         return 2;
     }
     for (k = 0; k < 10; ++k) {

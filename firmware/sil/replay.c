@@ -41,13 +41,14 @@
  *            82..99  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
  *           100..101 yaw override: use(i) yaw (use 0: NULL, the config's yaw mode)
  *           102..    POLYLINE points, count x (x y z)
- *           out: (46 + 3 (2 + 4N) + 28 words)
+ *           out: (58 + 3 (2 + 4N) + 28 words)
  *             0..2   status(i) (return value) error(i) chain_ok(i)
  *             3..16  thrust body_rates[3] jerk[3] acc_cmd[3] disturbance[3] yaw_ref
  *            17..27  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
  *                    health(i)
- *            28..45  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
- *            46..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
+ *            28..39  initial[x,y,z] {p0 v0 a0} axis_target[x,y,z]: the problems solved
+ *            40..57  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
+ *            58..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
  *                    acceleration[N]; then the guidance state (10 words) and the flight
  *                    memory (18 words) after the step
  *           The config is checked first, as a binding does once (qmpc_f32_flight_config_check);
@@ -397,6 +398,10 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     put_int(out, n_out, cmd.vtp.mode);
     put_int(out, n_out, (int)cmd.status);
     put_int(out, n_out, (int)cmd.health);
+    for (k = 0; k < 3; ++k) {
+        for (i = 0; i < 3; ++i) put_float(out, n_out, cmd.initial[k][i]);
+    }
+    for (k = 0; k < 3; ++k) put_float(out, n_out, cmd.axis_target[k]);
     for (k = 0; k < 3; ++k) {
         const qmpc_f32_axis_limits_t *l = &cmd.limits[k];
         put_float(out, n_out, l->p_min);

@@ -119,7 +119,9 @@ typedef struct {
     qmpc_f64_real disturbance[3];    /* disturbance estimate this command compensates, m/s^2 */
     qmpc_f64_real yaw_ref;           /* yaw reference of this step, rad */
     qmpc_f64_vtp_t vtp;              /* guidance output (target, cross-track, progress, mode) */
-    qmpc_f64_axis_limits_t limits[3];  /* the per-axis boxes this step solved with */
+    qmpc_f64_real initial[3][3];     /* the problems each axis solved: its (p0, v0, a0), */
+    qmpc_f64_real axis_target[3];    /* its shaped MPC target */
+    qmpc_f64_axis_limits_t limits[3];  /* and its box */
     qmpc_f64_axis_result_t axis[3];  /* full plans */
     qmpc_status_t status;          /* worst axis status (INVALID_INPUT > MAX_ITER > INFEASIBLE) */
     qmpc_error_t error;            /* QMPC_OK, or why the input was refused */

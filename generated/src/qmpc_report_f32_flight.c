@@ -83,9 +83,10 @@ static qmpc_status_t plan_and_map(const qmpc_f32_flight_config_t *config,
     for (k = 0; k < 3; ++k) {
         qmpc_f32_real x0[3];
         qmpc_status_t s;
-        x0[0] = plan->p0[k];
-        x0[1] = plan->v0[k];
-        x0[2] = plan->a0[k];
+        x0[0] = command->initial[k][0] = plan->p0[k];
+        x0[1] = command->initial[k][1] = plan->v0[k];
+        x0[2] = command->initial[k][2] = plan->a0[k];
+        command->axis_target[k] = plan->target[k];
         s = qmpc_report_f32_axis_solve(x0, plan->target[k], &command->limits[k], &command->axis[k]);
         worst = s > worst ? s : worst;
     }

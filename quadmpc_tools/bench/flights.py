@@ -142,8 +142,9 @@ class FlightRecord:
     """What the flight step saw and returned at every control step of one flight.
 
     p, v, a: (S, 3) measured state (float64, as passed to Controller.step); R: (S, 3, 3);
-    vtp: (S, 3); limits: (S, 3, 6) the per-axis boxes each step solved with
-    (``Command.limits``); axis_jerk: (S, 3, N) the three axis plans; config: the flight-step
+    vtp: (S, 3); initial: (S, 3, 3) and axis_target: (S, 3) the problem each axis solved
+    (the plan's (p0, v0, a0) and the shaped target, ``Command.initial`` / ``axis_target``);
+    limits: (S, 3, 6) its box (``Command.limits``); axis_jerk: (S, 3, N) the three axis plans; config: the flight-step
     config (qmpc_<p>_flight_config_t fields, float64); controller: the Controller keywords
     the flight used (replays build the same controller)."""
 
@@ -158,6 +159,8 @@ class FlightRecord:
     a: np.ndarray
     R: np.ndarray
     vtp: np.ndarray
+    initial: np.ndarray
+    axis_target: np.ndarray
     limits: np.ndarray
     thrust: np.ndarray
     body_rates: np.ndarray
@@ -183,8 +186,8 @@ class FlightRecord:
         """(states (3S, 3), targets (3S,), limits (3S, 6), axis (3S,), step (3S,)): step-major,
         x, y, z per step."""
         s = self.steps
-        states = np.stack([self.p, self.v, self.a], axis=2).reshape(3 * s, 3)
-        return (states, self.vtp.reshape(3 * s), self.limits.reshape(3 * s, 6),
+        return (self.initial.reshape(3 * s, 3), self.axis_target.reshape(3 * s),
+                self.limits.reshape(3 * s, 6),
                 np.tile(np.arange(3), s), np.repeat(np.arange(s), 3))
 
     def meta(self) -> dict:
@@ -243,6 +246,8 @@ def record_flight(spec: FlightSpec, duration: float | None = None,
         spec=spec, precision=precision, cost=instance.cost, dt=float(ctrl.dt),
         controller=options, config=config,
         p=arr(0), v=arr(1), a=arr(2), R=arr(3).reshape(-1, 3, 3), vtp=vtp,
+        initial=np.array([c.initial for c in cmds], dtype=float).reshape(-1, 3, 3),
+        axis_target=np.array([c.axis_target for c in cmds], dtype=float).reshape(-1, 3),
         limits=np.array([c.limits for c in cmds], dtype=float).reshape(-1, 3, 6),
         thrust=np.array([c.thrust for c in cmds], dtype=float),
         body_rates=np.array([c.body_rates for c in cmds], dtype=float).reshape(-1, 3),

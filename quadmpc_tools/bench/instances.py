@@ -61,7 +61,7 @@ def max_iter(tag: str) -> int:
 
 
 def jerk_weight(tag: str) -> float:
-    """The jerk weight this instance solves with (0 for f64; 1e-9 for f32; the flight jerk
+    """The jerk weight this instance solves with (the 1e-9 floor for f64/f32, the flight jerk
     weight for s64/s32)."""
     return float(instance(tag).weights_of(precision(tag))["jerk"])
 

@@ -174,8 +174,9 @@ def cvxopt_jerk(cond: Condensed, probs: ProblemSet, w_jerk: float = 0.0):
     return jerk, ok, times, statuses, {"time_with_data_prep": dist_us(prep)}
 
 
-def _statespace(cond: Condensed):
-    """z = [u_0..u_{N-1}, (p, v, a)_1..N] in deviation coordinates (p - target)."""
+def _statespace(cond: Condensed, w_jerk: float = 0.0):
+    """z = [u_0..u_{N-1}, (p, v, a)_1..N] in deviation coordinates (p - target); cost
+    sum p_i^2 + w_jerk sum u_i^2."""
     n = cond.n
     nz = 4 * n
     Aeq = np.zeros((3 * n, nz))
@@ -188,6 +189,7 @@ def _statespace(cond: Condensed):
     pidx = n + 3 * np.arange(n)
     Pdiag = np.zeros(nz)
     Pdiag[pidx] = 2.0
+    Pdiag[:n] = 2.0 * w_jerk
     return Aeq, Pdiag, pidx
 
 
@@ -207,11 +209,11 @@ def _ss_bounds(cond: Condensed, x0, tg, lim):
     return beq, lb, ub
 
 
-def cvxopt_statespace(cond: Condensed, probs: ProblemSet):
+def cvxopt_statespace(cond: Condensed, probs: ProblemSet, w_jerk: float = 0.0):
     from cvxopt import matrix, solvers
     solvers.options.update({"show_progress": False})
     n = cond.n
-    Aeq, Pdiag, _ = _statespace(cond)
+    Aeq, Pdiag, _ = _statespace(cond, w_jerk)
     P, q, A = matrix(np.diag(Pdiag)), matrix(np.zeros(4 * n)), matrix(Aeq)
     cache: dict = {}
     m = len(probs)
@@ -237,10 +239,10 @@ def cvxopt_statespace(cond: Condensed, probs: ProblemSet):
     return jerk, ok, times, statuses, {"time_with_data_prep": dist_us(prep)}
 
 
-def osqp_problem(cond: Condensed):
+def osqp_problem(cond: Condensed, w_jerk: float = 0.0):
     import scipy.sparse as sp
     n = cond.n
-    Aeq, Pdiag, _ = _statespace(cond)
+    Aeq, Pdiag, _ = _statespace(cond, w_jerk)
     P = sp.triu(sp.diags(Pdiag), format="csc")
     A = sp.vstack([sp.csc_matrix(Aeq), sp.eye(4 * n)], format="csc")
     return P, np.zeros(4 * n), A
@@ -260,10 +262,10 @@ def osqp_settings(tight: bool) -> dict:
     return {"verbose": False}
 
 
-def osqp_statespace(cond: Condensed, probs: ProblemSet, tight: bool):
+def osqp_statespace(cond: Condensed, probs: ProblemSet, tight: bool, w_jerk: float = 0.0):
     import osqp
     n = cond.n
-    P, q, A = osqp_problem(cond)
+    P, q, A = osqp_problem(cond, w_jerk)
     lo, hi = osqp_bounds(cond, probs.state[0], probs.target[0], probs.limits[0])
     solver = osqp.OSQP()
     solver.setup(P, q, A, lo, hi, **osqp_settings(tight))
@@ -295,14 +297,14 @@ def osqp_statespace(cond: Condensed, probs: ProblemSet, tight: bool):
                                        "internal_time_update_solve_polish": dist_us(internal)}
 
 
-def daqp_solve(cond: Condensed, probs: ProblemSet, form: str):
-    """DAQP via daqp.solve; form 'jerk' (report's condensed QP) or 'position'
-    (variables y = p - target, H = 2 I, rows normalized: the coordinates our C solver uses)."""
+def daqp_solve(cond: Condensed, probs: ProblemSet, form: str, w_jerk: float = 0.0):
+    """DAQP via daqp.solve; form 'jerk' (report's condensed QP, plus w_jerk sum j_i^2) or
+    'position' (variables y = p - target, H = 2 I, rows normalized; the pure report cost)."""
     import daqp
     n = cond.n
     Minv = np.linalg.inv(cond.Sp)
     if form == "jerk":
-        H = np.ascontiguousarray(2.0 * cond.Sp.T @ cond.Sp)
+        H = np.ascontiguousarray(2.0 * (cond.Sp.T @ cond.Sp + w_jerk * np.eye(n)))
         Arows = np.ascontiguousarray(np.vstack([cond.Sp, cond.Sv, cond.Sa]))
         scale = np.ones(3 * n)
     else:

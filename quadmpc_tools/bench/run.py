@@ -123,14 +123,15 @@ def problem_summary(probs: pset.ProblemSet, h: dict, seed: int, gen_s: float) ->
             "file_format": "see quadmpc_tools/bench/formats.py (magic QMPCPRB1, M x 10 float64)"}
 
 
-def own_agreement(cond, probs, sols: dict, w_smooth: float) -> dict:
+def own_agreement(cond, probs, sols: dict, w_smooth: float, w_report: float) -> dict:
     """Our own instances: feasibility, and float32 vs float64 of the same cost."""
     jerk64, status64, _ = sols["f64"]
     jerk_s64, status_s64, _ = sols["s64"]
-    agree = {"c_f64": references.agreement(cond, probs, jerk64, status64 == 0, jerk64, status64),
+    agree = {"c_f64": references.agreement(cond, probs, jerk64, status64 == 0, jerk64, status64,
+                                           w_report),
              "c_s64": references.agreement(cond, probs, jerk_s64, status_s64 == 0, jerk_s64,
                                            status_s64, w_smooth)}
-    for tag, ref, w in (("f32", "f64", 0.0), ("s32", "s64", w_smooth)):
+    for tag, ref, w in (("f32", "f64", w_report), ("s32", "s64", w_smooth)):
         jr, sr, _ = sols[ref]
         jt, stt, _ = sols[tag]
         agree[f"c_{tag}"] = references.agreement(cond, probs, jt, stt == 0, jr, sr, w)
@@ -153,7 +154,7 @@ def python_vs_c(py: dict, jerk64, status64) -> dict:
 def run_references(cond, sub, ours: dict, work: Path, w_smooth: float, log) -> tuple[dict, dict]:
     """Every reference solver on the subsample: entries for bench.json, latency series."""
     refs, series = {}, {}
-    for key, label, ref, fn in reference_solvers(cond, sub, work, w_smooth):
+    for key, label, ref, fn in reference_solvers(cond, sub, work, w_smooth, ours["f64"][2]):
         log(f"reference solver {key} on {len(sub)} problems")
         try:
             out = fn()
@@ -210,6 +211,7 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
     pbin = formats.write_problems(work / "problems.bin", probs)
     cond = references.Condensed(bi.horizon(), bi.dt())
     w_smooth = bi.jerk_weight("s64")
+    w_report = bi.jerk_weight("f64")      # the jerk floor
 
     log(f"building the C harnesses ({', '.join(OPT_LEVELS)})")
     exes, fexes = {}, {}
@@ -226,7 +228,7 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
     sols = h["solutions"]
     jerk64, status64, _ = sols["f64"]
     jerk_s64, status_s64, _ = sols["s64"]
-    agree = own_agreement(cond, probs, sols, w_smooth)
+    agree = own_agreement(cond, probs, sols, w_smooth, w_report)
 
     log("Python API")
     py = timing.python_api(probs, m if not quick else min(m, QUICK_PROBLEMS), 1 if quick else 3)
@@ -241,7 +243,7 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
     rng = np.random.default_rng(seed + 1)
     ridx = np.sort(rng.choice(m, size=n_ref, replace=False))
     sub = probs.subset(ridx)
-    ours = {"f64": (jerk64[ridx], status64[ridx], 0.0), "s64": (jerk_s64[ridx], status_s64[ridx], w_smooth)}
+    ours = {"f64": (jerk64[ridx], status64[ridx], w_report), "s64": (jerk_s64[ridx], status_s64[ridx], w_smooth)}
     latency_series = {f"quadmpc C {tag}": h["single_ns"][tag] for tag in bi.INSTANCES}
     latency_series["Python AxisMPC.solve (f64)"] = py["solve_per_call_ns"]
     res["references"], ref_series = run_references(cond, sub, ours, work, w_smooth, log)

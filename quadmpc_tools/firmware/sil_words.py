@@ -87,6 +87,8 @@ def output_words(status: int, cmd, guidance, memory, chain_ok: int) -> list[str]
         w += [bits(arr[k]) for k in range(3)]
     w += [bits(cmd.vtp.cross_track), bits(cmd.vtp.progress), ibits(cmd.vtp.mode),
           ibits(cmd.status), ibits(cmd.health)]
+    w += [bits(cmd.initial[k][i]) for k in range(3) for i in range(3)]
+    w += [bits(cmd.axis_target[k]) for k in range(3)]
     w += [bits(getattr(cmd.limits[k], f)) for k in range(3) for f in LIMIT_FIELDS]
     for k in range(3):
         r = cmd.axis[k]

@@ -1,52 +1,129 @@
-/* libFuzzer target: path check, NLGL guidance, the config check and the flight step of every
- * instance of the packaged drop (report and smooth cost, float64 and float32).
+/* libFuzzer target: path check, NLGL guidance, the vehicle -> config default, the config check,
+ * the flight memory and both flight steps (along a path, to a moving target) of every instance
+ * of the packaged drop (report and smooth cost, float64 and float32).
  *
  * Build (tests/fuzz/run_fuzz.sh does this):
  *   clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
  *         -Igenerated/include -Igenerated/src generated/src/[*].c tests/fuzz/fuzz_flight.c \
  *         -lm -o fuzz_flight
  * Replay one input with the decoded case printed: QMPC_FUZZ_VERBOSE=1 ./fuzz_flight FILE
+ * (The per-instance checks are this file included into itself once per instance, by its
+ * name fuzz_flight.c: keep that name.)
  *
- * The fuzz bytes are decoded into a path (kind, origin, direction, sizes, up to 24 polyline
- * points), a flight configuration (three axis boxes, g, L, attitude gain, cruise speed and
- * floor, actuator limits f_min / f_max / omega_max) and a sequence of
- * up to 16 estimated states (p, v, a, R). Reals come from several encodings (realistic
- * scaled integers, log-uniform magnitudes, special values NaN/Inf/denormal/huge, raw bit
- * patterns); flag bits can repair the path and the configuration into valid ones so the
- * guidance and the solver do real work, leave the guidance uninitialised, change the path
- * under a running guidance state, or pass NULL pointers.
+ * The fuzz bytes are decoded (never read as a C struct), in this order:
+ *  - a path (kind, origin, direction, sizes, up to 24 polyline points), optionally a second
+ *    path the guidance sees from step `switch_at` on;
+ *  - three axis boxes, g, L, attitude gain, cruise speed and floor, f_min / f_max / omega_max,
+ *    up to 16 estimated states (p, v, a, R) and a target position per step;
+ *  - (appended; an input of the older layout decodes as before, with zeros here:) the config
+ *    source, the vehicle's horizontal share, the new config fields (speed_margin, rate_lead,
+ *    pos/vel/acc_blend, disturbance_gain, damping_lead_v/_a, ff_lead_v/_a, yaw_mode,
+ *    yaw_gain, yaw_min_distance), each as "the instance default" (zero byte), a realistic
+ *    valid value, a valid edge (0, 1, 1/dt, denormal, FLT_MAX, ...), an invalid edge (NaN,
+ *    +-Inf, 1 + eps, 1/dt + ulp, -denormal, yaw_mode 2, ...) or any real; and per step a flight
+ *    memory (carried from the previous step, memory_reset(), fuzzed incl. NaN/Inf and a bad
+ *    `initialized`, or carried with one field replaced), a yaw override (NULL, finite, +-4 pi
+ *    and one ulp beyond, huge, NaN) and the target's v, a, yaw, use_yaw.
+ * Reals come from several encodings (realistic scaled integers, log-uniform magnitudes,
+ * special values NaN/Inf/denormal/huge, raw bit patterns). Config sources: hand-assembled from
+ * the decoded fields (new fields default to the instance's designed values), or
+ * qmpc_<x>_flight_config_default() on a vehicle made of the decoded g, thrust and rate limits,
+ * speeds and position boxes (then optionally overlaid with decoded fields). The repair flag
+ * turns the path, the boxes, the vehicle and every config field into valid ones so the
+ * guidance and the solver do real work; other flags leave the guidance uninitialised, change
+ * the path under a running guidance state, or pass NULL pointers. Each step runs the path step
+ * and the target step, each carrying its own memory (and the path step the guidance state).
  *
  * Properties, per instance and step (abort() on violation):
  *  G1 path_check: NaN/Inf in a used field (other than LINE length = +Inf) or an unknown
  *     kind is rejected; update() on an invalid path returns the path_check code
- *  G2 every return code is QMPC_OK or a known qmpc_error_t (qmpc_error_name != "unknown")
+ *  G2 every return / error code is QMPC_OK or a known qmpc_error_t (qmpc_error_name !=
+ *     "unknown")
  *  G3 init()/update() failing -> *g (and *out for update) byte-identical to before (memcmp)
  *  G4 update() success -> VTP, nearest point, cross-track (>= 0), progress finite, mode in
  *     0..3, progress >= the previous progress (monotonic)
- *  F1 flight status in [0, QMPC_STATUS_COUNT) and == command->status
- *  F2 flight INVALID_INPUT -> *guidance byte-identical to before (memcmp); safe command:
- *     finite positive thrust, zero rates and jerk, finite acc_cmd
- *  C1 flight_config_check accepts exactly the configs of the contract (finite g > 0, L in the
- *     guidance range, gains, speeds and actuator limits in range, valid axis boxes)
- *  F0 a config the check refused: the step is outside its contract, but still writes a
- *     finite command with a status in range and never crashes
- *  F3 (checked config) NaN/Inf state, or a guidance error -> INVALID_INPUT with
- *     command->error = QMPC_ERR_STATE, or the update() code
- *  F4 flight success -> every command field finite (thrust, rates, jerk, acc_cmd, VTP,
- *     the three plans), |jerk_k| <= j_max_k, jerk_k == plan_k.jerk[0], rate w3 == 0,
- *     status == worst axis status, guidance state and VTP equal to a direct update(),
- *     plans bit-identical to direct qmpc_<x>_axis_solve() calls with the VTP as target
- *     (when the direction-aware speed scaling is off)
- *  F5 NULL guidance / path / config / state -> INVALID_INPUT (error NULL); NULL command -> no
- *     crash
- *  F6 flight success -> thrust in [f_min, f_max], ||(w1, w2)|| <= omega_max (actuator clamps)
- *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes <= 1e4, |R_ij| <= 2,
- *     g, gain <= 1e3) is never INVALID_INPUT (nothing can overflow: a false alarm, or a
- *     harness that left a new config field 0)
- *  T1-T3 the same checks for qmpc_<x>_flight_step_to_target() (moving target), see below
+ *  C1 flight_config_check returns exactly the code of the first rule that fails, in the C
+ *     check's order: AXIS_LIMITS (a box qmpc_<p>_axis_limits_valid refuses), GRAVITY (finite,
+ *     > 0), LOOKAHEAD (finite, in [min size, max coord]), ATTITUDE_GAIN, CRUISE_SPEED,
+ *     SPEED_FLOOR in [0, 1], SPEED_MARGIN, THRUST_LIMITS (finite, 0 < f_min < f_max),
+ *     RATE_LIMIT (finite, > 0), RATE_LEAD, POS_BLEND, VEL_BLEND, ACC_BLEND (in [0, 1]),
+ *     DISTURBANCE_GAIN (in [0, 1/dt] in the instance's precision), DAMPING_LEAD (both finite,
+ *     >= 0), FEEDFORWARD_LEAD (both finite), YAW_MODE (0 or 1), YAW_GAIN, YAW_DISTANCE
+ *     (finite, >= 0); "finite, >= 0" where no range is given; QMPC_OK if none fails
+ *  V1 flight_config_default(vehicle): the first failing vehicle rule (GRAVITY, THRUST
+ *     0 < f_min < g < f_max, RATE, SPEED, SHARE in (0, 1), POSITION_BOX) is the error, else the
+ *     result is OK or NO_DESCENT / NO_CLIMB / NO_ROOM; on error *config byte-identical
+ *  V2 flight_config_default success -> the config passes flight_config_check, its boxes are
+ *     qmpc_<p>_vehicle_limits(vehicle) and g, f_min, f_max, omega_max the vehicle's
+ *  R1 flight_memory_reset -> every field +0, initialized 0; reset(NULL) does not crash
+ *  F0 a config the check refused: the step is outside its contract, but still returns a
+ *     status in range, writes a finite command, and on success a finite memory with
+ *     initialized 1; never crashes
+ *  F1 status in [0, QMPC_STATUS_COUNT) and == command->status; command->error == QMPC_OK
+ *     exactly when the status is not INVALID_INPUT
+ *  F2 INVALID_INPUT -> (M1) *memory and *guidance byte-identical to before (memcmp), and the
+ *     safe command: thrust g (9.81 when g is not finite > 0 or config NULL), zero rates, jerk,
+ *     acc_cmd, disturbance, yaw_ref and health
+ *  M4 (checked config) the error names the input, in the step's order. Path step: NaN/Inf
+ *     state -> STATE; else a bad memory (initialized not 0/1, or initialized and a field
+ *     NaN/Inf or |yaw_ref| > 4 pi) -> MEMORY; else a bad yaw override (NaN/Inf, |yaw| > 4 pi)
+ *     -> YAW; else a guidance error of update() at the plan's initial position p0 -> that code;
+ *     anything else refused -> OVERFLOW only. Target step: STATE, MEMORY, state p beyond the
+ *     coordinate range -> POSITION, target p -> TARGET, target v / a NaN/Inf or beyond the
+ *     range -> TARGET_MOTION, use_yaw and a bad yaw -> YAW, p0 beyond the range -> POSITION,
+ *     else OVERFLOW only
+ *  F4 success -> every command field finite (thrust, rates, jerk, acc_cmd, disturbance,
+ *     yaw_ref, VTP, the three plans); |jerk_k| <= j_max_k; jerk_k == plan_k.jerk[0]; axis
+ *     statuses SOLVED/INFEASIBLE/MAX_ITER and status == the worst; path step: guidance state
+ *     and VTP equal to a direct update() at p0; plans bit-identical to direct
+ *     qmpc_<x>_axis_solve() calls from the documented initial state (p0, v0, a0) = memory
+ *     prediction blended toward the measurement, toward the documented shaped target
+ *     aim + ff_lead_v v_t + ff_lead_a a_t - damping_lead_v (v0 - v_t) - damping_lead_a
+ *     (a0 - a_t) (aim = the carrot toward the VTP / the target), with command->limits
+ *  M3 success -> thrust in [f_min, f_max]; ||(w1, w2)|| <= omega_max (+ rounding); |w3| <=
+ *     omega_max; |yaw_ref| <= pi (+ rounding) (F6: the actuator clamps)
+ *  M2 success -> every memory field finite, initialized == 1, d_hat within the bounds
+ *     |d_x|, |d_y| <= min(-a_min, a_max) of the axis box (when that box contains 0),
+ *     g - f_max <= d_z <= g - f_min (tiny relative tolerance), memory.thrust ==
+ *     command.thrust, memory.yaw_ref == command.yaw_ref, command.disturbance == memory.d_hat
+ *  D1 success -> command.disturbance bit-identical to the documented estimator:
+ *     0 if disturbance_gain dt is not > 0, else clamp(d + k dt (a - f_prev R e3 - g_vec - d))
+ *     (d = f_prev = 0 after a reset)
+ *  H1 success -> health has only known bits; AXIS_INFEASIBLE / AXIS_MAX_ITER exactly when an
+ *     axis has that status; DISTURBANCE_SATURATED exactly when the estimate reached a bound;
+ *     THRUST_SATURATED -> thrust at f_min or f_max; RATES_SATURATED -> |w3| == omega_max or
+ *     ||(w1, w2)|| at omega_max; PROGRESS_JUMP exactly when the progress advanced by more than
+ *     |p0 - last_pos| + L (never in the target step)
+ *  L1 success -> command.limits: p_min, p_max, j_max those of the config; 0 <= v_max <= the
+ *     config's; a_min, a_max the config's when the disturbance estimate is 0; v_max the
+ *     config's when cruise_speed is 0 and the target does not move
+ *  Y1 success -> yaw_ref == the override (mod 2 pi); else YAW_HOLD (or YAW_PATH while the
+ *     horizontal distance p0 -> VTP/target is below max(yaw_min_distance, 1 mm)): the memory's
+ *     yaw_ref (bit-identical), or after a reset the measured yaw atan2(R10, R00) (0 if both
+ *     are 0); YAW_PATH beyond that distance: atan2 of the horizontal direction p0 -> VTP
+ *  M5 determinism: the same (memory, guidance, inputs) stepped again from copies into a
+ *     command prefilled with other bytes gives the same status, a byte-identical command and
+ *     guidance, and a field-by-field identical memory
+ *  M6 the memory (and guidance) of a successful step is carried into the next one: a
+ *     sequence of up to 16 steps never gives a non-finite command or memory on success (the
+ *     F4 / M2 checks at every step)
+ *  F5 NULL memory / guidance / path / config / state (path step) or memory / config / state /
+ *     target (target step) -> INVALID_INPUT with QMPC_ERR_NULL, memory and guidance untouched;
+ *     NULL command -> INVALID_INPUT, no crash; NULL yaw is "no override";
+ *     flight_config_default / flight_config_check with NULL -> QMPC_ERR_NULL
+ *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes, thrust and rate limits,
+ *     cruise <= 1e4, |R_ij| <= 2; g, gains, leads, speed margin <= 1e3; memory |p_pred| <= 1e5,
+ *     other fields <= 1e4; a valid yaw; target |v|, |a| <= 1e4) is never INVALID_INPUT
+ *     (nothing can overflow: a false alarm, or a harness that left a new config field 0)
+ *  T1-T3 qmpc_<x>_flight_step_to_target(): T1 the checks F0-F2, M1-M6, F4 (plans toward the
+ *     target with v_t, a_t as feed-forward), M3, D1, H1, L1, Y1, F7; T2 the target order of
+ *     M4; T3 success -> vtp.vtp and vtp.nearest == target p, cross_track = |target p - p|
+ *     (rounding), progress 0, mode TARGET
  * Attitudes are rotations from a quaternion, rotations times an arbitrary finite scale, or
  * arbitrary (possibly non-finite) matrices.
  */
+#ifndef FUZZ_FLIGHT_INSTANCE
+
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -58,6 +135,12 @@
 
 #define MAX_POINTS 24
 #define MAX_STEPS 16
+#define PI_D 3.14159265358979323846
+
+#define CAT_(a, b) a##b
+#define CAT(a, b) CAT_(a, b)
+#define STR_(x) #x
+#define STR(x) STR_(x)
 
 /* ------------------------------------------------------------------ byte decoding */
 
@@ -129,6 +212,13 @@ static double rd_real(rd_t *r, double scale)
     return x;
 }
 
+static double rd_realistic(rd_t *r, double scale)
+{
+    return (double)(int16_t)rd_bytes(r, 2) / 32768.0 * scale;
+}
+
+static double rd_unit(rd_t *r) { return (double)(uint16_t)rd_bytes(r, 2) / 65535.0; }
+
 /* ------------------------------------------------------------------ decoded case */
 
 typedef struct {
@@ -137,15 +227,72 @@ typedef struct {
     double points[MAX_POINTS][3];
 } path_in_t;
 
+/* The config fields added with the flight memory, decoded one way for all of them. */
+enum {
+    NF_SPEED_MARGIN, NF_RATE_LEAD, NF_POS_BLEND, NF_VEL_BLEND, NF_ACC_BLEND, NF_DIST_GAIN,
+    NF_DAMP_V, NF_DAMP_A, NF_FF_V, NF_FF_A, NF_YAW_GAIN, NF_YAW_DIST, NF_COUNT
+};
+typedef enum { K_FRACTION, K_NONNEG, K_ANY, K_GAIN } kind_t;
+static const char *const NF_NAME[NF_COUNT] = {
+    "speed_margin", "rate_lead", "pos_blend", "vel_blend", "acc_blend", "disturbance_gain",
+    "damping_lead_v", "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_gain",
+    "yaw_min_distance",
+};
+static const kind_t NF_KIND[NF_COUNT] = {
+    K_NONNEG, K_FRACTION, K_FRACTION, K_FRACTION, K_FRACTION, K_GAIN,
+    K_NONNEG, K_NONNEG, K_ANY, K_ANY, K_NONNEG, K_NONNEG,
+};
+static const double NF_SCALE[NF_COUNT] = {0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.1, 0.5, 0.1, 6.0, 4.0};
+
+typedef struct {
+    int def;                  /* 1: the instance's value (default config, or its designed one) */
+    double v;
+} field_in_t;
+
 typedef struct {
     double lim[3][6];
     double g, lookahead, gain, cruise, floor;
     double f_min, f_max, omega_max;
+    int repair;               /* fuzz flag: make every field valid */
+    int source;               /* 0 hand-assembled, 1 config_default, 2 default + decoded new
+                                 fields, 3 default + decoded old (L, gain, cruise) and new */
+    int odd;                  /* repair a hand-assembled config into a valid but unphysical one
+                                 (acceleration boxes without 0, f_min >= g or f_max <= g) */
+    double share;             /* vehicle horizontal_share */
+    field_in_t nf[NF_COUNT];
+    int yaw_mode_def;
+    int32_t yaw_mode;
 } config_in_t;
 
 typedef struct {
     double p[3], v[3], a[3], R[3][3];
 } state_in_t;
+
+/* memory field index: 0-2 p_pred, 3-5 v_pred, 6-8 a_ref, 9-11 a_cmd, 12 thrust, 13-15 d_hat,
+ * 16 yaw_ref, 17 initialized */
+#define MEM_NREAL 17
+enum { MEM_CARRY, MEM_RESET, MEM_FUZZ, MEM_CORRUPT };
+static const char *const MEM_MODE_NAME[] = {"carried", "reset", "fuzzed", "carried+corrupt"};
+
+typedef struct {
+    int mode;
+    double f[MEM_NREAL];      /* MEM_FUZZ */
+    int32_t initialized;      /* MEM_FUZZ */
+    int field;                /* MEM_CORRUPT: 0..MEM_NREAL (MEM_NREAL = initialized) */
+    double value;
+    int32_t init_value;
+} mem_in_t;
+
+typedef struct {
+    int set;                  /* 0: NULL (config->yaw_mode) */
+    double v;
+} yaw_in_t;
+
+typedef struct {
+    double v[3], a[3];
+    int32_t use_yaw;
+    double yaw;
+} motion_in_t;
 
 typedef struct {
     path_in_t path, path2;    /* path2: the path seen from step `switch_at` on */
@@ -153,12 +300,17 @@ typedef struct {
     config_in_t cfg;
     int nsteps, init, nulls;
     state_in_t st[MAX_STEPS];
-    double target[MAX_STEPS][3];   /* flight_step_to_target(): offsets from p, decoded last */
+    double target[MAX_STEPS][3];   /* flight_step_to_target(): target p */
+    mem_in_t mem[MAX_STEPS];
+    yaw_in_t yaw[MAX_STEPS];
+    motion_in_t motion[MAX_STEPS];
 } case_t;
 
 static case_t g_case;
 
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+static double frac01(double x) { return isfinite(x) ? fmod(fabs(x), 1.0) : 0.5; }
 
 static void repair_size(double *x, double typical)
 {
@@ -327,6 +479,258 @@ static void rotation(rd_t *r, double R[3][3])
     }
 }
 
+/* Edges of a field's valid range (sel picks one). 1/dt is the float64 instances' in double
+ * and the float32 instances' in float; both precisions see every value (converted). */
+static double edge_valid(kind_t kind, double scale, unsigned sel)
+{
+    switch (kind) {
+    case K_FRACTION:
+        switch (sel % 9) {
+        case 0: return 0.0;
+        case 1: return -0.0;
+        case 2: return 1.0;
+        case 3: return 0.5;
+        case 4: return 4.9406564584124654e-324;
+        case 5: return 1.4e-45;
+        case 6: return 1.0 - DBL_EPSILON / 2;
+        case 7: return 1.0 - FLT_EPSILON / 2;
+        default: return 1e-3;
+        }
+    case K_NONNEG:
+        switch (sel % 9) {
+        case 0: return 0.0;
+        case 1: return -0.0;
+        case 2: return 4.9406564584124654e-324;
+        case 3: return 1e-30;
+        case 4: return scale;
+        case 5: return scale * 1e3;
+        case 6: return 1e30;
+        case 7: return (double)FLT_MAX;
+        default: return DBL_MAX;             /* float: +Inf, invalid */
+        }
+    case K_GAIN:
+        switch (sel % 8) {
+        case 0: return 0.0;
+        case 1: return 1.0 / QMPC_F64_DT;
+        case 2: return nextafter(1.0 / QMPC_F64_DT, 0.0);
+        case 3: return (double)(float)(1.0 / QMPC_F32_DT);
+        case 4: return (double)nextafterf((float)(1.0 / QMPC_F32_DT), 0.0f);
+        case 5: return 4.9406564584124654e-324;
+        case 6: return 1e-44;                /* float: k dt underflows to 0 */
+        default: return 1.0;
+        }
+    default: /* K_ANY */
+        switch (sel % 9) {
+        case 0: return 0.0;
+        case 1: return -0.0;
+        case 2: return 1e30;
+        case 3: return -1e30;
+        case 4: return (double)FLT_MAX;
+        case 5: return -(double)FLT_MAX;
+        case 6: return -scale;
+        case 7: return 1e-300;
+        default: return 1e300;               /* float: +Inf, invalid */
+        }
+    }
+}
+
+/* Just outside a field's valid range (some are valid after the conversion to float). */
+static double edge_invalid(kind_t kind, unsigned sel)
+{
+    switch (sel % 8) {
+    case 0: return NAN;
+    case 1: return INFINITY;
+    case 2: return -INFINITY;
+    case 3: return -4.9406564584124654e-324;   /* float: -0, valid */
+    case 4: return -1e-9;
+    default: break;
+    }
+    switch (kind) {
+    case K_FRACTION:
+        return sel % 8 == 5 ? 1.0 + DBL_EPSILON : sel % 8 == 6 ? 1.0 + FLT_EPSILON : 2.0;
+    case K_GAIN:
+        return sel % 8 == 5 ? nextafter(1.0 / QMPC_F64_DT, INFINITY)
+               : sel % 8 == 6 ? (double)nextafterf((float)(1.0 / QMPC_F32_DT), INFINITY)
+                              : 13.0;
+    case K_NONNEG:
+        return sel % 8 == 5 ? -1.0 : sel % 8 == 6 ? -(double)FLT_MAX : -1e300;
+    default:
+        return sel % 8 == 5 ? 1e39 : sel % 8 == 6 ? -1e39 : -1e300;  /* float: +-Inf */
+    }
+}
+
+static void decode_field(rd_t *r, kind_t kind, double scale, field_in_t *f)
+{
+    const uint8_t s = rd_u8(r);
+    f->def = 0;
+    f->v = 0.0;
+    switch (s % 8) {
+    case 3:                                  /* realistic, valid */
+        switch (kind) {
+        case K_FRACTION: f->v = rd_unit(r); break;
+        case K_NONNEG: f->v = rd_unit(r) * scale; break;
+        case K_GAIN: f->v = rd_unit(r) / QMPC_F64_DT; break;
+        default: f->v = rd_realistic(r, scale); break;
+        }
+        break;
+    case 4: f->v = edge_valid(kind, scale, rd_u8(r)); break;
+    case 5: f->v = edge_invalid(kind, rd_u8(r)); break;
+    case 6: f->v = rd_real(r, scale); break;  /* anything */
+    default: f->def = 1; break;
+    }
+}
+
+static void decode_yaw_mode(rd_t *r, config_in_t *c)
+{
+    const uint8_t s = rd_u8(r);
+    c->yaw_mode_def = 0;
+    switch (s % 8) {
+    case 3: case 4: c->yaw_mode = (s >> 3) & 1; break;
+    case 5: {
+        static const int32_t bad[] = {2, -1, 3, INT32_MAX, INT32_MIN, 256};
+        c->yaw_mode = bad[rd_u8(r) % 6];
+        break;
+    }
+    case 6: c->yaw_mode = (int32_t)(uint32_t)rd_bytes(r, 4); break;
+    default: c->yaw_mode_def = 1; c->yaw_mode = 0; break;
+    }
+}
+
+/* A yaw (override or target yaw): +-4 pi is the largest valid magnitude. */
+static double yaw_edge(unsigned sel)
+{
+    switch (sel % 14) {
+    case 0: return 4.0 * PI_D;
+    case 1: return -4.0 * PI_D;
+    case 2: return nextafter(4.0 * PI_D, INFINITY);          /* float: 4 pi, valid */
+    case 3: return (double)nextafterf(4.0f * (float)PI_D, INFINITY);
+    case 4: return -(double)nextafterf(4.0f * (float)PI_D, INFINITY);
+    case 5: return PI_D;
+    case 6: return -PI_D;
+    case 7: return (double)(float)PI_D;
+    case 8: return -0.0;
+    case 9: return 3.0 * PI_D;
+    case 10: return -2.0 * PI_D;
+    case 11: return INFINITY;
+    case 12: return -INFINITY;
+    default: return 1e30;
+    }
+}
+
+static void decode_yaw(rd_t *r, yaw_in_t *y)
+{
+    const uint8_t s = rd_u8(r);
+    y->set = 1;
+    switch (s % 8) {
+    case 4: y->v = rd_realistic(r, 4.4 * PI_D); break;     /* about 10 % beyond 4 pi */
+    case 5: y->v = yaw_edge(rd_u8(r)); break;
+    case 6: y->v = rd_real(r, 20.0); break;
+    case 7: y->v = NAN; break;
+    default: y->set = 0; y->v = 0.0; break;
+    }
+}
+
+static double motion_edge(unsigned sel)
+{
+    switch (sel % 12) {
+    case 0: return 1e6;                                    /* the coordinate range: valid */
+    case 1: return -1e6;
+    case 2: return nextafter(1e6, INFINITY);               /* float: 1e6, valid */
+    case 3: return (double)nextafterf(1e6f, INFINITY);
+    case 4: return -(double)nextafterf(1e6f, INFINITY);
+    case 5: return 2e6;
+    case 6: return INFINITY;
+    case 7: return -INFINITY;
+    case 8: return NAN;
+    case 9: return -0.0;
+    case 10: return 1e39;                                  /* float: +Inf */
+    default: return 4.9406564584124654e-324;
+    }
+}
+
+static void decode_motion(rd_t *r, motion_in_t *m)
+{
+    const uint8_t t = rd_u8(r);
+    int k;
+    memset(m, 0, sizeof *m);
+    for (k = 0; k < 3; ++k) {
+        switch (t & 3) {
+        case 1: m->v[k] = rd_realistic(r, 6.0); m->a[k] = rd_realistic(r, 6.0); break;
+        case 2: m->v[k] = rd_real(r, 100.0); m->a[k] = rd_real(r, 100.0); break;
+        case 3: {
+            const uint8_t e = rd_u8(r);
+            m->v[k] = (e & 0x80) ? motion_edge(e) : rd_realistic(r, 6.0);
+            m->a[k] = (e & 0x40) ? motion_edge(e >> 2) : rd_realistic(r, 6.0);
+            break;
+        }
+        default: break;
+        }
+    }
+    switch ((t >> 2) & 3) {
+    case 1: m->use_yaw = 1; break;
+    case 2: m->use_yaw = (int32_t)(uint32_t)rd_bytes(r, 4); break;   /* any int, maybe 0 */
+    default: m->use_yaw = 0; break;
+    }
+    if (m->use_yaw) {
+        yaw_in_t y;
+        decode_yaw(r, &y);
+        m->yaw = y.set ? y.v : rd_realistic(r, PI_D);
+    }
+}
+
+static void decode_memory(rd_t *r, mem_in_t *m, const double p[3])
+{
+    const uint8_t s = rd_u8(r);
+    static const int32_t bad_init[] = {2, -1, INT32_MAX, INT32_MIN, 0x10000, 3, 0, 1};
+    int k;
+    memset(m, 0, sizeof *m);
+    switch (s % 8) {
+    case 4: m->mode = MEM_RESET; break;
+    case 5: {
+        const uint8_t is = rd_u8(r);
+        m->mode = MEM_FUZZ;
+        m->initialized = is % 8 < 6 ? 1 : is % 8 == 6 ? 0 : bad_init[rd_u8(r) % 8];
+        for (k = 0; k < 3; ++k) {
+            m->f[k] = p[k] + rd_real(r, 3.0);
+            m->f[3 + k] = rd_real(r, 5.0);
+            m->f[6 + k] = rd_real(r, 8.0);
+            m->f[9 + k] = rd_real(r, 8.0);
+            m->f[13 + k] = rd_real(r, 4.0);
+        }
+        m->f[12] = 9.81 + rd_real(r, 10.0);
+        m->f[16] = rd_real(r, 13.0);                       /* half beyond pi, some beyond 4 pi */
+        break;
+    }
+    case 6: {
+        const uint8_t fs = rd_u8(r);
+        m->mode = MEM_CORRUPT;
+        m->field = fs % (MEM_NREAL + 1);
+        if (m->field == MEM_NREAL) {
+            m->init_value = bad_init[rd_u8(r) % 8];
+        } else if (fs & 0x80) {
+            m->value = m->field == 16 ? yaw_edge(rd_u8(r)) : SPECIALS[rd_u8(r) % NSPECIAL];
+        } else {
+            m->value = rd_real(r, m->field == 16 ? 13.0 : 100.0);
+        }
+        break;
+    }
+    default: m->mode = MEM_CARRY; break;
+    }
+}
+
+static void decode_share(rd_t *r, config_in_t *c)
+{
+    const uint8_t s = rd_u8(r);
+    if (s == 0) {
+        c->share = 0.5;
+    } else if (s % 16 == 15) {
+        static const double edge[] = {0.0, 1.0, -0.1, NAN, 1.0 - 1e-16, 1e-300, 1.0 - 1e-7, 1e-7};
+        c->share = edge[(s >> 4) % 8];
+    } else {
+        c->share = (double)s / 256.0;
+    }
+}
+
 static void decode_case(const uint8_t *data, size_t size, case_t *c)
 {
     rd_t r;
@@ -389,12 +793,68 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
             s->a[k] = rd_real(&r, 8.0);
         }
         rotation(&r, s->R);
-        (void)(how);
     }
     for (i = 0; i < c->nsteps; ++i) {
         for (k = 0; k < 3; ++k) {
             c->target[i][k] = c->st[i].p[k] + rd_real(&r, 50.0);
         }
+    }
+    /* ---- appended with the flight memory: zeros = hand-assembled config with the instance's
+     * designed values for the new fields, carried memory, no yaw override, still target */
+    c->cfg.repair = (f0 & 8) != 0;
+    {
+        const uint8_t cs = rd_u8(&r);
+        c->cfg.source = cs & 3;
+        c->cfg.odd = (cs & 0x0C) == 0x0C;
+    }
+    decode_share(&r, &c->cfg);
+    for (k = 0; k < NF_COUNT; ++k) {
+        decode_field(&r, NF_KIND[k], NF_SCALE[k], &c->cfg.nf[k]);
+    }
+    decode_yaw_mode(&r, &c->cfg);
+    for (i = 0; i < c->nsteps; ++i) {
+        decode_memory(&r, &c->mem[i], c->st[i].p);
+        decode_yaw(&r, &c->yaw[i]);
+        decode_motion(&r, &c->motion[i]);
+    }
+}
+
+/* The vehicle flight_config_default() gets: the decoded g, thrust and rate limits, the x and z
+ * speed bounds and the position boxes; the repair flag makes it a valid one. */
+typedef struct {
+    double g, f_min, f_max, omega_max, v_xy, v_z, p_min[3], p_max[3], share;
+} vehicle_in_t;
+
+static void make_vehicle(const config_in_t *c, vehicle_in_t *v)
+{
+    int k;
+    v->g = c->g;
+    v->f_min = c->f_min;
+    v->f_max = c->f_max;
+    v->omega_max = c->omega_max;
+    v->v_xy = c->lim[0][2];
+    v->v_z = c->lim[2][2];
+    for (k = 0; k < 3; ++k) {
+        v->p_min[k] = c->lim[k][0];
+        v->p_max[k] = c->lim[k][1];
+    }
+    v->share = c->share;
+    if (c->repair) {
+        v->g = isfinite(v->g) && v->g > 0 ? clampd(v->g, 0.1, 1e3) : 9.81;
+        if (!(isfinite(v->f_min) && v->f_min > 0 && v->f_min < 0.95 * v->g)) {
+            v->f_min = v->g * (0.05 + 0.9 * frac01(v->f_min));
+        }
+        if (!(isfinite(v->f_max) && v->f_max > 1.05 * v->g && v->f_max < 1e3 * v->g)) {
+            v->f_max = v->g * (1.1 + 5.0 * frac01(v->f_max));
+        }
+        v->omega_max = isfinite(v->omega_max) && v->omega_max != 0.0
+                           ? clampd(fabs(v->omega_max), 1e-2, 1e4) : 10.0;
+        v->v_xy = isfinite(v->v_xy) && v->v_xy != 0.0 ? clampd(fabs(v->v_xy), 1e-2, 1e4) : 10.0;
+        v->v_z = isfinite(v->v_z) && v->v_z != 0.0 ? clampd(fabs(v->v_z), 1e-2, 1e4) : 4.0;
+        if (!(v->share > 0.0 && v->share < 1.0)) {
+            v->share = 0.5;
+        }
+        v->share = clampd(v->share, 1e-3, 1.0 - 1e-3);
     }
 }
 
@@ -428,6 +888,9 @@ static void dump_path(const char *name, const path_in_t *p)
 
 static void dump_case(const case_t *c, int upto)
 {
+    static const char *const source[] = {"hand-assembled", "config_default",
+                                         "config_default + new fields",
+                                         "config_default + L/gain/cruise + new fields"};
     int i, k;
     dump_path("path", &c->path);
     if (c->switch_at <= MAX_STEPS) {
@@ -441,23 +904,62 @@ static void dump_case(const case_t *c, int upto)
     }
     fprintf(stderr,
             "  g %.17g L %.17g gain %.17g cruise %.17g floor %.17g\n"
-            "  f_min %.17g f_max %.17g omega_max %.17g init %d nulls %d steps %d\n",
+            "  f_min %.17g f_max %.17g omega_max %.17g init %d nulls %d steps %d\n"
+            "  config source %d (%s), repair %d (unphysical %d), vehicle share %.17g\n",
             c->cfg.g, c->cfg.lookahead, c->cfg.gain, c->cfg.cruise, c->cfg.floor, c->cfg.f_min,
-            c->cfg.f_max, c->cfg.omega_max, c->init, c->nulls, c->nsteps);
+            c->cfg.f_max, c->cfg.omega_max, c->init, c->nulls, c->nsteps, c->cfg.source,
+            source[c->cfg.source & 3], c->cfg.repair, c->cfg.odd, c->cfg.share);
+    fprintf(stderr, "  new fields:");
+    for (k = 0; k < NF_COUNT; ++k) {
+        if (c->cfg.nf[k].def) {
+            fprintf(stderr, " %s=default", NF_NAME[k]);
+        } else {
+            fprintf(stderr, " %s=%.17g", NF_NAME[k], c->cfg.nf[k].v);
+        }
+    }
+    if (c->cfg.yaw_mode_def) {
+        fprintf(stderr, " yaw_mode=default\n");
+    } else {
+        fprintf(stderr, " yaw_mode=%d\n", (int)c->cfg.yaw_mode);
+    }
     for (i = 0; i < c->nsteps && i <= upto; ++i) {
         const state_in_t *s = &c->st[i];
+        const mem_in_t *m = &c->mem[i];
+        const motion_in_t *mo = &c->motion[i];
         fprintf(stderr,
                 "  step %d: p (%.17g, %.17g, %.17g) v (%.17g, %.17g, %.17g) a (%.17g, %.17g, "
                 "%.17g)\n    R [%.17g %.17g %.17g; %.17g %.17g %.17g; %.17g %.17g %.17g]\n",
                 i, s->p[0], s->p[1], s->p[2], s->v[0], s->v[1], s->v[2], s->a[0], s->a[1],
                 s->a[2], s->R[0][0], s->R[0][1], s->R[0][2], s->R[1][0], s->R[1][1],
                 s->R[1][2], s->R[2][0], s->R[2][1], s->R[2][2]);
-        fprintf(stderr, "    target (%.17g, %.17g, %.17g)\n", c->target[i][0], c->target[i][1],
-                c->target[i][2]);
+        fprintf(stderr, "    target p (%.17g, %.17g, %.17g) v (%.17g, %.17g, %.17g) a (%.17g, "
+                "%.17g, %.17g) use_yaw %d yaw %.17g\n", c->target[i][0], c->target[i][1],
+                c->target[i][2], mo->v[0], mo->v[1], mo->v[2], mo->a[0], mo->a[1], mo->a[2],
+                (int)mo->use_yaw, mo->yaw);
+        if (c->yaw[i].set) {
+            fprintf(stderr, "    yaw override %.17g\n", c->yaw[i].v);
+        } else {
+            fprintf(stderr, "    yaw override NULL\n");
+        }
+        fprintf(stderr, "    memory %s", MEM_MODE_NAME[m->mode]);
+        if (m->mode == MEM_FUZZ) {
+            fprintf(stderr, ": initialized %d, fields", (int)m->initialized);
+            for (k = 0; k < MEM_NREAL; ++k) {
+                fprintf(stderr, " %.17g", m->f[k]);
+            }
+        } else if (m->mode == MEM_CORRUPT) {
+            if (m->field == MEM_NREAL) {
+                fprintf(stderr, ": initialized := %d", (int)m->init_value);
+            } else {
+                fprintf(stderr, ": field %d := %.17g", m->field, m->value);
+            }
+        }
+        fprintf(stderr, "\n");
     }
 }
 
 static int g_step = -1;
+static void (*g_dump_instance)(void);   /* the failing instance's effective inputs */
 
 #define FAIL(...)                                                                            \
     do {                                                                                     \
@@ -465,6 +967,7 @@ static int g_step = -1;
         fprintf(stderr, __VA_ARGS__);                                                        \
         fprintf(stderr, "\n");                                                               \
         dump_case(&g_case, g_step);                                                          \
+        if (g_dump_instance != NULL) g_dump_instance();                                      \
         abort();                                                                             \
     } while (0)
 
@@ -516,424 +1019,98 @@ static int lim_valid(const double l[6])
 
 static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 
-/* ------------------------------------------------------------------ one instance */
-
-/* Direction-aware speed fields of the flight config (cruise_speed, speed_floor). Build with
- * -DQMPC_FUZZ_NO_CRUISE against a generated/ that predates them. */
-#ifdef QMPC_FUZZ_NO_CRUISE
-#define SET_CRUISE(dst, c, real) ((void)0)
-#define CRUISE_OK(cfg) 1
-#define CRUISE_OFF(cfg) 1
-#else
-#define SET_CRUISE(dst, c, real)                                                             \
-    do {                                                                                     \
-        (dst).cruise_speed = (real)(c)->cfg.cruise;                                          \
-        (dst).speed_floor = (real)(c)->cfg.floor;                                            \
-    } while (0)
-#define CRUISE_OK(cfg)                                                                       \
-    (isfinite((cfg).cruise_speed) && (cfg).cruise_speed >= 0 && (cfg).speed_floor >= 0          \
-     && (cfg).speed_floor <= 1)
-/* with the feature off the plans must equal direct solves on the configured boxes */
-#define CRUISE_OFF(cfg) (!((cfg).cruise_speed > 0))
-#endif
-
-/* Actuator limits of the flight config (f_min, f_max, omega_max; the command is clamped into
- * them). Build with -DQMPC_FUZZ_NO_ACTUATOR_LIMITS against a generated/ that predates them. */
-#ifdef QMPC_FUZZ_NO_ACTUATOR_LIMITS
-#define SET_ACTUATOR(dst, c, real) ((void)0)
-#define ACTUATOR_OK(cfg) 1
-#define THRUST_IN_RANGE(cfg, f) 1
-#define RATES_IN_RANGE(cfg, w) 1
-#else
-#define SET_ACTUATOR(dst, c, real)                                                           \
-    do {                                                                                     \
-        (dst).f_min = (real)(c)->cfg.f_min;                                                  \
-        (dst).f_max = (real)(c)->cfg.f_max;                                                  \
-        (dst).omega_max = (real)(c)->cfg.omega_max;                                          \
-    } while (0)
-#define ACTUATOR_OK(cfg)                                                                     \
-    (isfinite((cfg).f_min) && isfinite((cfg).f_max) && (cfg).f_min > 0                      \
-     && (cfg).f_max > (cfg).f_min && isfinite((cfg).omega_max) && (cfg).omega_max > 0)
-/* The thrust clamp is exact. The rate rescale may round up by a few ulps, and its norm is
- * computed from squares that underflow in float32 below ~1e-19 rad/s (then nothing is
- * rescaled): 1e-12 rad/s of absolute slack keeps that physically meaningless case out (the
- * fuzzer found it with omega_max = 3.3e-33: rates 1.3e-30 were left unscaled). */
-#define THRUST_IN_RANGE(cfg, f) ((f) >= (cfg).f_min && (f) <= (cfg).f_max)
-#define RATES_IN_RANGE(cfg, w)                                                               \
-    (sqrt((double)(w)[0] * (double)(w)[0] + (double)(w)[1] * (double)(w)[1])                \
-     <= (double)(cfg).omega_max * (1.0 + 1e-5) + 1e-12)
-#endif
-
 /* Every value of the step is moderate: nothing can overflow, so INVALID_INPUT would be a false
  * alarm (and a harness that silently fills a new config field with 0 would trip it). */
 #define MODERATE(x, m) (fabs((double)(x)) <= (m))
 
-/* qmpc_<x>_flight_step_to_target() (moving-target mode), when the generated API has it.
- *  T1 status in range and == command->status; T2 NaN/Inf state, target or bad config, or an
- *  invalid box -> INVALID_INPUT with the safe command; T3 otherwise every command field
- *  finite, |jerk_k| <= j_max_k, vtp = target, mode = TARGET, w3 = 0. */
-#define DEFINE_TARGET_CHECK(tag, pfx, fpfx, PFX, real)                                             \
-    static void tag##_target_check(const pfx##_flight_config_t *cfg,                         \
-                                   const pfx##_flight_state_t *st, const double tgt_in[3],   \
-                                   int cfg_ok, int state_ok, int nulls)                       \
-    {                                                                                        \
-        pfx##_flight_command_t cmd;                                                          \
-        real tgt[3];                                                                         \
-        qmpc_status_t fs;                                                                    \
-        int k, tgt_ok = 1;                                                                   \
-        for (k = 0; k < 3; ++k) {                                                            \
-            tgt[k] = (real)tgt_in[k];                                                        \
-            tgt_ok = tgt_ok && isfinite(tgt[k]);                                             \
-        }                                                                                    \
-        memset(&cmd, 0xFF, sizeof cmd);                                                      \
-        fs = fpfx##_flight_step_to_target(cfg, st, tgt, &cmd);                                \
-        if (!(fs >= 0 && fs < QMPC_STATUS_COUNT) || cmd.status != fs)                        \
-            FAIL(#tag ": to_target status %d / command->status %d", (int)fs, (int)cmd.status); \
-        if (!isfinite(cmd.thrust) || (cfg_ok && !(cmd.thrust > 0)))                          \
-            FAIL(#tag ": to_target thrust %g (status %d)", (double)cmd.thrust, (int)fs);     \
-        for (k = 0; k < 3; ++k) {                                                            \
-            if (!isfinite(cmd.body_rates[k]) || !isfinite(cmd.jerk[k]) || !isfinite(cmd.acc_cmd[k])) \
-                FAIL(#tag ": to_target command NaN/Inf (status %d)", (int)fs);               \
-        }                                                                                    \
-        if (!cfg_ok) {            /* F0: outside the contract, finite is all that is promised */ \
-            return;                                                                          \
-        }                                                                                    \
-        if ((!state_ok || !tgt_ok) && fs != QMPC_INVALID_INPUT)                              \
-            FAIL(#tag ": to_target invalid input (state %d, target %d) gave status %d",       \
-                 state_ok, tgt_ok, (int)fs);                                                 \
-        if (fs == QMPC_INVALID_INPUT) {                                                      \
-            for (k = 0; k < 3; ++k) {                                                        \
-                if (cmd.body_rates[k] != 0 || cmd.jerk[k] != 0)                              \
-                    FAIL(#tag ": to_target safe command with non-zero rate/jerk");           \
-            }                                                                                \
-        } else {                                                                             \
-            if (!THRUST_IN_RANGE(*cfg, cmd.thrust) || !RATES_IN_RANGE(*cfg, cmd.body_rates)) \
-                FAIL(#tag ": to_target thrust %.9g / rates (%.9g, %.9g) outside the actuator " \
-                     "limits", (double)cmd.thrust, (double)cmd.body_rates[0],                \
-                     (double)cmd.body_rates[1]);                                             \
-            if (cmd.vtp.mode != QMPC_GUIDANCE_TARGET || !isfinite(cmd.vtp.cross_track)      \
-                || !(cmd.vtp.cross_track >= 0) || cmd.body_rates[2] != 0)                    \
-                FAIL(#tag ": to_target mode %d cross-track %g", cmd.vtp.mode,                \
-                     (double)cmd.vtp.cross_track);                                           \
-            for (k = 0; k < 3; ++k) {                                                        \
-                int n;                                                                       \
-                if (memcmp(&cmd.vtp.vtp[k], &tgt[k], sizeof(real)) != 0)                     \
-                    FAIL(#tag ": to_target vtp[%d] != target", k);                           \
-                if (!(fabs((double)cmd.jerk[k]) <= (double)cfg->axis[k].j_max))              \
-                    FAIL(#tag ": to_target |jerk[%d]| = %.9g > j_max %.9g", k,               \
-                         fabs((double)cmd.jerk[k]), (double)cfg->axis[k].j_max);             \
-                for (n = 0; n < PFX##_N; ++n) {                                              \
-                    if (!isfinite(cmd.axis[k].jerk[n]) || !isfinite(cmd.axis[k].position[n])) \
-                        FAIL(#tag ": to_target plan %d non-finite", k);                      \
-                }                                                                            \
-            }                                                                                \
-        }                                                                                    \
-        if (nulls) {                                                                         \
-            if (fpfx##_flight_step_to_target(NULL, st, tgt, &cmd) != QMPC_INVALID_INPUT       \
-                || fpfx##_flight_step_to_target(cfg, NULL, tgt, &cmd) != QMPC_INVALID_INPUT   \
-                || fpfx##_flight_step_to_target(cfg, st, NULL, &cmd) != QMPC_INVALID_INPUT    \
-                || fpfx##_flight_step_to_target(cfg, st, tgt, NULL) != QMPC_INVALID_INPUT)    \
-                FAIL(#tag ": to_target accepted a NULL argument");                           \
-        }                                                                                    \
-    }
+#define HEALTH_KNOWN                                                                         \
+    (QMPC_HEALTH_THRUST_SATURATED | QMPC_HEALTH_RATES_SATURATED | QMPC_HEALTH_AXIS_INFEASIBLE \
+     | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP)
 
-#define DEFINE_INSTANCE(tag, pfx, fpfx, PFX, real)                                           \
-    DEFINE_TARGET_CHECK(tag, pfx, fpfx, PFX, real)                                                 \
-                                                                                             \
-    static real tag##_pts[MAX_POINTS][3];                                                    \
-    static real tag##_pts2[MAX_POINTS][3];                                                   \
-                                                                                             \
-    static void tag##_make_path(const path_in_t *in, pfx##_path_t *p, real (*pts)[3])        \
-    {                                                                                        \
-        int i, k;                                                                            \
-        memset(p, 0, sizeof *p);                                                             \
-        p->kind = in->kind;                                                                  \
-        for (k = 0; k < 3; ++k) {                                                            \
-            p->origin[k] = (real)in->origin[k];                                              \
-            p->direction[k] = (real)in->direction[k];                                        \
-        }                                                                                    \
-        p->length = (real)in->length;                                                        \
-        p->radius = (real)in->radius;                                                        \
-        p->clockwise = in->clockwise;                                                        \
-        p->amplitude = (real)in->amplitude;                                                  \
-        p->wavelength = (real)in->wavelength;                                                \
-        for (i = 0; i < MAX_POINTS; ++i) {                                                   \
-            for (k = 0; k < 3; ++k) {                                                        \
-                pts[i][k] = (real)in->points[i][k];                                          \
-            }                                                                                \
-        }                                                                                    \
-        p->points = in->null_points ? NULL : (const real(*)[3])pts;                          \
-        /* never let the C read past the array: count beyond MAX_POINTS is capped */         \
-        p->count = in->count > MAX_POINTS ? MAX_POINTS : in->count;                          \
-        p->closed = in->closed;                                                              \
-    }                                                                                        \
-                                                                                             \
-    static int tag##_same_guidance(const pfx##_guidance_t *a, const pfx##_guidance_t *b)     \
-    {                                                                                        \
-        return memcmp(&a->s, &b->s, sizeof a->s) == 0                                        \
-               && memcmp(&a->progress, &b->progress, sizeof a->progress) == 0                \
-               && memcmp(a->last_pos, b->last_pos, sizeof a->last_pos) == 0                  \
-               && a->lap == b->lap && a->magic == b->magic && a->kind == b->kind             \
-               && a->segment == b->segment && a->done == b->done;                            \
-    }                                                                                        \
-                                                                                             \
-    static int tag##_same_vtp(const pfx##_vtp_t *a, const pfx##_vtp_t *b)                    \
-    {                                                                                        \
-        return memcmp(a->vtp, b->vtp, sizeof a->vtp) == 0                                    \
-               && memcmp(a->nearest, b->nearest, sizeof a->nearest) == 0                     \
-               && memcmp(&a->cross_track, &b->cross_track, sizeof a->cross_track) == 0       \
-               && memcmp(&a->progress, &b->progress, sizeof a->progress) == 0                \
-               && a->mode == b->mode;                                                        \
-    }                                                                                        \
-                                                                                             \
-    static void tag##_run(const case_t *c)                                                   \
-    {                                                                                        \
-        pfx##_path_t path, path2;                                                            \
-        pfx##_flight_config_t cfg;                                                           \
-        pfx##_guidance_t g;                                                                  \
-        real pos0[3];                                                                        \
-        int rc, i, k, chk, chk2, cfg_moderate, cfg_ok;                                       \
-        qmpc_error_t cfg_err;                                                                \
-        tag##_make_path(&c->path, &path, tag##_pts);                                         \
-        tag##_make_path(&c->path2, &path2, tag##_pts2);                                      \
-        chk = pfx##_path_check(&path);                                                       \
-        chk2 = pfx##_path_check(&path2);                                                     \
-        if (!known_code(chk) || !known_code(chk2))                                           \
-            FAIL(#tag ": path_check returned unknown code %d / %d", chk, chk2);              \
-        if (strcmp(qmpc_error_name(chk), "unknown") == 0)                                    \
-            FAIL(#tag ": qmpc_error_name(%d) is unknown", chk);                              \
-        if (chk == 0 && !used_fields_finite(&c->path))                                       \
-            FAIL(#tag ": path with a NaN/Inf field accepted");                               \
-        if (chk == 0 && (c->path.kind < 1 || c->path.kind > 4))                              \
-            FAIL(#tag ": path kind %d accepted", c->path.kind);                              \
-        memset(&cfg, 0, sizeof cfg);                                                         \
-        for (k = 0; k < 3; ++k) {                                                            \
-            cfg.axis[k].p_min = (real)c->cfg.lim[k][0];                                      \
-            cfg.axis[k].p_max = (real)c->cfg.lim[k][1];                                      \
-            cfg.axis[k].v_max = (real)c->cfg.lim[k][2];                                      \
-            cfg.axis[k].a_min = (real)c->cfg.lim[k][3];                                      \
-            cfg.axis[k].a_max = (real)c->cfg.lim[k][4];                                      \
-            cfg.axis[k].j_max = (real)c->cfg.lim[k][5];                                      \
-        }                                                                                    \
-        cfg.g = (real)c->cfg.g;                                                              \
-        cfg.lookahead = (real)c->cfg.lookahead;                                              \
-        cfg.attitude_gain = (real)c->cfg.gain;                                               \
-        SET_CRUISE(cfg, c, real);                                                            \
-        SET_ACTUATOR(cfg, c, real);                                                          \
-        cfg_moderate = 1;                                                                    \
-        for (k = 0; k < 3; ++k) {                                                            \
-            cfg_moderate = cfg_moderate && MODERATE(cfg.axis[k].v_max, 1e4)                  \
-                           && MODERATE(cfg.axis[k].a_min, 1e4) && MODERATE(cfg.axis[k].a_max, 1e4) \
-                           && MODERATE(cfg.axis[k].j_max, 1e4)                               \
-                           && (isinf(cfg.axis[k].p_min) || MODERATE(cfg.axis[k].p_min, 1e5)) \
-                           && (isinf(cfg.axis[k].p_max) || MODERATE(cfg.axis[k].p_max, 1e5)); \
-        }                                                                                    \
-        cfg_err = pfx##_flight_config_check(&cfg);                                           \
-        cfg_ok = cfg_err == QMPC_OK;                                                         \
-        {                                                                                    \
-            int rule = isfinite(cfg.g) && cfg.g > 0 && isfinite(cfg.attitude_gain)           \
-                       && cfg.attitude_gain >= 0 && CRUISE_OK(cfg) && ACTUATOR_OK(cfg)       \
-                       && isfinite(cfg.lookahead)                                            \
-                       && (double)cfg.lookahead >= pfx##_guidance_min_size                   \
-                       && (double)cfg.lookahead <= pfx##_guidance_max_coord                  \
-                       && cfg.rate_lead >= 0 && cfg.rate_lead <= 1;                          \
-            for (k = 0; k < 3; ++k) {                                                        \
-                double ld[6];                                                                \
-                ld[0] = (double)cfg.axis[k].p_min; ld[1] = (double)cfg.axis[k].p_max;        \
-                ld[2] = (double)cfg.axis[k].v_max; ld[3] = (double)cfg.axis[k].a_min;        \
-                ld[4] = (double)cfg.axis[k].a_max; ld[5] = (double)cfg.axis[k].j_max;        \
-                rule = rule && lim_valid(ld);                                                \
-            }                                                                                \
-            if (rule != cfg_ok)                                                              \
-                FAIL(#tag ": flight_config_check gave %d (%s), the contract says %s", (int)cfg_err, \
-                     qmpc_error_name((int)cfg_err), rule ? "valid" : "invalid");             \
-        }                                                                                    \
-        memset(&g, 0, sizeof g);                                                             \
-        for (k = 0; k < 3; ++k) pos0[k] = (real)c->st[0].p[k];                               \
-        g_step = -1;                                                                         \
-        if (c->init) {                                                                       \
-            pfx##_guidance_t before;                                                         \
-            memset(&g, 0x3C, sizeof g);                                                      \
-            before = g;                                                                      \
-            rc = pfx##_guidance_init(&g, &path, pos0);                                       \
-            if (!known_code(rc)) FAIL(#tag ": init returned unknown code %d", rc);           \
-            if (chk != 0 && rc != chk)                                                       \
-                FAIL(#tag ": init on an invalid path returned %d, path_check %d", rc, chk);  \
-            if (rc != 0 && memcmp(&g, &before, sizeof g) != 0)                               \
-                FAIL(#tag ": init failed (%d) but changed the guidance state", rc);          \
-            if (rc != 0) memset(&g, 0, sizeof g);                                            \
-        }                                                                                    \
-        if (c->nulls) {                                                                      \
-            pfx##_flight_state_t st;                                                         \
-            pfx##_flight_command_t cmd;                                                      \
-            pfx##_vtp_t out;                                                                 \
-            memset(&st, 0, sizeof st);                                                       \
-            st.R[0][0] = st.R[1][1] = st.R[2][2] = (real)1;                                  \
-            if (pfx##_path_check(NULL) != QMPC_ERR_NULL) FAIL(#tag ": path_check(NULL)");     \
-            if (pfx##_flight_config_check(NULL) != QMPC_ERR_NULL)                            \
-                FAIL(#tag ": flight_config_check(NULL)");                                    \
-            if (pfx##_guidance_init(NULL, &path, pos0) != QMPC_ERR_NULL                      \
-                || pfx##_guidance_init(&g, NULL, pos0) != QMPC_ERR_NULL                      \
-                || pfx##_guidance_update(&g, &path, NULL, cfg.lookahead, &out) != QMPC_ERR_NULL \
-                || pfx##_guidance_update(&g, &path, pos0, cfg.lookahead, NULL) != QMPC_ERR_NULL) \
-                FAIL(#tag ": guidance accepted a NULL argument");                            \
-            if (fpfx##_flight_step(NULL, &path, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
-                || fpfx##_flight_step(&g, NULL, &cfg, &st, &cmd) != QMPC_INVALID_INPUT        \
-                || fpfx##_flight_step(&g, &path, NULL, &st, &cmd) != QMPC_INVALID_INPUT       \
-                || fpfx##_flight_step(&g, &path, &cfg, NULL, &cmd) != QMPC_INVALID_INPUT      \
-                || fpfx##_flight_step(&g, &path, &cfg, &st, NULL) != QMPC_INVALID_INPUT)      \
-                FAIL(#tag ": flight_step accepted a NULL argument");                         \
-        }                                                                                    \
-        for (i = 0; i < c->nsteps; ++i) {                                                    \
-            const state_in_t *s = &c->st[i];                                                 \
-            const pfx##_path_t *pp = i >= c->switch_at ? &path2 : &path;                     \
-            const int pchk = i >= c->switch_at ? chk2 : chk;                                 \
-            pfx##_flight_state_t st;                                                         \
-            pfx##_flight_command_t cmd;                                                      \
-            pfx##_guidance_t before = g, gu = g, gf = g;                                     \
-            pfx##_vtp_t out, out_before;                                                     \
-            qmpc_status_t fs, worst = QMPC_SOLVED;                                           \
-            int urc, state_ok = 1, j, moderate;                                              \
-            g_step = i;                                                                      \
-            for (k = 0; k < 3; ++k) {                                                        \
-                st.p[k] = (real)s->p[k];                                                     \
-                st.v[k] = (real)s->v[k];                                                     \
-                st.a[k] = (real)s->a[k];                                                     \
-                for (j = 0; j < 3; ++j) st.R[k][j] = (real)s->R[k][j];                       \
-            }                                                                                \
-            /* --- guidance alone */                                                         \
-            memset(&out, 0xC3, sizeof out);                                                  \
-            out_before = out;                                                                \
-            urc = pfx##_guidance_update(&gu, pp, st.p, cfg.lookahead, &out);                 \
-            if (!known_code(urc)) FAIL(#tag ": update returned unknown code %d", urc);       \
-            if (pchk != 0 && urc != pchk)                                                    \
-                FAIL(#tag ": update on an invalid path returned %d, path_check %d", urc, pchk); \
-            if (urc != 0) {                                                                  \
-                if (memcmp(&gu, &before, sizeof gu) != 0)                                    \
-                    FAIL(#tag ": update failed (%d) but changed the guidance state", urc);   \
-                if (memcmp(&out, &out_before, sizeof out) != 0)                              \
-                    FAIL(#tag ": update failed (%d) but wrote the output", urc);             \
-            } else {                                                                         \
-                for (k = 0; k < 3; ++k) {                                                    \
-                    if (!isfinite(out.vtp[k]) || !isfinite(out.nearest[k]))                  \
-                        FAIL(#tag ": update OK with non-finite VTP / nearest point");         \
-                }                                                                            \
-                if (!isfinite(out.cross_track) || !(out.cross_track >= 0)                    \
-                    || !isfinite(out.progress))                                              \
-                    FAIL(#tag ": update OK with cross-track %g progress %g",                 \
-                         (double)out.cross_track, (double)out.progress);                     \
-                if (out.mode < 0 || out.mode > 3) FAIL(#tag ": update mode %d", out.mode);   \
-                if (out.progress < before.progress)                                          \
-                    FAIL(#tag ": progress went back from %.9g to %.9g",                      \
-                         (double)before.progress, (double)out.progress);                     \
-                if (out.progress != gu.progress)                                             \
-                    FAIL(#tag ": reported progress differs from the stored progress");       \
-            }                                                                                \
-            /* --- flight step */                                                           \
-            memset(&cmd, 0xFF, sizeof cmd);          /* all-ones bytes: NaN reals */         \
-            fs = fpfx##_flight_step(&gf, pp, &cfg, &st, &cmd);                                \
-            if (!(fs >= 0 && fs < QMPC_STATUS_COUNT)) FAIL(#tag ": flight status %d", (int)fs); \
-            if (cmd.status != fs)                                                            \
-                FAIL(#tag ": flight returned %d, command->status %d", (int)fs, (int)cmd.status); \
-            for (k = 0; k < 3; ++k) {                                                        \
-                state_ok = state_ok && isfinite(st.p[k]) && isfinite(st.v[k])                \
-                           && isfinite(st.a[k]);                                             \
-                for (j = 0; j < 3; ++j) state_ok = state_ok && isfinite(st.R[k][j]);         \
-            }                                                                                \
-            moderate = cfg_ok && state_ok && urc == 0 && MODERATE(cfg.g, 1e3)                \
-                       && MODERATE(cfg.attitude_gain, 1e3) && cfg_moderate;                  \
-            for (k = 0; k < 3; ++k) {                                                        \
-                moderate = moderate && MODERATE(st.p[k], 1e5) && MODERATE(st.v[k], 1e4)      \
-                           && MODERATE(st.a[k], 1e4);                                        \
-                for (j = 0; j < 3; ++j) moderate = moderate && MODERATE(st.R[k][j], 2.0);    \
-            }                                                                                \
-            if (moderate && fs == QMPC_INVALID_INPUT)                                        \
-                FAIL(#tag ": moderate valid step gave INVALID_INPUT");                       \
-            if (!isfinite(cmd.thrust) || (cfg_ok && !(cmd.thrust > 0)))                      \
-                FAIL(#tag ": thrust %g (status %d)", (double)cmd.thrust, (int)fs);           \
-            for (k = 0; k < 3; ++k) {                                                        \
-                if (!isfinite(cmd.body_rates[k]) || !isfinite(cmd.jerk[k])                   \
-                    || !isfinite(cmd.acc_cmd[k]))                                            \
-                    FAIL(#tag ": command NaN/Inf (status %d): rate %g jerk %g acc %g", (int)fs, \
-                         (double)cmd.body_rates[k], (double)cmd.jerk[k], (double)cmd.acc_cmd[k]); \
-            }                                                                                \
-            if (fs == QMPC_INVALID_INPUT && memcmp(&gf, &before, sizeof gf) != 0)            \
-                FAIL(#tag ": flight INVALID_INPUT but the guidance state changed");          \
-            if (!cfg_ok) {      /* F0: outside the contract; finite is all that is promised */ \
-                tag##_target_check(&cfg, &st, c->target[i], cfg_ok, state_ok, 0);             \
-                g = gf;                                                                      \
-                continue;                                                                    \
-            }                                                                                \
-            if (!state_ok && cmd.error != QMPC_ERR_STATE)                                    \
-                FAIL(#tag ": invalid state but error %d", (int)cmd.error);                   \
-            if (state_ok && urc != 0 && (int)cmd.error != urc)                               \
-                FAIL(#tag ": flight error %d, update() gave %d", (int)cmd.error, urc);       \
-            if ((!state_ok || urc != 0) && fs != QMPC_INVALID_INPUT)                         \
-                FAIL(#tag ": invalid input (state ok %d, guidance %d) gave status %d", state_ok, \
-                     urc, (int)fs);                                                          \
-            if (fs == QMPC_INVALID_INPUT && state_ok && urc == 0 && cmd.error != QMPC_ERR_OVERFLOW) \
-                FAIL(#tag ": refused a valid step with error %d", (int)cmd.error);           \
-            if (fs != QMPC_INVALID_INPUT && cmd.error != QMPC_OK)                            \
-                FAIL(#tag ": status %d with error %d", (int)fs, (int)cmd.error);             \
-            if (fs == QMPC_INVALID_INPUT) {                                                  \
-                if (memcmp(&gf, &before, sizeof gf) != 0)                                    \
-                    FAIL(#tag ": flight INVALID_INPUT but the guidance state changed");      \
-                for (k = 0; k < 3; ++k) {                                                    \
-                    if (cmd.body_rates[k] != 0 || cmd.jerk[k] != 0)                          \
-                        FAIL(#tag ": safe command with non-zero rate/jerk");                 \
-                }                                                                            \
-            } else {                                                                         \
-                if (urc != 0)                                                                \
-                    FAIL(#tag ": flight succeeded although update() gave %d", urc);          \
-                if (!tag##_same_guidance(&gf, &gu))                                          \
-                    FAIL(#tag ": flight guidance state differs from a direct update()");     \
-                if (!tag##_same_vtp(&cmd.vtp, &out))                                         \
-                    FAIL(#tag ": flight VTP differs from a direct update()");                \
-                if (cmd.body_rates[2] != 0) FAIL(#tag ": yaw rate %g", (double)cmd.body_rates[2]); \
-                if (!THRUST_IN_RANGE(cfg, cmd.thrust))                                       \
-                    FAIL(#tag ": thrust %.9g outside the actuator range", (double)cmd.thrust); \
-                if (!RATES_IN_RANGE(cfg, cmd.body_rates))                                    \
-                    FAIL(#tag ": body rates (%.9g, %.9g) above omega_max",                   \
-                         (double)cmd.body_rates[0], (double)cmd.body_rates[1]);              \
-                for (k = 0; k < 3; ++k) {                                                    \
-                    pfx##_axis_result_t direct;                                              \
-                    real x0[3];                                                              \
-                    int n;                                                                   \
-                    const pfx##_axis_result_t *ax = &cmd.axis[k];                            \
-                    x0[0] = st.p[k]; x0[1] = st.v[k]; x0[2] = st.a[k];                       \
-                    if (!(fabs((double)cmd.jerk[k]) <= (double)cfg.axis[k].j_max))           \
-                        FAIL(#tag ": |jerk[%d]| = %.9g > j_max %.9g", k,                     \
-                             fabs((double)cmd.jerk[k]), (double)cfg.axis[k].j_max);          \
-                    if (memcmp(&cmd.jerk[k], &ax->jerk[0], sizeof(real)) != 0)               \
-                        FAIL(#tag ": command jerk[%d] != plan jerk[0]", k);                  \
-                    if (ax->status == QMPC_INVALID_INPUT || ax->status < 0                   \
-                        || ax->status >= QMPC_STATUS_COUNT)                                  \
-                        FAIL(#tag ": axis %d status %d in a successful step", k, (int)ax->status); \
-                    worst = ax->status > worst ? ax->status : worst;                         \
-                    for (n = 0; n < PFX##_N; ++n) {                                          \
-                        if (!isfinite(ax->jerk[n]) || !isfinite(ax->position[n])             \
-                            || !isfinite(ax->velocity[n]) || !isfinite(ax->acceleration[n])) \
-                            FAIL(#tag ": axis %d plan non-finite at %d", k, n);              \
-                    }                                                                        \
-                    memset(&direct, 0, sizeof direct);                                       \
-                    if (CRUISE_OFF(cfg)                                                      \
-                        && (fpfx##_axis_solve(x0, out.vtp[k], &cfg.axis[k], &direct) != ax->status \
-                            || memcmp(direct.jerk, ax->jerk, sizeof direct.jerk) != 0        \
-                            || memcmp(direct.position, ax->position, sizeof direct.position) != 0 \
-                            || direct.iterations != ax->iterations))                         \
-                        FAIL(#tag ": axis %d plan differs from a direct axis solve", k);     \
-                }                                                                            \
-                if (worst != fs) FAIL(#tag ": status %d but worst axis %d", (int)fs, (int)worst); \
-            }                                                                                \
-            tag##_target_check(&cfg, &st, c->target[i], cfg_ok, state_ok, c->nulls && i == 0); \
-            g = gf;                                                                          \
-        }                                                                                    \
+/* -DQMPC_FUZZ_STATS: outcome counters printed at exit (is the harness doing real work?) */
+#ifdef QMPC_FUZZ_STATS
+static unsigned long g_stat_outcome[2][QMPC_ERROR_COUNT + 1]; /* [target][error or COUNT: ok] */
+static unsigned long g_stat_cfg[2], g_stat_default[2], g_stat_mem_ok[4], g_stat_mem[4];
+static unsigned long g_stat_health[6], g_stat_yaw[2], g_stat_tmp[2][2];
+#define STAT(x) (++(x))
+static void stats_print(void) __attribute__((destructor));
+static void stats_print(void)
+{
+    int t, e;
+    fprintf(stderr, "fuzz_flight stats: configs checked OK %lu refused %lu; default-based %lu "
+            "hand %lu\n", g_stat_cfg[1], g_stat_cfg[0], g_stat_default[1], g_stat_default[0]);
+    for (t = 0; t < 2; ++t) {
+        fprintf(stderr, "  %s step: success %lu;", t ? "target" : "path",
+                g_stat_outcome[t][QMPC_ERROR_COUNT]);
+        for (e = 0; e < QMPC_ERROR_COUNT; ++e) {
+            if (g_stat_outcome[t][e]) fprintf(stderr, " %s %lu", qmpc_error_name(e), g_stat_outcome[t][e]);
+        }
+        fprintf(stderr, "\n");
     }
+    fprintf(stderr, "  memory (checked config, success / steps): carried %lu/%lu reset %lu/%lu "
+            "fuzzed %lu/%lu corrupt %lu/%lu; yaw override success %lu, none %lu\n",
+            g_stat_mem_ok[0], g_stat_mem[0], g_stat_mem_ok[1], g_stat_mem[1], g_stat_mem_ok[2],
+            g_stat_mem[2], g_stat_mem_ok[3], g_stat_mem[3], g_stat_yaw[1], g_stat_yaw[0]);
+    fprintf(stderr, "  tmp overflow: box-excl-0 moderate %lu, not moderate %lu; box ok: moderate %lu not %lu\n", g_stat_tmp[1][1], g_stat_tmp[1][0], g_stat_tmp[0][1], g_stat_tmp[0][0]);
+    fprintf(stderr, "  health bits on success: thrust %lu rates %lu infeasible %lu max_iter %lu "
+            "disturbance %lu progress_jump %lu\n", g_stat_health[0], g_stat_health[1],
+            g_stat_health[2], g_stat_health[3], g_stat_health[4], g_stat_health[5]);
+}
+#else
+#define STAT(x) ((void)0)
+#endif
 
-DEFINE_INSTANCE(d, qmpc_f64, qmpc_report_f64, QMPC_F64, double)
-DEFINE_INSTANCE(f, qmpc_f32, qmpc_report_f32, QMPC_F32, float)
-DEFINE_INSTANCE(sd, qmpc_f64, qmpc_smooth_f64, QMPC_F64, double)
-DEFINE_INSTANCE(sf, qmpc_f32, qmpc_smooth_f32, QMPC_F32, float)
+/* ------------------------------------------------------------------ the instances */
+
+#define FUZZ_FLIGHT_INSTANCE 1
+
+#define TAG d
+#define PRE qmpc_f64
+#define FPRE qmpc_report_f64
+#define MPRE QMPC_F64
+#define REAL double
+#include "fuzz_flight.c"
+#undef TAG
+#undef PRE
+#undef FPRE
+#undef MPRE
+#undef REAL
+
+#define TAG f
+#define PRE qmpc_f32
+#define FPRE qmpc_report_f32
+#define MPRE QMPC_F32
+#define REAL float
+#include "fuzz_flight.c"
+#undef TAG
+#undef PRE
+#undef FPRE
+#undef MPRE
+#undef REAL
+
+#define TAG sd
+#define PRE qmpc_f64
+#define FPRE qmpc_smooth_f64
+#define MPRE QMPC_F64
+#define REAL double
+#include "fuzz_flight.c"
+#undef TAG
+#undef PRE
+#undef FPRE
+#undef MPRE
+#undef REAL
+
+#define TAG sf
+#define PRE qmpc_f32
+#define FPRE qmpc_smooth_f32
+#define MPRE QMPC_F32
+#define REAL float
+#include "fuzz_flight.c"
+#undef TAG
+#undef PRE
+#undef FPRE
+#undef MPRE
+#undef REAL
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -946,5 +1123,1219 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     f_run(&g_case);
     sd_run(&g_case);
     sf_run(&g_case);
+    g_dump_instance = NULL;
     return 0;
 }
+
+#else /* FUZZ_FLIGHT_INSTANCE ------------------------------------------------------------
+ * One instance: TAG (local prefix), PRE (precision prefix: types, path, guidance, config
+ * check, memory reset), FPRE (instance prefix: steps, config default, axis solve), MPRE
+ * (macro prefix), REAL. */
+
+#define ID(x) CAT(TAG, x)
+#define TY(x) CAT(PRE, x)
+#define FN(x) CAT(FPRE, x)
+#define MC(x) CAT(MPRE, x)
+#define real REAL
+#define RL(x) ((real)(x))
+#define WHO STR(FPRE)
+/* unit roundoff-ish of this precision, and its smallest subnormal */
+#define EPS_R (sizeof(real) == sizeof(float) ? (double)FLT_EPSILON : DBL_EPSILON)
+#define TINY_R (sizeof(real) == sizeof(float) ? 1.4012984643248171e-45 : 4.9406564584124654e-324)
+
+typedef TY(_flight_config_t) ID(_cfg_t);
+typedef TY(_flight_memory_t) ID(_mem_t);
+typedef TY(_flight_command_t) ID(_cmd_t);
+typedef TY(_flight_state_t) ID(_st_t);
+typedef TY(_guidance_t) ID(_gd_t);
+
+/* The plan's start as documented (qmpc_<p>_flight_types.h), replicated in this precision. */
+typedef struct {
+    real p0[3], v0[3], a0[3], d[3];
+    int d_at_bound;
+} ID(_plan_t);
+
+static real ID(_pts)[MAX_POINTS][3];
+static real ID(_pts2)[MAX_POINTS][3];
+static ID(_cfg_t) ID(_ref);               /* flight_config_default of a reference vehicle */
+static int ID(_ref_ready);
+
+/* what the failing step saw (printed by FAIL) */
+static ID(_cfg_t) ID(_cur_cfg);
+static ID(_mem_t) ID(_cur_mem);
+static int ID(_cur_yaw_set);
+static real ID(_cur_yaw);
+static TY(_flight_target_t) ID(_cur_tgt);
+static int ID(_cur_cfg_ok);
+
+static void ID(_dump)(void)
+{
+    const ID(_cfg_t) *c = &ID(_cur_cfg);
+    const ID(_mem_t) *m = &ID(_cur_mem);
+    const TY(_flight_target_t) *t = &ID(_cur_tgt);
+    int k;
+    fprintf(stderr, "  %s effective config (check %s):\n", WHO, ID(_cur_cfg_ok) ? "OK" : "refused");
+    for (k = 0; k < 3; ++k) {
+        fprintf(stderr, "    axis %d: p[%.9g, %.9g] v %.9g a[%.9g, %.9g] j %.9g\n", k,
+                (double)c->axis[k].p_min, (double)c->axis[k].p_max, (double)c->axis[k].v_max,
+                (double)c->axis[k].a_min, (double)c->axis[k].a_max, (double)c->axis[k].j_max);
+    }
+    fprintf(stderr,
+            "    g %.9g L %.9g attitude_gain %.9g cruise %.9g floor %.9g margin %.9g\n"
+            "    f_min %.9g f_max %.9g omega_max %.9g rate_lead %.9g blends %.9g %.9g %.9g\n"
+            "    disturbance_gain %.9g damping_lead %.9g %.9g ff_lead %.9g %.9g\n"
+            "    yaw_mode %d yaw_gain %.9g yaw_min_distance %.9g\n",
+            (double)c->g, (double)c->lookahead, (double)c->attitude_gain,
+            (double)c->cruise_speed, (double)c->speed_floor, (double)c->speed_margin,
+            (double)c->f_min, (double)c->f_max, (double)c->omega_max, (double)c->rate_lead,
+            (double)c->pos_blend, (double)c->vel_blend, (double)c->acc_blend,
+            (double)c->disturbance_gain, (double)c->damping_lead_v, (double)c->damping_lead_a,
+            (double)c->ff_lead_v, (double)c->ff_lead_a, (int)c->yaw_mode, (double)c->yaw_gain,
+            (double)c->yaw_min_distance);
+    fprintf(stderr,
+            "    memory in: initialized %d p_pred (%.9g, %.9g, %.9g) v_pred (%.9g, %.9g, %.9g)\n"
+            "      a_ref (%.9g, %.9g, %.9g) a_cmd (%.9g, %.9g, %.9g) thrust %.9g\n"
+            "      d_hat (%.9g, %.9g, %.9g) yaw_ref %.9g\n",
+            (int)m->initialized, (double)m->p_pred[0], (double)m->p_pred[1],
+            (double)m->p_pred[2], (double)m->v_pred[0], (double)m->v_pred[1],
+            (double)m->v_pred[2], (double)m->a_ref[0], (double)m->a_ref[1], (double)m->a_ref[2],
+            (double)m->a_cmd[0], (double)m->a_cmd[1], (double)m->a_cmd[2], (double)m->thrust,
+            (double)m->d_hat[0], (double)m->d_hat[1], (double)m->d_hat[2], (double)m->yaw_ref);
+    if (ID(_cur_yaw_set)) {
+        fprintf(stderr, "    yaw override %.9g\n", (double)ID(_cur_yaw));
+    }
+    fprintf(stderr, "    target p (%.9g, %.9g, %.9g) v (%.9g, %.9g, %.9g) a (%.9g, %.9g, %.9g) "
+            "use_yaw %d yaw %.9g\n", (double)t->p[0], (double)t->p[1], (double)t->p[2],
+            (double)t->v[0], (double)t->v[1], (double)t->v[2], (double)t->a[0], (double)t->a[1],
+            (double)t->a[2], (int)t->use_yaw, (double)t->yaw);
+}
+
+static void ID(_make_path)(const path_in_t *in, TY(_path_t) *p, real (*pts)[3])
+{
+    int i, k;
+    memset(p, 0, sizeof *p);
+    p->kind = in->kind;
+    for (k = 0; k < 3; ++k) {
+        p->origin[k] = (real)in->origin[k];
+        p->direction[k] = (real)in->direction[k];
+    }
+    p->length = (real)in->length;
+    p->radius = (real)in->radius;
+    p->clockwise = in->clockwise;
+    p->amplitude = (real)in->amplitude;
+    p->wavelength = (real)in->wavelength;
+    for (i = 0; i < MAX_POINTS; ++i) {
+        for (k = 0; k < 3; ++k) {
+            pts[i][k] = (real)in->points[i][k];
+        }
+    }
+    p->points = in->null_points ? NULL : (const real(*)[3])pts;
+    /* never let the C read past the array: count beyond MAX_POINTS is capped */
+    p->count = in->count > MAX_POINTS ? MAX_POINTS : in->count;
+    p->closed = in->closed;
+}
+
+static int ID(_same_guidance)(const ID(_gd_t) *a, const ID(_gd_t) *b)
+{
+    return memcmp(&a->s, &b->s, sizeof a->s) == 0
+           && memcmp(&a->progress, &b->progress, sizeof a->progress) == 0
+           && memcmp(a->last_pos, b->last_pos, sizeof a->last_pos) == 0
+           && a->lap == b->lap && a->magic == b->magic && a->kind == b->kind
+           && a->segment == b->segment && a->done == b->done;
+}
+
+static int ID(_same_vtp)(const TY(_vtp_t) *a, const TY(_vtp_t) *b)
+{
+    return memcmp(a->vtp, b->vtp, sizeof a->vtp) == 0
+           && memcmp(a->nearest, b->nearest, sizeof a->nearest) == 0
+           && memcmp(&a->cross_track, &b->cross_track, sizeof a->cross_track) == 0
+           && memcmp(&a->progress, &b->progress, sizeof a->progress) == 0
+           && a->mode == b->mode;
+}
+
+/* field by field (the struct may have padding a step need not define) */
+static int ID(_same_memory)(const ID(_mem_t) *a, const ID(_mem_t) *b)
+{
+    return memcmp(a->p_pred, b->p_pred, sizeof a->p_pred) == 0
+           && memcmp(a->v_pred, b->v_pred, sizeof a->v_pred) == 0
+           && memcmp(a->a_ref, b->a_ref, sizeof a->a_ref) == 0
+           && memcmp(a->a_cmd, b->a_cmd, sizeof a->a_cmd) == 0
+           && memcmp(&a->thrust, &b->thrust, sizeof a->thrust) == 0
+           && memcmp(a->d_hat, b->d_hat, sizeof a->d_hat) == 0
+           && memcmp(&a->yaw_ref, &b->yaw_ref, sizeof a->yaw_ref) == 0
+           && a->initialized == b->initialized;
+}
+
+/* field by field: the guidance copies its VTP with the struct's padding (indeterminate) */
+static int ID(_same_command)(const ID(_cmd_t) *a, const ID(_cmd_t) *b)
+{
+    int k;
+    if (memcmp(&a->thrust, &b->thrust, sizeof a->thrust) != 0
+        || memcmp(a->body_rates, b->body_rates, sizeof a->body_rates) != 0
+        || memcmp(a->jerk, b->jerk, sizeof a->jerk) != 0
+        || memcmp(a->acc_cmd, b->acc_cmd, sizeof a->acc_cmd) != 0
+        || memcmp(a->disturbance, b->disturbance, sizeof a->disturbance) != 0
+        || memcmp(&a->yaw_ref, &b->yaw_ref, sizeof a->yaw_ref) != 0
+        || !ID(_same_vtp)(&a->vtp, &b->vtp) || a->status != b->status || a->error != b->error
+        || a->health != b->health)
+        return 0;
+    for (k = 0; k < 3; ++k) {
+        const TY(_axis_limits_t) *la = &a->limits[k], *lb = &b->limits[k];
+        const TY(_axis_result_t) *xa = &a->axis[k], *xb = &b->axis[k];
+        if (memcmp(&la->p_min, &lb->p_min, sizeof la->p_min) != 0
+            || memcmp(&la->p_max, &lb->p_max, sizeof la->p_max) != 0
+            || memcmp(&la->v_max, &lb->v_max, sizeof la->v_max) != 0
+            || memcmp(&la->a_min, &lb->a_min, sizeof la->a_min) != 0
+            || memcmp(&la->a_max, &lb->a_max, sizeof la->a_max) != 0
+            || memcmp(&la->j_max, &lb->j_max, sizeof la->j_max) != 0
+            || memcmp(xa->jerk, xb->jerk, sizeof xa->jerk) != 0
+            || memcmp(xa->position, xb->position, sizeof xa->position) != 0
+            || memcmp(xa->velocity, xb->velocity, sizeof xa->velocity) != 0
+            || memcmp(xa->acceleration, xb->acceleration, sizeof xa->acceleration) != 0
+            || xa->iterations != xb->iterations || xa->status != xb->status)
+            return 0;
+    }
+    return 1;
+}
+
+static real *ID(_mem_field)(ID(_mem_t) *m, int i)
+{
+    if (i < 3) return &m->p_pred[i];
+    if (i < 6) return &m->v_pred[i - 3];
+    if (i < 9) return &m->a_ref[i - 6];
+    if (i < 12) return &m->a_cmd[i - 9];
+    if (i == 12) return &m->thrust;
+    if (i < 16) return &m->d_hat[i - 13];
+    return &m->yaw_ref;
+}
+
+static int ID(_yaw_valid)(real y)
+{
+    return fabs((double)y) <= (double)(RL(4.0) * RL(PI_D));   /* false for NaN */
+}
+
+static int ID(_in_range)(const real v[3])
+{
+    int k;
+    for (k = 0; k < 3; ++k) {
+        if (!(fabs((double)v[k]) <= (double)RL(MC(_GUIDANCE_MAX_COORD)))) return 0;
+    }
+    return 1;
+}
+
+static int ID(_mem_finite)(const ID(_mem_t) *m)
+{
+    int i;
+    for (i = 0; i < MEM_NREAL; ++i) {
+        if (!isfinite(*ID(_mem_field)((ID(_mem_t) *)m, i))) return 0;
+    }
+    return 1;
+}
+
+/* the documented memory contract: initialized 0 (rest ignored), or 1 and every field finite
+ * with |yaw_ref| <= 4 pi */
+static int ID(_mem_valid)(const ID(_mem_t) *m)
+{
+    if (m->initialized == 0) return 1;
+    return m->initialized == 1 && ID(_mem_finite)(m) && ID(_yaw_valid)(m->yaw_ref);
+}
+
+static int ID(_mem_moderate)(const ID(_mem_t) *m)
+{
+    int i;
+    if (m->initialized == 0) return 1;
+    for (i = 0; i < MEM_NREAL; ++i) {
+        if (!MODERATE(*ID(_mem_field)((ID(_mem_t) *)m, i), i < 3 ? 1e5 : 1e4)) return 0;
+    }
+    return 1;
+}
+
+static int ID(_fnn)(real x) { return isfinite(x) && x >= RL(0.0); }
+static int ID(_frac)(real x) { return x >= RL(0.0) && x <= RL(1.0); }
+static real ID(_gain_max)(void) { return RL(1.0 / MC(_DT)); }
+
+static real *ID(_nf)(ID(_cfg_t) *c, int k)
+{
+    switch (k) {
+    case NF_SPEED_MARGIN: return &c->speed_margin;
+    case NF_RATE_LEAD: return &c->rate_lead;
+    case NF_POS_BLEND: return &c->pos_blend;
+    case NF_VEL_BLEND: return &c->vel_blend;
+    case NF_ACC_BLEND: return &c->acc_blend;
+    case NF_DIST_GAIN: return &c->disturbance_gain;
+    case NF_DAMP_V: return &c->damping_lead_v;
+    case NF_DAMP_A: return &c->damping_lead_a;
+    case NF_FF_V: return &c->ff_lead_v;
+    case NF_FF_A: return &c->ff_lead_a;
+    case NF_YAW_GAIN: return &c->yaw_gain;
+    default: return &c->yaw_min_distance;
+    }
+}
+
+static int ID(_nf_valid)(kind_t kind, real x)
+{
+    switch (kind) {
+    case K_FRACTION: return ID(_frac)(x);
+    case K_NONNEG: return ID(_fnn)(x);
+    case K_GAIN: return x >= RL(0.0) && x <= ID(_gain_max)();
+    default: return isfinite(x);
+    }
+}
+
+/* C1: the contract of flight_config_check, rule by rule in its order */
+static qmpc_error_t ID(_config_rule)(const ID(_cfg_t) *c)
+{
+    int k;
+    for (k = 0; k < 3; ++k) {
+        double ld[6];
+        ld[0] = (double)c->axis[k].p_min; ld[1] = (double)c->axis[k].p_max;
+        ld[2] = (double)c->axis[k].v_max; ld[3] = (double)c->axis[k].a_min;
+        ld[4] = (double)c->axis[k].a_max; ld[5] = (double)c->axis[k].j_max;
+        if (!lim_valid(ld)) return QMPC_ERR_CONFIG_AXIS_LIMITS;
+    }
+    if (!(isfinite(c->g) && c->g > RL(0.0))) return QMPC_ERR_CONFIG_GRAVITY;
+    if (!(isfinite(c->lookahead) && c->lookahead >= RL(MC(_GUIDANCE_MIN_SIZE))
+          && c->lookahead <= RL(MC(_GUIDANCE_MAX_COORD))))
+        return QMPC_ERR_LOOKAHEAD;
+    if (!ID(_fnn)(c->attitude_gain)) return QMPC_ERR_CONFIG_ATTITUDE_GAIN;
+    if (!ID(_fnn)(c->cruise_speed)) return QMPC_ERR_CONFIG_CRUISE_SPEED;
+    if (!ID(_frac)(c->speed_floor)) return QMPC_ERR_CONFIG_SPEED_FLOOR;
+    if (!ID(_fnn)(c->speed_margin)) return QMPC_ERR_CONFIG_SPEED_MARGIN;
+    if (!(isfinite(c->f_min) && isfinite(c->f_max) && c->f_min > RL(0.0) && c->f_max > c->f_min))
+        return QMPC_ERR_CONFIG_THRUST_LIMITS;
+    if (!(isfinite(c->omega_max) && c->omega_max > RL(0.0))) return QMPC_ERR_CONFIG_RATE_LIMIT;
+    if (!ID(_frac)(c->rate_lead)) return QMPC_ERR_CONFIG_RATE_LEAD;
+    if (!ID(_frac)(c->pos_blend)) return QMPC_ERR_CONFIG_POS_BLEND;
+    if (!ID(_frac)(c->vel_blend)) return QMPC_ERR_CONFIG_VEL_BLEND;
+    if (!ID(_frac)(c->acc_blend)) return QMPC_ERR_CONFIG_ACC_BLEND;
+    if (!(c->disturbance_gain >= RL(0.0) && c->disturbance_gain <= ID(_gain_max)()))
+        return QMPC_ERR_CONFIG_DISTURBANCE_GAIN;
+    if (!(ID(_fnn)(c->damping_lead_v) && ID(_fnn)(c->damping_lead_a)))
+        return QMPC_ERR_CONFIG_DAMPING_LEAD;
+    if (!(isfinite(c->ff_lead_v) && isfinite(c->ff_lead_a))) return QMPC_ERR_CONFIG_FEEDFORWARD_LEAD;
+    if (c->yaw_mode != 0 && c->yaw_mode != 1) return QMPC_ERR_CONFIG_YAW_MODE;
+    if (!ID(_fnn)(c->yaw_gain)) return QMPC_ERR_CONFIG_YAW_GAIN;
+    if (!ID(_fnn)(c->yaw_min_distance)) return QMPC_ERR_CONFIG_YAW_DISTANCE;
+    return QMPC_OK;
+}
+
+/* V1: the vehicle rules flight_config_default checks first, in order (QMPC_OK: all hold) */
+static qmpc_error_t ID(_vehicle_rule)(const TY(_vehicle_t) *v)
+{
+    int k;
+    if (!(isfinite(v->g) && v->g > RL(0.0))) return QMPC_ERR_VEHICLE_GRAVITY;
+    if (!(isfinite(v->f_min) && v->f_min > RL(0.0) && isfinite(v->f_max) && v->f_min < v->g
+          && v->g < v->f_max))
+        return QMPC_ERR_VEHICLE_THRUST;
+    if (!(isfinite(v->omega_max) && v->omega_max > RL(0.0))) return QMPC_ERR_VEHICLE_RATE;
+    if (!(isfinite(v->v_max_xy) && v->v_max_xy > RL(0.0) && isfinite(v->v_max_z)
+          && v->v_max_z > RL(0.0)))
+        return QMPC_ERR_VEHICLE_SPEED;
+    if (!(v->horizontal_share > RL(0.0) && v->horizontal_share < RL(1.0)))
+        return QMPC_ERR_VEHICLE_SHARE;
+    for (k = 0; k < 3; ++k) {
+        if (isnan(v->p_min[k]) || isnan(v->p_max[k]) || !(v->p_min[k] <= v->p_max[k])
+            || (isinf(v->p_min[k]) && v->p_min[k] > 0) || (isinf(v->p_max[k]) && v->p_max[k] < 0))
+            return QMPC_ERR_VEHICLE_POSITION_BOX;
+    }
+    return QMPC_OK;
+}
+
+static void ID(_init_ref)(void)
+{
+    TY(_vehicle_t) v;
+    int k;
+    if (ID(_ref_ready)) return;
+    memset(&v, 0, sizeof v);
+    v.f_min = RL(2.0);
+    v.f_max = RL(30.0);
+    v.omega_max = RL(10.0);
+    v.g = RL(9.81);
+    v.v_max_xy = RL(10.0);
+    v.v_max_z = RL(4.0);
+    for (k = 0; k < 3; ++k) {
+        v.p_min[k] = -(real)INFINITY;
+        v.p_max[k] = (real)INFINITY;
+    }
+    v.horizontal_share = RL(0.5);
+    if (FN(_flight_config_default)(&v, &ID(_ref)) != QMPC_OK
+        || TY(_flight_config_check)(&ID(_ref)) != QMPC_OK)
+        FAIL("%s: flight_config_default refused the reference vehicle", WHO);
+    ID(_ref_ready) = 1;
+}
+
+/* The config of this case (V1, V2 on the way). */
+static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
+{
+    const config_in_t *ci = &c->cfg;
+    ID(_cfg_t) base = ID(_ref);
+    int k, from_default = 0;
+    if (ci->source != 0) {
+        vehicle_in_t vi;
+        TY(_vehicle_t) veh;
+        ID(_cfg_t) dc, before;
+        qmpc_error_t err, rule;
+        make_vehicle(ci, &vi);
+        memset(&veh, 0, sizeof veh);
+        veh.g = (real)vi.g;
+        veh.f_min = (real)vi.f_min;
+        veh.f_max = (real)vi.f_max;
+        veh.omega_max = (real)vi.omega_max;
+        veh.v_max_xy = (real)vi.v_xy;
+        veh.v_max_z = (real)vi.v_z;
+        for (k = 0; k < 3; ++k) {
+            veh.p_min[k] = (real)vi.p_min[k];
+            veh.p_max[k] = (real)vi.p_max[k];
+        }
+        veh.horizontal_share = (real)vi.share;
+        memset(&dc, 0x5A, sizeof dc);
+        before = dc;
+        err = FN(_flight_config_default)(&veh, &dc);
+        rule = ID(_vehicle_rule)(&veh);
+        if (!known_code((int)err))
+            FAIL("%s: flight_config_default returned unknown code %d", WHO, (int)err);
+        if (rule != QMPC_OK && err != rule)
+            FAIL("%s: flight_config_default gave %d (%s), the vehicle rules say %d (%s)", WHO,
+                 (int)err, qmpc_error_name((int)err), (int)rule, qmpc_error_name((int)rule));
+        if (rule == QMPC_OK && err != QMPC_OK && err != QMPC_ERR_VEHICLE_NO_DESCENT
+            && err != QMPC_ERR_VEHICLE_NO_CLIMB && err != QMPC_ERR_VEHICLE_NO_ROOM)
+            FAIL("%s: flight_config_default refused a vehicle that passes the rules with %d (%s)",
+                 WHO, (int)err, qmpc_error_name((int)err));
+        if (err != QMPC_OK && memcmp(&dc, &before, sizeof dc) != 0)
+            FAIL("%s: flight_config_default failed (%d) but wrote the config", WHO, (int)err);
+        if (err == QMPC_OK) {
+            TY(_axis_limits_t) lim[3];
+            qmpc_error_t chk = TY(_flight_config_check)(&dc);
+            if (chk != QMPC_OK)
+                FAIL("%s: flight_config_default made a config the check refuses: %d (%s)", WHO,
+                     (int)chk, qmpc_error_name((int)chk));
+            if (TY(_vehicle_limits)(&veh, lim) != QMPC_OK)
+                FAIL("%s: vehicle_limits refused a vehicle flight_config_default took", WHO);
+            for (k = 0; k < 3; ++k) {
+                if (memcmp(&lim[k], &dc.axis[k], sizeof lim[k]) != 0)
+                    FAIL("%s: flight_config_default axis %d box differs from vehicle_limits", WHO, k);
+            }
+            if (memcmp(&dc.g, &veh.g, sizeof dc.g) != 0 || memcmp(&dc.f_min, &veh.f_min, sizeof dc.g) != 0
+                || memcmp(&dc.f_max, &veh.f_max, sizeof dc.g) != 0
+                || memcmp(&dc.omega_max, &veh.omega_max, sizeof dc.g) != 0)
+                FAIL("%s: flight_config_default did not copy g / thrust / rate limits", WHO);
+            from_default = 1;
+            STAT(g_stat_default[1]);
+            *cfg = dc;
+            base = dc;
+        }
+    }
+    if (from_default) {
+        if (ci->source == 3) {
+            cfg->lookahead = (real)ci->lookahead;
+            cfg->attitude_gain = (real)ci->gain;
+            cfg->cruise_speed = (real)ci->cruise;
+            cfg->speed_floor = (real)ci->floor;
+        }
+    } else {
+        STAT(g_stat_default[0]);
+        *cfg = ID(_ref);                     /* the new fields: this cost's designed values */
+        for (k = 0; k < 3; ++k) {
+            cfg->axis[k].p_min = (real)ci->lim[k][0];
+            cfg->axis[k].p_max = (real)ci->lim[k][1];
+            cfg->axis[k].v_max = (real)ci->lim[k][2];
+            cfg->axis[k].a_min = (real)ci->lim[k][3];
+            cfg->axis[k].a_max = (real)ci->lim[k][4];
+            cfg->axis[k].j_max = (real)ci->lim[k][5];
+        }
+        cfg->g = (real)ci->g;
+        cfg->lookahead = (real)ci->lookahead;
+        cfg->attitude_gain = (real)ci->gain;
+        cfg->cruise_speed = (real)ci->cruise;
+        cfg->speed_floor = (real)ci->floor;
+        cfg->f_min = (real)ci->f_min;
+        cfg->f_max = (real)ci->f_max;
+        cfg->omega_max = (real)ci->omega_max;
+        if (ci->repair && !ci->odd) {        /* a vehicle: hover inside the thrust range, every
+                                                acceleration box contains 0 */
+            for (k = 0; k < 3; ++k) {
+                if (cfg->axis[k].a_min > 0) cfg->axis[k].a_min = -cfg->axis[k].a_min;
+                if (cfg->axis[k].a_max < 0) cfg->axis[k].a_max = -cfg->axis[k].a_max;
+            }
+            if (!(cfg->f_min < cfg->g)) cfg->f_min = cfg->g * RL(0.5);
+            if (!(cfg->f_max > cfg->g)) cfg->f_max = cfg->g * RL(1.5) + cfg->f_max;
+        }
+    }
+    if (!(from_default && ci->source == 1)) {
+        for (k = 0; k < NF_COUNT; ++k) {
+            if (!ci->nf[k].def) *ID(_nf)(cfg, k) = (real)ci->nf[k].v;
+        }
+        if (!ci->yaw_mode_def) cfg->yaw_mode = ci->yaw_mode;
+    }
+    if (ci->repair) {
+        for (k = 0; k < NF_COUNT; ++k) {
+            if (!ID(_nf_valid)(NF_KIND[k], *ID(_nf)(cfg, k))) *ID(_nf)(cfg, k) = *ID(_nf)(&base, k);
+        }
+        if (cfg->yaw_mode != 0 && cfg->yaw_mode != 1) cfg->yaw_mode = base.yaw_mode;
+    }
+}
+
+/* Stages 1-2 as documented: the disturbance estimate and the plan's initial state. */
+static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_st_t) *st,
+                       ID(_plan_t) *pl)
+{
+    const real gain = cfg->disturbance_gain * RL(MC(_DT));
+    real lo[3], hi[3], along = RL(0.0);
+    int k;
+    pl->d_at_bound = 0;
+    for (k = 0; k < 2; ++k) {
+        const real box = -cfg->axis[k].a_min < cfg->axis[k].a_max ? -cfg->axis[k].a_min
+                                                                   : cfg->axis[k].a_max;
+        lo[k] = -box;
+        hi[k] = box;
+    }
+    lo[2] = cfg->g - cfg->f_max;
+    hi[2] = cfg->g - cfg->f_min;
+    for (k = 0; k < 3; ++k) {
+        real d = RL(0.0);
+        if (gain > RL(0.0)) {
+            if (mem->initialized) {
+                const real model = mem->thrust * st->R[k][2] - (k == 2 ? cfg->g : RL(0.0));
+                d = mem->d_hat[k] + gain * (st->a[k] - model - mem->d_hat[k]);
+            }
+            if (d <= lo[k] || d >= hi[k]) {
+                pl->d_at_bound = 1;
+                d = d < lo[k] ? lo[k] : (d > hi[k] ? hi[k] : d);
+            }
+        }
+        pl->d[k] = d;
+    }
+    if (!mem->initialized) {
+        for (k = 0; k < 3; ++k) {
+            pl->p0[k] = st->p[k];
+            pl->v0[k] = st->v[k];
+            pl->a0[k] = st->a[k];
+        }
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        along += st->R[k][2] * (mem->a_ref[k] - mem->a_cmd[k]);
+    }
+    for (k = 0; k < 3; ++k) {
+        const real a_meas = st->a[k] + along * st->R[k][2];
+        pl->p0[k] = mem->p_pred[k] + cfg->pos_blend * (st->p[k] - mem->p_pred[k]);
+        pl->v0[k] = mem->v_pred[k] + cfg->vel_blend * (st->v[k] - mem->v_pred[k]);
+        pl->a0[k] = mem->a_ref[k] + cfg->acc_blend * (a_meas - mem->a_ref[k]);
+    }
+}
+
+/* The documented shaped MPC target (path mode: aim = the carrot toward the VTP). */
+static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real vtp[3],
+                       const real v_t[3], const real a_t[3], int path_mode, real target[3])
+{
+    real aim[3], d[3], n2 = RL(0.0), n;
+    const real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
+    int k;
+    for (k = 0; k < 3; ++k) {
+        aim[k] = vtp[k];
+        d[k] = vtp[k] - pl->p0[k];
+        n2 += d[k] * d[k];
+    }
+    n = (real)sqrt((double)n2);     /* == sqrtf for float (correctly rounded both) */
+    if (path_mode && reach > RL(0.0) && !(n <= reach)) {
+        for (k = 0; k < 3; ++k) {
+            aim[k] = pl->p0[k] + d[k] * (reach / n);
+        }
+    }
+    for (k = 0; k < 3; ++k) {
+        target[k] = aim[k] + cfg->ff_lead_v * v_t[k] + cfg->ff_lead_a * a_t[k]
+                    - cfg->damping_lead_v * (pl->v0[k] - v_t[k])
+                    - cfg->damping_lead_a * (pl->a0[k] - a_t[k]);
+    }
+}
+
+/* ||(w1, w2)|| <= omega_max: a few roundings of the rescale, and a subnormal omega_max keeps
+ * only absolute precision */
+static int ID(_rates_in_range)(const ID(_cfg_t) *cfg, const real w[3])
+{
+    const double n = hypot((double)w[0], (double)w[1]);
+    return n <= (double)cfg->omega_max * (1.0 + 8.0 * EPS_R) + 4.0 * TINY_R;
+}
+
+/* F0 / F1 / F2: what every call must write, whatever the inputs. */
+static void ID(_check_any)(const char *who, const ID(_cfg_t) *cfg, const ID(_cmd_t) *cmd,
+                           qmpc_status_t fs)
+{
+    int k;
+    if (!(fs >= 0 && fs < QMPC_STATUS_COUNT)) FAIL("%s: status %d", who, (int)fs);
+    if (cmd->status != fs)
+        FAIL("%s: returned %d, command->status %d", who, (int)fs, (int)cmd->status);
+    if (!known_code((int)cmd->error) || strcmp(qmpc_error_name((int)cmd->error), "unknown") == 0)
+        FAIL("%s: unknown error code %d", who, (int)cmd->error);
+    if ((fs == QMPC_INVALID_INPUT) != (cmd->error != QMPC_OK))
+        FAIL("%s: status %d with error %d", who, (int)fs, (int)cmd->error);
+    if (!isfinite(cmd->thrust) || !isfinite(cmd->yaw_ref))
+        FAIL("%s: thrust %g yaw_ref %g (status %d)", who, (double)cmd->thrust,
+             (double)cmd->yaw_ref, (int)fs);
+    for (k = 0; k < 3; ++k) {
+        if (!isfinite(cmd->body_rates[k]) || !isfinite(cmd->jerk[k]) || !isfinite(cmd->acc_cmd[k])
+            || !isfinite(cmd->disturbance[k]))
+            FAIL("%s: command NaN/Inf (status %d): rate %g jerk %g acc %g disturbance %g", who,
+                 (int)fs, (double)cmd->body_rates[k], (double)cmd->jerk[k],
+                 (double)cmd->acc_cmd[k], (double)cmd->disturbance[k]);
+    }
+    if (fs == QMPC_INVALID_INPUT) {          /* F2: the safe command */
+        const real g = cfg != NULL ? cfg->g : RL(9.81);
+        const real hover = (isfinite(g) && g > RL(0.0)) ? g : RL(9.81);
+        if (memcmp(&cmd->thrust, &hover, sizeof hover) != 0)
+            FAIL("%s: safe command thrust %.9g, expected %.9g", who, (double)cmd->thrust,
+                 (double)hover);
+        for (k = 0; k < 3; ++k) {
+            if (cmd->body_rates[k] != 0 || cmd->jerk[k] != 0 || cmd->acc_cmd[k] != 0
+                || cmd->disturbance[k] != 0)
+                FAIL("%s: safe command with non-zero rate/jerk/acc_cmd/disturbance", who);
+        }
+        if (cmd->yaw_ref != 0 || cmd->health != 0)
+            FAIL("%s: safe command with yaw_ref %g health 0x%x", who, (double)cmd->yaw_ref,
+                 (unsigned)cmd->health);
+    } else if ((cmd->health & ~(uint32_t)HEALTH_KNOWN) != 0) {
+        FAIL("%s: unknown health bits 0x%x", who, (unsigned)cmd->health);
+    }
+}
+
+/* Every check of a successful step with a checked config (path_mode: the path step). */
+static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(_st_t) *st,
+                               const ID(_mem_t) *m_in, const ID(_mem_t) *m_out,
+                               const ID(_cmd_t) *cmd, qmpc_status_t fs, const ID(_plan_t) *pl,
+                               const real v_t[3], const real a_t[3], int path_mode,
+                               const real *yaw)
+{
+    qmpc_status_t worst = QMPC_SOLVED;
+    int k, n, infeasible = 0, max_iter = 0, d_zero = 1;
+    real target[3];
+    /* F4: finite, plans */
+    for (k = 0; k < 3; ++k) {
+        if (!isfinite(cmd->vtp.vtp[k]) || !isfinite(cmd->vtp.nearest[k]))
+            FAIL("%s: success with a non-finite VTP", who);
+    }
+    if (!isfinite(cmd->vtp.cross_track) || !isfinite(cmd->vtp.progress))
+        FAIL("%s: success with cross-track %g progress %g", who, (double)cmd->vtp.cross_track,
+             (double)cmd->vtp.progress);
+    for (k = 0; k < 3; ++k) {
+        const TY(_axis_result_t) *ax = &cmd->axis[k];
+        if (!(fabs((double)cmd->jerk[k]) <= (double)cfg->axis[k].j_max))
+            FAIL("%s: |jerk[%d]| = %.9g > j_max %.9g", who, k, fabs((double)cmd->jerk[k]),
+                 (double)cfg->axis[k].j_max);
+        if (memcmp(&cmd->jerk[k], &ax->jerk[0], sizeof(real)) != 0)
+            FAIL("%s: command jerk[%d] != plan jerk[0]", who, k);
+        if (ax->status == QMPC_INVALID_INPUT || ax->status < 0 || ax->status >= QMPC_STATUS_COUNT)
+            FAIL("%s: axis %d status %d in a successful step", who, k, (int)ax->status);
+        worst = ax->status > worst ? ax->status : worst;
+        infeasible |= ax->status == QMPC_INFEASIBLE;
+        max_iter |= ax->status == QMPC_MAX_ITER;
+        for (n = 0; n < MC(_N); ++n) {
+            if (!isfinite(ax->jerk[n]) || !isfinite(ax->position[n]) || !isfinite(ax->velocity[n])
+                || !isfinite(ax->acceleration[n]))
+                FAIL("%s: axis %d plan non-finite at %d", who, k, n);
+        }
+    }
+    if (worst != fs) FAIL("%s: status %d but worst axis %d", who, (int)fs, (int)worst);
+    /* M3: actuator limits, yaw reference range */
+    if (!(cmd->thrust >= cfg->f_min && cmd->thrust <= cfg->f_max))
+        FAIL("%s: thrust %.9g outside [%.9g, %.9g]", who, (double)cmd->thrust,
+             (double)cfg->f_min, (double)cfg->f_max);
+    if (!ID(_rates_in_range)(cfg, cmd->body_rates))
+        FAIL("%s: body rates (%.9g, %.9g) above omega_max %.9g", who, (double)cmd->body_rates[0],
+             (double)cmd->body_rates[1], (double)cfg->omega_max);
+    if (!(fabs((double)cmd->body_rates[2]) <= (double)cfg->omega_max))
+        FAIL("%s: yaw rate %.9g above omega_max %.9g", who, (double)cmd->body_rates[2],
+             (double)cfg->omega_max);
+    if (!(fabs((double)cmd->yaw_ref) <= PI_D * (1.0 + 4.0 * EPS_R))
+#ifdef QMPC_FUZZ_TOLERATE_KNOWN
+        && !(m_in->initialized && memcmp(&cmd->yaw_ref, &m_in->yaw_ref, sizeof(real)) == 0)
+#endif
+       )
+        FAIL("%s: yaw_ref %.17g outside [-pi, pi] (memory in: initialized %d yaw_ref %.17g)", who,
+             (double)cmd->yaw_ref, (int)m_in->initialized, (double)m_in->yaw_ref);
+    /* M2: the memory left behind */
+    if (m_out->initialized != 1)
+        FAIL("%s: success left memory.initialized = %d", who, (int)m_out->initialized);
+    if (!ID(_mem_finite)(m_out)) FAIL("%s: success left a non-finite memory field", who);
+    if (memcmp(&m_out->thrust, &cmd->thrust, sizeof(real)) != 0)
+        FAIL("%s: memory.thrust %.9g != command.thrust %.9g", who, (double)m_out->thrust,
+             (double)cmd->thrust);
+    if (memcmp(&m_out->yaw_ref, &cmd->yaw_ref, sizeof(real)) != 0)
+        FAIL("%s: memory.yaw_ref %.9g != command.yaw_ref %.9g", who, (double)m_out->yaw_ref,
+             (double)cmd->yaw_ref);
+    if (memcmp(m_out->d_hat, cmd->disturbance, sizeof m_out->d_hat) != 0)
+        FAIL("%s: command.disturbance != memory.d_hat", who);
+    if (cfg->disturbance_gain * RL(MC(_DT)) > RL(0.0)) {   /* else disabled: d stays 0 (D1) */
+        const double tol = 4.0 * EPS_R;
+        for (k = 0; k < 2; ++k) {
+            const double box = fmin(-(double)cfg->axis[k].a_min, (double)cfg->axis[k].a_max);
+            if (box >= 0.0 && !(fabs((double)m_out->d_hat[k]) <= box * (1.0 + tol)))
+                FAIL("%s: |d_hat[%d]| = %.9g beyond the box %.9g", who, k,
+                     fabs((double)m_out->d_hat[k]), box);
+        }
+        {
+            const double g = (double)cfg->g, fmin_ = (double)cfg->f_min,
+                         fmax_ = (double)cfg->f_max, d = (double)m_out->d_hat[2];
+            if (!(d >= g - fmax_ - tol * (fabs(g) + fabs(fmax_))
+                  && d <= g - fmin_ + tol * (fabs(g) + fabs(fmin_))))
+                FAIL("%s: d_hat[2] = %.9g outside [g - f_max, g - f_min] = [%.9g, %.9g]", who, d,
+                     g - fmax_, g - fmin_);
+        }
+    }
+    /* D1: the documented estimator */
+    if (memcmp(cmd->disturbance, pl->d, sizeof pl->d) != 0)
+        FAIL("%s: disturbance (%.9g, %.9g, %.9g), the documented estimate (%.9g, %.9g, %.9g)",
+             who, (double)cmd->disturbance[0], (double)cmd->disturbance[1],
+             (double)cmd->disturbance[2], (double)pl->d[0], (double)pl->d[1], (double)pl->d[2]);
+    /* H1: health flags */
+    if (((cmd->health & QMPC_HEALTH_AXIS_INFEASIBLE) != 0) != infeasible
+        || ((cmd->health & QMPC_HEALTH_AXIS_MAX_ITER) != 0) != max_iter)
+        FAIL("%s: health 0x%x, axis statuses %d %d %d", who, (unsigned)cmd->health,
+             (int)cmd->axis[0].status, (int)cmd->axis[1].status, (int)cmd->axis[2].status);
+    if (((cmd->health & QMPC_HEALTH_DISTURBANCE_SATURATED) != 0) != pl->d_at_bound)
+        FAIL("%s: health 0x%x, disturbance at a bound: %d", who, (unsigned)cmd->health,
+             pl->d_at_bound);
+    if ((cmd->health & QMPC_HEALTH_THRUST_SATURATED) != 0 && cmd->thrust != cfg->f_min
+        && cmd->thrust != cfg->f_max)
+        FAIL("%s: THRUST_SATURATED with thrust %.9g inside (f_min, f_max)", who,
+             (double)cmd->thrust);
+    if ((cmd->health & QMPC_HEALTH_RATES_SATURATED) != 0
+        && fabs((double)cmd->body_rates[2]) != (double)cfg->omega_max
+        && !(hypot((double)cmd->body_rates[0], (double)cmd->body_rates[1])
+             >= (double)cfg->omega_max * (1.0 - 8.0 * EPS_R) - 4.0 * TINY_R))
+        FAIL("%s: RATES_SATURATED with rates (%.9g, %.9g, %.9g) inside omega_max %.9g", who,
+             (double)cmd->body_rates[0], (double)cmd->body_rates[1], (double)cmd->body_rates[2],
+             (double)cfg->omega_max);
+    if (!path_mode && (cmd->health & QMPC_HEALTH_PROGRESS_JUMP) != 0)
+        FAIL("%s: PROGRESS_JUMP in the target step", who);
+    /* L1: the boxes this step solved with */
+    for (k = 0; k < 3; ++k) d_zero = d_zero && pl->d[k] == 0;
+    for (k = 0; k < 3; ++k) {
+        const TY(_axis_limits_t) *l = &cmd->limits[k], *c = &cfg->axis[k];
+        if (memcmp(&l->p_min, &c->p_min, sizeof(real)) != 0
+            || memcmp(&l->p_max, &c->p_max, sizeof(real)) != 0
+            || memcmp(&l->j_max, &c->j_max, sizeof(real)) != 0)
+            FAIL("%s: limits[%d] position box or j_max differ from the config", who, k);
+        if (!(l->v_max >= 0 && l->v_max <= c->v_max))
+            FAIL("%s: limits[%d].v_max %.9g outside [0, %.9g]", who, k, (double)l->v_max,
+                 (double)c->v_max);
+        if (d_zero && !(l->a_min == c->a_min && l->a_max == c->a_max))
+            FAIL("%s: limits[%d] a [%.9g, %.9g] with d = 0, config [%.9g, %.9g]", who, k,
+                 (double)l->a_min, (double)l->a_max, (double)c->a_min, (double)c->a_max);
+        if (!(cfg->cruise_speed > 0) && v_t[0] == 0 && v_t[1] == 0 && v_t[2] == 0
+            && l->v_max != c->v_max)
+            FAIL("%s: limits[%d].v_max %.9g with cruise off, config %.9g", who, k,
+                 (double)l->v_max, (double)c->v_max);
+    }
+    /* F4: the plans are direct solves of the documented problem */
+    ID(_shape)(cfg, pl, cmd->vtp.vtp, v_t, a_t, path_mode, target);
+    for (k = 0; k < 3; ++k) {
+        TY(_axis_result_t) direct;
+        const TY(_axis_result_t) *ax = &cmd->axis[k];
+        real x0[3];
+        qmpc_status_t s;
+        x0[0] = pl->p0[k];
+        x0[1] = pl->v0[k];
+        x0[2] = pl->a0[k];
+        memset(&direct, 0, sizeof direct);
+        s = FN(_axis_solve)(x0, target[k], &cmd->limits[k], &direct);
+        if (s != ax->status || memcmp(direct.jerk, ax->jerk, sizeof direct.jerk) != 0
+            || memcmp(direct.position, ax->position, sizeof direct.position) != 0
+            || memcmp(direct.velocity, ax->velocity, sizeof direct.velocity) != 0
+            || memcmp(direct.acceleration, ax->acceleration, sizeof direct.acceleration) != 0
+            || direct.iterations != ax->iterations)
+            FAIL("%s: axis %d plan differs from a direct axis solve from (%.9g, %.9g, %.9g) to "
+                 "%.9g (status %d / %d, jerk0 %.9g / %.9g)", who, k, (double)x0[0], (double)x0[1],
+                 (double)x0[2], (double)target[k], (int)ax->status, (int)s, (double)ax->jerk[0],
+                 (double)direct.jerk[0]);
+    }
+    /* Y1: the yaw reference */
+    {
+        const double tol = 16.0 * EPS_R * 4.0 * PI_D;
+        double want;
+        int held = 1;
+        if (yaw != NULL) {
+            want = (double)*yaw;
+            held = 0;
+        } else {
+            const real held_uninit = (st->R[0][0] == 0 && st->R[1][0] == 0)
+                                         ? RL(0.0) : (real)atan2((double)st->R[1][0],
+                                                                 (double)st->R[0][0]);
+            want = m_in->initialized ? (double)m_in->yaw_ref : (double)held_uninit;
+            if (cfg->yaw_mode == 1) {
+                const real dx = cmd->vtp.vtp[0] - pl->p0[0], dy = cmd->vtp.vtp[1] - pl->p0[1];
+                const real dist = (real)sqrt((double)(dx * dx + dy * dy));
+                if (dist >= cfg->yaw_min_distance && dist > RL(1e-3)) {
+                    want = atan2((double)dy, (double)dx);
+                    held = 0;
+                }
+            }
+        }
+        if (held && m_in->initialized) {
+            if (memcmp(&cmd->yaw_ref, &m_in->yaw_ref, sizeof(real)) != 0)
+                FAIL("%s: yaw_ref %.17g, the held memory.yaw_ref is %.17g", who,
+                     (double)cmd->yaw_ref, (double)m_in->yaw_ref);
+        } else if (!(fabs(remainder((double)cmd->yaw_ref - want, 2.0 * PI_D)) <= tol)) {
+            FAIL("%s: yaw_ref %.17g, expected %.17g (mod 2 pi; %s)", who, (double)cmd->yaw_ref,
+                 want, yaw != NULL ? "override" : held ? "held" : "toward the VTP/target");
+        }
+    }
+}
+
+/* The memory a step gets (R1 for a reset). */
+static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_mem_t) *m)
+{
+    int i;
+    switch (mi->mode) {
+    case MEM_RESET:
+        memset(m, 0xA5, sizeof *m);
+        TY(_flight_memory_reset)(m);
+        for (i = 0; i < MEM_NREAL; ++i) {
+            const real x = *ID(_mem_field)(m, i);
+            if (!(x == 0 && !signbit(x)))
+                FAIL("%s: flight_memory_reset left field %d = %g", WHO, i, (double)x);
+        }
+        if (m->initialized != 0) FAIL("%s: flight_memory_reset left initialized %d", WHO,
+                                      (int)m->initialized);
+        break;
+    case MEM_FUZZ:
+        memset(m, 0, sizeof *m);
+        for (i = 0; i < MEM_NREAL; ++i) *ID(_mem_field)(m, i) = (real)mi->f[i];
+        m->initialized = mi->initialized;
+        break;
+    case MEM_CORRUPT:
+        *m = *chain;
+        if (mi->field == MEM_NREAL) {
+            m->initialized = mi->init_value;
+        } else {
+            *ID(_mem_field)(m, mi->field) = (real)mi->value;
+        }
+        break;
+    default:
+        *m = *chain;
+        break;
+    }
+}
+
+/* The path step of one step: F0-F2, M1-M6, F4, F7, H1 (progress jump). */
+static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cfg_ok,
+                           int cfg_moderate, const TY(_path_t) *pp, ID(_gd_t) *g,
+                           ID(_mem_t) *chain, const ID(_st_t) *st, int state_ok, int state_moderate)
+{
+    static const char who[] = WHO " path step";
+    ID(_mem_t) m, mf, m2;
+    ID(_gd_t) gf, g2, gu0;
+    ID(_cmd_t) cmd, cmd2;
+    ID(_plan_t) pl;
+    TY(_vtp_t) out0;
+    real yv;
+    const real *yp = NULL;
+    qmpc_status_t fs, fs2;
+    int mem_ok, yaw_ok, urc0 = -1;
+    qmpc_error_t expect = QMPC_OK;
+    ID(_memory_input)(&c->mem[i], chain, &m);
+    if (c->yaw[i].set) {
+        yv = (real)c->yaw[i].v;
+        yp = &yv;
+    }
+    ID(_cur_mem) = m;
+    ID(_cur_yaw_set) = yp != NULL;
+    ID(_cur_yaw) = yp != NULL ? *yp : RL(0.0);
+    mem_ok = ID(_mem_valid)(&m);
+    yaw_ok = yp == NULL || ID(_yaw_valid)(*yp);
+    memset(&pl, 0, sizeof pl);
+    memset(&out0, 0, sizeof out0);
+    gu0 = *g;
+    if (!state_ok) {
+        expect = QMPC_ERR_STATE;
+    } else if (!mem_ok) {
+        expect = QMPC_ERR_MEMORY;
+    } else if (!yaw_ok) {
+        expect = QMPC_ERR_YAW;
+    } else {
+        ID(_begin)(cfg, &m, st, &pl);
+        urc0 = TY(_guidance_update)(&gu0, pp, pl.p0, cfg->lookahead, &out0);
+        if (!known_code(urc0)) FAIL("%s: update at p0 returned unknown code %d", who, urc0);
+        expect = (qmpc_error_t)urc0;
+    }
+    /* the step, and again from copies into a command with other bytes (M5) */
+    mf = m;
+    gf = *g;
+    memset(&cmd, 0xFF, sizeof cmd);          /* all-ones bytes: NaN reals */
+    fs = FN(_flight_step)(&mf, &gf, pp, cfg, st, yp, &cmd);
+    m2 = m;
+    g2 = *g;
+    memset(&cmd2, 0x00, sizeof cmd2);
+    fs2 = FN(_flight_step)(&m2, &g2, pp, cfg, st, yp, &cmd2);
+    if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2))
+        FAIL("%s: not deterministic: status %d / %d, or the command fields differ", who, (int)fs,
+             (int)fs2);
+    if (!ID(_same_memory)(&mf, &m2) || !ID(_same_guidance)(&gf, &g2))
+        FAIL("%s: not deterministic: memory or guidance differ between two runs", who);
+    ID(_check_any)(who, cfg, &cmd, fs);
+    if (fs == QMPC_INVALID_INPUT) {          /* M1 */
+        if (memcmp(&mf, &m, sizeof m) != 0)
+            FAIL("%s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
+        if (memcmp(&gf, g, sizeof gf) != 0)
+            FAIL("%s: INVALID_INPUT (error %d) but the guidance state changed", who,
+                 (int)cmd.error);
+    }
+    if (!cfg_ok) {                           /* F0: finite is all that is promised */
+        if (fs != QMPC_INVALID_INPUT && (mf.initialized != 1 || !ID(_mem_finite)(&mf)))
+            FAIL("%s: unchecked config: success with a non-finite memory (initialized %d)", who,
+                 (int)mf.initialized);
+        *g = gf;
+        *chain = mf;
+        return;
+    }
+    /* M4 */
+    if (expect != QMPC_OK) {
+        if (fs != QMPC_INVALID_INPUT || cmd.error != expect)
+            FAIL("%s: expected INVALID_INPUT with error %d (%s), got status %d error %d (%s) "
+                 "(state ok %d, memory ok %d, yaw ok %d)", who, (int)expect,
+                 qmpc_error_name((int)expect), (int)fs, (int)cmd.error,
+                 qmpc_error_name((int)cmd.error), state_ok, mem_ok, yaw_ok);
+    } else if (fs == QMPC_INVALID_INPUT) {
+        if (cmd.error != QMPC_ERR_OVERFLOW)
+            FAIL("%s: refused a valid step with error %d (%s)", who, (int)cmd.error,
+                 qmpc_error_name((int)cmd.error));
+        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m))   /* F7 */
+            FAIL("%s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
+    }
+#ifdef QMPC_FUZZ_STATS
+    STAT(g_stat_outcome[0][fs == QMPC_INVALID_INPUT ? (int)cmd.error : QMPC_ERROR_COUNT]);
+    STAT(g_stat_mem[c->mem[i].mode]);
+    if (fs == QMPC_INVALID_INPUT && cmd.error == QMPC_ERR_OVERFLOW) {
+        int kk, ex = 0;
+        for (kk = 0; kk < 2; ++kk) ex |= cfg->axis[kk].a_min > 0 || cfg->axis[kk].a_max < 0;
+        STAT(g_stat_tmp[ex][cfg_moderate && state_moderate && ID(_mem_moderate)(&m)]);
+    }
+    if (fs != QMPC_INVALID_INPUT) {
+        int b;
+        STAT(g_stat_mem_ok[c->mem[i].mode]);
+        STAT(g_stat_yaw[yp != NULL]);
+        for (b = 0; b < 6; ++b) {
+            if (cmd.health & (1u << b)) STAT(g_stat_health[b]);
+        }
+    }
+#endif
+    if (fs != QMPC_INVALID_INPUT) {
+        static const real zero3[3] = {0, 0, 0};
+        real moved2 = RL(0.0);
+        int jump, k;
+        if (expect != QMPC_OK) FAIL("%s: success although error %d was due", who, (int)expect);
+        if (!ID(_same_guidance)(&gf, &gu0))
+            FAIL("%s: guidance state differs from a direct update() at p0", who);
+        if (!ID(_same_vtp)(&cmd.vtp, &out0))
+            FAIL("%s: VTP differs from a direct update() at p0", who);
+        ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, zero3, zero3, 1, yp);
+        for (k = 0; k < 3; ++k) {
+            const real dk = pl.p0[k] - g->last_pos[k];
+            moved2 += dk * dk;
+        }
+        jump = gu0.progress - g->progress > (real)sqrt((double)moved2) + cfg->lookahead;
+        if (((cmd.health & QMPC_HEALTH_PROGRESS_JUMP) != 0) != jump)
+            FAIL("%s: health 0x%x, progress %.9g -> %.9g (moved %.9g, L %.9g)", who,
+                 (unsigned)cmd.health, (double)g->progress, (double)gu0.progress,
+                 sqrt((double)moved2), (double)cfg->lookahead);
+    }
+    *g = gf;
+    *chain = mf;
+}
+
+/* The target step of one step: T1-T3. */
+static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cfg_ok,
+                             int cfg_moderate, ID(_mem_t) *chain, const ID(_st_t) *st,
+                             int state_ok, int state_moderate)
+{
+    static const char who[] = WHO " target step";
+    const motion_in_t *mo = &c->motion[i];
+    TY(_flight_target_t) tgt;
+    ID(_mem_t) m, mf, m2;
+    ID(_cmd_t) cmd, cmd2;
+    ID(_plan_t) pl;
+    qmpc_status_t fs, fs2;
+    qmpc_error_t expect = QMPC_OK;
+    int k, mem_ok, moderate;
+    memset(&tgt, 0, sizeof tgt);
+    for (k = 0; k < 3; ++k) {
+        tgt.p[k] = (real)c->target[i][k];
+        tgt.v[k] = (real)mo->v[k];
+        tgt.a[k] = (real)mo->a[k];
+    }
+    tgt.use_yaw = mo->use_yaw;
+    tgt.yaw = (real)mo->yaw;
+    ID(_memory_input)(&c->mem[i], chain, &m);
+    ID(_cur_mem) = m;
+    ID(_cur_tgt) = tgt;
+    ID(_cur_yaw_set) = 0;
+    mem_ok = ID(_mem_valid)(&m);
+    memset(&pl, 0, sizeof pl);
+    if (!state_ok) {
+        expect = QMPC_ERR_STATE;
+    } else if (!mem_ok) {
+        expect = QMPC_ERR_MEMORY;
+    } else if (!ID(_in_range)(st->p)) {
+        expect = QMPC_ERR_POSITION;
+    } else if (!ID(_in_range)(tgt.p)) {
+        expect = QMPC_ERR_TARGET;
+    } else if (!(ID(_in_range)(tgt.v) && ID(_in_range)(tgt.a))) {
+        expect = QMPC_ERR_TARGET_MOTION;
+    } else if (tgt.use_yaw && !ID(_yaw_valid)(tgt.yaw)) {
+        expect = QMPC_ERR_YAW;
+    } else {
+        ID(_begin)(cfg, &m, st, &pl);
+        if (!ID(_in_range)(pl.p0)) expect = QMPC_ERR_POSITION;
+    }
+    moderate = cfg_moderate && state_moderate && ID(_mem_moderate)(&m);
+    for (k = 0; k < 3; ++k) {
+        moderate = moderate && MODERATE(tgt.p[k], 1e5) && MODERATE(tgt.v[k], 1e4)
+                   && MODERATE(tgt.a[k], 1e4);
+    }
+    mf = m;
+    memset(&cmd, 0xFF, sizeof cmd);
+    fs = FN(_flight_step_to_target)(&mf, cfg, st, &tgt, &cmd);
+    m2 = m;
+    memset(&cmd2, 0x00, sizeof cmd2);
+    fs2 = FN(_flight_step_to_target)(&m2, cfg, st, &tgt, &cmd2);
+    if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2) || !ID(_same_memory)(&mf, &m2))
+        FAIL("%s: not deterministic: status %d / %d, or the command / memory differ", who,
+             (int)fs, (int)fs2);
+    ID(_check_any)(who, cfg, &cmd, fs);
+    if (fs == QMPC_INVALID_INPUT && memcmp(&mf, &m, sizeof m) != 0)
+        FAIL("%s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
+    if (!cfg_ok) {
+        if (fs != QMPC_INVALID_INPUT && (mf.initialized != 1 || !ID(_mem_finite)(&mf)))
+            FAIL("%s: unchecked config: success with a non-finite memory (initialized %d)", who,
+                 (int)mf.initialized);
+        *chain = mf;
+        return;
+    }
+    if (expect != QMPC_OK) {
+        if (fs != QMPC_INVALID_INPUT || cmd.error != expect)
+            FAIL("%s: expected INVALID_INPUT with error %d (%s), got status %d error %d (%s)",
+                 who, (int)expect, qmpc_error_name((int)expect), (int)fs, (int)cmd.error,
+                 qmpc_error_name((int)cmd.error));
+    } else if (fs == QMPC_INVALID_INPUT) {
+        if (cmd.error != QMPC_ERR_OVERFLOW)
+            FAIL("%s: refused a valid step with error %d (%s)", who, (int)cmd.error,
+                 qmpc_error_name((int)cmd.error));
+        if (moderate) FAIL("%s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
+    }
+#ifdef QMPC_FUZZ_STATS
+    STAT(g_stat_outcome[1][fs == QMPC_INVALID_INPUT ? (int)cmd.error : QMPC_ERROR_COUNT]);
+#endif
+    if (fs != QMPC_INVALID_INPUT) {
+        double d2 = 0.0;
+        if (expect != QMPC_OK) FAIL("%s: success although error %d was due", who, (int)expect);
+        for (k = 0; k < 3; ++k) {
+            const double dk = (double)tgt.p[k] - (double)st->p[k];
+            d2 += dk * dk;
+            if (memcmp(&cmd.vtp.vtp[k], &tgt.p[k], sizeof(real)) != 0
+                || memcmp(&cmd.vtp.nearest[k], &tgt.p[k], sizeof(real)) != 0)
+                FAIL("%s: vtp[%d] / nearest[%d] != target p", who, k, k);
+        }
+        if (cmd.vtp.mode != QMPC_GUIDANCE_TARGET || cmd.vtp.progress != 0
+            || !(fabs((double)cmd.vtp.cross_track - sqrt(d2)) <= 8.0 * EPS_R * sqrt(d2)))
+            FAIL("%s: mode %d progress %g cross-track %.9g, distance %.9g", who, cmd.vtp.mode,
+                 (double)cmd.vtp.progress, (double)cmd.vtp.cross_track, sqrt(d2));
+        ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, tgt.v, tgt.a, 0,
+                           tgt.use_yaw ? &tgt.yaw : NULL);
+    }
+    *chain = mf;
+}
+
+/* F5: NULL arguments */
+static void ID(_nulls)(const ID(_cfg_t) *cfg, const TY(_path_t) *path, ID(_gd_t) *g)
+{
+    ID(_st_t) st;
+    ID(_cmd_t) cmd;
+    ID(_mem_t) m, mb;
+    ID(_gd_t) gb;
+    ID(_cfg_t) dc;
+    TY(_flight_target_t) tgt;
+    TY(_vtp_t) out;
+    TY(_vehicle_t) veh;
+    real pos0[3] = {0, 0, 0};
+    memset(&st, 0, sizeof st);
+    st.R[0][0] = st.R[1][1] = st.R[2][2] = RL(1.0);
+    memset(&tgt, 0, sizeof tgt);
+    memset(&veh, 0, sizeof veh);
+    TY(_flight_memory_reset)(&m);
+    TY(_flight_memory_reset)(NULL);
+    mb = m;
+    gb = *g;
+    if (TY(_path_check)(NULL) != QMPC_ERR_NULL) FAIL("%s: path_check(NULL)", WHO);
+    if (TY(_flight_config_check)(NULL) != QMPC_ERR_NULL) FAIL("%s: flight_config_check(NULL)", WHO);
+    if (FN(_flight_config_default)(NULL, &dc) != QMPC_ERR_NULL
+        || FN(_flight_config_default)(&veh, NULL) != QMPC_ERR_NULL)
+        FAIL("%s: flight_config_default accepted NULL", WHO);
+    if (TY(_guidance_init)(NULL, path, pos0) != QMPC_ERR_NULL
+        || TY(_guidance_init)(g, NULL, pos0) != QMPC_ERR_NULL
+        || TY(_guidance_update)(g, path, NULL, cfg->lookahead, &out) != QMPC_ERR_NULL
+        || TY(_guidance_update)(g, path, pos0, cfg->lookahead, NULL) != QMPC_ERR_NULL)
+        FAIL("%s: guidance accepted a NULL argument", WHO);
+#define NULL_STEP(call, cfgp)                                                                \
+    do {                                                                                     \
+        memset(&cmd, 0xFF, sizeof cmd);                                                      \
+        if ((call) != QMPC_INVALID_INPUT || cmd.error != QMPC_ERR_NULL                       \
+            || memcmp(&m, &mb, sizeof m) != 0 || memcmp(g, &gb, sizeof gb) != 0)             \
+            FAIL("%s: %s accepted a NULL argument or changed the memory/guidance", WHO, #call); \
+        ID(_check_any)(WHO " NULL argument", cfgp, &cmd, QMPC_INVALID_INPUT);                \
+    } while (0)
+    NULL_STEP(FN(_flight_step)(NULL, g, path, cfg, &st, NULL, &cmd), cfg);
+    NULL_STEP(FN(_flight_step)(&m, NULL, path, cfg, &st, NULL, &cmd), cfg);
+    NULL_STEP(FN(_flight_step)(&m, g, NULL, cfg, &st, NULL, &cmd), cfg);
+    NULL_STEP(FN(_flight_step)(&m, g, path, NULL, &st, NULL, &cmd), NULL);
+    NULL_STEP(FN(_flight_step)(&m, g, path, cfg, NULL, NULL, &cmd), cfg);
+    NULL_STEP(FN(_flight_step_to_target)(NULL, cfg, &st, &tgt, &cmd), cfg);
+    NULL_STEP(FN(_flight_step_to_target)(&m, NULL, &st, &tgt, &cmd), NULL);
+    NULL_STEP(FN(_flight_step_to_target)(&m, cfg, NULL, &tgt, &cmd), cfg);
+    NULL_STEP(FN(_flight_step_to_target)(&m, cfg, &st, NULL, &cmd), cfg);
+#undef NULL_STEP
+    if (FN(_flight_step)(&m, g, path, cfg, &st, NULL, NULL) != QMPC_INVALID_INPUT
+        || FN(_flight_step_to_target)(&m, cfg, &st, &tgt, NULL) != QMPC_INVALID_INPUT
+        || memcmp(&m, &mb, sizeof m) != 0 || memcmp(g, &gb, sizeof gb) != 0)
+        FAIL("%s: a step with a NULL command did not return INVALID_INPUT, or changed state", WHO);
+}
+
+static void ID(_run)(const case_t *c)
+{
+    TY(_path_t) path, path2;
+    ID(_cfg_t) cfg;
+    ID(_gd_t) g;
+    ID(_mem_t) mem, tmem;
+    real pos0[3];
+    int rc, i, k, chk, chk2, cfg_moderate, cfg_ok;
+    qmpc_error_t cfg_err, rule;
+    g_dump_instance = ID(_dump);
+    g_step = -1;
+    ID(_init_ref)();
+    memset(&ID(_cur_tgt), 0, sizeof ID(_cur_tgt));
+    TY(_flight_memory_reset)(&ID(_cur_mem));
+    ID(_cur_yaw_set) = 0;
+    ID(_make_path)(&c->path, &path, ID(_pts));
+    ID(_make_path)(&c->path2, &path2, ID(_pts2));
+    chk = TY(_path_check)(&path);
+    chk2 = TY(_path_check)(&path2);
+    if (!known_code(chk) || !known_code(chk2))
+        FAIL("%s: path_check returned unknown code %d / %d", WHO, chk, chk2);
+    if (strcmp(qmpc_error_name(chk), "unknown") == 0)
+        FAIL("%s: qmpc_error_name(%d) is unknown", WHO, chk);
+    if (chk == 0 && !used_fields_finite(&c->path))
+        FAIL("%s: path with a NaN/Inf field accepted", WHO);
+    if (chk == 0 && (c->path.kind < 1 || c->path.kind > 4))
+        FAIL("%s: path kind %d accepted", WHO, c->path.kind);
+    ID(_build_config)(c, &cfg);
+    ID(_cur_cfg) = cfg;
+    cfg_err = TY(_flight_config_check)(&cfg);
+    cfg_ok = cfg_err == QMPC_OK;
+    ID(_cur_cfg_ok) = cfg_ok;
+    STAT(g_stat_cfg[cfg_ok]);
+    rule = ID(_config_rule)(&cfg);
+    if (rule != cfg_err)                     /* C1 */
+        FAIL("%s: flight_config_check gave %d (%s), the contract says %d (%s)", WHO, (int)cfg_err,
+             qmpc_error_name((int)cfg_err), (int)rule, qmpc_error_name((int)rule));
+    cfg_moderate = MODERATE(cfg.g, 1e3) && MODERATE(cfg.attitude_gain, 1e3)
+                   && MODERATE(cfg.cruise_speed, 1e4) && MODERATE(cfg.speed_margin, 1e3)
+                   && MODERATE(cfg.f_min, 1e4) && MODERATE(cfg.f_max, 1e4)
+                   && MODERATE(cfg.omega_max, 1e4) && MODERATE(cfg.damping_lead_v, 1e3)
+                   && MODERATE(cfg.damping_lead_a, 1e3) && MODERATE(cfg.ff_lead_v, 1e3)
+                   && MODERATE(cfg.ff_lead_a, 1e3) && MODERATE(cfg.yaw_gain, 1e3);
+    for (k = 0; k < 3; ++k) {
+        cfg_moderate = cfg_moderate && MODERATE(cfg.axis[k].v_max, 1e4)
+                       && MODERATE(cfg.axis[k].a_min, 1e4) && MODERATE(cfg.axis[k].a_max, 1e4)
+                       && MODERATE(cfg.axis[k].j_max, 1e4)
+                       && (isinf(cfg.axis[k].p_min) || MODERATE(cfg.axis[k].p_min, 1e5))
+                       && (isinf(cfg.axis[k].p_max) || MODERATE(cfg.axis[k].p_max, 1e5));
+    }
+#ifdef QMPC_FUZZ_TOLERATE_KNOWN
+    for (k = 0; k < 2; ++k) {
+        if (cfg.axis[k].a_min > 0 || cfg.axis[k].a_max < 0) cfg_moderate = 0;
+    }
+#endif
+    memset(&g, 0, sizeof g);
+    for (k = 0; k < 3; ++k) pos0[k] = (real)c->st[0].p[k];
+    if (c->init) {
+        ID(_gd_t) before;
+        memset(&g, 0x3C, sizeof g);
+        before = g;
+        rc = TY(_guidance_init)(&g, &path, pos0);
+        if (!known_code(rc)) FAIL("%s: init returned unknown code %d", WHO, rc);
+        if (chk != 0 && rc != chk)
+            FAIL("%s: init on an invalid path returned %d, path_check %d", WHO, rc, chk);
+        if (rc != 0 && memcmp(&g, &before, sizeof g) != 0)
+            FAIL("%s: init failed (%d) but changed the guidance state", WHO, rc);
+        if (rc != 0) memset(&g, 0, sizeof g);
+    }
+    if (c->nulls) ID(_nulls)(&cfg, &path, &g);
+    TY(_flight_memory_reset)(&mem);
+    TY(_flight_memory_reset)(&tmem);
+    for (i = 0; i < c->nsteps; ++i) {
+        const state_in_t *s = &c->st[i];
+        const TY(_path_t) *pp = i >= c->switch_at ? &path2 : &path;
+        const int pchk = i >= c->switch_at ? chk2 : chk;
+        ID(_st_t) st;
+        ID(_gd_t) before = g, gu = g;
+        TY(_vtp_t) out, out_before;
+        int urc, state_ok = 1, state_moderate = 1, j;
+        g_step = i;
+        for (k = 0; k < 3; ++k) {
+            st.p[k] = (real)s->p[k];
+            st.v[k] = (real)s->v[k];
+            st.a[k] = (real)s->a[k];
+            for (j = 0; j < 3; ++j) st.R[k][j] = (real)s->R[k][j];
+        }
+        for (k = 0; k < 3; ++k) {
+            state_ok = state_ok && isfinite(st.p[k]) && isfinite(st.v[k]) && isfinite(st.a[k]);
+            state_moderate = state_moderate && MODERATE(st.p[k], 1e5) && MODERATE(st.v[k], 1e4)
+                             && MODERATE(st.a[k], 1e4);
+            for (j = 0; j < 3; ++j) {
+                state_ok = state_ok && isfinite(st.R[k][j]);
+                state_moderate = state_moderate && MODERATE(st.R[k][j], 2.0);
+            }
+        }
+        /* --- guidance alone, at the measured position (G2-G4) */
+        memset(&out, 0xC3, sizeof out);
+        out_before = out;
+        urc = TY(_guidance_update)(&gu, pp, st.p, cfg.lookahead, &out);
+        if (!known_code(urc)) FAIL("%s: update returned unknown code %d", WHO, urc);
+        if (pchk != 0 && urc != pchk)
+            FAIL("%s: update on an invalid path returned %d, path_check %d", WHO, urc, pchk);
+        if (urc != 0) {
+            if (memcmp(&gu, &before, sizeof gu) != 0)
+                FAIL("%s: update failed (%d) but changed the guidance state", WHO, urc);
+            if (memcmp(&out, &out_before, sizeof out) != 0)
+                FAIL("%s: update failed (%d) but wrote the output", WHO, urc);
+        } else {
+            for (k = 0; k < 3; ++k) {
+                if (!isfinite(out.vtp[k]) || !isfinite(out.nearest[k]))
+                    FAIL("%s: update OK with non-finite VTP / nearest point", WHO);
+            }
+            if (!isfinite(out.cross_track) || !(out.cross_track >= 0) || !isfinite(out.progress))
+                FAIL("%s: update OK with cross-track %g progress %g", WHO,
+                     (double)out.cross_track, (double)out.progress);
+            if (out.mode < 0 || out.mode > 3) FAIL("%s: update mode %d", WHO, out.mode);
+            if (out.progress < before.progress)
+                FAIL("%s: progress went back from %.9g to %.9g", WHO, (double)before.progress,
+                     (double)out.progress);
+            if (out.progress != gu.progress)
+                FAIL("%s: reported progress differs from the stored progress", WHO);
+        }
+        /* --- the two flight steps */
+        ID(_path_step)(c, i, &cfg, cfg_ok, cfg_moderate, pp, &g, &mem, &st, state_ok,
+                       state_moderate);
+        ID(_target_step)(c, i, &cfg, cfg_ok, cfg_moderate, &tmem, &st, state_ok, state_moderate);
+    }
+}
+
+#undef ID
+#undef TY
+#undef FN
+#undef MC
+#undef real
+#undef RL
+#undef WHO
+#undef EPS_R
+#undef TINY_R
+
+#endif /* FUZZ_FLIGHT_INSTANCE */
