@@ -23,7 +23,7 @@ NOISE_STD = (0.01, 0.02, 0.05)
 def report_vehicle() -> Vehicle:
     """The simulation's default airframe: agile enough that the 0.4 s horizon can brake
     (j_max = 63.6 m/s^3 from omega_max = 20 rad/s at f_min = 5 m/s^2); see README."""
-    return Vehicle(f_min=5.0, f_max=20.0, omega_max=20.0, v_max_xy=3.0, v_max_z=2.0)
+    return airframe("report")[0]
 
 
 def report_path(kind: str, radius: float = REPORT_RADIUS, altitude: float = REPORT_ALTITUDE):
@@ -59,6 +59,30 @@ def moving_target_state(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def estimate_noise(seed: int = 0, scale: float = 1.0) -> SensorNoise:
     p, v, a = (scale * s for s in NOISE_STD)
     return SensorNoise(pos_std=p, vel_std=v, acc_std=a, seed=seed)
+
+
+#: Airframes the closed loop is tested and campaigned on: the controller's Vehicle (its own
+#: limits) and the plant's mismatch (rate-loop lag tau, s; drag, 1/s). "crazyflie": a 30 g
+#: micro quad with slow motors (a ~70 ms rate response) and 1.6 g of thrust; "slow": a heavy
+#: camera carrier (1.4 g, 4 rad/s, 50 ms); "agile": a racing-class frame (3 g, 30 rad/s).
+AIRFRAMES = {
+    "report": (dict(f_min=5.0, f_max=20.0, omega_max=20.0, v_max_xy=3.0, v_max_z=2.0),
+               dict()),
+    "agile": (dict(f_min=2.0, f_max=29.4, omega_max=30.0, v_max_xy=6.0, v_max_z=3.0),
+              dict(rate_lag_tau=0.015, drag_coeff=0.1)),
+    "crazyflie": (dict(f_min=4.0, f_max=15.7, omega_max=10.0, v_max_xy=1.5, v_max_z=1.0),
+                  dict(rate_lag_tau=0.07, drag_coeff=0.3)),
+    "slow": (dict(f_min=3.0, f_max=13.7, omega_max=4.0, v_max_xy=2.0, v_max_z=1.0),
+             dict(rate_lag_tau=0.05, drag_coeff=0.2)),
+}
+
+
+def airframe(name: str) -> tuple[Vehicle, dict]:
+    """(the controller's Vehicle, the plant's mismatch keywords) of an airframe."""
+    if name not in AIRFRAMES:
+        raise ValueError(f"airframe must be one of {sorted(AIRFRAMES)}, got {name!r}")
+    limits, mismatch = AIRFRAMES[name]
+    return Vehicle(**limits), dict(mismatch)
 
 
 def plant_params(vehicle: Vehicle, **mismatch) -> QuadrotorParams:

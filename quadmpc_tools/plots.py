@@ -34,7 +34,7 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
         return []
     col = {name: flight.rows[:, i] for i, name in enumerate(COLUMNS)}
     t = col["t"]
-    fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))
+    fig, ax = plt.subplots(3, 3, figsize=(15, 12))
     a = ax[0, 0]
     if path is not None:
         ref = path.sample(600)
@@ -64,6 +64,7 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
     a.plot(t, np.hypot(col["wx"], col["wy"]), lw=1, label="‖(ω1, ω2)‖")
     a.plot(t, col["wx"], lw=0.7, alpha=0.7, label="ω1")
     a.plot(t, col["wy"], lw=0.7, alpha=0.7, label="ω2")
+    a.plot(t, col["wz"], lw=0.7, alpha=0.7, label="ω3 (yaw)")
     a.axhline(vehicle.omega_max, color="r", ls=":", lw=1, label="ω_max")
     a.set_xlabel("t [s]"), a.set_ylabel("rad/s"), a.set_title("commanded body rates")
     a.legend(fontsize=8)
@@ -73,6 +74,24 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
     a2.semilogy(t, col["solve_us"], "C1.", ms=2, label="flight step [µs]")
     a.set_xlabel("t [s]"), a.set_ylabel("cross-track [m]"), a2.set_ylabel("µs (Python call)")
     a.set_title("cross-track error and per-step time")
+    a = ax[2, 0]
+    a.plot(t, col["z"], lw=1.2, label="z flown")
+    a.plot(t, col["vtp_z"], "k--", lw=0.8, label="VTP / target z")
+    a.set_xlabel("t [s]"), a.set_ylabel("z [m]"), a.set_title("altitude")
+    a.legend(fontsize=8)
+    a = ax[2, 1]
+    a.plot(t, np.degrees(col["yaw"]), lw=1.2, label="yaw flown")
+    a.plot(t, np.degrees(col["yaw_ref"]), "k--", lw=0.8, label="yaw reference")
+    a.set_xlabel("t [s]"), a.set_ylabel("deg"), a.set_title("yaw (z up, 0 = +x, CCW)")
+    a.legend(fontsize=8)
+    a = ax[2, 2]
+    for k, c in enumerate("xyz"):
+        a.plot(t, col[f"d{c}"], lw=1, label=f"d_{c}")
+    flagged = col["health"] != 0
+    if flagged.any():
+        a.plot(t[flagged], np.zeros(flagged.sum()), "r|", ms=8, label="health flag raised")
+    a.set_xlabel("t [s]"), a.set_ylabel("m/s²"), a.set_title("disturbance estimate")
+    a.legend(fontsize=8)
     for a in ax.flat:
         a.grid(alpha=0.3)
     fig.suptitle(f"quadmpc closed loop: {title}")

@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 PATHS = ("line", "circle", "sine", "waypoints")
+AIRFRAME_NAMES = ("report", "agile", "crazyflie", "slow")   # firmware_sim.scenarios.AIRFRAMES
 
 
 def flight_path(kind: str, radius: float, waypoints: Path | None):
@@ -56,8 +57,15 @@ def load_instance(instance_dir: Path | None, cost: str | None):
               show_default=True, help="mean wind velocity, m/s (x y z)")
 @click.option("--thrust-scale", type=float, default=1.0, show_default=True,
               help="model mismatch: achieved thrust / commanded")
-@click.option("--rate-lag", type=float, default=0.0, show_default=True,
-              help="model mismatch: body-rate lag time constant, s")
+@click.option("--rate-lag", type=float, default=None,
+              help="model mismatch: body-rate lag time constant, s  [default: the airframe's]")
+@click.option("--drag", type=float, default=None,
+              help="model mismatch: linear drag, 1/s  [default: the airframe's]")
+@click.option("--airframe", type=click.Choice(AIRFRAME_NAMES), default="report",
+              show_default=True, help="vehicle limits and plant lag/drag (docs/flight.md); "
+              "--vehicle replaces its limits")
+@click.option("--yaw-mode", type=click.Choice(["hold", "path"]), default="hold",
+              show_default=True, help="hold the first yaw, or face along the path")
 @click.option("--noise/--no-noise", default=True, show_default=True,
               help="state-estimate noise (0.01 m, 0.02 m/s, 0.05 m/s^2 std)")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
@@ -74,7 +82,7 @@ def load_instance(instance_dir: Path | None, cost: str | None):
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True)
 def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
-        noise, seed, precision, cost, instance_dir, vehicle_file, out):
+        drag, airframe, yaw_mode, noise, seed, precision, cost, instance_dir, vehicle_file, out):
     """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
     from tqdm import tqdm
 
@@ -90,15 +98,20 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
         raise click.BadParameter(f"--radius must be > 0, got {radius}")
     if not (np.isfinite(wind) and wind >= 0):
         raise click.BadParameter(f"--wind (gust std) must be finite and >= 0, got {wind}")
+    vehicle, mismatch = scenarios.airframe(airframe)
     try:
-        vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else scenarios.report_vehicle()
+        vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else vehicle
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--vehicle") from None
+    if rate_lag is not None:
+        mismatch["rate_lag_tau"] = rate_lag
+    if drag is not None:
+        mismatch["drag_coeff"] = drag
     path, start = flight_path(kind, radius, waypoints)
     instance = load_instance(instance_dir, cost)
     try:
         ctrl = Controller(vehicle, path, L=lookahead, precision=precision, cost=cost,
-                          instance=instance, initial_position=start)
+                          instance=instance, initial_position=start, yaw_mode=yaw_mode)
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     cost = ctrl.cost
@@ -108,7 +121,7 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     try:
         gusts = Wind(mean=wind_mean, gust_std=wind, seed=seed) if wind > 0 or any(wind_mean) \
             else None
-        params = scenarios.plant_params(vehicle, thrust_scale=thrust_scale, rate_lag_tau=rate_lag)
+        params = scenarios.plant_params(vehicle, thrust_scale=thrust_scale, **mismatch)
         quad = Quadrotor(params, p0=start, wind=gusts,
                          noise=scenarios.estimate_noise(seed) if noise else None)
     except ValueError as exc:
@@ -119,11 +132,16 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {ctrl.instance.name} "
                 f"({cost} cost), dt = {ctrl.dt:g} s", path=kind, lookahead_m=lookahead,
                 precision=precision, cost=cost, instance=ctrl.instance.name,
-                horizon=ctrl.instance.horizon, seed=seed)
+                horizon=ctrl.instance.horizon, seed=seed, airframe=airframe,
+                yaw_mode=yaw_mode, plant=dict(mismatch, thrust_scale=thrust_scale),
+                controller_config=ctrl.config)
     s = flight.summary
     capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
     click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
                f"{s['cross_track_max_m']:.3f} m after capture at {capture}; "
                f"statuses {s['solver_status_counts']}; real-time factor "
                f"{s['real_time_factor']:.0f}x")
+    raised = {k: v for k, v in s["health_counts"].items() if v}
+    click.echo(f"health flags: {raised if raised else 'none raised'}; final altitude "
+               f"{flight.rows[-1, 3]:.3f} m")
     click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'flight.png'}")

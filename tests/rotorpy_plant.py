@@ -27,7 +27,7 @@ meaning of ``k_w`` are read as 3.0.0 ships them. The ``rk4`` path repeats what
 ``Multirotor.step`` does per call (motor command from the control abstraction, clip, integrate
 with the command held, renormalise q) with classical RK4 instead of scipy's adaptive
 ``solve_ivp``. The first-order motors are the stiffest term, so the RK4 step is at most
-tau_m / 6: 3 steps per 2 ms for the Hummingbird's 5 ms motors (one step there is 6e-5 m off
+tau_m / 8: 4 steps per 2 ms for the Hummingbird's 5 ms motors (one step there is 6e-5 m off
 over a 2 s manoeuvre), 1 for the Crazyflie's 72 ms. That is ~2x (Hummingbird) and ~5x
 (Crazyflie) faster than ``Multirotor.step``; tests/test_rotorpy.py checks it against
 ``Multirotor.step`` run at tight tolerances (< 1e-6 m over 2 s; RotorPy's default RK45,
@@ -52,7 +52,7 @@ from quadmpc import Vehicle
 
 G = 9.81                 # RotorPy's gravity (Multirotor.g), also our Vehicle's default
 INNER_DT = 0.002         # s, integration step = rate-loop period (500 Hz)
-RK4_STEP_PER_TAU_M = 1.0 / 6.0   # rk4 step <= tau_m / 6 (the motors are the stiffest term)
+RK4_STEP_PER_TAU_M = 1.0 / 8.0   # rk4 step <= tau_m / 8 (the motors are the stiffest term)
 
 
 def physical_f_max(params: dict) -> float:

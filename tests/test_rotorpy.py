@@ -242,12 +242,11 @@ def test_circle_crazyflie_noise():
     check("crazyflie circle: relaxed steps", f["relaxed"], "<=", 0)
 
 
-@pytest.mark.xfail(strict=True, reason="known: the hold yaw swings 3.8 deg during the capture "
-                   "when the start yaw is not 0 (w3 is set from the start-of-step attitude and "
-                   "held while roll and pitch build up); the same in firmware_sim")
 def test_yaw_hold_yawed_start():
     """As test_circle_hummingbird_noise's yaw figure, started at yaw 0.6 rad (no noise, the
-    capture's first 3 s): the hold yaw stays within 2 degrees."""
+    capture's first 3 s): the hold yaw stays within 2 degrees. (Found here: with w3 set from
+    the start-of-step attitude the hold yaw swung 3.8 degrees; the step now uses the mid-step
+    attitude.)"""
     ctrl = controller("hummingbird", CIRCLE, CIRCLE_START)
     plant = RotorPyPlant("hummingbird", p0=CIRCLE_START, yaw0=0.6)
     log = fly(ctrl, plant, 3.0)

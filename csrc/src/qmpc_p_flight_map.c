@@ -74,16 +74,24 @@ static qmpc_p_real thrust_and_rates(const qmpc_p_flight_state_t *st, qmpc_p_real
 
 /* Yaw-rate command psi_dot = yaw_gain wrap(yaw_ref - psi). ZYX kinematics, psi_dot =
  * (sin(phi) w2 + cos(phi) w3) / cos(theta), solved for w3 with the roll/pitch rates fixed:
- *     w3 = (cos^2(theta) psi_dot - R21 w2) / R22,  cos^2(theta) = R00^2 + R10^2. */
+ *     w3 = (cos^2(theta) psi_dot - R21 w2) / R22,  cos^2(theta) = R00^2 + R10^2,
+ * evaluated at the mid-step attitude R (I + [w]x dt/2) (w = (w1, w2, 0)): roll and pitch
+ * change during the step, and the start-of-step attitude let the heading drift by ~4 degrees
+ * during an aggressive capture at a non-zero yaw. The error itself is the measured one. */
 static qmpc_p_real yaw_rate(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight_state_t *st,
-                            qmpc_p_real yaw_ref, qmpc_p_real w2)
+                            qmpc_p_real yaw_ref, qmpc_p_real w1, qmpc_p_real w2)
 {
+    const qmpc_p_real h = QMPC_P_HALF_DT;
     const qmpc_p_real c2 = st->R[0][0] * st->R[0][0] + st->R[1][0] * st->R[1][0];
     const qmpc_p_real psi = c2 > QMPC_P_LIT(0.0) ? QMPC_P_ATAN2(st->R[1][0], st->R[0][0])
                                                  : yaw_ref;   /* body x vertical */
     const qmpc_p_real psi_dot = cfg->yaw_gain * wrap_angle(yaw_ref - psi);
-    const qmpc_p_real r22 = st->R[2][2] < QMPC_P_YAW_MIN_R22 ? QMPC_P_YAW_MIN_R22 : st->R[2][2];
-    return (c2 * psi_dot - st->R[2][1] * w2) / r22;
+    const qmpc_p_real m00 = st->R[0][0] - h * w2 * st->R[0][2];
+    const qmpc_p_real m10 = st->R[1][0] - h * w2 * st->R[1][2];
+    const qmpc_p_real m21 = st->R[2][1] + h * w1 * st->R[2][2];
+    const qmpc_p_real m22 = st->R[2][2] + h * (w2 * st->R[2][0] - w1 * st->R[2][1]);
+    const qmpc_p_real r22 = m22 < QMPC_P_YAW_MIN_R22 ? QMPC_P_YAW_MIN_R22 : m22;
+    return ((m00 * m00 + m10 * m10) * psi_dot - m21 * w2) / r22;
 }
 
 /* Keep the command inside the actuator limits, reporting each clamp; returns the factor
@@ -159,7 +167,8 @@ qmpc_status_t qmpc_p_flight_map(const qmpc_p_flight_config_t *config,
     }
 #endif
     plan->rate_scale = clamp_command(config, command);
-    command->body_rates[2] = yaw_rate(config, state, plan->yaw_ref, command->body_rates[1]);
+    command->body_rates[2] = yaw_rate(config, state, plan->yaw_ref, command->body_rates[0],
+                                      command->body_rates[1]);
     clamp_yaw_rate(config, command);
     command->yaw_ref = plan->yaw_ref;
     for (k = 0; k < 3; ++k) {                  /* what the (clamped) thrust holds */
