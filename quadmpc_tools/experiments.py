@@ -22,8 +22,8 @@ SUMMARY_KEYS = ("capture_time_s", "cross_track_rms_m", "cross_track_max_m", "pat
                 "thrust_limit_violations", "rate_limit_violations")
 
 
-# The position-only cost chases a moving point with a steady lag (~0.7 m at 2 m/s): it has
-# no notion of the target's velocity. Capture for this run is therefore "within 1 m".
+# The moving target is flown with its velocity and acceleration as feed-forward (lag ~2 cm;
+# position only it would lag ~1.1 m). Capture for this run is "within 1 m".
 MOVING_TARGET_CAPTURE_M = 1.0
 
 
@@ -51,7 +51,7 @@ def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None,
             compare_costs(flights[f"{kind}_report"], flights[f"{kind}_smooth"], path, vehicle,
                           out / f"compare_{kind}.png", kind)
     flight = fly_path(None, vehicle, (0.0, 0.0, 2.0), duration=min(duration, 30.0),
-                      target_fn=scenarios.moving_target, capture_m=MOVING_TARGET_CAPTURE_M,
+                      target_fn=scenarios.moving_target_state, capture_m=MOVING_TARGET_CAPTURE_M,
                       instance=instance, noise=scenarios.estimate_noise(seed))
     results["moving_target"] = save_flight(flight, out / "moving_target", None, vehicle,
                                            "moving target (2 m/s circle, climbing)",

@@ -95,7 +95,7 @@ def plot_flight(flight, path, vehicle, out: Path, title: str = "") -> list[Path]
     for a in ax.flat:
         a.grid(alpha=0.3)
     fig.suptitle(f"quadmpc closed loop: {title}")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     png = out / "flight.png"
     fig.savefig(png, dpi=100)
     plt.close(fig)

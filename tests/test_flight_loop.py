@@ -185,12 +185,12 @@ def test_cli_line_at_70_percent_thrust_holds_altitude(tmp_path):
     assert summary["plant"]["thrust_scale"] == 0.7
 
 
-def loss_flight(noise=None):
+def loss_flight(noise=None, **options):
     """2 s at 60 % thrust from t = 4 s, hovering at the target."""
     def on_step(info):
         scale = 0.6 if 4.0 <= info.t + info.plant.params.sim_dt < 6.0 else 1.0
         info.plant.params = dataclasses.replace(info.plant.params, thrust_scale=scale)
-    return hover(start=tuple(TARGET), duration=14.0, on_step=on_step, noise=noise)
+    return hover(start=tuple(TARGET), duration=14.0, on_step=on_step, noise=noise, **options)
 
 
 @pytest.mark.parametrize("noisy", [False, True], ids=["clean", "noise"])
@@ -219,6 +219,39 @@ def test_noise_on_the_report_circle_is_not_amplified():
     w, ct = rates_rms(flight, cap), flight.summary["cross_track_rms_m"]
     print(f"circle + noise: rates rms {w:.3f} rad/s, cross-track rms {ct:.3f} m")
     assert w <= 0.3 and ct <= 0.25
+
+
+def test_body_rates_grow_linearly_with_the_noise():
+    """0.5x .. 4x the CLI noise on the circle: the body-rate rms is linear in the noise (no
+    amplification threshold): 0.045 / 0.090 / 0.179 / 0.400 rad/s."""
+    path, start = sc.report_path("circle")
+    rms = []
+    for scale in (0.5, 1.0, 2.0, 4.0):
+        flight = fly_path(path, sc.report_vehicle(), start, duration=40.0,
+                          noise=sc.estimate_noise(0, scale))
+        rms.append(rates_rms(flight, flight.summary["capture_time_s"]))
+        assert flight.summary["cross_track_rms_m"] <= 0.25
+    print("rates rms at 0.5/1/2/4x noise:", " / ".join(f"{r:.3f}" for r in rms))
+    assert 1.8 < rms[2] / rms[1] < 2.2 and 1.8 < rms[1] / rms[0] < 2.2 and rms[3] < 0.45
+
+
+def test_the_default_blends_against_the_alternatives():
+    """Why (pos, vel, acc) = (1, 0.5, 0): measuring the acceleration into the plan doubles the
+    error of the 60 % loss (0.42 against 0.19 m); a measured velocity (vel_blend 1) doubles the
+    body rates on the noisy circle (0.17 against 0.09 rad/s)."""
+    path, start = sc.report_path("circle")
+
+    def measure(**options):
+        circle = fly_path(path, sc.report_vehicle(), start, duration=40.0,
+                          noise=sc.estimate_noise(0), controller_options=options)
+        loss = loss_flight(**options)
+        return (rates_rms(circle, circle.summary["capture_time_s"]),
+                float(np.max(np.abs(col(loss, "z") - 2.0))))
+
+    default, vel1, acc1 = measure(), measure(vel_blend=1.0), measure(acc_blend=1.0)
+    print(f"default: rates {default[0]:.3f}, loss {default[1]:.3f}; vel_blend 1: {vel1[0]:.3f}, "
+          f"{vel1[1]:.3f}; acc_blend 1: {acc1[0]:.3f}, {acc1[1]:.3f}")
+    assert vel1[0] > 1.5 * default[0] and acc1[1] > 1.8 * default[1]
 
 
 @pytest.mark.parametrize("kind", sc.REPORT_PATHS)
