@@ -53,3 +53,49 @@ def test_readme_flight_example_compiles_strict_and_runs(tmp_path):
     out = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "status solved" in out.stdout
+
+
+CODEGEN_MAIN = r"""
+int main(void)
+{
+    const float start[3] = {0.0f, 0.0f, 2.0f};
+    fcmpc_f32_flight_state_t est = {{0.0f, 0.0f, 2.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f},
+                                    {{1.0f, 0.0f, 0.0f}, {0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}}};
+    float thrust = 0.0f, rates[3];
+    int k;
+    path.kind = FCMPC_PATH_LINE;
+    path.origin[2] = 2.0f;
+    path.direction[0] = 1.0f;
+    path.length = 20.0f;
+    if (mpc_init(start) != 0) {
+        return 2;
+    }
+    for (k = 0; k < 10; ++k) {
+        mpc_step(&est, &thrust, rates);
+    }
+    return thrust >= 3.0f && thrust <= 24.7f && rates[2] == rates[2] ? 0 : 1;   /* in the box */
+}
+"""
+
+
+def test_codegen_doc_firmware_example_compiles_strict_and_runs(tmp_path):
+    """docs/codegen.md's worked example, against a drop generated as it says."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not available")
+    pytest.importorskip("casadi")
+    from quadmpc import codegen
+
+    text = (ROOT / "docs" / "codegen.md").read_text()
+    example = next(b for b in re.findall(r"```c\n(.*?)```", text, flags=re.S) if "mpc_step" in b)
+    drop = tmp_path / "mpc"
+    codegen.generate(drop, name="fcmpc", horizon=10, dt=0.04, weights={"jerk": 1e-4}, bind=False)
+    src = tmp_path / "fc.c"
+    src.write_text(example + CODEGEN_MAIN)
+    exe = tmp_path / "fc"
+    cmd = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wmissing-field-initializers",
+           f"-I{drop / 'include'}", f"-I{drop / 'src'}", str(src),
+           *sorted(str(p) for p in (drop / "src").glob("*.c")), "-lm", "-o", str(exe)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0, out.stdout + out.stderr
