@@ -199,7 +199,7 @@ class Controller:
         self._motion_bytes = 9 * ffi.sizeof(self._real)
         assert self._state_bytes == 18 * ffi.sizeof(self._real), "state struct layout"
         assert ffi.offsetof(f"{t}flight_target_t", "yaw") == self._motion_bytes, "target layout"
-        self._cmd_dtype = self._command_dtype()
+        self._layout = self._command_layout()
         if path is not None:
             self.reset(initial_position)
 
@@ -352,49 +352,59 @@ class Controller:
                 "yaw": self._c_yaw, "command": self._c_cmd, "ffi": self._ffi,
                 "types": self._types}
 
-    def _command_dtype(self) -> np.dtype:
-        """numpy view of the flight command struct, offsets taken from cffi (no layout guess)."""
-        ffi, t, real = self._ffi, self._types, self._dtype
+    def _command_layout(self) -> dict:
+        """Where each field of the command struct sits, in units of the real type (offsets from
+        cffi: no layout guess). Every field but the integers is a real, so one widening copy
+        of the whole struct (_command) gives all of them as float64 views."""
+        ffi, t = self._ffi, self._types
+        size = ffi.sizeof(self._real)
+        ctype = f"{t}flight_command_t"
         n = len(self._c_cmd.axis[0].jerk)
 
-        def struct(ctype: str, fields: list[tuple[str, object]]) -> np.dtype:
-            return np.dtype({"names": [f for f, _ in fields], "formats": [f for _, f in fields],
-                             "offsets": [ffi.offsetof(ctype, f) for f, _ in fields],
-                             "itemsize": ffi.sizeof(ctype)})
+        def at(field: str, count: int = 1, within: str | None = None, base: int = 0) -> slice:
+            off = (base + ffi.offsetof(within or ctype, field)) // size
+            return slice(off, off + count)
 
-        axis = struct(f"{t}axis_result_t",
-                      [("jerk", (real, n)), ("position", (real, n)), ("velocity", (real, n)),
-                       ("acceleration", (real, n)), ("iterations", np.intc),
-                       ("status", np.intc)])
-        vtp = struct(f"{t}vtp_t", [("vtp", (real, 3)), ("cross_track", real),
-                                   ("progress", real), ("mode", np.intc)])
-        lim = struct(f"{t}axis_limits_t", [(f, real) for f in
-                                           ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")])
-        return struct(f"{t}flight_command_t",
-                      [("thrust", real), ("body_rates", (real, 3)), ("jerk", (real, 3)),
-                       ("acc_cmd", (real, 3)), ("disturbance", (real, 3)), ("yaw_ref", real),
-                       ("vtp", vtp), ("initial", (real, (3, 3))), ("axis_target", (real, 3)),
-                       ("limits", (lim, 3)), ("axis", (axis, 3)),
-                       ("status", np.intc), ("error", np.intc), ("health", np.uint32)])
+        vtp = ffi.offsetof(ctype, "vtp")
+        axis0, axis_size = ffi.offsetof(ctype, "axis"), ffi.sizeof(f"{t}axis_result_t")
+        lay = {"thrust": at("thrust").start, "body_rates": at("body_rates", 3),
+               "jerk": at("jerk", 3), "acc_cmd": at("acc_cmd", 3),
+               "disturbance": at("disturbance", 3), "yaw_ref": at("yaw_ref").start,
+               "target": at("vtp", 3, f"{t}vtp_t", vtp),
+               "cross_track": at("cross_track", 1, f"{t}vtp_t", vtp).start,
+               "progress": at("progress", 1, f"{t}vtp_t", vtp).start,
+               "initial": at("initial", 9), "axis_target": at("axis_target", 3),
+               "limits": at("limits", 18), "words": ffi.sizeof(ctype) // size}
+        lay["axes"] = [{f: at(f, n, f"{t}axis_result_t", axis0 + k * axis_size)
+                        for f in ("jerk", "position", "velocity", "acceleration")}
+                       for k in range(3)]
+        # the integers, as int32 words of the same buffer
+        ints = {"mode": vtp + ffi.offsetof(f"{t}vtp_t", "mode"),
+                "error": ffi.offsetof(ctype, "error"),
+                "health": ffi.offsetof(ctype, "health")}
+        for k in range(3):
+            base = axis0 + k * axis_size
+            ints[f"status{k}"] = base + ffi.offsetof(f"{t}axis_result_t", "status")
+            ints[f"iterations{k}"] = base + ffi.offsetof(f"{t}axis_result_t", "iterations")
+        order = ["mode", "error", "health"] + [f"status{k}" for k in range(3)] \
+            + [f"iterations{k}" for k in range(3)]
+        lay["int_words"] = np.array([ints[name] // 4 for name in order], dtype=np.intp)
+        return lay
 
     def _command(self, cmd, status: Status) -> Command:
-        raw = np.frombuffer(self._ffi.buffer(cmd), dtype=self._cmd_dtype, count=1)[0]
-        ax = raw["axis"]
-        plans = {f: ax[f].astype(float) for f in ("jerk", "position", "velocity", "acceleration")}
-        codes = ax["status"].tolist()
-        axes = tuple(AxisSolution(_STATUS[codes[k]], plans["jerk"][k],
-                                  plans["position"][k], plans["velocity"][k],
-                                  plans["acceleration"][k], int(ax["iterations"][k]))
-                     for k in range(3))
-        limits = raw["limits"].view((self._dtype, 6)).astype(float)
-        vtp = raw["vtp"]
-        return Command(float(raw["thrust"]), raw["body_rates"].astype(float),
-                       raw["jerk"].astype(float), raw["acc_cmd"].astype(float),
-                       raw["disturbance"].astype(float), float(raw["yaw_ref"]),
-                       vtp["vtp"].astype(float), float(vtp["cross_track"]),
-                       float(vtp["progress"]), _MODES[int(vtp["mode"])],
-                       raw["initial"].astype(float), raw["axis_target"].astype(float), axes, status,
-                       _ERRORS[int(raw["error"])], _health(int(raw["health"])), limits)
+        lay, buf = self._layout, self._ffi.buffer(cmd)
+        x = np.frombuffer(buf, dtype=self._dtype, count=lay["words"]).astype(np.float64)
+        mode, error, health, *w = np.frombuffer(buf, dtype=np.int32)[lay["int_words"]].tolist()
+        axes = tuple(AxisSolution(_STATUS[w[k]], x[a["jerk"]], x[a["position"]],
+                                  x[a["velocity"]], x[a["acceleration"]], w[3 + k])
+                     for k, a in enumerate(lay["axes"]))
+        return Command(float(x[lay["thrust"]]), x[lay["body_rates"]], x[lay["jerk"]],
+                       x[lay["acc_cmd"]], x[lay["disturbance"]], float(x[lay["yaw_ref"]]),
+                       x[lay["target"]], float(x[lay["cross_track"]]),
+                       float(x[lay["progress"]]), _MODES[mode],
+                       x[lay["initial"]].reshape(3, 3), x[lay["axis_target"]], axes, status,
+                       _ERRORS[error], _health(health & 0xFFFFFFFF),
+                       x[lay["limits"]].reshape(3, 6))
 
 
 def yaw_of(R) -> float:
