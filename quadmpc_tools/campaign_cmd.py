@@ -1,6 +1,7 @@
 """`quadmpc campaign`: a seeded robustness campaign of closed-loop flights (docs/campaign.md)."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
@@ -8,6 +9,8 @@ import sys
 from pathlib import Path
 
 import click
+
+from firmware_sim.campaign.specs import AIRFRAMES
 
 
 def _positive(name: str, value: float) -> None:
@@ -27,7 +30,18 @@ def _positive(name: str, value: float) -> None:
 @click.option("--lookahead", type=float, default=5.0, show_default=True,
               help="NLGL L, m (starts are up to L off the path; diverged = cross-track > 3 L)")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="worker processes  [default: os.cpu_count()]")
+              help="worker processes of the local pool or of --scheduler local  [default: "
+                   "os.cpu_count()]")
+@click.option("--scheduler", default=None, metavar="ADDRESS|local",
+              help="fly on a Dask cluster: the scheduler at ADDRESS (e.g. tcp://host:8786), or "
+                   "'local' for a LocalCluster of --workers processes (needs the 'distributed' "
+                   "extra)  [default: the standard library's process pool]")
+@click.option("--resume", is_flag=True,
+              help="keep the flights already in --out's records.jsonl (same settings and "
+                   "controller) and fly only the missing indices")
+@click.option("--airframe", "airframes", multiple=True, type=click.Choice(AIRFRAMES),
+              help="fly only these airframes (repeatable; round-robin over them)  [default: "
+                   "all of " + ", ".join(AIRFRAMES) + "]")
 @click.option("--capture", "capture_m", type=float, default=1.0, show_default=True,
               help="captured = cross-track below this (m) at some step")
 @click.option("--only", "only", type=click.IntRange(min=0), default=None,
@@ -41,20 +55,24 @@ def _positive(name: str, value: float) -> None:
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` (its "
               "control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
-              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) [default: the report's airframe]")
+              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) that every flight flies instead of "
+              "its airframe's limits (airframe 'custom')")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/campaign"), show_default=True, help="output directory")
 @click.option("--fail-on-divergence", is_flag=True,
               help="also exit non-zero if any flight diverged")
 @click.option("--quiet", is_flag=True, help="no progress bar")
-def campaign(flights, seed, duration, lookahead, workers, capture_m, only, precision, cost,
-             instance_dir, vehicle_file, out, fail_on_divergence, quiet):
-    """Seeded robustness campaign: random paths (line, circle, sine, open/closed polylines,
-    figure-eight/Lissajous), starts up to L off the path, wind gusts, sensor noise and model
-    mismatch. Writes flights.csv, campaign.json, campaign.md and plots to --out.
+def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, airframes,
+             capture_m, only, precision, cost, instance_dir, vehicle_file, out,
+             fail_on_divergence, quiet):
+    """Seeded robustness campaign: airframes (each flight flies its own airframe's limits),
+    random paths (line, circle, sine, open/closed polylines, figure-eight/Lissajous), starts
+    up to L off the path, wind gusts, sensor noise, rate-loop lag, drag and thrust scale.
+    Writes flights.csv, campaign.json, campaign.md, records.jsonl and plots to --out.
 
     Exit status 1 if any flight produced a NaN, commanded thrust/rate outside the vehicle
-    limits, or raised an exception (and, with --fail-on-divergence, if any diverged)."""
+    limits, had an INVALID_INPUT step, or raised an exception (and, with
+    --fail-on-divergence, if any diverged)."""
     import numpy as np
     from tqdm import tqdm
 
@@ -73,14 +91,21 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     load_instance(instance_dir, cost)            # a bad drop fails here, not in every worker
+    if vehicle is not None and airframes:
+        raise click.UsageError("--vehicle and --airframe are exclusive: --vehicle flies every "
+                               "flight with its own limits")
+    remote = scheduler is not None and scheduler != "local"
+    if remote and workers is not None:
+        raise click.UsageError("--workers sizes the local pool or --scheduler local; a "
+                               "scheduler at an address has the workers it has")
     settings = cp.Settings(seed=seed, duration=duration, L=lookahead, precision=precision,
                            vehicle=vehicle, cost=cost, capture_m=capture_m,
-                           instance=str(instance_dir.resolve()) if instance_dir else None)
-    workers = workers or os.cpu_count() or 1
+                           instance=str(instance_dir.resolve()) if instance_dir else None,
+                           airframes=tuple(airframes) or AIRFRAMES)
     out.mkdir(parents=True, exist_ok=True)
 
     if only is not None:
-        spec = cp.flight_spec(seed, only, lookahead)
+        spec = cp.spec_of(settings, only)
         rec, flight = cp.fly_record(settings, only)
         if flight is not None:
             from firmware_sim.closed_loop import COLUMNS
@@ -89,33 +114,77 @@ def campaign(flights, seed, duration, lookahead, workers, capture_m, only, preci
                        header=",".join(COLUMNS), comments="", fmt="%.9g")
         doc = {"settings": {"seed": seed, "duration_s": duration, "lookahead_m": lookahead,
                             "precision": precision, "cost": cost, "capture_m": capture_m,
-                            "vehicle": vehicle},
+                            "vehicle": vehicle, "airframes": list(settings.airframes)},
                "spec": cp.spec_dict(spec), "record": rec}
         (out / f"flight_{only}.json").write_text(json.dumps(doc, indent=2) + "\n")
         click.echo(cp.csv_text([rec]), nl=False)
-        click.echo(f"flight {only} ({spec.kind}/{spec.variant}): captured {rec['captured']} "
+        click.echo(f"flight {only} ({spec.airframe}, {spec.kind}/{spec.variant}): captured {rec['captured']} "
                    f"at {rec['capture_time_s']} s, cross-track rms {rec['cross_track_rms_m']} "
                    f"max {rec['cross_track_max_m']} m, diverged {rec['diverged']}, "
                    f"NaN {rec['nan_count']}, limit violations "
                    f"{(rec['thrust_limit_violations'] or 0) + (rec['rate_limit_violations'] or 0)}"
+                   f", INVALID_INPUT steps {rec['status_INVALID_INPUT']}"
                    + (f", ERROR {rec['error']}" if rec["error"] else ""))
         click.echo(f"wrote {out / f'flight_{only}.json'}")
         bad = (rec["error"] or rec["nan_count"] or rec["thrust_limit_violations"]
-               or rec["rate_limit_violations"] or (fail_on_divergence and rec["diverged"]))
+               or rec["rate_limit_violations"] or rec["invalid_input"]
+               or (fail_on_divergence and rec["diverged"]))
         sys.exit(1 if bad else 0)
 
-    with tqdm(total=flights, desc="campaign", unit="flight", disable=quiet,
-              smoothing=0.05) as bar:
-        records, wall = cp.run_campaign(settings, flights, workers=workers, progress=bar)
+    from firmware_sim.campaign import checkpoint
+
+    source = cp.controller_source()
+    ckpt = out / checkpoint.NAME
+    try:
+        done = checkpoint.load(ckpt, settings, source) if resume else {}
+    except ValueError as exc:
+        raise click.UsageError(f"--resume: {exc}") from None
+    done = {i: r for i, r in done.items() if i < flights}
+    todo = [i for i in range(flights) if i not in done]
+    if resume:
+        click.echo(f"resuming: {len(done)} of {flights} flights already in {ckpt}, "
+                   f"{len(todo)} to fly", err=True)
+    if scheduler is None:
+        backend, workers = "process pool", workers or os.cpu_count() or 1
+        cluster = contextlib.nullcontext(None)
+    else:
+        from firmware_sim.campaign import dask_backend
+
+        backend = f"dask {'LocalCluster' if scheduler == 'local' else scheduler}"
+        cluster = dask_backend.connect(scheduler, workers)
+    try:
+        with checkpoint.Checkpoint(ckpt, settings, source, resume=resume) as ck, \
+                cluster as client, \
+                tqdm(total=flights, initial=len(done), desc="campaign", unit="flight",
+                     disable=quiet, smoothing=0.05) as bar:
+            if client is not None:
+                workers = dask_backend.threads(client)
+            new, wall = cp.run_campaign(settings, flights, workers=workers, progress=bar,
+                                        indices=todo, client=client, on_record=ck.append)
+    except KeyboardInterrupt:
+        click.echo(f"\ninterrupted: the flights flown so far are in {ckpt}; run the same "
+                   "command with --resume to fly the rest", err=True)
+        sys.exit(130)
+    except (RuntimeError, OSError) as exc:
+        if scheduler is None:
+            raise
+        raise click.ClickException(f"--scheduler {scheduler}: {exc} (the flights flown so "
+                                   f"far are in {ckpt}: --resume continues)") from None
+    records = sorted([*done.values(), *new], key=lambda r: r["index"])
     command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
-               f"--lookahead {lookahead:g} --workers {workers} --precision {precision}"
+               f"--lookahead {lookahead:g}"
+               + (f" --workers {workers}" if not remote else "")
+               + (f" --scheduler {shlex.quote(scheduler)}" if scheduler else "")
+               + "".join(f" --airframe {a}" for a in airframes)
+               + f" --precision {precision}"
                + (f" --cost {cost}" if cost else "")
                + (f" --capture {capture_m:g}" if capture_m != 1.0 else "")
                + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
                + (f" --instance {shlex.quote(str(instance_dir))}" if instance_dir else "")
                + f" --out {shlex.quote(str(out))}")
-    agg = cp.aggregate(records, settings, wall, workers, command=command)
-    files = cp.write_outputs(records, agg, out) + plots(records, out, capture_m)
+    agg = cp.aggregate(records, settings, wall, workers, command=command, backend=backend,
+                       flown=len(new), source=source)
+    files = cp.write_outputs(records, agg, out) + [ckpt] + plots(records, out, capture_m)
     click.echo(cp.markdown(agg), nl=False)
     click.echo("wrote " + ", ".join(str(f) for f in files))
     failed = agg["failed"] or (fail_on_divergence and agg["all"]["diverged"] > 0)

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from firmware_sim.campaign import CAPTURE_M, KINDS
+from firmware_sim.campaign import CAPTURE_M, HEALTH, KINDS
 from firmware_sim.closed_loop import STATUSES
 
 from .plots import pyplot
@@ -84,8 +84,9 @@ def plots(records, out, capture_m: float = CAPTURE_M) -> list:
     ok = [r for r in records if r["steps"]]
     sc = ax2.scatter([1e3 * r["rate_lag_tau_s"] for r in ok],
                      [(r["status_INFEASIBLE"] or 0) / r["steps"] for r in ok],
-                     c=[r["thrust_scale"] for r in ok], cmap="coolwarm", s=6, vmin=0.9, vmax=1.1)
-    fig.colorbar(sc, ax=ax2, label="thrust_scale")
+                     c=[r["thrust_to_weight"] for r in ok], cmap="coolwarm", s=6, vmin=1.1,
+                     vmax=max([r["thrust_to_weight"] for r in ok] + [1.2]))
+    fig.colorbar(sc, ax=ax2, label="achieved thrust-to-weight (thrust_scale f_max / g)")
     ax2.set_xlabel("rate lag tau (ms)")
     ax2.set_ylabel("INFEASIBLE fraction of the flight's steps")
     ax2.set_ylim(0, 1)
@@ -93,6 +94,35 @@ def plots(records, out, capture_m: float = CAPTURE_M) -> list:
     ax2.set_title("Per flight, against the model mismatch", fontsize=10)
     fig.tight_layout()
     files.append(out / "status_counts.png")
+    fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+
+    # per airframe: tracking against the thrust headroom, and the health flags raised
+    frames = list(dict.fromkeys(r["airframe"] for r in records))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 4.8))
+    for a in frames:
+        sel = [r for r in records if r["airframe"] == a and r["captured"]]
+        ax.scatter([r["thrust_to_weight"] for r in sel], [r["cross_track_rms_m"] for r in sel],
+                   s=8, alpha=0.7, label=a)
+    ax.set_xlabel("achieved thrust-to-weight (thrust_scale f_max / g)")
+    ax.set_ylabel("cross-track rms after capture (m)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_title("Tracking against thrust headroom, per airframe", fontsize=10)
+    width = 0.8 / max(1, len(frames))
+    x = np.arange(len(HEALTH))
+    for j, a in enumerate(frames):
+        sel = [r for r in records if r["airframe"] == a]
+        ax2.bar(x + j * width, [sum((r[f"health_{h}"] or 0) > 0 for r in sel) / len(sel)
+                                for h in HEALTH], width, label=a)
+    ax2.set_xticks(x + 0.4 - width / 2, [h.replace("_", "\n") for h in HEALTH], fontsize=8)
+    ax2.set_ylabel("fraction of flights with the flag")
+    ax2.set_ylim(0, 1)
+    ax2.legend(fontsize=8)
+    ax2.grid(alpha=0.3, axis="y")
+    ax2.set_title("Health flags raised at least once", fontsize=10)
+    fig.tight_layout()
+    files.append(out / "airframes.png")
     fig.savefig(files[-1], dpi=110)
     plt.close(fig)
     return files

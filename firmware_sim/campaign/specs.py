@@ -1,12 +1,16 @@
-"""What one campaign flight is: its path, start, wind, noise and model mismatch, drawn from
-``numpy.random.default_rng([seed, index])`` so that every flight is a pure function of
-(campaign seed, flight index). Distributions: docs/campaign.md."""
+"""What one campaign flight is: its airframe, path, start, wind, noise and model mismatch,
+drawn from ``numpy.random.default_rng([seed, index])`` so that every flight is a pure function
+of (campaign seed, flight index). Distributions: docs/campaign.md."""
 from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+
+from quadmpc.vehicle import Vehicle
+
+from ..scenarios import airframe
 
 #: Path kinds, assigned round-robin by flight index (index % 6), so any prefix of the
 #: campaign is balanced across kinds.
@@ -18,6 +22,18 @@ ORIGIN_SPREAD = 100.0     # m, path origins uniform in [-spread, spread]^2
 #: rejects 0 < tau < sim_dt; a lag that short is indistinguishable from none at the 80 ms
 #: control period.
 RATE_LAG_MIN = 2.0e-3
+RATE_LAG_MAX = 0.060      # s, rate-loop lag drawn in [0, RATE_LAG_MAX] (issue 10's sweep)
+DRAG_RANGE = (0.02, 0.5)  # 1/s, plant drag; > 0 so the plant's 0 -> 0.1 wind default never applies
+#: thrust scale in [THRUST_HEADROOM * g / f_max, THRUST_SCALE_MAX] of the flight's airframe:
+#: from a vehicle that keeps only 10 % of thrust above hover to 30 % over-thrust
+THRUST_HEADROOM, THRUST_SCALE_MAX = 1.1, 1.3
+#: Airframes (firmware_sim.scenarios.AIRFRAMES) of a campaign, assigned round-robin by
+#: (index // len(KINDS)): every 24 consecutive flights fly each path kind on each airframe.
+#: Pinned here, not taken from AIRFRAMES' order, so that a new airframe there does not
+#: change the flights of an existing seed.
+AIRFRAMES = ("report", "agile", "crazyflie", "slow")
+#: the airframe name of flights flown with a vehicle given to the campaign (--vehicle)
+CUSTOM_AIRFRAME = "custom"
 
 @dataclass(frozen=True)
 class FlightSpec:
@@ -25,6 +41,7 @@ class FlightSpec:
 
     index: int
     seed: int
+    airframe: str                # a name of scenarios.AIRFRAMES, or CUSTOM_AIRFRAME
     kind: str
     variant: str
     path: dict                   # constructor data for quadmpc.paths (see build_path)
@@ -40,6 +57,7 @@ class FlightSpec:
     noise_seed: int
     thrust_scale: float
     rate_lag_tau_s: float
+    drag_coeff: float
     derived: dict = field(default_factory=dict)   # descriptive (length, curvature, ...)
 
 
@@ -199,8 +217,31 @@ def _tangent(path, s: float) -> np.ndarray:
     return t / n if n > 0 else np.array([1.0, 0.0, 0.0])
 
 
-def flight_spec(seed: int, index: int, L: float = 5.0) -> FlightSpec:
-    """Draw flight `index` of campaign `seed` (a pure function of its arguments)."""
+def airframe_of(index: int, airframes=AIRFRAMES) -> str:
+    """The airframe of flight `index`: round-robin over blocks of len(KINDS) flights."""
+    return airframes[(int(index) // len(KINDS)) % len(airframes)]
+
+
+def thrust_scale_range(vehicle) -> tuple[float, float]:
+    """[1.1 g / f_max, 1.3]: the thrust scales a flight of this vehicle is drawn from."""
+    return THRUST_HEADROOM * vehicle.g / vehicle.f_max, THRUST_SCALE_MAX
+
+
+def flight_spec(seed: int, index: int, L: float = 5.0, airframes=AIRFRAMES,
+                vehicle=None) -> FlightSpec:
+    """Draw flight `index` of campaign `seed` (a pure function of its arguments).
+
+    ``airframes``: names of scenarios.AIRFRAMES, assigned round-robin (see airframe_of).
+    ``vehicle``: a quadmpc.Vehicle (or its dict) that every flight flies instead (the
+    airframe is then CUSTOM_AIRFRAME); its f_max and g set the thrust-scale range."""
+    if vehicle is None:
+        if not airframes:
+            raise ValueError("airframes must name at least one airframe")
+        name = airframe_of(index, tuple(airframes))
+        veh = airframe(name)[0]
+    else:
+        name = CUSTOM_AIRFRAME
+        veh = vehicle if isinstance(vehicle, Vehicle) else Vehicle.from_dict(vehicle)
     rng = np.random.default_rng([int(seed), int(index)])
     kind = KINDS[index % len(KINDS)]
     variant, data = _path_data(kind, rng)
@@ -219,17 +260,20 @@ def flight_spec(seed: int, index: int, L: float = 5.0) -> FlightSpec:
     gust_std = float(rng.uniform(0.0, 2.0))
     gust_tau = float(rng.uniform(0.5, 5.0))
     noise_scale = float(rng.uniform(0.0, 2.0))
-    thrust_scale = float(rng.uniform(0.9, 1.1))
-    rate_lag = float(rng.uniform(0.0, 0.05))
+    thrust_scale = float(rng.uniform(*thrust_scale_range(veh)))
+    rate_lag = float(rng.uniform(0.0, RATE_LAG_MAX))
     rate_lag = rate_lag if rate_lag >= RATE_LAG_MIN else 0.0
+    drag = float(rng.uniform(*DRAG_RANGE))
     wind_seed, noise_seed = (int(x) for x in rng.integers(0, 2**31 - 1, 2))
-    return FlightSpec(index=int(index), seed=int(seed), kind=kind, variant=variant, path=data,
+    return FlightSpec(index=int(index), seed=int(seed), airframe=name, kind=kind,
+                      variant=variant, path=data,
                       start_progress_m=s0, start_offset_m=offset,
                       start_direction=tuple(float(x) for x in d),
                       wind_mean_mps=wind_mean, wind_heading_deg=wind_heading,
                       gust_std_mps=gust_std, gust_tau_s=gust_tau, wind_seed=wind_seed,
                       noise_scale=noise_scale, noise_seed=noise_seed, thrust_scale=thrust_scale,
-                      rate_lag_tau_s=rate_lag, derived=_describe(kind, data, path))
+                      rate_lag_tau_s=rate_lag, drag_coeff=drag,
+                      derived=_describe(kind, data, path))
 
 
 def start_position(spec: FlightSpec, path) -> tuple:
