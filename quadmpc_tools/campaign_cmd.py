@@ -136,7 +136,9 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
     source = cp.controller_source()
     ckpt = out / checkpoint.NAME
     try:
-        done = checkpoint.load(ckpt, settings, source) if resume else {}
+        done = (checkpoint.load(ckpt, settings, source,
+                                warn=lambda m: click.echo(f"warning: {m}", err=True))
+                if resume else {})
     except ValueError as exc:
         raise click.UsageError(f"--resume: {exc}") from None
     done = {i: r for i, r in done.items() if i < flights}

@@ -23,6 +23,36 @@ def _pct(values, qs=(5, 25, 50, 75, 90, 95, 99)) -> dict:
     return out
 
 
+#: Bands of the swept quantities for the sensitivity rows (by_band): thrust-to-weight is
+#: thrust_scale * f_max / g of the flight's airframe (1.1 at the bottom of every range)
+BANDS = {"thrust_to_weight": (1.1, 1.3, 1.6, 2.0, 3.0, math.inf),
+         "rate_lag_tau_s": (0.0, 0.015, 0.030, 0.045, RATE_LAG_MAX),
+         "drag_coeff": (DRAG_RANGE[0], 0.15, 0.3, DRAG_RANGE[1]),
+         "noise_scale": (0.0, 0.5, 1.0, 1.5, 2.0)}
+
+
+def _band_label(column: str, lo: float, hi: float) -> str:
+    if column == "rate_lag_tau_s":
+        return f"rate lag {1e3 * lo:g}–{1e3 * hi:g} ms"
+    name = {"thrust_to_weight": "thrust/weight", "drag_coeff": "drag",
+            "noise_scale": "noise ×"}[column]
+    return f"{name} {lo:g}–{hi:g}" if math.isfinite(hi) else f"{name} ≥ {lo:g}"
+
+
+def _bands(records) -> dict:
+    out = {}
+    for column, edges in BANDS.items():
+        rows = {}
+        for k, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+            last = k == len(edges) - 2
+            sel = [r for r in records if r[column] is not None
+                   and lo <= r[column] and (r[column] < hi or (last and r[column] <= hi))]
+            if sel:
+                rows[_band_label(column, lo, hi)] = _group(sel)
+        out[column] = rows
+    return out
+
+
 def _group(records) -> dict:
     n = len(records)
     ok = [r for r in records if not r["error"]]
@@ -163,6 +193,7 @@ def aggregate(records, settings: Settings, wall: float, workers: int, command: s
                     if any(r["kind"] == k for r in records)},
         "by_airframe": {a: _group([r for r in records if r["airframe"] == a])
                         for a in dict.fromkeys(r["airframe"] for r in records)},
+        "by_band": _bands(records),
     }
     agg["fail_reasons"] = verdict(agg["all"])
     agg["failed"] = bool(agg["fail_reasons"])

@@ -37,13 +37,16 @@ def header(settings, controller: dict) -> dict:
 
 
 def _comparable(controller: dict) -> dict:
-    # what decides the records; git_dirty is not (a dirty tree may still fly the same code)
-    return {k: controller.get(k) for k in ("quadmpc_version", "drop_content_hash", "git_commit")}
+    # the controller that flew: the C drop and the package version. The git commit is not
+    # compared (a commit may change nothing that flies, and a dirty tree hides what does);
+    # load() reports it when it differs.
+    return {k: controller.get(k) for k in ("quadmpc_version", "drop_content_hash")}
 
 
-def load(path: Path, settings, controller: dict) -> dict:
+def load(path: Path, settings, controller: dict, warn=None) -> dict:
     """{index: record} of the flights already flown into ``path`` (empty if there is none).
-    Raises ValueError if they were flown under other settings or by another controller."""
+    Raises ValueError if they were flown under other settings or by another controller;
+    ``warn(message)`` is told if they were flown at another git commit."""
     if not path.exists():
         return {}
     lines = path.read_text().splitlines()
@@ -65,6 +68,10 @@ def load(path: Path, settings, controller: dict) -> dict:
         raise ValueError(f"{path}: flown by another controller (recorded "
                          f"{_comparable(head.get('controller', {}))}, now "
                          f"{_comparable(controller)}); use another --out")
+    was, now = head.get("controller", {}).get("git_commit"), controller.get("git_commit")
+    if warn is not None and was != now:
+        warn(f"{path}: its flights were flown at git commit {was}, this is {now}; the "
+             "controller (drop and version) is the same")
     done = {}
     for k, line in enumerate(lines[1:], start=2):
         try:

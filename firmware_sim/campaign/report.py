@@ -52,6 +52,13 @@ HEALTH_SHORT = {"thrust_saturated": "thrust sat.", "rates_saturated": "rates sat
                 "disturbance_saturated": "dist. sat.", "progress_jump": "progress jump"}
 
 
+TABLE_HEAD = (
+    "| group | flights | captured | capture time p50 / p95 (s) | cross-track rms p50 / p95 (m) "
+    "| cross-track max p50 / p95 / max (m) | diverged | NaN | cmd limit viol. | infeasible "
+    "steps | MAX_ITER steps | INVALID_INPUT flights | errors |",
+    "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+
+
 def markdown(agg) -> str:
     per_worker = agg.get("flights_per_s_per_worker")
     lines = [
@@ -68,14 +75,16 @@ def markdown(agg) -> str:
         f"{DIVERGE_FACTOR:g} L = {DIVERGE_FACTOR * agg['lookahead_m']:g} m at any step, NaN or "
         f"exception. INVALID_INPUT steps never count as tracked.",
         "",
-        "| group | flights | captured | capture time p50 / p95 (s) | cross-track rms p50 / p95 "
-        "(m) | cross-track max p50 / p95 / max (m) | diverged | NaN | cmd limit viol. | "
-        "infeasible steps | MAX_ITER steps | INVALID_INPUT flights | errors |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        *TABLE_HEAD,
     ]
     lines += [_row(name, g) for name, g in agg["by_kind"].items()]
     lines += [_row(f"*{name}*", g) for name, g in agg.get("by_airframe", {}).items()]
     lines.append(_row("**all**", agg["all"]))
+    if agg.get("by_band"):
+        lines += ["", "Sensitivity to the swept quantities (all airframes and paths):", "",
+                  *TABLE_HEAD]
+        for column, rows in agg["by_band"].items():
+            lines += [_row(label, g) for label, g in rows.items()]
     a = agg["all"]
     lines += ["", "Health flags (flights with the flag / steps), per airframe:", "",
               "| airframe | " + " | ".join(HEALTH_SHORT.get(h, h) for h in a["health_counts"])
