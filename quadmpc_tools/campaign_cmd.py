@@ -55,8 +55,8 @@ def _positive(name: str, value: float) -> None:
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` (its "
               "control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
-              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) that every flight flies instead of "
-              "its airframe's limits (airframe 'custom')")
+              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) that every flight "
+              "flies instead of its airframe's limits (airframe 'custom')")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/campaign"), show_default=True, help="output directory")
 @click.option("--fail-on-divergence", is_flag=True,
@@ -118,9 +118,9 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
                "spec": cp.spec_dict(spec), "record": rec}
         (out / f"flight_{only}.json").write_text(json.dumps(doc, indent=2) + "\n")
         click.echo(cp.csv_text([rec]), nl=False)
-        click.echo(f"flight {only} ({spec.airframe}, {spec.kind}/{spec.variant}): captured {rec['captured']} "
-                   f"at {rec['capture_time_s']} s, cross-track rms {rec['cross_track_rms_m']} "
-                   f"max {rec['cross_track_max_m']} m, diverged {rec['diverged']}, "
+        click.echo(f"flight {only} ({spec.airframe}, {spec.kind}/{spec.variant}): captured "
+                   f"{rec['captured']} at {rec['capture_time_s']} s, cross-track rms "
+                   f"{rec['cross_track_rms_m']} max {rec['cross_track_max_m']} m, diverged {rec['diverged']}, "
                    f"NaN {rec['nan_count']}, limit violations "
                    f"{(rec['thrust_limit_violations'] or 0) + (rec['rate_limit_violations'] or 0)}"
                    f", INVALID_INPUT steps {rec['status_INVALID_INPUT']}"

@@ -2,8 +2,9 @@
 
 Needs the ``distributed`` extra (``pip install 'quadmpc[distributed]'``); nothing imports
 dask before a cluster is asked for. A flight is a pure function of (settings, index)
-(``run.run_flight``, which this module is handed: it imports nothing of the campaign), so the records are those of the local run, whatever the number of
-workers or the order in which they finish (tests/test_campaign_dask.py).
+(``run.run_flight``, which this module is handed: it imports nothing of the campaign), so the
+records are those of the local run, whatever the number of workers or the order in which they
+finish (tests/test_campaign_dask.py).
 
 - ``connect(scheduler, workers)``: a Client of the scheduler at ADDRESS, or of a
   ``LocalCluster`` of ``workers`` single-threaded processes for ``"local"``.

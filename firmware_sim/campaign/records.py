@@ -21,11 +21,11 @@ TIMING_COLUMNS = ("step_time_median_us", "wall_time_s", "real_time_factor")
 HEALTH = tuple(flag.name.lower() for flag in Health)
 
 SPEC_COLUMNS = (
-    "index", "airframe", "kind", "variant", "path_length_m", "heading_deg", "radius_m", "amplitude_m",
-    "wavelength_m", "n_waypoints", "closed", "curvature_max_per_m", "turn_max_deg",
+    "index", "airframe", "kind", "variant", "path_length_m", "heading_deg", "radius_m",
+    "amplitude_m", "wavelength_m", "n_waypoints", "closed", "curvature_max_per_m", "turn_max_deg",
     "grade_max_deg", "start_progress_m", "start_offset_m", "start_offset_z_m", "wind_mean_mps", "wind_heading_deg", "gust_std_mps",
-    "gust_tau_s", "noise_scale", "thrust_scale", "thrust_to_weight", "rate_lag_tau_s", "drag_coeff",
-    "wind_seed", "noise_seed",
+    "gust_tau_s", "noise_scale", "thrust_scale", "thrust_to_weight", "rate_lag_tau_s",
+    "drag_coeff", "wind_seed", "noise_seed",
 )
 RESULT_COLUMNS = (
     "steps", "sim_time_s", "initial_cross_track_m", "captured", "capture_time_s",
