@@ -20,8 +20,8 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = {"quadmpc_codegen": ("codegen", 0), "quadmpc": ("quadmpc", 1),
             "firmware_sim": ("firmware_sim", 2), "quadmpc_tools": ("quadmpc_tools", 3)}
 #: third-party packages the runtime must not load (CLI, progress bars, plots, codegen)
-NOT_IN_RUNTIME = ("click", "tqdm", "matplotlib", "casadi", "firmware_sim", "quadmpc_tools",
-                  "quadmpc_codegen", "scipy")
+NOT_IN_RUNTIME = ("click", "tqdm", "matplotlib", "casadi", "dask", "distributed",
+                  "firmware_sim", "quadmpc_tools", "quadmpc_codegen", "scipy")
 
 
 def modules() -> dict[str, Path]:
