@@ -492,3 +492,18 @@ def test_memory_is_seeded_from_the_measurement_after_a_reset():
     np.testing.assert_allclose(m["d_hat"], cmd.disturbance)
     ctrl.reset_memory()
     assert not ctrl.memory["initialized"]
+
+
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_a_held_yaw_loaded_beyond_pi_comes_out_wrapped(precision):
+    """A loaded memory may hold a yaw reference up to 4 pi (e.g. an unwrapped log); the step
+    holds it wrapped into (-pi, pi], never echoes it (CI fuzz finding, flight-held-yaw-beyond-pi)."""
+    ctrl = Controller(sc.report_vehicle(), None, precision=precision)
+    ctrl.step((0.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.eye(3), target=TARGET)
+    m = ctrl.memory
+    m["yaw_ref"] = 3.0 * np.pi + 0.25
+    ctrl.load_memory(m)
+    cmd = ctrl.step((0.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.eye(3), target=TARGET)
+    assert -np.pi < cmd.yaw_ref <= np.pi
+    assert cmd.yaw_ref == pytest.approx(-np.pi + 0.25, abs=1e-5)
+    assert ctrl.memory["yaw_ref"] == cmd.yaw_ref

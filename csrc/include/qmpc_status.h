@@ -48,7 +48,7 @@ typedef enum {
     QMPC_ERR_TARGET = 18,               /* target NaN/Inf or beyond the coordinate range */
     QMPC_ERR_OVERFLOW = 19,             /* finite inputs so large that the command overflows */
     /* flight configuration (qmpc_<p>_flight_config_check) */
-    QMPC_ERR_CONFIG_AXIS_LIMITS = 20,   /* an axis box: NaN, empty, infinite v/a/j bound */
+    QMPC_ERR_CONFIG_AXIS_LIMITS = 20,   /* an axis box: NaN, empty, infinite v/a/j bound; x/y a box without 0 */
     QMPC_ERR_CONFIG_GRAVITY = 21,       /* g not finite and > 0 */
     QMPC_ERR_CONFIG_ATTITUDE_GAIN = 22, /* attitude_gain not finite and >= 0 */
     QMPC_ERR_CONFIG_CRUISE_SPEED = 23,  /* cruise_speed not finite and >= 0 */

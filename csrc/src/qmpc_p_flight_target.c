@@ -25,7 +25,7 @@ static qmpc_p_real yaw_reference(const qmpc_p_flight_config_t *cfg,
                                  const qmpc_p_flight_state_t *st, const qmpc_p_real p0[3],
                                  const qmpc_p_real toward[3], const qmpc_p_real *yaw)
 {
-    qmpc_p_real held = mem->yaw_ref;
+    qmpc_p_real held = wrap_pi(mem->yaw_ref);   /* a loaded memory may hold up to 4 pi */
     if (yaw != 0) {
         return wrap_pi(*yaw);
     }

@@ -26,7 +26,7 @@ static qmpc_f32_real yaw_reference(const qmpc_f32_flight_config_t *cfg,
                                  const qmpc_f32_flight_state_t *st, const qmpc_f32_real p0[3],
                                  const qmpc_f32_real toward[3], const qmpc_f32_real *yaw)
 {
-    qmpc_f32_real held = mem->yaw_ref;
+    qmpc_f32_real held = wrap_pi(mem->yaw_ref);   /* a loaded memory may hold up to 4 pi */
     if (yaw != 0) {
         return wrap_pi(*yaw);
     }

@@ -35,6 +35,13 @@ qmpc_error_t qmpc_f64_flight_config_check(const qmpc_f64_flight_config_t *c)
             return QMPC_ERR_CONFIG_AXIS_LIMITS;
         }
     }
+    /* Holding a position needs zero horizontal acceleration; the disturbance bounds and the
+     * re-split boxes under a thrust deficit are built around it. */
+    for (k = 0; k < 2; ++k) {
+        if (!(c->axis[k].a_min <= QMPC_F64_LIT(0.0) && c->axis[k].a_max >= QMPC_F64_LIT(0.0))) {
+            return QMPC_ERR_CONFIG_AXIS_LIMITS;
+        }
+    }
     if (!(QMPC_F64_ISFINITE(c->g) && c->g > QMPC_F64_LIT(0.0))) {
         return QMPC_ERR_CONFIG_GRAVITY;
     }

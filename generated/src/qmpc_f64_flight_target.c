@@ -26,7 +26,7 @@ static qmpc_f64_real yaw_reference(const qmpc_f64_flight_config_t *cfg,
                                  const qmpc_f64_flight_state_t *st, const qmpc_f64_real p0[3],
                                  const qmpc_f64_real toward[3], const qmpc_f64_real *yaw)
 {
-    qmpc_f64_real held = mem->yaw_ref;
+    qmpc_f64_real held = wrap_pi(mem->yaw_ref);   /* a loaded memory may hold up to 4 pi */
     if (yaw != 0) {
         return wrap_pi(*yaw);
     }

@@ -15,15 +15,18 @@
  *    path the guidance sees from step `switch_at` on;
  *  - three axis boxes, g, L, attitude gain, cruise speed and floor, f_min / f_max / omega_max,
  *    up to 16 estimated states (p, v, a, R) and a target position per step;
- *  - (appended; an input of the older layout decodes as before, with zeros here:) the config
- *    source, the vehicle's horizontal share, the new config fields (speed_margin, rate_lead,
- *    pos/vel/acc_blend, disturbance_gain, damping_lead_v/_a, ff_lead_v/_a, yaw_mode,
- *    yaw_gain, yaw_min_distance), each as "the instance default" (zero byte), a realistic
- *    valid value, a valid edge (0, 1, 1/dt, denormal, FLT_MAX, ...), an invalid edge (NaN,
- *    +-Inf, 1 + eps, 1/dt + ulp, -denormal, yaw_mode 2, ...) or any real; and per step a flight
- *    memory (carried from the previous step, memory_reset(), fuzzed incl. NaN/Inf and a bad
+ *  - (appended; the bytes of an input of the older layout decode as before, zeros here:) the
+ *    config source (and two flags: an unphysical repair, a field to break), the vehicle's
+ *    horizontal share, the new config fields (speed_margin, rate_lead, pos/vel/acc_blend,
+ *    disturbance_gain, damping_lead_v/_a, ff_lead_v/_a, yaw_mode, yaw_gain,
+ *    yaw_min_distance), each as "the instance default" (zero byte), a realistic valid value, a
+ *    valid edge (0, 1, 1/dt, denormal, FLT_MAX, ...), an invalid edge (NaN, +-Inf, 1 + eps,
+ *    1/dt + ulp, -denormal, yaw_mode 2, ...) or any real; and per step a flight memory
+ *    (carried from the previous step, memory_reset(), fuzzed incl. NaN/Inf and a bad
  *    `initialized`, or carried with one field replaced), a yaw override (NULL, finite, +-4 pi
- *    and one ulp beyond, huge, NaN) and the target's v, a, yaw, use_yaw.
+ *    and one ulp beyond, huge, NaN) and the target's v, a, yaw, use_yaw. After the repair one
+ *    config field can be set to an invalid edge on purpose, so that every QMPC_ERR_CONFIG_*
+ *    code is reached with the fields the check looks at first valid.
  * Reals come from several encodings (realistic scaled integers, log-uniform magnitudes,
  * special values NaN/Inf/denormal/huge, raw bit patterns). Config sources: hand-assembled from
  * the decoded fields (new fields default to the instance's designed values), or
@@ -43,7 +46,8 @@
  *  G4 update() success -> VTP, nearest point, cross-track (>= 0), progress finite, mode in
  *     0..3, progress >= the previous progress (monotonic)
  *  C1 flight_config_check returns exactly the code of the first rule that fails, in the C
- *     check's order: AXIS_LIMITS (a box qmpc_<p>_axis_limits_valid refuses), GRAVITY (finite,
+ *     check's order: AXIS_LIMITS (a box qmpc_<p>_axis_limits_valid refuses, or an x/y
+ *     acceleration box without 0), GRAVITY (finite,
  *     > 0), LOOKAHEAD (finite, in [min size, max coord]), ATTITUDE_GAIN, CRUISE_SPEED,
  *     SPEED_FLOOR in [0, 1], SPEED_MARGIN, THRUST_LIMITS (finite, 0 < f_min < f_max),
  *     RATE_LIMIT (finite, > 0), RATE_LEAD, POS_BLEND, VEL_BLEND, ACC_BLEND (in [0, 1]),
@@ -59,8 +63,9 @@
  *  F0 a config the check refused: the step is outside its contract, but still returns a
  *     status in range, writes a finite command, and on success a finite memory with
  *     initialized 1; never crashes
- *  F1 status in [0, QMPC_STATUS_COUNT) and == command->status; command->error == QMPC_OK
- *     exactly when the status is not INVALID_INPUT
+ *  F1 status in [0, QMPC_STATUS_COUNT) and == command->status; command->error a known code,
+ *     QMPC_OK exactly when the status is not INVALID_INPUT; thrust, yaw_ref, rates, jerk,
+ *     acc_cmd and disturbance finite whatever the input
  *  F2 INVALID_INPUT -> (M1) *memory and *guidance byte-identical to before (memcmp), and the
  *     safe command: thrust g (9.81 when g is not finite > 0 or config NULL), zero rates, jerk,
  *     acc_cmd, disturbance, yaw_ref and health
@@ -73,18 +78,21 @@
  *     range -> TARGET_MOTION, use_yaw and a bad yaw -> YAW, p0 beyond the range -> POSITION,
  *     else OVERFLOW only
  *  F4 success -> every command field finite (thrust, rates, jerk, acc_cmd, disturbance,
- *     yaw_ref, VTP, the three plans); |jerk_k| <= j_max_k; jerk_k == plan_k.jerk[0]; axis
- *     statuses SOLVED/INFEASIBLE/MAX_ITER and status == the worst; path step: guidance state
- *     and VTP equal to a direct update() at p0; plans bit-identical to direct
- *     qmpc_<x>_axis_solve() calls from the documented initial state (p0, v0, a0) = memory
- *     prediction blended toward the measurement, toward the documented shaped target
- *     aim + ff_lead_v v_t + ff_lead_a a_t - damping_lead_v (v0 - v_t) - damping_lead_a
- *     (a0 - a_t) (aim = the carrot toward the VTP / the target), with command->limits
+ *     yaw_ref, VTP, initial, axis_target, the three plans); |jerk_k| <= j_max_k; jerk_k ==
+ *     plan_k.jerk[0]; axis statuses SOLVED/INFEASIBLE/MAX_ITER and status == the worst; path
+ *     step: guidance state and VTP equal to a direct update() at p0; command->initial[k] ==
+ *     the documented initial state (p0, v0, a0) (after a reset the measurement, else the
+ *     memory's prediction blended toward it, a corrected for the held thrust) and
+ *     command->axis_target[k] == the documented shaped target aim + ff_lead_v v_t + ff_lead_a
+ *     a_t - damping_lead_v (v0 - v_t) - damping_lead_a (a0 - a_t) (aim = the carrot toward the
+ *     VTP / the target), bit for bit; plans bit-identical to direct qmpc_<x>_axis_solve()
+ *     calls on that problem with command->limits
  *  M3 success -> thrust in [f_min, f_max]; ||(w1, w2)|| <= omega_max (+ rounding); |w3| <=
  *     omega_max; |yaw_ref| <= pi (+ rounding) (F6: the actuator clamps)
- *  M2 success -> every memory field finite, initialized == 1, d_hat within the bounds
- *     |d_x|, |d_y| <= min(-a_min, a_max) of the axis box (when that box contains 0),
- *     g - f_max <= d_z <= g - f_min (tiny relative tolerance), memory.thrust ==
+ *  M2 success -> every memory field finite, initialized == 1; with the estimator on
+ *     (disturbance_gain dt > 0; off, d stays 0: D1) d_hat within the bounds |d_x|, |d_y| <=
+ *     min(-a_min, a_max) of the axis box (when that box contains 0; else the bound is empty),
+ *     g - f_max <= d_z <= g - f_min (tiny relative tolerance); memory.thrust ==
  *     command.thrust, memory.yaw_ref == command.yaw_ref, command.disturbance == memory.d_hat
  *  D1 success -> command.disturbance bit-identical to the documented estimator:
  *     0 if disturbance_gain dt is not > 0, else clamp(d + k dt (a - f_prev R e3 - g_vec - d))
@@ -98,12 +106,14 @@
  *     config's; a_min, a_max the config's when the disturbance estimate is 0; v_max the
  *     config's when cruise_speed is 0 and the target does not move
  *  Y1 success -> yaw_ref == the override (mod 2 pi); else YAW_HOLD (or YAW_PATH while the
- *     horizontal distance p0 -> VTP/target is below max(yaw_min_distance, 1 mm)): the memory's
+ *     horizontal distance p0 -> VTP/target is below yaw_min_distance or at most 1 mm): the memory's
  *     yaw_ref (bit-identical), or after a reset the measured yaw atan2(R10, R00) (0 if both
  *     are 0); YAW_PATH beyond that distance: atan2 of the horizontal direction p0 -> VTP
  *  M5 determinism: the same (memory, guidance, inputs) stepped again from copies into a
- *     command prefilled with other bytes gives the same status, a byte-identical command and
- *     guidance, and a field-by-field identical memory
+ *     command prefilled with other bytes (0x00 instead of 0xFF) gives the same status and a
+ *     bit-identical command, memory and guidance, compared field by field (struct padding is
+ *     not defined: the guidance copies its VTP and the step its memory from the stack); on the
+ *     first step, every 4th, and every step whose memory is not simply carried
  *  M6 the memory (and guidance) of a successful step is carried into the next one: a
  *     sequence of up to 16 steps never gives a non-finite command or memory on success (the
  *     F4 / M2 checks at every step)
@@ -113,7 +123,8 @@
  *     flight_config_default / flight_config_check with NULL -> QMPC_ERR_NULL
  *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes, thrust and rate limits,
  *     cruise <= 1e4, |R_ij| <= 2; g, gains, leads, speed margin <= 1e3; memory |p_pred| <= 1e5,
- *     other fields <= 1e4; a valid yaw; target |v|, |a| <= 1e4) is never INVALID_INPUT
+ *     other fields <= 1e4; a valid yaw; target |p| <= 1e5, |v|, |a| <= 1e4) is never
+ *     INVALID_INPUT
  *     (nothing can overflow: a false alarm, or a harness that left a new config field 0)
  *  T1-T3 qmpc_<x>_flight_step_to_target(): T1 the checks F0-F2, M1-M6, F4 (plans toward the
  *     target with v_t, a_t as feed-forward), M3, D1, H1, L1, Y1, F7; T2 the target order of
@@ -121,6 +132,12 @@
  *     (rounding), progress 0, mode TARGET
  * Attitudes are rotations from a quaternion, rotations times an arbitrary finite scale, or
  * arbitrary (possibly non-finite) matrices.
+ *
+ * Build options (FUZZ_CFLAGS of run_fuzz.sh):
+ *   -DQMPC_FUZZ_MAX_ABS=1e6     fold every finite decoded magnitude (edge tables included)
+ *                               below 1e6 (the realistic profile)
+ *   -DQMPC_FUZZ_STATS           print outcome counters (errors, successes, memory modes, health
+ *                               bits) at exit, e.g. over a corpus with -runs=0
  */
 #ifndef FUZZ_FLIGHT_INSTANCE
 
@@ -201,9 +218,8 @@ static double rd_real_raw(rd_t *r, double scale)
 
 /* Campaign profile: -DQMPC_FUZZ_MAX_ABS=1e6 folds every finite magnitude into (-MAX_ABS, MAX_ABS)
  * (NaN and Inf are kept), so the fuzzer explores the realistic domain only. */
-static double rd_real(rd_t *r, double scale)
+static double fold(double x)
 {
-    double x = rd_real_raw(r, scale);
 #ifdef QMPC_FUZZ_MAX_ABS
     if (isfinite(x) && fabs(x) >= (double)(QMPC_FUZZ_MAX_ABS)) {
         x = fmod(x, (double)(QMPC_FUZZ_MAX_ABS));
@@ -211,6 +227,8 @@ static double rd_real(rd_t *r, double scale)
 #endif
     return x;
 }
+
+static double rd_real(rd_t *r, double scale) { return fold(rd_real_raw(r, scale)); }
 
 static double rd_realistic(rd_t *r, double scale)
 {
@@ -242,7 +260,9 @@ static const kind_t NF_KIND[NF_COUNT] = {
     K_NONNEG, K_FRACTION, K_FRACTION, K_FRACTION, K_FRACTION, K_GAIN,
     K_NONNEG, K_NONNEG, K_ANY, K_ANY, K_NONNEG, K_NONNEG,
 };
-static const double NF_SCALE[NF_COUNT] = {0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.1, 0.5, 0.1, 6.0, 4.0};
+static const double NF_SCALE[NF_COUNT] = {
+    0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.1, 0.5, 0.1, 6.0, 4.0,
+};
 
 typedef struct {
     int def;                  /* 1: the instance's value (default config, or its designed one) */
@@ -258,6 +278,7 @@ typedef struct {
                                  fields, 3 default + decoded old (L, gain, cruise) and new */
     int odd;                  /* repair a hand-assembled config into a valid but unphysical one
                                  (acceleration boxes without 0, f_min >= g or f_max <= g) */
+    int brk, brk_sel;         /* 1..15: then set that field (BRK_NAME) to an invalid edge */
     double share;             /* vehicle horizontal_share */
     field_in_t nf[NF_COUNT];
     int yaw_mode_def;
@@ -304,6 +325,7 @@ typedef struct {
     mem_in_t mem[MAX_STEPS];
     yaw_in_t yaw[MAX_STEPS];
     motion_in_t motion[MAX_STEPS];
+    size_t ext_at, used;      /* byte offset of the appended part, bytes read (verbose dump) */
 } case_t;
 
 static case_t g_case;
@@ -573,8 +595,8 @@ static void decode_field(rd_t *r, kind_t kind, double scale, field_in_t *f)
         default: f->v = rd_realistic(r, scale); break;
         }
         break;
-    case 4: f->v = edge_valid(kind, scale, rd_u8(r)); break;
-    case 5: f->v = edge_invalid(kind, rd_u8(r)); break;
+    case 4: f->v = fold(edge_valid(kind, scale, rd_u8(r))); break;
+    case 5: f->v = fold(edge_invalid(kind, rd_u8(r))); break;
     case 6: f->v = rd_real(r, scale); break;  /* anything */
     default: f->def = 1; break;
     }
@@ -623,7 +645,7 @@ static void decode_yaw(rd_t *r, yaw_in_t *y)
     y->set = 1;
     switch (s % 8) {
     case 4: y->v = rd_realistic(r, 4.4 * PI_D); break;     /* about 10 % beyond 4 pi */
-    case 5: y->v = yaw_edge(rd_u8(r)); break;
+    case 5: y->v = fold(yaw_edge(rd_u8(r))); break;
     case 6: y->v = rd_real(r, 20.0); break;
     case 7: y->v = NAN; break;
     default: y->set = 0; y->v = 0.0; break;
@@ -659,8 +681,8 @@ static void decode_motion(rd_t *r, motion_in_t *m)
         case 2: m->v[k] = rd_real(r, 100.0); m->a[k] = rd_real(r, 100.0); break;
         case 3: {
             const uint8_t e = rd_u8(r);
-            m->v[k] = (e & 0x80) ? motion_edge(e) : rd_realistic(r, 6.0);
-            m->a[k] = (e & 0x40) ? motion_edge(e >> 2) : rd_realistic(r, 6.0);
+            m->v[k] = (e & 0x80) ? fold(motion_edge(e)) : rd_realistic(r, 6.0);
+            m->a[k] = (e & 0x40) ? fold(motion_edge(e >> 2)) : rd_realistic(r, 6.0);
             break;
         }
         default: break;
@@ -708,7 +730,7 @@ static void decode_memory(rd_t *r, mem_in_t *m, const double p[3])
         if (m->field == MEM_NREAL) {
             m->init_value = bad_init[rd_u8(r) % 8];
         } else if (fs & 0x80) {
-            m->value = m->field == 16 ? yaw_edge(rd_u8(r)) : SPECIALS[rd_u8(r) % NSPECIAL];
+            m->value = fold(m->field == 16 ? yaw_edge(rd_u8(r)) : SPECIALS[rd_u8(r) % NSPECIAL]);
         } else {
             m->value = rd_real(r, m->field == 16 ? 13.0 : 100.0);
         }
@@ -801,11 +823,14 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
     }
     /* ---- appended with the flight memory: zeros = hand-assembled config with the instance's
      * designed values for the new fields, carried memory, no yaw override, still target */
+    c->ext_at = r.i;
     c->cfg.repair = (f0 & 8) != 0;
     {
         const uint8_t cs = rd_u8(&r);
         c->cfg.source = cs & 3;
         c->cfg.odd = (cs & 0x0C) == 0x0C;
+        c->cfg.brk = cs >> 4;
+        c->cfg.brk_sel = c->cfg.brk != 0 ? rd_u8(&r) : 0;
     }
     decode_share(&r, &c->cfg);
     for (k = 0; k < NF_COUNT; ++k) {
@@ -817,7 +842,16 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
         decode_yaw(&r, &c->yaw[i]);
         decode_motion(&r, &c->motion[i]);
     }
+    c->used = r.i;
 }
+
+/* After the repair, one field can be broken on purpose so that every QMPC_ERR_CONFIG_* code is
+ * reached with the fields before it valid (C1). */
+static const char *const BRK_NAME[16] = {
+    "none", "attitude_gain", "cruise_speed", "speed_floor", "speed_margin", "thrust limits",
+    "omega_max", "rate_lead", "pos_blend", "vel_blend", "acc_blend", "disturbance_gain",
+    "damping_lead", "ff_lead", "yaw_mode", "yaw_gain / yaw_min_distance",
+};
 
 /* The vehicle flight_config_default() gets: the decoded g, thrust and rate limits, the x and z
  * speed bounds and the position boxes; the repair flag makes it a valid one. */
@@ -905,10 +939,12 @@ static void dump_case(const case_t *c, int upto)
     fprintf(stderr,
             "  g %.17g L %.17g gain %.17g cruise %.17g floor %.17g\n"
             "  f_min %.17g f_max %.17g omega_max %.17g init %d nulls %d steps %d\n"
-            "  config source %d (%s), repair %d (unphysical %d), vehicle share %.17g\n",
+            "  config source %d (%s), repair %d (unphysical %d), vehicle share %.17g, "
+            "broken field %s (%d)\n",
             c->cfg.g, c->cfg.lookahead, c->cfg.gain, c->cfg.cruise, c->cfg.floor, c->cfg.f_min,
             c->cfg.f_max, c->cfg.omega_max, c->init, c->nulls, c->nsteps, c->cfg.source,
-            source[c->cfg.source & 3], c->cfg.repair, c->cfg.odd, c->cfg.share);
+            source[c->cfg.source & 3], c->cfg.repair, c->cfg.odd, c->cfg.share,
+            BRK_NAME[c->cfg.brk & 15], c->cfg.brk_sel);
     fprintf(stderr, "  new fields:");
     for (k = 0; k < NF_COUNT; ++k) {
         if (c->cfg.nf[k].def) {
@@ -1023,6 +1059,10 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
  * alarm (and a harness that silently fills a new config field with 0 would trip it). */
 #define MODERATE(x, m) (fabs((double)(x)) <= (m))
 
+/* M5 (a second step from copies) costs a step: on the first step, every 4th, and whenever the
+ * memory is not simply carried */
+#define M5_STEP(c, i) ((i) % 4 == 0 || (c)->mem[i].mode != MEM_CARRY)
+
 #define HEALTH_KNOWN                                                                         \
     (QMPC_HEALTH_THRUST_SATURATED | QMPC_HEALTH_RATES_SATURATED | QMPC_HEALTH_AXIS_INFEASIBLE \
      | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP)
@@ -1031,7 +1071,7 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 #ifdef QMPC_FUZZ_STATS
 static unsigned long g_stat_outcome[2][QMPC_ERROR_COUNT + 1]; /* [target][error or COUNT: ok] */
 static unsigned long g_stat_cfg[2], g_stat_default[2], g_stat_mem_ok[4], g_stat_mem[4];
-static unsigned long g_stat_health[6], g_stat_yaw[2], g_stat_tmp[2][2];
+static unsigned long g_stat_health[6], g_stat_yaw[2], g_stat_cfg_err[QMPC_ERROR_COUNT];
 #define STAT(x) (++(x))
 static void stats_print(void) __attribute__((destructor));
 static void stats_print(void)
@@ -1039,11 +1079,17 @@ static void stats_print(void)
     int t, e;
     fprintf(stderr, "fuzz_flight stats: configs checked OK %lu refused %lu; default-based %lu "
             "hand %lu\n", g_stat_cfg[1], g_stat_cfg[0], g_stat_default[1], g_stat_default[0]);
+    fprintf(stderr, "  config check:");
+    for (e = 0; e < QMPC_ERROR_COUNT; ++e) {
+        if (g_stat_cfg_err[e]) fprintf(stderr, " %s %lu", qmpc_error_name(e), g_stat_cfg_err[e]);
+    }
+    fprintf(stderr, "\n");
     for (t = 0; t < 2; ++t) {
         fprintf(stderr, "  %s step: success %lu;", t ? "target" : "path",
                 g_stat_outcome[t][QMPC_ERROR_COUNT]);
         for (e = 0; e < QMPC_ERROR_COUNT; ++e) {
-            if (g_stat_outcome[t][e]) fprintf(stderr, " %s %lu", qmpc_error_name(e), g_stat_outcome[t][e]);
+            if (g_stat_outcome[t][e])
+                fprintf(stderr, " %s %lu", qmpc_error_name(e), g_stat_outcome[t][e]);
         }
         fprintf(stderr, "\n");
     }
@@ -1051,7 +1097,6 @@ static void stats_print(void)
             "fuzzed %lu/%lu corrupt %lu/%lu; yaw override success %lu, none %lu\n",
             g_stat_mem_ok[0], g_stat_mem[0], g_stat_mem_ok[1], g_stat_mem[1], g_stat_mem_ok[2],
             g_stat_mem[2], g_stat_mem_ok[3], g_stat_mem[3], g_stat_yaw[1], g_stat_yaw[0]);
-    fprintf(stderr, "  tmp overflow: box-excl-0 moderate %lu, not moderate %lu; box ok: moderate %lu not %lu\n", g_stat_tmp[1][1], g_stat_tmp[1][0], g_stat_tmp[0][1], g_stat_tmp[0][0]);
     fprintf(stderr, "  health bits on success: thrust %lu rates %lu infeasible %lu max_iter %lu "
             "disturbance %lu progress_jump %lu\n", g_stat_health[0], g_stat_health[1],
             g_stat_health[2], g_stat_health[3], g_stat_health[4], g_stat_health[5]);
@@ -1116,7 +1161,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     decode_case(data, size, &g_case);
     if (verbose()) {
-        fprintf(stderr, "decoded case:\n");
+        fprintf(stderr, "decoded case (%zu bytes; the appended part starts at byte %zu, %zu "
+                "read):\n", size, g_case.ext_at, g_case.used);
         dump_case(&g_case, MAX_STEPS);
     }
     d_run(&g_case);
@@ -1167,6 +1213,7 @@ static int ID(_cur_yaw_set);
 static real ID(_cur_yaw);
 static TY(_flight_target_t) ID(_cur_tgt);
 static int ID(_cur_cfg_ok);
+static int ID(_cur_target_step);
 
 static void ID(_dump)(void)
 {
@@ -1201,13 +1248,18 @@ static void ID(_dump)(void)
             (double)m->v_pred[2], (double)m->a_ref[0], (double)m->a_ref[1], (double)m->a_ref[2],
             (double)m->a_cmd[0], (double)m->a_cmd[1], (double)m->a_cmd[2], (double)m->thrust,
             (double)m->d_hat[0], (double)m->d_hat[1], (double)m->d_hat[2], (double)m->yaw_ref);
-    if (ID(_cur_yaw_set)) {
-        fprintf(stderr, "    yaw override %.9g\n", (double)ID(_cur_yaw));
+    if (!ID(_cur_target_step)) {
+        if (ID(_cur_yaw_set)) {
+            fprintf(stderr, "    path step, yaw override %.9g\n", (double)ID(_cur_yaw));
+        } else {
+            fprintf(stderr, "    path step, yaw override NULL\n");
+        }
+        return;
     }
-    fprintf(stderr, "    target p (%.9g, %.9g, %.9g) v (%.9g, %.9g, %.9g) a (%.9g, %.9g, %.9g) "
-            "use_yaw %d yaw %.9g\n", (double)t->p[0], (double)t->p[1], (double)t->p[2],
-            (double)t->v[0], (double)t->v[1], (double)t->v[2], (double)t->a[0], (double)t->a[1],
-            (double)t->a[2], (int)t->use_yaw, (double)t->yaw);
+    fprintf(stderr, "    target step: target p (%.9g, %.9g, %.9g) v (%.9g, %.9g, %.9g)\n"
+            "      a (%.9g, %.9g, %.9g) use_yaw %d yaw %.9g\n", (double)t->p[0], (double)t->p[1],
+            (double)t->p[2], (double)t->v[0], (double)t->v[1], (double)t->v[2], (double)t->a[0],
+            (double)t->a[1], (double)t->a[2], (int)t->use_yaw, (double)t->yaw);
 }
 
 static void ID(_make_path)(const path_in_t *in, TY(_path_t) *p, real (*pts)[3])
@@ -1276,6 +1328,8 @@ static int ID(_same_command)(const ID(_cmd_t) *a, const ID(_cmd_t) *b)
         || memcmp(a->acc_cmd, b->acc_cmd, sizeof a->acc_cmd) != 0
         || memcmp(a->disturbance, b->disturbance, sizeof a->disturbance) != 0
         || memcmp(&a->yaw_ref, &b->yaw_ref, sizeof a->yaw_ref) != 0
+        || memcmp(a->initial, b->initial, sizeof a->initial) != 0
+        || memcmp(a->axis_target, b->axis_target, sizeof a->axis_target) != 0
         || !ID(_same_vtp)(&a->vtp, &b->vtp) || a->status != b->status || a->error != b->error
         || a->health != b->health)
         return 0;
@@ -1312,6 +1366,15 @@ static real *ID(_mem_field)(ID(_mem_t) *m, int i)
 static int ID(_yaw_valid)(real y)
 {
     return fabs((double)y) <= (double)(RL(4.0) * RL(PI_D));   /* false for NaN */
+}
+
+/* the step's wrap of a held yaw into (-pi, pi], in this precision's own arithmetic */
+static real ID(_wrap)(real x)
+{
+    const real two_pi = RL(2.0) * RL(PI_D);
+    x = sizeof(real) == sizeof(float) ? (real)fmodf((float)x, (float)two_pi)
+                                      : (real)fmod((double)x, (double)two_pi);
+    return x > RL(PI_D) ? x - two_pi : (x <= -RL(PI_D) ? x + two_pi : x);
 }
 
 static int ID(_in_range)(const real v[3])
@@ -1393,6 +1456,10 @@ static qmpc_error_t ID(_config_rule)(const ID(_cfg_t) *c)
         ld[4] = (double)c->axis[k].a_max; ld[5] = (double)c->axis[k].j_max;
         if (!lim_valid(ld)) return QMPC_ERR_CONFIG_AXIS_LIMITS;
     }
+    for (k = 0; k < 2; ++k) {
+        if (!(c->axis[k].a_min <= RL(0.0) && c->axis[k].a_max >= RL(0.0)))
+            return QMPC_ERR_CONFIG_AXIS_LIMITS;
+    }
     if (!(isfinite(c->g) && c->g > RL(0.0))) return QMPC_ERR_CONFIG_GRAVITY;
     if (!(isfinite(c->lookahead) && c->lookahead >= RL(MC(_GUIDANCE_MIN_SIZE))
           && c->lookahead <= RL(MC(_GUIDANCE_MAX_COORD))))
@@ -1412,7 +1479,8 @@ static qmpc_error_t ID(_config_rule)(const ID(_cfg_t) *c)
         return QMPC_ERR_CONFIG_DISTURBANCE_GAIN;
     if (!(ID(_fnn)(c->damping_lead_v) && ID(_fnn)(c->damping_lead_a)))
         return QMPC_ERR_CONFIG_DAMPING_LEAD;
-    if (!(isfinite(c->ff_lead_v) && isfinite(c->ff_lead_a))) return QMPC_ERR_CONFIG_FEEDFORWARD_LEAD;
+    if (!(isfinite(c->ff_lead_v) && isfinite(c->ff_lead_a)))
+        return QMPC_ERR_CONFIG_FEEDFORWARD_LEAD;
     if (c->yaw_mode != 0 && c->yaw_mode != 1) return QMPC_ERR_CONFIG_YAW_MODE;
     if (!ID(_fnn)(c->yaw_gain)) return QMPC_ERR_CONFIG_YAW_GAIN;
     if (!ID(_fnn)(c->yaw_min_distance)) return QMPC_ERR_CONFIG_YAW_DISTANCE;
@@ -1460,8 +1528,50 @@ static void ID(_init_ref)(void)
     v.horizontal_share = RL(0.5);
     if (FN(_flight_config_default)(&v, &ID(_ref)) != QMPC_OK
         || TY(_flight_config_check)(&ID(_ref)) != QMPC_OK)
-        FAIL("%s: flight_config_default refused the reference vehicle", WHO);
+        FAIL("[V2] %s: flight_config_default refused the reference vehicle", WHO);
     ID(_ref_ready) = 1;
+}
+
+static void ID(_break_field)(ID(_cfg_t) *cfg, int brk, int sel)
+{
+    static const int32_t bad_mode[] = {2, -1, 3, INT32_MAX, INT32_MIN, 256};
+    const unsigned u = (unsigned)sel;
+    switch (brk) {
+    case 1: cfg->attitude_gain = (real)edge_invalid(K_NONNEG, u); break;
+    case 2: cfg->cruise_speed = (real)edge_invalid(K_NONNEG, u); break;
+    case 3: cfg->speed_floor = (real)edge_invalid(K_FRACTION, u); break;
+    case 4: cfg->speed_margin = (real)edge_invalid(K_NONNEG, u); break;
+    case 5:
+        switch (u % 6) {
+        case 0: cfg->f_max = cfg->f_min; break;
+        case 1: cfg->f_min = RL(0.0); break;
+        case 2: cfg->f_min = RL(-1.0); break;
+        case 3: cfg->f_max = (real)NAN; break;
+        case 4: cfg->f_min = (real)INFINITY; break;
+        default: cfg->f_max = (real)INFINITY; break;
+        }
+        break;
+    case 6: cfg->omega_max = u % 2 ? RL(0.0) : (real)edge_invalid(K_NONNEG, u / 2); break;
+    case 7: cfg->rate_lead = (real)edge_invalid(K_FRACTION, u); break;
+    case 8: cfg->pos_blend = (real)edge_invalid(K_FRACTION, u); break;
+    case 9: cfg->vel_blend = (real)edge_invalid(K_FRACTION, u); break;
+    case 10: cfg->acc_blend = (real)edge_invalid(K_FRACTION, u); break;
+    case 11: cfg->disturbance_gain = (real)edge_invalid(K_GAIN, u); break;
+    case 12:
+        if (u % 2) cfg->damping_lead_a = (real)edge_invalid(K_NONNEG, u / 2);
+        else cfg->damping_lead_v = (real)edge_invalid(K_NONNEG, u / 2);
+        break;
+    case 13:
+        if (u % 2) cfg->ff_lead_a = (real)edge_invalid(K_ANY, u / 2);
+        else cfg->ff_lead_v = (real)edge_invalid(K_ANY, u / 2);
+        break;
+    case 14: cfg->yaw_mode = bad_mode[u % 6]; break;
+    case 15:
+        if (u % 2) cfg->yaw_min_distance = (real)edge_invalid(K_NONNEG, u / 2);
+        else cfg->yaw_gain = (real)edge_invalid(K_NONNEG, u / 2);
+        break;
+    default: break;
+    }
 }
 
 /* The config of this case (V1, V2 on the way). */
@@ -1493,32 +1603,35 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
         err = FN(_flight_config_default)(&veh, &dc);
         rule = ID(_vehicle_rule)(&veh);
         if (!known_code((int)err))
-            FAIL("%s: flight_config_default returned unknown code %d", WHO, (int)err);
+            FAIL("[V1] %s: flight_config_default returned unknown code %d", WHO, (int)err);
         if (rule != QMPC_OK && err != rule)
-            FAIL("%s: flight_config_default gave %d (%s), the vehicle rules say %d (%s)", WHO,
-                 (int)err, qmpc_error_name((int)err), (int)rule, qmpc_error_name((int)rule));
+            FAIL("[V1] %s: flight_config_default error differs from the vehicle rules\n"
+                 "    %d (%s), rules %d (%s)", WHO, (int)err, qmpc_error_name((int)err), (int)rule,
+                 qmpc_error_name((int)rule));
         if (rule == QMPC_OK && err != QMPC_OK && err != QMPC_ERR_VEHICLE_NO_DESCENT
             && err != QMPC_ERR_VEHICLE_NO_CLIMB && err != QMPC_ERR_VEHICLE_NO_ROOM)
-            FAIL("%s: flight_config_default refused a vehicle that passes the rules with %d (%s)",
-                 WHO, (int)err, qmpc_error_name((int)err));
+            FAIL("[V1] %s: flight_config_default refused a vehicle that passes the rules with %d "
+                 "(%s)", WHO, (int)err, qmpc_error_name((int)err));
         if (err != QMPC_OK && memcmp(&dc, &before, sizeof dc) != 0)
-            FAIL("%s: flight_config_default failed (%d) but wrote the config", WHO, (int)err);
+            FAIL("[V1] %s: flight_config_default failed (%d) but wrote the config", WHO, (int)err);
         if (err == QMPC_OK) {
             TY(_axis_limits_t) lim[3];
             qmpc_error_t chk = TY(_flight_config_check)(&dc);
             if (chk != QMPC_OK)
-                FAIL("%s: flight_config_default made a config the check refuses: %d (%s)", WHO,
+                FAIL("[V2] %s: flight_config_default made a config the check refuses: %d (%s)", WHO,
                      (int)chk, qmpc_error_name((int)chk));
             if (TY(_vehicle_limits)(&veh, lim) != QMPC_OK)
-                FAIL("%s: vehicle_limits refused a vehicle flight_config_default took", WHO);
+                FAIL("[V2] %s: vehicle_limits refused a vehicle flight_config_default took", WHO);
             for (k = 0; k < 3; ++k) {
                 if (memcmp(&lim[k], &dc.axis[k], sizeof lim[k]) != 0)
-                    FAIL("%s: flight_config_default axis %d box differs from vehicle_limits", WHO, k);
+                    FAIL("[V2] %s: flight_config_default axis %d box differs from vehicle_limits",
+                         WHO, k);
             }
-            if (memcmp(&dc.g, &veh.g, sizeof dc.g) != 0 || memcmp(&dc.f_min, &veh.f_min, sizeof dc.g) != 0
+            if (memcmp(&dc.g, &veh.g, sizeof dc.g) != 0
+                || memcmp(&dc.f_min, &veh.f_min, sizeof dc.g) != 0
                 || memcmp(&dc.f_max, &veh.f_max, sizeof dc.g) != 0
                 || memcmp(&dc.omega_max, &veh.omega_max, sizeof dc.g) != 0)
-                FAIL("%s: flight_config_default did not copy g / thrust / rate limits", WHO);
+                FAIL("[V2] %s: flight_config_default did not copy g / thrust / rate limits", WHO);
             from_default = 1;
             STAT(g_stat_default[1]);
             *cfg = dc;
@@ -1573,6 +1686,7 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
         }
         if (cfg->yaw_mode != 0 && cfg->yaw_mode != 1) cfg->yaw_mode = base.yaw_mode;
     }
+    ID(_break_field)(cfg, ci->brk, ci->brk_sel);
 }
 
 /* Stages 1-2 as documented: the disturbance estimate and the plan's initial state. */
@@ -1662,39 +1776,41 @@ static void ID(_check_any)(const char *who, const ID(_cfg_t) *cfg, const ID(_cmd
                            qmpc_status_t fs)
 {
     int k;
-    if (!(fs >= 0 && fs < QMPC_STATUS_COUNT)) FAIL("%s: status %d", who, (int)fs);
+    if (!(fs >= 0 && fs < QMPC_STATUS_COUNT)) FAIL("[F1] %s: status %d", who, (int)fs);
     if (cmd->status != fs)
-        FAIL("%s: returned %d, command->status %d", who, (int)fs, (int)cmd->status);
+        FAIL("[F1] %s: returned %d, command->status %d", who, (int)fs, (int)cmd->status);
     if (!known_code((int)cmd->error) || strcmp(qmpc_error_name((int)cmd->error), "unknown") == 0)
-        FAIL("%s: unknown error code %d", who, (int)cmd->error);
+        FAIL("[F1] %s: unknown error code %d", who, (int)cmd->error);
     if ((fs == QMPC_INVALID_INPUT) != (cmd->error != QMPC_OK))
-        FAIL("%s: status %d with error %d", who, (int)fs, (int)cmd->error);
+        FAIL("[F1] %s: status %d with error %d", who, (int)fs, (int)cmd->error);
     if (!isfinite(cmd->thrust) || !isfinite(cmd->yaw_ref))
-        FAIL("%s: thrust %g yaw_ref %g (status %d)", who, (double)cmd->thrust,
+        FAIL("[F1] %s: thrust or yaw_ref NaN/Inf\n"
+             "    thrust %g yaw_ref %g (status %d)", who, (double)cmd->thrust,
              (double)cmd->yaw_ref, (int)fs);
     for (k = 0; k < 3; ++k) {
         if (!isfinite(cmd->body_rates[k]) || !isfinite(cmd->jerk[k]) || !isfinite(cmd->acc_cmd[k])
             || !isfinite(cmd->disturbance[k]))
-            FAIL("%s: command NaN/Inf (status %d): rate %g jerk %g acc %g disturbance %g", who,
-                 (int)fs, (double)cmd->body_rates[k], (double)cmd->jerk[k],
-                 (double)cmd->acc_cmd[k], (double)cmd->disturbance[k]);
+            FAIL("[F1] %s: command NaN/Inf\n"
+                 "    status %d: rate %g jerk %g acc %g disturbance %g", who, (int)fs,
+                 (double)cmd->body_rates[k], (double)cmd->jerk[k], (double)cmd->acc_cmd[k],
+                 (double)cmd->disturbance[k]);
     }
     if (fs == QMPC_INVALID_INPUT) {          /* F2: the safe command */
         const real g = cfg != NULL ? cfg->g : RL(9.81);
         const real hover = (isfinite(g) && g > RL(0.0)) ? g : RL(9.81);
         if (memcmp(&cmd->thrust, &hover, sizeof hover) != 0)
-            FAIL("%s: safe command thrust %.9g, expected %.9g", who, (double)cmd->thrust,
-                 (double)hover);
+            FAIL("[F2] %s: safe command thrust is not g\n"
+                 "    thrust %.9g, expected %.9g", who, (double)cmd->thrust, (double)hover);
         for (k = 0; k < 3; ++k) {
             if (cmd->body_rates[k] != 0 || cmd->jerk[k] != 0 || cmd->acc_cmd[k] != 0
                 || cmd->disturbance[k] != 0)
-                FAIL("%s: safe command with non-zero rate/jerk/acc_cmd/disturbance", who);
+                FAIL("[F2] %s: safe command with non-zero rate/jerk/acc_cmd/disturbance", who);
         }
         if (cmd->yaw_ref != 0 || cmd->health != 0)
-            FAIL("%s: safe command with yaw_ref %g health 0x%x", who, (double)cmd->yaw_ref,
+            FAIL("[F2] %s: safe command with yaw_ref %g health 0x%x", who, (double)cmd->yaw_ref,
                  (unsigned)cmd->health);
     } else if ((cmd->health & ~(uint32_t)HEALTH_KNOWN) != 0) {
-        FAIL("%s: unknown health bits 0x%x", who, (unsigned)cmd->health);
+        FAIL("[H1] %s: unknown health bits 0x%x", who, (unsigned)cmd->health);
     }
 }
 
@@ -1711,102 +1827,111 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
     /* F4: finite, plans */
     for (k = 0; k < 3; ++k) {
         if (!isfinite(cmd->vtp.vtp[k]) || !isfinite(cmd->vtp.nearest[k]))
-            FAIL("%s: success with a non-finite VTP", who);
+            FAIL("[F4] %s: success with a non-finite VTP", who);
     }
     if (!isfinite(cmd->vtp.cross_track) || !isfinite(cmd->vtp.progress))
-        FAIL("%s: success with cross-track %g progress %g", who, (double)cmd->vtp.cross_track,
+        FAIL("[F4] %s: success with cross-track %g progress %g", who, (double)cmd->vtp.cross_track,
              (double)cmd->vtp.progress);
     for (k = 0; k < 3; ++k) {
         const TY(_axis_result_t) *ax = &cmd->axis[k];
+        if (!isfinite(cmd->initial[k][0]) || !isfinite(cmd->initial[k][1])
+            || !isfinite(cmd->initial[k][2]) || !isfinite(cmd->axis_target[k]))
+            FAIL("[F4] %s: success with a non-finite reported problem on axis %d", who, k);
         if (!(fabs((double)cmd->jerk[k]) <= (double)cfg->axis[k].j_max))
-            FAIL("%s: |jerk[%d]| = %.9g > j_max %.9g", who, k, fabs((double)cmd->jerk[k]),
+            FAIL("[F4] %s: |jerk| > j_max\n"
+                 "    |jerk[%d]| = %.9g, j_max %.9g", who, k, fabs((double)cmd->jerk[k]),
                  (double)cfg->axis[k].j_max);
         if (memcmp(&cmd->jerk[k], &ax->jerk[0], sizeof(real)) != 0)
-            FAIL("%s: command jerk[%d] != plan jerk[0]", who, k);
+            FAIL("[F4] %s: command jerk[%d] != plan jerk[0]", who, k);
         if (ax->status == QMPC_INVALID_INPUT || ax->status < 0 || ax->status >= QMPC_STATUS_COUNT)
-            FAIL("%s: axis %d status %d in a successful step", who, k, (int)ax->status);
+            FAIL("[F4] %s: axis %d status %d in a successful step", who, k, (int)ax->status);
         worst = ax->status > worst ? ax->status : worst;
         infeasible |= ax->status == QMPC_INFEASIBLE;
         max_iter |= ax->status == QMPC_MAX_ITER;
         for (n = 0; n < MC(_N); ++n) {
             if (!isfinite(ax->jerk[n]) || !isfinite(ax->position[n]) || !isfinite(ax->velocity[n])
                 || !isfinite(ax->acceleration[n]))
-                FAIL("%s: axis %d plan non-finite at %d", who, k, n);
+                FAIL("[F4] %s: axis %d plan non-finite at %d", who, k, n);
         }
     }
-    if (worst != fs) FAIL("%s: status %d but worst axis %d", who, (int)fs, (int)worst);
+    if (worst != fs) FAIL("[F4] %s: status is not the worst axis status\n"
+                          "    status %d, worst axis %d", who, (int)fs, (int)worst);
     /* M3: actuator limits, yaw reference range */
     if (!(cmd->thrust >= cfg->f_min && cmd->thrust <= cfg->f_max))
-        FAIL("%s: thrust %.9g outside [%.9g, %.9g]", who, (double)cmd->thrust,
-             (double)cfg->f_min, (double)cfg->f_max);
+        FAIL("[M3] %s: thrust outside [f_min, f_max]\n"
+             "    thrust %.9g, [%.9g, %.9g]", who, (double)cmd->thrust, (double)cfg->f_min,
+             (double)cfg->f_max);
     if (!ID(_rates_in_range)(cfg, cmd->body_rates))
-        FAIL("%s: body rates (%.9g, %.9g) above omega_max %.9g", who, (double)cmd->body_rates[0],
+        FAIL("[M3] %s: ||(w1, w2)|| above omega_max\n"
+             "    rates (%.9g, %.9g), omega_max %.9g", who, (double)cmd->body_rates[0],
              (double)cmd->body_rates[1], (double)cfg->omega_max);
     if (!(fabs((double)cmd->body_rates[2]) <= (double)cfg->omega_max))
-        FAIL("%s: yaw rate %.9g above omega_max %.9g", who, (double)cmd->body_rates[2],
+        FAIL("[M3] %s: |w3| above omega_max\n"
+             "    w3 %.9g, omega_max %.9g", who, (double)cmd->body_rates[2],
              (double)cfg->omega_max);
     if (!(fabs((double)cmd->yaw_ref) <= PI_D * (1.0 + 4.0 * EPS_R))
-#ifdef QMPC_FUZZ_TOLERATE_KNOWN
-        && !(m_in->initialized && memcmp(&cmd->yaw_ref, &m_in->yaw_ref, sizeof(real)) == 0)
-#endif
        )
-        FAIL("%s: yaw_ref %.17g outside [-pi, pi] (memory in: initialized %d yaw_ref %.17g)", who,
+        FAIL("[M3] %s: yaw_ref outside [-pi, pi]\n"
+             "    yaw_ref %.17g (memory in: initialized %d yaw_ref %.17g)", who,
              (double)cmd->yaw_ref, (int)m_in->initialized, (double)m_in->yaw_ref);
     /* M2: the memory left behind */
     if (m_out->initialized != 1)
-        FAIL("%s: success left memory.initialized = %d", who, (int)m_out->initialized);
-    if (!ID(_mem_finite)(m_out)) FAIL("%s: success left a non-finite memory field", who);
+        FAIL("[M2] %s: success left memory.initialized = %d", who, (int)m_out->initialized);
+    if (!ID(_mem_finite)(m_out)) FAIL("[M2] %s: success left a non-finite memory field", who);
     if (memcmp(&m_out->thrust, &cmd->thrust, sizeof(real)) != 0)
-        FAIL("%s: memory.thrust %.9g != command.thrust %.9g", who, (double)m_out->thrust,
+        FAIL("[M2] %s: memory.thrust %.9g != command.thrust %.9g", who, (double)m_out->thrust,
              (double)cmd->thrust);
     if (memcmp(&m_out->yaw_ref, &cmd->yaw_ref, sizeof(real)) != 0)
-        FAIL("%s: memory.yaw_ref %.9g != command.yaw_ref %.9g", who, (double)m_out->yaw_ref,
+        FAIL("[M2] %s: memory.yaw_ref %.9g != command.yaw_ref %.9g", who, (double)m_out->yaw_ref,
              (double)cmd->yaw_ref);
     if (memcmp(m_out->d_hat, cmd->disturbance, sizeof m_out->d_hat) != 0)
-        FAIL("%s: command.disturbance != memory.d_hat", who);
+        FAIL("[M2] %s: command.disturbance != memory.d_hat", who);
     if (cfg->disturbance_gain * RL(MC(_DT)) > RL(0.0)) {   /* else disabled: d stays 0 (D1) */
         const double tol = 4.0 * EPS_R;
         for (k = 0; k < 2; ++k) {
             const double box = fmin(-(double)cfg->axis[k].a_min, (double)cfg->axis[k].a_max);
             if (box >= 0.0 && !(fabs((double)m_out->d_hat[k]) <= box * (1.0 + tol)))
-                FAIL("%s: |d_hat[%d]| = %.9g beyond the box %.9g", who, k,
-                     fabs((double)m_out->d_hat[k]), box);
+                FAIL("[M2] %s: |d_hat[x/y]| beyond the acceleration box\n"
+                     "    |d_hat[%d]| = %.9g, box %.9g", who, k, fabs((double)m_out->d_hat[k]),
+                     box);
         }
         {
             const double g = (double)cfg->g, fmin_ = (double)cfg->f_min,
                          fmax_ = (double)cfg->f_max, d = (double)m_out->d_hat[2];
             if (!(d >= g - fmax_ - tol * (fabs(g) + fabs(fmax_))
                   && d <= g - fmin_ + tol * (fabs(g) + fabs(fmin_))))
-                FAIL("%s: d_hat[2] = %.9g outside [g - f_max, g - f_min] = [%.9g, %.9g]", who, d,
-                     g - fmax_, g - fmin_);
+                FAIL("[M2] %s: d_hat[2] outside [g - f_max, g - f_min]\n"
+                     "    d_hat[2] = %.9g, [%.9g, %.9g]", who, d, g - fmax_, g - fmin_);
         }
     }
     /* D1: the documented estimator */
     if (memcmp(cmd->disturbance, pl->d, sizeof pl->d) != 0)
-        FAIL("%s: disturbance (%.9g, %.9g, %.9g), the documented estimate (%.9g, %.9g, %.9g)",
-             who, (double)cmd->disturbance[0], (double)cmd->disturbance[1],
-             (double)cmd->disturbance[2], (double)pl->d[0], (double)pl->d[1], (double)pl->d[2]);
+        FAIL("[D1] %s: disturbance differs from the documented estimate\n"
+             "    (%.9g, %.9g, %.9g), documented (%.9g, %.9g, %.9g)", who,
+             (double)cmd->disturbance[0], (double)cmd->disturbance[1], (double)cmd->disturbance[2],
+             (double)pl->d[0], (double)pl->d[1], (double)pl->d[2]);
     /* H1: health flags */
     if (((cmd->health & QMPC_HEALTH_AXIS_INFEASIBLE) != 0) != infeasible
         || ((cmd->health & QMPC_HEALTH_AXIS_MAX_ITER) != 0) != max_iter)
-        FAIL("%s: health 0x%x, axis statuses %d %d %d", who, (unsigned)cmd->health,
+        FAIL("[H1] %s: AXIS_INFEASIBLE / AXIS_MAX_ITER flags differ from the axis statuses\n"
+             "    health 0x%x, axis statuses %d %d %d", who, (unsigned)cmd->health,
              (int)cmd->axis[0].status, (int)cmd->axis[1].status, (int)cmd->axis[2].status);
     if (((cmd->health & QMPC_HEALTH_DISTURBANCE_SATURATED) != 0) != pl->d_at_bound)
-        FAIL("%s: health 0x%x, disturbance at a bound: %d", who, (unsigned)cmd->health,
-             pl->d_at_bound);
+        FAIL("[H1] %s: DISTURBANCE_SATURATED flag differs from the estimate\n"
+             "    health 0x%x, at a bound %d", who, (unsigned)cmd->health, pl->d_at_bound);
     if ((cmd->health & QMPC_HEALTH_THRUST_SATURATED) != 0 && cmd->thrust != cfg->f_min
         && cmd->thrust != cfg->f_max)
-        FAIL("%s: THRUST_SATURATED with thrust %.9g inside (f_min, f_max)", who,
+        FAIL("[H1] %s: THRUST_SATURATED with thrust %.9g inside (f_min, f_max)", who,
              (double)cmd->thrust);
     if ((cmd->health & QMPC_HEALTH_RATES_SATURATED) != 0
         && fabs((double)cmd->body_rates[2]) != (double)cfg->omega_max
         && !(hypot((double)cmd->body_rates[0], (double)cmd->body_rates[1])
              >= (double)cfg->omega_max * (1.0 - 8.0 * EPS_R) - 4.0 * TINY_R))
-        FAIL("%s: RATES_SATURATED with rates (%.9g, %.9g, %.9g) inside omega_max %.9g", who,
+        FAIL("[H1] %s: RATES_SATURATED with rates (%.9g, %.9g, %.9g) inside omega_max %.9g", who,
              (double)cmd->body_rates[0], (double)cmd->body_rates[1], (double)cmd->body_rates[2],
              (double)cfg->omega_max);
     if (!path_mode && (cmd->health & QMPC_HEALTH_PROGRESS_JUMP) != 0)
-        FAIL("%s: PROGRESS_JUMP in the target step", who);
+        FAIL("[H1] %s: PROGRESS_JUMP in the target step", who);
     /* L1: the boxes this step solved with */
     for (k = 0; k < 3; ++k) d_zero = d_zero && pl->d[k] == 0;
     for (k = 0; k < 3; ++k) {
@@ -1814,16 +1939,16 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         if (memcmp(&l->p_min, &c->p_min, sizeof(real)) != 0
             || memcmp(&l->p_max, &c->p_max, sizeof(real)) != 0
             || memcmp(&l->j_max, &c->j_max, sizeof(real)) != 0)
-            FAIL("%s: limits[%d] position box or j_max differ from the config", who, k);
+            FAIL("[L1] %s: limits[%d] position box or j_max differ from the config", who, k);
         if (!(l->v_max >= 0 && l->v_max <= c->v_max))
-            FAIL("%s: limits[%d].v_max %.9g outside [0, %.9g]", who, k, (double)l->v_max,
+            FAIL("[L1] %s: limits[%d].v_max %.9g outside [0, %.9g]", who, k, (double)l->v_max,
                  (double)c->v_max);
         if (d_zero && !(l->a_min == c->a_min && l->a_max == c->a_max))
-            FAIL("%s: limits[%d] a [%.9g, %.9g] with d = 0, config [%.9g, %.9g]", who, k,
+            FAIL("[L1] %s: limits[%d] a [%.9g, %.9g] with d = 0, config [%.9g, %.9g]", who, k,
                  (double)l->a_min, (double)l->a_max, (double)c->a_min, (double)c->a_max);
         if (!(cfg->cruise_speed > 0) && v_t[0] == 0 && v_t[1] == 0 && v_t[2] == 0
             && l->v_max != c->v_max)
-            FAIL("%s: limits[%d].v_max %.9g with cruise off, config %.9g", who, k,
+            FAIL("[L1] %s: limits[%d].v_max %.9g with cruise off, config %.9g", who, k,
                  (double)l->v_max, (double)c->v_max);
     }
     /* F4: the plans are direct solves of the documented problem */
@@ -1836,6 +1961,13 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         x0[0] = pl->p0[k];
         x0[1] = pl->v0[k];
         x0[2] = pl->a0[k];
+        if (memcmp(cmd->initial[k], x0, sizeof x0) != 0
+            || memcmp(&cmd->axis_target[k], &target[k], sizeof(real)) != 0)
+            FAIL("[F4] %s: reported initial state / axis target differ from the documented ones\n"
+                 "    axis %d: (%.9g, %.9g, %.9g) -> %.9g, documented (%.9g, %.9g, %.9g) -> %.9g",
+                 who, k, (double)cmd->initial[k][0], (double)cmd->initial[k][1],
+                 (double)cmd->initial[k][2], (double)cmd->axis_target[k], (double)x0[0],
+                 (double)x0[1], (double)x0[2], (double)target[k]);
         memset(&direct, 0, sizeof direct);
         s = FN(_axis_solve)(x0, target[k], &cmd->limits[k], &direct);
         if (s != ax->status || memcmp(direct.jerk, ax->jerk, sizeof direct.jerk) != 0
@@ -1843,10 +1975,10 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
             || memcmp(direct.velocity, ax->velocity, sizeof direct.velocity) != 0
             || memcmp(direct.acceleration, ax->acceleration, sizeof direct.acceleration) != 0
             || direct.iterations != ax->iterations)
-            FAIL("%s: axis %d plan differs from a direct axis solve from (%.9g, %.9g, %.9g) to "
-                 "%.9g (status %d / %d, jerk0 %.9g / %.9g)", who, k, (double)x0[0], (double)x0[1],
-                 (double)x0[2], (double)target[k], (int)ax->status, (int)s, (double)ax->jerk[0],
-                 (double)direct.jerk[0]);
+            FAIL("[F4] %s: a plan differs from a direct axis solve\n"
+                 "    axis %d from (%.9g, %.9g, %.9g) to %.9g (status %d / %d, jerk0 %.9g / %.9g)",
+                 who, k, (double)x0[0], (double)x0[1], (double)x0[2], (double)target[k],
+                 (int)ax->status, (int)s, (double)ax->jerk[0], (double)direct.jerk[0]);
     }
     /* Y1: the yaw reference */
     {
@@ -1860,7 +1992,7 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
             const real held_uninit = (st->R[0][0] == 0 && st->R[1][0] == 0)
                                          ? RL(0.0) : (real)atan2((double)st->R[1][0],
                                                                  (double)st->R[0][0]);
-            want = m_in->initialized ? (double)m_in->yaw_ref : (double)held_uninit;
+            want = m_in->initialized ? (double)ID(_wrap)(m_in->yaw_ref) : (double)held_uninit;
             if (cfg->yaw_mode == 1) {
                 const real dx = cmd->vtp.vtp[0] - pl->p0[0], dy = cmd->vtp.vtp[1] - pl->p0[1];
                 const real dist = (real)sqrt((double)(dx * dx + dy * dy));
@@ -1871,12 +2003,14 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
             }
         }
         if (held && m_in->initialized) {
-            if (memcmp(&cmd->yaw_ref, &m_in->yaw_ref, sizeof(real)) != 0)
-                FAIL("%s: yaw_ref %.17g, the held memory.yaw_ref is %.17g", who,
-                     (double)cmd->yaw_ref, (double)m_in->yaw_ref);
+            const real w = ID(_wrap)(m_in->yaw_ref);
+            if (memcmp(&cmd->yaw_ref, &w, sizeof(real)) != 0)
+                FAIL("[Y1] %s: yaw_ref is not the held memory.yaw_ref (wrapped)\n"
+                     "    %.17g, held %.17g", who, (double)cmd->yaw_ref, (double)m_in->yaw_ref);
         } else if (!(fabs(remainder((double)cmd->yaw_ref - want, 2.0 * PI_D)) <= tol)) {
-            FAIL("%s: yaw_ref %.17g, expected %.17g (mod 2 pi; %s)", who, (double)cmd->yaw_ref,
-                 want, yaw != NULL ? "override" : held ? "held" : "toward the VTP/target");
+            FAIL("[Y1] %s: yaw_ref differs from the documented reference\n"
+                 "    %.17g, expected %.17g (mod 2 pi; %s)", who, (double)cmd->yaw_ref, want,
+                 yaw != NULL ? "override" : held ? "held" : "toward the VTP/target");
         }
     }
 }
@@ -1892,9 +2026,9 @@ static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_m
         for (i = 0; i < MEM_NREAL; ++i) {
             const real x = *ID(_mem_field)(m, i);
             if (!(x == 0 && !signbit(x)))
-                FAIL("%s: flight_memory_reset left field %d = %g", WHO, i, (double)x);
+                FAIL("[R1] %s: flight_memory_reset left field %d = %g", WHO, i, (double)x);
         }
-        if (m->initialized != 0) FAIL("%s: flight_memory_reset left initialized %d", WHO,
+        if (m->initialized != 0) FAIL("[R1] %s: flight_memory_reset left initialized %d", WHO,
                                       (int)m->initialized);
         break;
     case MEM_FUZZ:
@@ -1938,6 +2072,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         yp = &yv;
     }
     ID(_cur_mem) = m;
+    ID(_cur_target_step) = 0;
     ID(_cur_yaw_set) = yp != NULL;
     ID(_cur_yaw) = yp != NULL ? *yp : RL(0.0);
     mem_ok = ID(_mem_valid)(&m);
@@ -1954,7 +2089,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
     } else {
         ID(_begin)(cfg, &m, st, &pl);
         urc0 = TY(_guidance_update)(&gu0, pp, pl.p0, cfg->lookahead, &out0);
-        if (!known_code(urc0)) FAIL("%s: update at p0 returned unknown code %d", who, urc0);
+        if (!known_code(urc0)) FAIL("[G2] %s: update at p0 returned unknown code %d", who, urc0);
         expect = (qmpc_error_t)urc0;
     }
     /* the step, and again from copies into a command with other bytes (M5) */
@@ -1962,27 +2097,29 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
     gf = *g;
     memset(&cmd, 0xFF, sizeof cmd);          /* all-ones bytes: NaN reals */
     fs = FN(_flight_step)(&mf, &gf, pp, cfg, st, yp, &cmd);
-    m2 = m;
-    g2 = *g;
-    memset(&cmd2, 0x00, sizeof cmd2);
-    fs2 = FN(_flight_step)(&m2, &g2, pp, cfg, st, yp, &cmd2);
-    if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2))
-        FAIL("%s: not deterministic: status %d / %d, or the command fields differ", who, (int)fs,
-             (int)fs2);
-    if (!ID(_same_memory)(&mf, &m2) || !ID(_same_guidance)(&gf, &g2))
-        FAIL("%s: not deterministic: memory or guidance differ between two runs", who);
+    if (M5_STEP(c, i)) {
+        m2 = m;
+        g2 = *g;
+        memset(&cmd2, 0x00, sizeof cmd2);
+        fs2 = FN(_flight_step)(&m2, &g2, pp, cfg, st, yp, &cmd2);
+        if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2))
+            FAIL("[M5] %s: not deterministic: status or command differ\n    status %d / %d", who,
+                 (int)fs, (int)fs2);
+        if (!ID(_same_memory)(&mf, &m2) || !ID(_same_guidance)(&gf, &g2))
+            FAIL("[M5] %s: not deterministic: memory or guidance differ between two runs", who);
+    }
     ID(_check_any)(who, cfg, &cmd, fs);
     if (fs == QMPC_INVALID_INPUT) {          /* M1 */
         if (memcmp(&mf, &m, sizeof m) != 0)
-            FAIL("%s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
+            FAIL("[M1] %s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
         if (memcmp(&gf, g, sizeof gf) != 0)
-            FAIL("%s: INVALID_INPUT (error %d) but the guidance state changed", who,
+            FAIL("[M1] %s: INVALID_INPUT (error %d) but the guidance state changed", who,
                  (int)cmd.error);
     }
     if (!cfg_ok) {                           /* F0: finite is all that is promised */
         if (fs != QMPC_INVALID_INPUT && (mf.initialized != 1 || !ID(_mem_finite)(&mf)))
-            FAIL("%s: unchecked config: success with a non-finite memory (initialized %d)", who,
-                 (int)mf.initialized);
+            FAIL("[F0] %s: unchecked config: success with a non-finite memory (initialized %d)",
+                 who, (int)mf.initialized);
         *g = gf;
         *chain = mf;
         return;
@@ -1990,25 +2127,21 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
     /* M4 */
     if (expect != QMPC_OK) {
         if (fs != QMPC_INVALID_INPUT || cmd.error != expect)
-            FAIL("%s: expected INVALID_INPUT with error %d (%s), got status %d error %d (%s) "
+            FAIL("[M4] %s: the error does not name the bad input\n"
+                 "    expected INVALID_INPUT with error %d (%s), got status %d error %d (%s) "
                  "(state ok %d, memory ok %d, yaw ok %d)", who, (int)expect,
                  qmpc_error_name((int)expect), (int)fs, (int)cmd.error,
                  qmpc_error_name((int)cmd.error), state_ok, mem_ok, yaw_ok);
     } else if (fs == QMPC_INVALID_INPUT) {
         if (cmd.error != QMPC_ERR_OVERFLOW)
-            FAIL("%s: refused a valid step with error %d (%s)", who, (int)cmd.error,
-                 qmpc_error_name((int)cmd.error));
+            FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
+                 "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
         if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m))   /* F7 */
-            FAIL("%s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
+            FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
     STAT(g_stat_outcome[0][fs == QMPC_INVALID_INPUT ? (int)cmd.error : QMPC_ERROR_COUNT]);
     STAT(g_stat_mem[c->mem[i].mode]);
-    if (fs == QMPC_INVALID_INPUT && cmd.error == QMPC_ERR_OVERFLOW) {
-        int kk, ex = 0;
-        for (kk = 0; kk < 2; ++kk) ex |= cfg->axis[kk].a_min > 0 || cfg->axis[kk].a_max < 0;
-        STAT(g_stat_tmp[ex][cfg_moderate && state_moderate && ID(_mem_moderate)(&m)]);
-    }
     if (fs != QMPC_INVALID_INPUT) {
         int b;
         STAT(g_stat_mem_ok[c->mem[i].mode]);
@@ -2022,11 +2155,11 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         static const real zero3[3] = {0, 0, 0};
         real moved2 = RL(0.0);
         int jump, k;
-        if (expect != QMPC_OK) FAIL("%s: success although error %d was due", who, (int)expect);
+        if (expect != QMPC_OK) FAIL("[M4] %s: success although error %d was due", who, (int)expect);
         if (!ID(_same_guidance)(&gf, &gu0))
-            FAIL("%s: guidance state differs from a direct update() at p0", who);
+            FAIL("[F4] %s: guidance state differs from a direct update() at p0", who);
         if (!ID(_same_vtp)(&cmd.vtp, &out0))
-            FAIL("%s: VTP differs from a direct update() at p0", who);
+            FAIL("[F4] %s: VTP differs from a direct update() at p0", who);
         ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, zero3, zero3, 1, yp);
         for (k = 0; k < 3; ++k) {
             const real dk = pl.p0[k] - g->last_pos[k];
@@ -2034,7 +2167,8 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         }
         jump = gu0.progress - g->progress > (real)sqrt((double)moved2) + cfg->lookahead;
         if (((cmd.health & QMPC_HEALTH_PROGRESS_JUMP) != 0) != jump)
-            FAIL("%s: health 0x%x, progress %.9g -> %.9g (moved %.9g, L %.9g)", who,
+            FAIL("[H1] %s: PROGRESS_JUMP flag differs from the documented rule\n"
+                 "    health 0x%x, progress %.9g -> %.9g (moved %.9g, L %.9g)", who,
                  (unsigned)cmd.health, (double)g->progress, (double)gu0.progress,
                  sqrt((double)moved2), (double)cfg->lookahead);
     }
@@ -2067,6 +2201,7 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
     ID(_memory_input)(&c->mem[i], chain, &m);
     ID(_cur_mem) = m;
     ID(_cur_tgt) = tgt;
+    ID(_cur_target_step) = 1;
     ID(_cur_yaw_set) = 0;
     mem_ok = ID(_mem_valid)(&m);
     memset(&pl, 0, sizeof pl);
@@ -2094,49 +2229,54 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
     mf = m;
     memset(&cmd, 0xFF, sizeof cmd);
     fs = FN(_flight_step_to_target)(&mf, cfg, st, &tgt, &cmd);
-    m2 = m;
-    memset(&cmd2, 0x00, sizeof cmd2);
-    fs2 = FN(_flight_step_to_target)(&m2, cfg, st, &tgt, &cmd2);
-    if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2) || !ID(_same_memory)(&mf, &m2))
-        FAIL("%s: not deterministic: status %d / %d, or the command / memory differ", who,
-             (int)fs, (int)fs2);
+    if (M5_STEP(c, i)) {
+        m2 = m;
+        memset(&cmd2, 0x00, sizeof cmd2);
+        fs2 = FN(_flight_step_to_target)(&m2, cfg, st, &tgt, &cmd2);
+        if (fs2 != fs || !ID(_same_command)(&cmd, &cmd2) || !ID(_same_memory)(&mf, &m2))
+            FAIL("[M5] %s: not deterministic: status, command or memory differ\n"
+                 "    status %d / %d", who, (int)fs, (int)fs2);
+    }
     ID(_check_any)(who, cfg, &cmd, fs);
     if (fs == QMPC_INVALID_INPUT && memcmp(&mf, &m, sizeof m) != 0)
-        FAIL("%s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
+        FAIL("[M1] %s: INVALID_INPUT (error %d) but the memory changed", who, (int)cmd.error);
     if (!cfg_ok) {
         if (fs != QMPC_INVALID_INPUT && (mf.initialized != 1 || !ID(_mem_finite)(&mf)))
-            FAIL("%s: unchecked config: success with a non-finite memory (initialized %d)", who,
-                 (int)mf.initialized);
+            FAIL("[F0] %s: unchecked config: success with a non-finite memory (initialized %d)",
+                 who, (int)mf.initialized);
         *chain = mf;
         return;
     }
     if (expect != QMPC_OK) {
         if (fs != QMPC_INVALID_INPUT || cmd.error != expect)
-            FAIL("%s: expected INVALID_INPUT with error %d (%s), got status %d error %d (%s)",
+            FAIL("[M4] %s: the error does not name the bad input\n    expected INVALID_INPUT with "
+                 "error %d (%s), got status %d error %d (%s)",
                  who, (int)expect, qmpc_error_name((int)expect), (int)fs, (int)cmd.error,
                  qmpc_error_name((int)cmd.error));
     } else if (fs == QMPC_INVALID_INPUT) {
         if (cmd.error != QMPC_ERR_OVERFLOW)
-            FAIL("%s: refused a valid step with error %d (%s)", who, (int)cmd.error,
-                 qmpc_error_name((int)cmd.error));
-        if (moderate) FAIL("%s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
+            FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
+                 "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
+        if (moderate) FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
     STAT(g_stat_outcome[1][fs == QMPC_INVALID_INPUT ? (int)cmd.error : QMPC_ERROR_COUNT]);
 #endif
     if (fs != QMPC_INVALID_INPUT) {
         double d2 = 0.0;
-        if (expect != QMPC_OK) FAIL("%s: success although error %d was due", who, (int)expect);
+        if (expect != QMPC_OK) FAIL("[M4] %s: success although error %d was due", who, (int)expect);
         for (k = 0; k < 3; ++k) {
             const double dk = (double)tgt.p[k] - (double)st->p[k];
             d2 += dk * dk;
             if (memcmp(&cmd.vtp.vtp[k], &tgt.p[k], sizeof(real)) != 0
                 || memcmp(&cmd.vtp.nearest[k], &tgt.p[k], sizeof(real)) != 0)
-                FAIL("%s: vtp[%d] / nearest[%d] != target p", who, k, k);
+                FAIL("[T3] %s: vtp[%d] / nearest[%d] != target p", who, k, k);
         }
         if (cmd.vtp.mode != QMPC_GUIDANCE_TARGET || cmd.vtp.progress != 0
-            || !(fabs((double)cmd.vtp.cross_track - sqrt(d2)) <= 8.0 * EPS_R * sqrt(d2)))
-            FAIL("%s: mode %d progress %g cross-track %.9g, distance %.9g", who, cmd.vtp.mode,
+            || !(fabs((double)cmd.vtp.cross_track - sqrt(d2))
+                 <= 8.0 * EPS_R * sqrt(d2) + 2.0 * sqrt(TINY_R)))   /* squares underflow */
+            FAIL("[T3] %s: target VTP mode / progress / cross-track\n"
+                 "    mode %d progress %g cross-track %.9g, distance %.9g", who, cmd.vtp.mode,
                  (double)cmd.vtp.progress, (double)cmd.vtp.cross_track, sqrt(d2));
         ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, tgt.v, tgt.a, 0,
                            tgt.use_yaw ? &tgt.yaw : NULL);
@@ -2164,22 +2304,24 @@ static void ID(_nulls)(const ID(_cfg_t) *cfg, const TY(_path_t) *path, ID(_gd_t)
     TY(_flight_memory_reset)(NULL);
     mb = m;
     gb = *g;
-    if (TY(_path_check)(NULL) != QMPC_ERR_NULL) FAIL("%s: path_check(NULL)", WHO);
-    if (TY(_flight_config_check)(NULL) != QMPC_ERR_NULL) FAIL("%s: flight_config_check(NULL)", WHO);
+    if (TY(_path_check)(NULL) != QMPC_ERR_NULL) FAIL("[F5] %s: path_check(NULL)", WHO);
+    if (TY(_flight_config_check)(NULL) != QMPC_ERR_NULL) FAIL("[F5] %s: flight_config_check(NULL)",
+                                                              WHO);
     if (FN(_flight_config_default)(NULL, &dc) != QMPC_ERR_NULL
         || FN(_flight_config_default)(&veh, NULL) != QMPC_ERR_NULL)
-        FAIL("%s: flight_config_default accepted NULL", WHO);
+        FAIL("[F5] %s: flight_config_default accepted NULL", WHO);
     if (TY(_guidance_init)(NULL, path, pos0) != QMPC_ERR_NULL
         || TY(_guidance_init)(g, NULL, pos0) != QMPC_ERR_NULL
         || TY(_guidance_update)(g, path, NULL, cfg->lookahead, &out) != QMPC_ERR_NULL
         || TY(_guidance_update)(g, path, pos0, cfg->lookahead, NULL) != QMPC_ERR_NULL)
-        FAIL("%s: guidance accepted a NULL argument", WHO);
+        FAIL("[F5] %s: guidance accepted a NULL argument", WHO);
 #define NULL_STEP(call, cfgp)                                                                \
     do {                                                                                     \
         memset(&cmd, 0xFF, sizeof cmd);                                                      \
         if ((call) != QMPC_INVALID_INPUT || cmd.error != QMPC_ERR_NULL                       \
             || memcmp(&m, &mb, sizeof m) != 0 || memcmp(g, &gb, sizeof gb) != 0)             \
-            FAIL("%s: %s accepted a NULL argument or changed the memory/guidance", WHO, #call); \
+            FAIL("[F5] %s: %s accepted a NULL argument or changed the memory/guidance", WHO,  \
+                 #call);                                                                    \
         ID(_check_any)(WHO " NULL argument", cfgp, &cmd, QMPC_INVALID_INPUT);                \
     } while (0)
     NULL_STEP(FN(_flight_step)(NULL, g, path, cfg, &st, NULL, &cmd), cfg);
@@ -2195,7 +2337,8 @@ static void ID(_nulls)(const ID(_cfg_t) *cfg, const TY(_path_t) *path, ID(_gd_t)
     if (FN(_flight_step)(&m, g, path, cfg, &st, NULL, NULL) != QMPC_INVALID_INPUT
         || FN(_flight_step_to_target)(&m, cfg, &st, &tgt, NULL) != QMPC_INVALID_INPUT
         || memcmp(&m, &mb, sizeof m) != 0 || memcmp(g, &gb, sizeof gb) != 0)
-        FAIL("%s: a step with a NULL command did not return INVALID_INPUT, or changed state", WHO);
+        FAIL("[F5] %s: a step with a NULL command did not return INVALID_INPUT, or changed state",
+             WHO);
 }
 
 static void ID(_run)(const case_t *c)
@@ -2213,27 +2356,30 @@ static void ID(_run)(const case_t *c)
     memset(&ID(_cur_tgt), 0, sizeof ID(_cur_tgt));
     TY(_flight_memory_reset)(&ID(_cur_mem));
     ID(_cur_yaw_set) = 0;
+    ID(_cur_target_step) = 0;
     ID(_make_path)(&c->path, &path, ID(_pts));
     ID(_make_path)(&c->path2, &path2, ID(_pts2));
     chk = TY(_path_check)(&path);
     chk2 = TY(_path_check)(&path2);
     if (!known_code(chk) || !known_code(chk2))
-        FAIL("%s: path_check returned unknown code %d / %d", WHO, chk, chk2);
+        FAIL("[G2] %s: path_check returned unknown code %d / %d", WHO, chk, chk2);
     if (strcmp(qmpc_error_name(chk), "unknown") == 0)
-        FAIL("%s: qmpc_error_name(%d) is unknown", WHO, chk);
+        FAIL("[G2] %s: qmpc_error_name(%d) is unknown", WHO, chk);
     if (chk == 0 && !used_fields_finite(&c->path))
-        FAIL("%s: path with a NaN/Inf field accepted", WHO);
+        FAIL("[G1] %s: path with a NaN/Inf field accepted", WHO);
     if (chk == 0 && (c->path.kind < 1 || c->path.kind > 4))
-        FAIL("%s: path kind %d accepted", WHO, c->path.kind);
+        FAIL("[G1] %s: path kind %d accepted", WHO, c->path.kind);
     ID(_build_config)(c, &cfg);
     ID(_cur_cfg) = cfg;
     cfg_err = TY(_flight_config_check)(&cfg);
     cfg_ok = cfg_err == QMPC_OK;
     ID(_cur_cfg_ok) = cfg_ok;
     STAT(g_stat_cfg[cfg_ok]);
+    STAT(g_stat_cfg_err[cfg_err]);
     rule = ID(_config_rule)(&cfg);
     if (rule != cfg_err)                     /* C1 */
-        FAIL("%s: flight_config_check gave %d (%s), the contract says %d (%s)", WHO, (int)cfg_err,
+        FAIL("[C1] %s: flight_config_check differs from the contract\n"
+             "    check %d (%s), contract %d (%s)", WHO, (int)cfg_err,
              qmpc_error_name((int)cfg_err), (int)rule, qmpc_error_name((int)rule));
     cfg_moderate = MODERATE(cfg.g, 1e3) && MODERATE(cfg.attitude_gain, 1e3)
                    && MODERATE(cfg.cruise_speed, 1e4) && MODERATE(cfg.speed_margin, 1e3)
@@ -2248,11 +2394,6 @@ static void ID(_run)(const case_t *c)
                        && (isinf(cfg.axis[k].p_min) || MODERATE(cfg.axis[k].p_min, 1e5))
                        && (isinf(cfg.axis[k].p_max) || MODERATE(cfg.axis[k].p_max, 1e5));
     }
-#ifdef QMPC_FUZZ_TOLERATE_KNOWN
-    for (k = 0; k < 2; ++k) {
-        if (cfg.axis[k].a_min > 0 || cfg.axis[k].a_max < 0) cfg_moderate = 0;
-    }
-#endif
     memset(&g, 0, sizeof g);
     for (k = 0; k < 3; ++k) pos0[k] = (real)c->st[0].p[k];
     if (c->init) {
@@ -2260,11 +2401,11 @@ static void ID(_run)(const case_t *c)
         memset(&g, 0x3C, sizeof g);
         before = g;
         rc = TY(_guidance_init)(&g, &path, pos0);
-        if (!known_code(rc)) FAIL("%s: init returned unknown code %d", WHO, rc);
+        if (!known_code(rc)) FAIL("[G2] %s: init returned unknown code %d", WHO, rc);
         if (chk != 0 && rc != chk)
-            FAIL("%s: init on an invalid path returned %d, path_check %d", WHO, rc, chk);
+            FAIL("[G1] %s: init on an invalid path returned %d, path_check %d", WHO, rc, chk);
         if (rc != 0 && memcmp(&g, &before, sizeof g) != 0)
-            FAIL("%s: init failed (%d) but changed the guidance state", WHO, rc);
+            FAIL("[G3] %s: init failed (%d) but changed the guidance state", WHO, rc);
         if (rc != 0) memset(&g, 0, sizeof g);
     }
     if (c->nulls) ID(_nulls)(&cfg, &path, &g);
@@ -2298,28 +2439,28 @@ static void ID(_run)(const case_t *c)
         memset(&out, 0xC3, sizeof out);
         out_before = out;
         urc = TY(_guidance_update)(&gu, pp, st.p, cfg.lookahead, &out);
-        if (!known_code(urc)) FAIL("%s: update returned unknown code %d", WHO, urc);
+        if (!known_code(urc)) FAIL("[G2] %s: update returned unknown code %d", WHO, urc);
         if (pchk != 0 && urc != pchk)
-            FAIL("%s: update on an invalid path returned %d, path_check %d", WHO, urc, pchk);
+            FAIL("[G1] %s: update on an invalid path returned %d, path_check %d", WHO, urc, pchk);
         if (urc != 0) {
             if (memcmp(&gu, &before, sizeof gu) != 0)
-                FAIL("%s: update failed (%d) but changed the guidance state", WHO, urc);
+                FAIL("[G3] %s: update failed (%d) but changed the guidance state", WHO, urc);
             if (memcmp(&out, &out_before, sizeof out) != 0)
-                FAIL("%s: update failed (%d) but wrote the output", WHO, urc);
+                FAIL("[G3] %s: update failed (%d) but wrote the output", WHO, urc);
         } else {
             for (k = 0; k < 3; ++k) {
                 if (!isfinite(out.vtp[k]) || !isfinite(out.nearest[k]))
-                    FAIL("%s: update OK with non-finite VTP / nearest point", WHO);
+                    FAIL("[G4] %s: update OK with non-finite VTP / nearest point", WHO);
             }
             if (!isfinite(out.cross_track) || !(out.cross_track >= 0) || !isfinite(out.progress))
-                FAIL("%s: update OK with cross-track %g progress %g", WHO,
+                FAIL("[G4] %s: update OK with cross-track %g progress %g", WHO,
                      (double)out.cross_track, (double)out.progress);
-            if (out.mode < 0 || out.mode > 3) FAIL("%s: update mode %d", WHO, out.mode);
+            if (out.mode < 0 || out.mode > 3) FAIL("[G4] %s: update mode %d", WHO, out.mode);
             if (out.progress < before.progress)
-                FAIL("%s: progress went back from %.9g to %.9g", WHO, (double)before.progress,
+                FAIL("[G4] %s: progress went back from %.9g to %.9g", WHO, (double)before.progress,
                      (double)out.progress);
             if (out.progress != gu.progress)
-                FAIL("%s: reported progress differs from the stored progress", WHO);
+                FAIL("[G4] %s: reported progress differs from the stored progress", WHO);
         }
         /* --- the two flight steps */
         ID(_path_step)(c, i, &cfg, cfg_ok, cfg_moderate, pp, &g, &mem, &st, state_ok,
