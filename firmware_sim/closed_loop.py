@@ -6,6 +6,15 @@ period, with a log per control step and a summary.
 a command (``quadmpc.Controller``, or the host firmware loop's adapter); ``on_step`` sees
 every step, so recording needs no patching.
 ``fly_path`` builds the usual Controller and plant first.
+
+A flight that cannot go on ends early instead of raising: the controller refusing the
+measured state (it left the guidance range, or is not finite), the plant refusing a command
+or diverging (a non-finite state). Its summary then says ``partial: true`` with the
+``end_reason``; the rows up to that point are kept. A step the flight step answers with
+INVALID_INPUT (finite data the solver cannot represent: a safe command, progress held) is
+never counted as tracking: ``invalid_steps`` counts them (``invalid_step_errors`` by error
+name), capture and the cross-track statistics use the other steps only, and a flight made
+only of such steps is never captured. ``Flight.valid`` marks the steps that count.
 """
 from __future__ import annotations
 
@@ -37,6 +46,13 @@ class Flight:
     modes: list = field(default_factory=list)
     progress: list = field(default_factory=list)    # m along the path (monotonic)
     summary: dict = field(default_factory=dict)
+    errors: list = field(default_factory=list)      # Error name of each step ("OK")
+    end_reason: str | None = None                   # why the flight ended early, or None
+
+    @property
+    def valid(self) -> np.ndarray:
+        """Steps that count as flown (not INVALID_INPUT): bool per row."""
+        return np.array([s != "INVALID_INPUT" for s in self.statuses], dtype=bool)
 
 
 @dataclass
@@ -75,23 +91,29 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
         raise ValueError(f"duration ({duration!r} s) must be at least one control period "
                          f"({dt:g} s)")
     end = _end_point(path) if stop_at_end else None
-    rows, statuses, modes, progress_m, mismatch = [], [], [], [], []
+    rows, statuses, modes, progress_m, mismatch, errors = [], [], [], [], [], []
     thrust_viol = rate_viol = 0
+    end_reason = None
     health_counts = {flag.name.lower(): 0 for flag in Health}
     wall0 = time.perf_counter()
     for k in range(steps):
         p, v, a = plant.measured_state()
         R = plant.R
         t0 = time.perf_counter()
-        if target_fn is None:
-            cmd = controller.step(p, v, a, R)
-        else:
-            goal = target_fn(k * dt)             # p, or (p, v, a) with feed-forward
-            if isinstance(goal, tuple):
-                cmd = controller.step(p, v, a, R, target=goal[0], target_velocity=goal[1],
-                                      target_acceleration=goal[2])
+        try:
+            if target_fn is None:
+                cmd = controller.step(p, v, a, R)
             else:
-                cmd = controller.step(p, v, a, R, target=goal)
+                goal = target_fn(k * dt)             # p, or (p, v, a) with feed-forward
+                if isinstance(goal, tuple):
+                    cmd = controller.step(p, v, a, R, target=goal[0], target_velocity=goal[1],
+                                          target_acceleration=goal[2])
+                else:
+                    cmd = controller.step(p, v, a, R, target=goal)
+        except ValueError as exc:                # the state left what the controller takes
+            end_reason = (f"the controller refused the state at t = {k * dt:.2f} s "
+                          f"(p = {_fmt(p)}): {_one_line(exc)}")
+            break
         solve_us = (time.perf_counter() - t0) * 1e6
         if not (limits.f_min - 1e-6 <= cmd.thrust <= limits.f_max + 1e-6):
             thrust_viol += 1
@@ -105,9 +127,20 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
                      np.arctan2(plant.R[1, 0], plant.R[0, 0]), getattr(cmd, "yaw_ref", np.nan),
                      *getattr(cmd, "disturbance", (np.nan,) * 3), int(cmd.health), solve_us])
         statuses.append(cmd.status.name)
+        errors.append(getattr(getattr(cmd, "error", None), "name", "OK"))
         modes.append(int(cmd.guidance_mode))
         progress_m.append(cmd.progress)
-        plant.step(cmd.thrust, cmd.body_rates, dt)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                plant.step(cmd.thrust, cmd.body_rates, dt)
+        except ValueError as exc:
+            end_reason = f"the plant refused the command at t = {k * dt:.2f} s: {_one_line(exc)}"
+            break
+        if not (np.all(np.isfinite(plant.p)) and np.all(np.isfinite(plant.v))
+                and np.all(np.isfinite(plant.R))):
+            end_reason = (f"the plant diverged at t = {(k + 1) * dt:.2f} s (its state is no "
+                          f"longer finite)")
+            break
         if cmd.axes is not None:
             predicted = np.array([[ax.position[0], ax.velocity[0], ax.acceleration[0]]
                                   for ax in cmd.axes])          # (3 axes, p/v/a)
@@ -122,7 +155,8 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
                 and np.linalg.norm(plant.v) < HOVER_SPEED:
             break
     wall = time.perf_counter() - wall0
-    flight = Flight(np.asarray(rows).reshape(-1, len(COLUMNS)), dt, statuses, modes, progress_m)
+    flight = Flight(np.asarray(rows, dtype=float).reshape(-1, len(COLUMNS)), dt, statuses, modes,
+                    progress_m, errors=errors, end_reason=end_reason)
     lap = path.length if path is not None and path.closed else None
     flight.summary = summarize(flight, thrust_viol, rate_viol, wall, end, plant, lap, capture_m)
     flight.summary["model_mismatch"] = mismatch_summary(np.asarray(mismatch), dt)
@@ -130,6 +164,14 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
     # guidance jumps): the faults a flight log should show
     flight.summary["health_counts"] = health_counts
     return flight
+
+
+def _one_line(exc: Exception) -> str:
+    return " ".join(str(exc).split())
+
+
+def _fmt(x) -> str:
+    return "(" + ", ".join(f"{float(c):.6g}" for c in np.asarray(x).reshape(-1)) + ")"
 
 
 def fly_path(path: Path | None, vehicle: Vehicle, start, L: float = 5.0,
@@ -170,35 +212,55 @@ def mismatch_summary(err: np.ndarray, dt: float) -> dict:
     return out
 
 
+def _finite_or_none(x) -> float | None:
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
 def summarize(flight: Flight, thrust_viol: int, rate_viol: int, wall: float, end, quad,
               lap_length: float | None = None, capture_m: float = CAPTURE_M) -> dict:
-    """Open paths are completed when the vehicle hovers at the end; closed ones after a lap."""
+    """Open paths are completed when the vehicle hovers at the end; closed ones after a lap.
+
+    Capture and the cross-track statistics count only the steps that were flown (not
+    INVALID_INPUT, whose cross-track 0 and VTP (0, 0, 0) are no measurement); every value
+    that does not exist (never captured, no steps) is None, never NaN: the summary is strict
+    JSON."""
     rows = flight.rows
     ct = rows[:, COLUMNS.index("cross_track")]
     t = rows[:, 0]
-    captured = np.flatnonzero(ct < capture_m)
+    valid = flight.valid if len(flight.statuses) == len(rows) else np.ones(len(rows), bool)
+    captured = np.flatnonzero((ct < capture_m) & valid)
     cap = int(captured[0]) if captured.size else None
-    after = ct[cap:] if cap is not None else np.array([np.nan])
+    after = ct[cap:][valid[cap:]] if cap is not None else np.zeros(0)
     if lap_length is not None:
         completed = bool(flight.progress and flight.progress[-1] >= lap_length)
     else:
         completed = bool(end is not None and flight.modes and flight.modes[-1] == GuidanceMode.END
                          and np.linalg.norm(quad.p - end) < HOVER_POS_M)
+    completed = completed and flight.end_reason is None
     counts = {name: flight.statuses.count(name) for name in STATUSES}
+    invalid_errors: dict[str, int] = {}
+    for status, error in zip(flight.statuses, flight.errors or ["?"] * len(flight.statuses)):
+        if status == "INVALID_INPUT":
+            invalid_errors[error] = invalid_errors.get(error, 0) + 1
     sim_time = float(t[-1] + flight.dt) if len(t) else 0.0
+    rates = rows[:, COLUMNS.index("wx")] ** 2 + rows[:, COLUMNS.index("wy")] ** 2
     return {
         "control_period_s": flight.dt,
         "capture_threshold_m": capture_m,
-        "cross_track_rms_m": float(np.sqrt(np.mean(after**2))),
-        "cross_track_max_m": float(np.max(after)),
+        "cross_track_rms_m": _finite_or_none(np.sqrt(np.mean(after**2))) if after.size else None,
+        "cross_track_max_m": _finite_or_none(np.max(after)) if after.size else None,
         "capture_time_s": float(t[cap]) if cap is not None else None,
         "path_completed": completed,
+        "partial": flight.end_reason is not None,
+        "end_reason": flight.end_reason,
+        "invalid_steps": int(counts["INVALID_INPUT"]),
+        "invalid_step_errors": invalid_errors,
         "thrust_limit_violations": int(thrust_viol),
         "rate_limit_violations": int(rate_viol),
         "solver_status_counts": counts,
         "solve_time_median_us": float(np.median(rows[:, -1])) if len(rows) else None,
-        "body_rate_rms": float(np.sqrt(np.mean(rows[:, COLUMNS.index("wx")] ** 2
-                                               + rows[:, COLUMNS.index("wy")] ** 2))),
+        "body_rate_rms": _finite_or_none(np.sqrt(np.mean(rates))) if len(rows) else None,
         "nan_count": int(np.count_nonzero(~np.isfinite(rows[:, :-1]))),
         "steps": int(len(rows)),
         "sim_time_s": sim_time,

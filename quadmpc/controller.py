@@ -7,7 +7,9 @@ structs; it holds no control logic.
 """
 from __future__ import annotations
 
+import functools
 import math
+import threading
 from typing import NamedTuple
 
 import numpy as np
@@ -107,6 +109,17 @@ class Command(NamedTuple):         # immutable, cheap to build every control ste
         return bool(self.health & Health.RATES_SATURATED)
 
 
+def _locked(method):
+    """One call at a time per Controller: step() fills and reads reused C buffers and carries
+    state, so concurrent calls would mix them (thrust 0 with SOLVED). Threads with one
+    Controller each never wait on each other; a shared one is serialised."""
+    @functools.wraps(method)
+    def call(self, *args, **kwargs):
+        with self._lock:
+            return method(self, *args, **kwargs)
+    return call
+
+
 def lookahead_range(instance: Instance, precision: str) -> tuple[float, float]:
     """Accepted L (m): the C guidance's min size .. max coordinate, read from the binding."""
     p = instance.types(precision)
@@ -145,12 +158,18 @@ class Controller:
     ff_lead_v/_a       s, s^2: target feed-forward leads (k_v/k_p, k_a/k_p of the cost)
     yaw_mode           "hold" (the yaw at the first step after a reset) or "path" (face
                        along the path / toward the target); yaw_gain 1/s; yaw_min_distance m
+
+    Threads: the methods of one controller run one at a time (a lock: a controller shared by
+    threads is safe, its steps serialised); one controller per thread runs in parallel.
+    ``copy.copy`` is refused (it would share the C state); ``copy.deepcopy`` gives an
+    independent controller in the same state.
     """
 
     def __init__(self, vehicle: Vehicle, path: Path | None, L: float | None = None,
                  precision: str = "float32", cost: str | None = None,
                  initial_position=(0.0, 0.0, 0.0), instance: Instance | None = None,
                  yaw_mode: str = "hold", **options) -> None:
+        self._lock = threading.RLock()
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
@@ -245,7 +264,35 @@ class Controller:
             raise ValueError(f"invalid path for the {self.precision} guidance: {error_name(code)}")
         return c_path
 
+    # ---- copies and threads ------------------------------------------------------------------
+    def __copy__(self):
+        raise TypeError("copy.copy(Controller) would share its C state (guidance progress, "
+                        "flight memory, step buffers) between the two; use copy.deepcopy for "
+                        "an independent controller in the same state")
+
+    def __deepcopy__(self, memo):
+        """An independent controller in the same state: every C struct copied, the path's
+        points too (the copy's path struct points at its own)."""
+        with self._lock:
+            new = object.__new__(type(self))
+            new.__dict__.update(self.__dict__)
+            new._lock = threading.RLock()
+            ffi = self._ffi
+            for name in ("_cfg", "_guidance", "_memory", "_c_state", "_c_cmd", "_c_target",
+                         "_c_yaw", "_path", "_points"):
+                old = self.__dict__.get(name)
+                if old is None:
+                    continue
+                c = ffi.new(ffi.typeof(old))
+                ffi.buffer(c)[:] = ffi.buffer(old)
+                setattr(new, name, c)
+            if new._path is not None and self._path.points != ffi.NULL:
+                new._path.points = new._points
+            memo[id(self)] = new
+            return new
+
     # ---- carried state -----------------------------------------------------------------------
+    @_locked
     def reset(self, position) -> None:
         """Restart guidance progress from the path point nearest to ``position`` and forget
         the carried state (``reset_memory``)."""
@@ -261,6 +308,7 @@ class Controller:
             raise ValueError(f"guidance init failed: {error_name(code)}")
         self.reset_memory()
 
+    @_locked
     def reset_memory(self) -> None:
         """Forget the carried state (prediction, planned acceleration, disturbance estimate,
         yaw hold): the next step seeds it from the measured state. Call it after any pause in
@@ -268,6 +316,7 @@ class Controller:
         self._memory_reset(self._memory)
 
     @property
+    @_locked
     def memory(self) -> dict:
         """Copy of the carried state (C flight_memory_t) as plain numbers."""
         m = self._memory
@@ -277,6 +326,7 @@ class Controller:
                    initialized=bool(m.initialized))
         return out
 
+    @_locked
     def load_memory(self, memory: dict) -> None:
         """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
         next step checks it (ValueError naming "the flight memory" if not finite)."""
@@ -288,6 +338,7 @@ class Controller:
         m.initialized = int(bool(memory["initialized"]))
 
     # ---- the step ------------------------------------------------------------------------------
+    @_locked
     def step(self, p, v, a, R, target=None, target_velocity=None, target_acceleration=None,
              yaw=None) -> Command:
         """One control period from the estimated state (world frame, z up; R body->world).

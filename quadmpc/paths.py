@@ -27,6 +27,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import re
 import warnings
 from typing import Callable, Sequence
 
@@ -40,16 +41,107 @@ KIND_CIRCLE = PATH_KINDS["circle"]
 KIND_SINE = PATH_KINDS["sine"]
 KIND_POLYLINE = PATH_KINDS["polyline"]
 
-#: Limits of the C guidance (csrc/include/qmpc_p_path.h), read from the binding.
+#: Limits of the C guidance (csrc/include/qmpc_p_path.h), read from the binding. The classes
+#: check the float64 guidance's (the widest); float32 accepts less (``guidance_limits``,
+#: ``guidance_problem``; docs/guidance.md, "Accepted sizes").
 MAX_COORD = float(_lib.qmpc_f64_guidance_max_coord)
 MIN_SIZE = float(_lib.qmpc_f64_guidance_min_size)
+MAX_LENGTH = float(_lib.qmpc_f64_guidance_max_length)
 SINE_MAX_SLOPE = float(_lib.qmpc_f64_sine_max_slope)
+#: most waypoints of a Polyline (each guidance update walks the segments about 10 times)
+MAX_POINTS = 100_000
+#: largest waypoint file read (bytes)
+MAX_CSV_BYTES = 64 * 2**20
 
 __all__ = [
     "KIND_LINE", "KIND_CIRCLE", "KIND_SINE", "KIND_POLYLINE",
-    "MAX_COORD", "MIN_SIZE", "SINE_MAX_SLOPE",
+    "MAX_COORD", "MIN_SIZE", "MAX_LENGTH", "SINE_MAX_SLOPE", "MAX_POINTS",
     "Path", "Line", "Circle", "Sine", "Polyline", "Parametric", "load_waypoints_csv",
+    "guidance_limits", "guidance_problem", "parse_number",
 ]
+
+
+# --------------------------------------------------------------------------- numbers
+
+_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE | re.ASCII)
+
+
+def _show(text: str, limit: int = 40) -> str:
+    """repr of a cell or option value, shortened for a one-line message."""
+    return repr(text if len(text) <= limit else text[: limit - 3] + "...")
+
+
+def parse_number(text: str) -> float:
+    """A real number in plain decimal syntax (``-1.5``, ``2e-3``, ``.5``); ``nan``/``inf``
+    parse (the caller refuses them by name). Python's ``float()`` also takes ``1_000`` and
+    non-ASCII digits; files and options do not. Surrounding whitespace is ignored.
+    ValueError: ``not a number: '...'``."""
+    t = text.strip()
+    if _NUMBER.fullmatch(t) or _NON_FINITE.fullmatch(t):
+        return float(t)
+    raise ValueError(f"not a number: {_show(t)}")
+
+
+# --------------------------------------------------------------------------- precisions
+
+def guidance_limits(precision: str) -> dict:
+    """The sizes the C guidance of ``precision`` accepts (m), read from the binding:
+    ``max_coord`` (|coordinate|, radius, amplitude, line and sine lengths, L), ``min_size``
+    (radius, wavelength, lengths, L) and ``max_length`` (a circle's lap, a polyline's total
+    length)."""
+    tag = {"float64": "f64", "float32": "f32"}.get(precision)
+    if tag is None:
+        raise ValueError(f"precision must be float64 or float32, got {precision!r}")
+    return {name: float(getattr(_lib, f"qmpc_{tag}_guidance_{name}"))
+            for name in ("max_coord", "min_size", "max_length")}
+
+
+def guidance_problem(path: "Path", precision: str) -> str | None:
+    """Why the C guidance of ``precision`` would refuse ``path`` (its sizes; a message naming
+    the field, the value and both precisions' ranges), or None."""
+    lim = guidance_limits(precision)
+    wide = guidance_limits("float64")
+    lo, hi, top = lim["min_size"], lim["max_coord"], lim["max_length"]
+
+    def outside(name: str, value: float, low: float | None = lo, high: float = hi,
+                wide_low: float | None = wide["min_size"],
+                wide_high: float = wide["max_coord"]) -> str | None:
+        if (low is not None and value < low) or value > high:
+            rng = f"[{low:g}, {high:g}]" if low is not None else f"<= {high:g}"
+            wrng = f"[{wide_low:g}, {wide_high:g}]" if wide_low is not None \
+                else f"<= {wide_high:g}"
+            return (f"{name} {value:g} m is outside what the {precision} guidance accepts "
+                    f"({rng} m; float64: {wrng} m; docs/guidance.md, 'Accepted sizes')")
+        return None
+
+    def point(name: str, xyz) -> str | None:
+        m = float(np.max(np.abs(np.asarray(xyz, dtype=np.float64))))
+        return outside(f"{name} (largest |coordinate|)", m, None, hi, None, wide["max_coord"])
+
+    checks: list[str | None] = []
+    if isinstance(path, Line):
+        checks = [point("start", path.start)]
+        if math.isfinite(path.length):
+            checks.append(outside("length", path.length))
+    elif isinstance(path, Circle):
+        checks = [point("center", path.center), outside("radius", path.radius),
+                  outside("lap length 2*pi*radius", path.length, None, top, None,
+                          wide["max_length"])]
+    elif isinstance(path, Sine):
+        checks = [point("start", path.start),
+                  outside("amplitude", abs(path.amplitude), None, hi, None, wide["max_coord"]),
+                  outside("wavelength", path.wavelength), outside("length", path.along_length)]
+    elif isinstance(path, Polyline):
+        big = np.max(np.abs(path.points), axis=1)
+        i = int(np.argmax(big))
+        if big[i] > hi:
+            checks.append(f"points[{i}] {path.points[i].tolist()} is beyond |x| <= {hi:g} m, "
+                          f"what the {precision} guidance accepts (float64: "
+                          f"{wide['max_coord']:g} m)")
+        checks.append(outside("total length of the points", path.length, lo, top,
+                              wide["min_size"], wide["max_length"]))
+    return next((c for c in checks if c), None)
 
 
 # --------------------------------------------------------------------------- validation
@@ -328,6 +420,8 @@ class Polyline(Path):
             raise ValueError(f"points must have shape (n, 3), got {pts.shape}")
         if pts.shape[0] < 2:
             raise ValueError(f"points must hold at least 2 points, got {pts.shape[0]}")
+        if pts.shape[0] > MAX_POINTS:
+            raise ValueError(f"points must hold at most {MAX_POINTS} points, got {pts.shape[0]}")
         bad = ~np.all(np.isfinite(pts), axis=1)
         if bad.any():
             i = int(np.argmax(bad))
@@ -350,6 +444,8 @@ class Polyline(Path):
         self._cum = np.concatenate([[0.0], np.cumsum(seg)])
         if self._cum[-1] < MIN_SIZE:
             raise ValueError(f"points: total length {self._cum[-1]} is below {MIN_SIZE} m")
+        if self._cum[-1] > MAX_LENGTH:
+            raise ValueError(f"points: total length {self._cum[-1]:g} m exceeds {MAX_LENGTH:g} m")
 
     @property
     def length(self) -> float:
@@ -404,31 +500,52 @@ class Parametric(Polyline):
 
 
 def load_waypoints_csv(path, closed: bool = False) -> Polyline:
-    """Read waypoints from a CSV with header columns ``x,y,z`` (any order, extra columns ignored).
+    """Read waypoints from a CSV with header columns ``x,y,z`` (any order and case, extra
+    columns ignored, a UTF-8 byte-order mark allowed).
 
-    Consecutive duplicate points are dropped; their number is stored in the
-    returned polyline's ``dropped_duplicates`` and reported with a warning.
+    Values are plain decimal numbers (``parse_number``: no ``1_000``), finite and within the
+    guidance range; each of x, y, z must appear once in the header. At most ``MAX_POINTS``
+    rows and ``MAX_CSV_BYTES`` bytes. Consecutive duplicate points are dropped; their number
+    is stored in the returned polyline's ``dropped_duplicates`` and reported with a warning.
     Raises ``ValueError`` naming the file, the row (1-based line number) and the problem.
     """
     name = os.fspath(path)
+    rows: list[tuple[int, list[str]]] = []
+    line = 1
     try:
-        with open(name, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+        size = os.stat(name).st_size
+        if size > MAX_CSV_BYTES:
+            raise ValueError(f"{name}: {size} bytes, more than a waypoint file may have "
+                             f"({MAX_CSV_BYTES} bytes)")
+        with open(name, newline="", encoding="utf-8-sig") as fh:
+            reader = csv.reader(fh, strict=True)
+            for row in reader:
+                line = reader.line_num
+                rows.append((line, row))
+                if len(rows) > MAX_POINTS + 1 and any(c.strip() for c in row):
+                    raise ValueError(f"{name}: row {line}: more than {MAX_POINTS} waypoints")
+                line += 1
     except UnicodeDecodeError as exc:
         raise ValueError(f"{name}: not UTF-8 text: {exc}") from None
+    except csv.Error as exc:
+        raise ValueError(f"{name}: row {line}: not CSV: {exc}") from None
     except OSError as exc:
-        raise ValueError(f"{name}: cannot read: {exc}") from None
-    if not rows or not any(c.strip() for c in rows[0]):
+        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+    if not rows or not any(c.strip() for c in rows[0][1]):
         raise ValueError(f"{name}: row 1: missing header (expected columns x,y,z)")
-    header = [c.strip().lower() for c in rows[0]]
+    first = rows[0][1]
+    header = [c.strip().lower() for c in first]
     missing = [c for c in ("x", "y", "z") if c not in header]
     if missing:
         raise ValueError(f"{name}: row 1: header lacks column(s) {', '.join(missing)} "
-                         f"(got {rows[0]})")
+                         f"(got {[_show(c, 20) for c in first[:8]]})")
+    twice = [c for c in ("x", "y", "z") if header.count(c) > 1]
+    if twice:
+        raise ValueError(f"{name}: row 1: column(s) {', '.join(twice)} appear more than once "
+                         f"in the header")
     cols = [header.index(c) for c in ("x", "y", "z")]
     pts: list[list[float]] = []
-    lines: list[int] = []
-    for lineno, row in enumerate(rows[1:], start=2):
+    for lineno, row in rows[1:]:
         if not any(c.strip() for c in row):
             continue  # blank line
         p = []
@@ -437,18 +554,18 @@ def load_waypoints_csv(path, closed: bool = False) -> Polyline:
                 raise ValueError(f"{name}: row {lineno}: missing value for column '{axis}'")
             text = row[col].strip()
             try:
-                x = float(text)
+                x = parse_number(text)
             except ValueError:
                 raise ValueError(f"{name}: row {lineno}: column '{axis}' is not a number: "
-                                 f"{text!r}") from None
+                                 f"{_show(text)}") from None
             if not math.isfinite(x):
-                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not finite: {text!r}")
+                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not finite: "
+                                 f"{_show(text)}")
             if abs(x) > MAX_COORD:
                 raise ValueError(f"{name}: row {lineno}: column '{axis}' exceeds |x| <= "
-                                 f"{MAX_COORD}: {text!r}")
+                                 f"{MAX_COORD}: {_show(text)}")
             p.append(x)
         pts.append(p)
-        lines.append(lineno)
     kept: list[list[float]] = []
     dropped = 0
     for p in pts:

@@ -280,20 +280,72 @@ class Vehicle:
                     kwargs[name] = tuple(fill if c is None else c for c in v)
         return cls(**kwargs)
 
+    #: fields a vehicle *file* must give: together they decide whether the vehicle can fly
+    #: the packaged horizon (the dataclass defaults cannot: j_max 7.6 m/s^3), so a partial
+    #: file is refused instead of silently filled in. Optional in a file: g (9.81),
+    #: horizontal_share (0.5), p_min / p_max (unbounded), and the metadata keys below.
+    FILE_REQUIRED = ("f_min", "f_max", "omega_max", "v_max_xy", "v_max_z")
+    #: metadata keys a vehicle file may carry (strings, not limits; ignored)
+    FILE_METADATA = ("name", "description")
+    #: largest vehicle file read (bytes)
+    FILE_MAX_BYTES = 1 << 20
+
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> "Vehicle":
-        """Load a vehicle config file (a JSON object, see `from_dict`)."""
+        """Load a vehicle file: a strict JSON object of the fields of `from_dict`, every one
+        of ``FILE_REQUIRED`` included (schema: ``quadmpc sim --help``). Every problem is a
+        ValueError naming the file and the field: invalid JSON, a duplicated key, nesting
+        too deep, a number that is not finite (``NaN``, ``1e999``, 5,000 digits), a missing
+        or unknown key, a limit the C derivation refuses."""
+        name = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{os.fspath(path)}: not valid JSON: {exc}") from exc
+            size = os.stat(name).st_size
+            if size > cls.FILE_MAX_BYTES:
+                raise ValueError(f"{name}: {size} bytes, more than a vehicle file may have "
+                                 f"({cls.FILE_MAX_BYTES} bytes)")
+            with open(name, encoding="utf-8-sig") as fh:
+                text = fh.read()
         except UnicodeDecodeError as exc:
-            raise ValueError(f"{os.fspath(path)}: not UTF-8 text: {exc}") from exc
+            raise ValueError(f"{name}: not UTF-8 text: {exc}") from None
         except OSError as exc:
-            raise ValueError(f"{os.fspath(path)}: cannot read: {exc.strerror or exc}") from exc
+            raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
         try:
+            # integers as floats: every field is real, and int() refuses > 4300 digits
+            data = json.loads(text, parse_int=float, object_pairs_hook=_unique_keys)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{name}: not valid JSON: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"{name}: not valid JSON: nested too deeply") from None
+        except _DuplicateKey as exc:
+            raise ValueError(f"{name}: duplicate key {exc.args[0]!r} (each field once)") from None
+        try:
+            if isinstance(data, Mapping):
+                for key in cls.FILE_METADATA:
+                    if key in data and not isinstance(data[key], str):
+                        raise ValueError(f"{key!r} must be a string (metadata), got "
+                                         f"{type(data[key]).__name__}")
+                data = {k: v for k, v in data.items() if k not in cls.FILE_METADATA}
+                known = {f.name for f in fields(cls)}
+                missing = [k for k in cls.FILE_REQUIRED if k not in data]
+                # an unknown key first: it is often a misspelt required one
+                if missing and all(k in known for k in data):
+                    raise ValueError(
+                        f"missing field(s) {', '.join(missing)}: a vehicle file gives every "
+                        f"limit that decides whether it flies ({', '.join(cls.FILE_REQUIRED)}"
+                        f"; optional: g, horizontal_share, p_min, p_max)")
             return cls.from_dict(data)
         except ValueError as exc:
-            raise ValueError(f"{os.fspath(path)}: {exc}") from exc
+            raise ValueError(f"{name}: {exc}") from None
 
+
+class _DuplicateKey(Exception):
+    pass
+
+
+def _unique_keys(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(key)
+        out[key] = value
+    return out

@@ -12,7 +12,21 @@ from .experiments import experiments
 from .sim_cmd import sim
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _Group(click.Group):
+    """The `quadmpc` group: an OSError that escapes a command (a disk that fills up while a
+    run writes its staged files, a file that vanished) ends it with a one-line message and
+    exit status 1 instead of a traceback. User errors are click usage errors (status 2);
+    a run that could not complete raises validate.RunIncomplete (status 1)."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except OSError as exc:
+            where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+            raise click.ClickException(f"{exc.strerror or exc}{where}") from None
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(quadmpc.__version__, prog_name="quadmpc")
 def main() -> None:
     """quadmpc: code-generated jerk MPC path following for quadrotors."""

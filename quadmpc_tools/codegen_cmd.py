@@ -3,9 +3,14 @@ one cost), from an installed package: sources, public headers, qmpc.mk, CMakeLis
 model.json (docs/codegen.md)."""
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
 import click
+
+from . import validate as val
+from .outputs import RunOutput
 
 
 @click.command()
@@ -13,18 +18,20 @@ import click
               help="directory of the drop (created; its include/, src/, cmake/ are replaced)")
 @click.option("--name", help="C prefix of every symbol, e.g. mympc -> mympc_f32_axis_solve")
 @click.option("--horizon", type=int, help="prediction steps N (report: 5)")
-@click.option("--dt", type=float, help="step and control period, s (report: 0.08)")
-@click.option("--w-position", type=float, default=1.0, show_default=True,
+@click.option("--dt", type=val.positive("s"), help="step and control period, s (report: 0.08)")
+@click.option("--w-position", type=val.nonnegative(), default=1.0, show_default=True,
               help="weight of (target - p_i)^2")
-@click.option("--w-velocity", type=float, default=0.0, show_default=True, help="of v_i^2")
-@click.option("--w-acceleration", type=float, default=0.0, show_default=True, help="of a_i^2")
-@click.option("--w-jerk", type=float, default=0.0, show_default=True,
+@click.option("--w-velocity", type=val.nonnegative(), default=0.0, show_default=True,
+              help="of v_i^2")
+@click.option("--w-acceleration", type=val.nonnegative(), default=0.0, show_default=True,
+              help="of a_i^2")
+@click.option("--w-jerk", type=val.nonnegative(), default=0.0, show_default=True,
               help="of j_i^2 (the flight default uses 1e-4)")
-@click.option("--jerk-floor", type=float, default=None,
+@click.option("--jerk-floor", type=val.nonnegative(), default=None,
               help="smallest jerk weight any instance solves with  [default: 1e-9; 0 solves "
                    "the cost exactly, but w_j = 0 makes the flight loop unstable "
                    "(docs/flight.md)]")
-@click.option("--max-iter", type=int, default=None,
+@click.option("--max-iter", type=click.IntRange(min=1), default=None,
               help="active-set change cap per solve  [default: from the horizon, "
                    "docs/worst-case.md]")
 @click.option("--bind/--no-bind", default=False, show_default=True,
@@ -52,13 +59,15 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
         spec = cg.spec_of(name, horizon, dt, weights, max_iter, jerk_floor)
     except ValueError as exc:
         raise click.UsageError(str(exc)) from None
-    try:
-        meta = cg.generate(out, name=name, horizon=horizon, dt=dt, weights=weights,
-                           max_iter=spec.max_iter, jerk_floor=jerk_floor, bind=False)
-    except RuntimeError as exc:          # no CasADi
-        raise click.ClickException(str(exc)) from None
-    except ValueError as exc:            # e.g. a cost the precision cannot resolve
-        raise click.UsageError(str(exc)) from None
+    with RunOutput(out) as run:          # --out checked before generating; drop replaced whole
+        try:
+            meta = cg.generate(run.staging, name=name, horizon=horizon, dt=dt, weights=weights,
+                               max_iter=spec.max_iter, jerk_floor=jerk_floor, bind=False)
+        except RuntimeError as exc:          # no CasADi
+            raise click.ClickException(str(exc)) from None
+        except ValueError as exc:            # e.g. a cost the precision cannot resolve
+            raise click.UsageError(str(exc)) from None
+        replace_drop(run, out)
     click.echo(f"wrote drop {name!r} to {out}/ (N = {horizon}, dt = {dt:g} s, max_iter "
                f"{spec.max_iter}, content {meta['content_hash'][:12]})")
     for inst, m in meta["instances"].items():
@@ -74,13 +83,40 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
         click.echo(f"  Python: quadmpc.load({str(out)!r})")
 
 
-def copy_packaged(out: Path) -> None:
-    import shutil
+def replace_drop(run: RunOutput, out: Path) -> None:
+    """Move the staged drop into ``out``: its include/, src/ and cmake/ replace the old ones
+    as whole directories (no file of an earlier drop is left among the new ones); other
+    contents of ``out`` are kept."""
+    staging = run.staging
+    trash = Path(str(staging) + ".old")
+    trash.mkdir()
+    moved = []
+    try:
+        for sub in ("include", "src", "cmake"):
+            if (out / sub).exists():
+                os.rename(out / sub, trash / sub)
+                moved.append(sub)
+            if (staging / sub).exists():
+                os.rename(staging / sub, out / sub)
+        run.commit()                      # the top-level files (qmpc.mk, CMakeLists.txt, ...)
+    except BaseException:
+        for sub in moved:                 # put the old drop back
+            if (out / sub).exists():
+                shutil.rmtree(out / sub, ignore_errors=True)
+            os.rename(trash / sub, out / sub)
+        raise
+    finally:
+        shutil.rmtree(trash, ignore_errors=True)
 
+
+def copy_packaged(out: Path) -> None:
     from quadmpc.instance import packaged_drop_dir
 
     src = packaged_drop_dir()
     if out.exists() and any(out.iterdir()):
         raise click.UsageError(f"--out {out} is not empty")
-    shutil.copytree(src, out, dirs_exist_ok=True, ignore=shutil.ignore_patterns("__pycache__"))
+    with RunOutput(out) as run:
+        shutil.copytree(src, run.staging, dirs_exist_ok=True,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        run.commit()
     click.echo(f"copied the packaged drop 'qmpc' to {out}/")

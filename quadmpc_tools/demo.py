@@ -4,6 +4,7 @@ against the limits. A quick look at the solver before the full quadrotor simulat
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from pathlib import Path
 
@@ -32,14 +33,29 @@ def closed_loop(mpc: AxisMPC, limits: AxisLimits, target: float, duration: float
     return {k: np.asarray(v) for k, v in log.items()}
 
 
+def _real(low: float, high: float, low_open: bool = True):
+    """argparse type: a finite number in (low, high] (strict decimal syntax)."""
+    from quadmpc.paths import parse_number
+
+    def convert(text: str) -> float:
+        x = parse_number(text)          # ValueError -> argparse's usage error (status 2)
+        if not (math.isfinite(x) and (x > low if low_open else x >= low) and x <= high):
+            raise argparse.ArgumentTypeError(f"must be finite and in "
+                                             f"{'(' if low_open else '['}{low:g}, {high:g}], "
+                                             f"got {text!r}")
+        return x
+    convert.__name__ = "number"
+    return convert
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m quadmpc_tools.demo", description=__doc__)
     ap.add_argument("--out", type=Path, default=Path("out"))
-    ap.add_argument("--target", type=float, default=10.0, help="step size in m")
-    ap.add_argument("--duration", type=float, default=6.0, help="s")
-    ap.add_argument("--v-max", type=float, default=3.0)
-    ap.add_argument("--a-max", type=float, default=5.0)
-    ap.add_argument("--j-max", type=float, default=60.0)
+    ap.add_argument("--target", type=_real(-1e4, 1e4), default=10.0, help="step size in m")
+    ap.add_argument("--duration", type=_real(0.0, 600.0), default=6.0, help="s (at most 600)")
+    ap.add_argument("--v-max", type=_real(0.0, 1e3), default=3.0)
+    ap.add_argument("--a-max", type=_real(0.0, 1e3), default=5.0)
+    ap.add_argument("--j-max", type=_real(0.0, 1e4), default=60.0)
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
@@ -48,7 +64,12 @@ def main(argv: list[str] | None = None) -> int:
     limits = AxisLimits(-np.inf, np.inf, args.v_max, -args.a_max, args.a_max, args.j_max)
     runs = {prec: closed_loop(AxisMPC(prec), limits, args.target, args.duration)
             for prec in ("float64", "float32")}
-    args.out.mkdir(parents=True, exist_ok=True)
+    if int(round(args.duration / AxisMPC("float64").dt)) < 1:
+        ap.error(f"--duration must be at least one control step, got {args.duration:g}")
+    try:
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        ap.error(f"--out {args.out}: cannot create the directory: {exc.strerror or exc}")
     fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8, 9))
     bounds = [None, limits.v_max, (limits.a_min, limits.a_max), limits.j_max]
     for ax, key, label, bound in zip(axes, "pvaj", ("p [m]", "v [m/s]", "a [m/s²]", "j [m/s³]"),

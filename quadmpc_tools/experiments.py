@@ -4,7 +4,6 @@ weighted, minimum-jerk-flavoured) cost; plus a moving target. `quadmpc experimen
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
@@ -13,7 +12,9 @@ import numpy as np
 from firmware_sim import scenarios
 from firmware_sim.closed_loop import COLUMNS, fly_path
 
+from . import validate as val
 from .flight_files import save_flight
+from .outputs import RunOutput, write_json
 from .plots import pyplot
 
 PATH_KINDS = ("line", "sine", "circle")   # the report's order (Figs. 3-7)
@@ -60,7 +61,7 @@ def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None,
                                            seed=seed)
     if progress:
         progress.update(1)
-    (out / "experiments.json").write_text(json.dumps(results, indent=2) + "\n")
+    write_json(out / "experiments.json", results)
     (out / "experiments.md").write_text(table(results))
     return results
 
@@ -72,16 +73,20 @@ def table(results: dict) -> str:
     for name, s in results.items():
         c = s["solver_status_counts"]
         mm = s.get("model_mismatch", {})
+        note = " (partial)" if s.get("partial") else ""
+        if s.get("invalid_steps"):
+            note += f" ({s['invalid_steps']} steps INVALID_INPUT)"
         lines.append(
-            f"| {name} | {_num(s['capture_time_s'])} | {s['cross_track_rms_m']:.2f} / "
-            f"{s['cross_track_max_m']:.2f} | {s['path_completed']} | {c['SOLVED']} / "
+            f"| {name}{note} | {_num(s['capture_time_s'])} | {_num(s['cross_track_rms_m'])} / "
+            f"{_num(s['cross_track_max_m'])} | {s['path_completed']} | {c['SOLVED']} / "
             f"{c['INFEASIBLE']} | {s['thrust_limit_violations']}, {s['rate_limit_violations']} | "
-            f"{mm.get('acceleration_mps2_max', float('nan')):.2f} | {s['body_rate_rms']:.2f} |")
+            f"{_num(mm.get('acceleration_mps2_max'), 'n/a')} | "
+            f"{_num(s['body_rate_rms'], 'n/a')} |")
     return "\n".join(lines) + "\n"
 
 
-def _num(value) -> str:
-    return "never" if value is None else f"{value:.2f}"
+def _num(value, none: str = "never") -> str:
+    return none if value is None else f"{value:.2f}"
 
 
 def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
@@ -114,23 +119,34 @@ def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
 
 @click.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("out/experiments"), show_default=True)
-@click.option("--duration", type=float, default=60.0, show_default=True, help="s per flight")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+              default=Path("out/experiments"), show_default=True,
+              help="output directory (written whole or not at all)")
+@click.option("--duration", type=val.Real(1.0, val.MAX_DURATION_S, unit="s"), default=60.0,
+              show_default=True, help="s per flight")
+@click.option("--seed", type=val.SEED, default=0, show_default=True)
 @click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
               "instead of the packaged drop's two costs")
 def experiments(out, duration, seed, instance_dir):
-    """The report's experiments: line, sine, circle r=50 with both costs, and a moving target."""
+    """The report's experiments: line, sine, circle r=50 with both costs, and a moving target.
+
+    Exit status 0; 2 for a bad option (nothing written); 1 when a flight could not complete
+    or had refused steps (everything is written, the run is marked in experiments.md/json)."""
     from tqdm import tqdm
 
-    if not (np.isfinite(duration) and duration >= 1.0):
-        raise click.BadParameter(f"--duration must be at least 1 s, got {duration}")
     from .sim_cmd import load_instance
 
     instance = load_instance(instance_dir, None)
     runs = len(PATH_KINDS) * (len(COSTS) if instance is None else 1) + 1
-    with tqdm(total=runs, desc="experiments", leave=False) as bar:
-        run(out, duration=duration, seed=seed, progress=bar, instance=instance)
+    with RunOutput(out) as staged:
+        with tqdm(total=runs, desc="experiments", leave=False) as bar:
+            results = run(staged.staging, duration=duration, seed=seed, progress=bar,
+                          instance=instance)
+        staged.commit()
     click.echo((out / "experiments.md").read_text())
     click.echo(f"wrote {out}/ (per-run trajectory.csv, summary.json, flight.png; compare_*.png)")
+    bad = {name: s for name, s in results.items() if s.get("partial") or s.get("invalid_steps")}
+    if bad:
+        raise val.RunIncomplete("not every flight completed: " + "; ".join(
+            f"{name}: {s['end_reason'] or str(s['invalid_steps']) + ' steps INVALID_INPUT'}"
+            for name, s in bad.items()))

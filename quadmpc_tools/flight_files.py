@@ -1,13 +1,15 @@
-"""Writing one flight to disk: trajectory.csv (documented columns), summary.json, flight.png."""
+"""Writing one flight to disk: trajectory.csv (documented columns), summary.json (strict
+JSON: null, never NaN), flight.png. Callers write into a ``RunOutput`` staging directory so
+that a run's files appear together or not at all (quadmpc_tools/outputs.py)."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from firmware_sim.closed_loop import COLUMNS
 
+from .outputs import write_json
 from .plots import plot_flight
 
 
@@ -17,6 +19,7 @@ def save_flight(flight, out: Path, geometry, vehicle, title: str, **meta) -> dic
     np.savetxt(out / "trajectory.csv", flight.rows, delimiter=",", header=",".join(COLUMNS),
                comments="", fmt="%.9g")
     summary = dict(flight.summary, **meta, vehicle=vehicle.to_dict())
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    plot_flight(flight, geometry, vehicle, out, title=title)
+    write_json(out / "summary.json", summary)
+    if len(flight.rows):
+        plot_flight(flight, geometry, vehicle, out, title=title)
     return summary

@@ -5,61 +5,72 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
+
+from . import validate as val
 
 PATHS = ("line", "circle", "sine", "waypoints")
 AIRFRAME_NAMES = ("report", "agile", "crazyflie", "slow")   # firmware_sim.scenarios.AIRFRAMES
+OUTPUT_FILES = ("trajectory.csv", "summary.json", "flight.png")
+
+VEHICLE_HELP = """\b
+Vehicle JSON (--vehicle FILE): one object of quadmpc.Vehicle fields, numbers in SI units.
+Required: f_min, f_max (mass-normalised thrust, m/s^2; 0 < f_min < g < f_max), omega_max
+(roll/pitch rate limit, rad/s), v_max_xy, v_max_z (m/s). Optional: g (default 9.81),
+horizontal_share (0..1, default 0.5), p_min, p_max ([x, y, z] in m, null = unbounded),
+name and description (strings). Strict JSON: no NaN/Infinity, no duplicate or unknown keys.
+Samples ship with the package: quadmpc_tools/data/vehicle_agile.json and
+vehicle_crazyflie.json (the agile and crazyflie airframes of --airframe).
+\b
+Exit status: 0 done; 2 bad option or file (nothing flown, nothing written); 1 the flight
+could not complete (it left the guidance range, the plant diverged, or steps were refused
+as INVALID_INPUT): the files are written, summary.json says "partial" and why."""
 
 
 def flight_path(kind: str, radius: float, waypoints: Path | None):
     """(path, start) for the CLI's --path, as click parameter errors."""
-    from quadmpc import paths
-
     from firmware_sim import scenarios
 
     if kind != "waypoints":
+        if waypoints is not None:
+            raise click.BadParameter("--waypoints needs --path waypoints",
+                                     param_hint="'--waypoints'")
         try:
             return scenarios.report_path(kind, radius)
         except ValueError as exc:      # e.g. a radius outside what the C guidance accepts
-            raise click.BadParameter(str(exc), param_hint="--radius") from None
+            raise val.bad("--radius", exc) from None
     if waypoints is None:
-        raise click.BadParameter("--path waypoints needs --waypoints FILE.csv")
-    try:
-        poly = paths.load_waypoints_csv(waypoints)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="--waypoints") from None
+        raise click.BadParameter("--path waypoints needs --waypoints FILE.csv",
+                                 param_hint="'--waypoints'")
+    poly = val.waypoints_file(waypoints)
     return poly, scenarios.waypoint_start(poly)
 
 
 def load_instance(instance_dir: Path | None, cost: str | None):
     """The drop of --instance (None: the packaged drop), as click parameter errors."""
-    if instance_dir is None:
-        return None
-    import quadmpc
-
-    if cost is not None:
-        raise click.BadParameter("--cost chooses a cost of the packaged drop; a drop from "
-                                 "--instance has its own", param_hint="--cost")
-    try:
-        return quadmpc.load(instance_dir)
-    except (ValueError, RuntimeError) as exc:
-        raise click.BadParameter(str(exc), param_hint="--instance") from None
+    return val.instance_dir(instance_dir, cost)
 
 
-@click.command()
+@click.command(epilog=VEHICLE_HELP)
 @click.option("--path", "kind", type=click.Choice(PATHS), default="circle", show_default=True)
-@click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path))
-@click.option("--radius", type=float, default=50.0, show_default=True, help="circle radius, m")
-@click.option("--lookahead", type=float, default=5.0, show_default=True, help="NLGL L, m")
-@click.option("--duration", type=float, default=60.0, show_default=True, help="s")
-@click.option("--wind", type=float, default=0.0, show_default=True, help="gust std, m/s")
-@click.option("--wind-mean", type=(float, float, float), default=(0.0, 0.0, 0.0),
-              show_default=True, help="mean wind velocity, m/s (x y z)")
-@click.option("--thrust-scale", type=float, default=1.0, show_default=True,
-              help="model mismatch: achieved thrust / commanded")
-@click.option("--rate-lag", type=float, default=None,
+@click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="CSV with header x,y,z (one waypoint per row, m) for --path waypoints")
+@click.option("--radius", type=val.positive("m"), default=50.0, show_default=True,
+              help="circle radius, m (float32: up to 1e4, float64: up to 1e6)")
+@click.option("--lookahead", type=val.positive("m"), default=5.0, show_default=True,
+              help="NLGL L, m")
+@click.option("--duration", type=val.positive("s", max=val.MAX_DURATION_S), default=60.0,
+              show_default=True, help=f"s (at most {val.MAX_DURATION_S:g})")
+@click.option("--wind", type=val.nonnegative("m/s", max=val.MAX_WIND_MPS), default=0.0,
+              show_default=True, help="gust std, m/s")
+@click.option("--wind-mean", type=(val.Real(-val.MAX_WIND_MPS, val.MAX_WIND_MPS, unit="m/s"),) * 3,
+              default=(0.0, 0.0, 0.0), show_default=True,
+              help="mean wind velocity, m/s (x y z)")
+@click.option("--thrust-scale", type=val.Real(), default=1.0, show_default=True,
+              help="model mismatch: achieved thrust / commanded, in [%g, %g]"
+              % val.THRUST_SCALE_RANGE)
+@click.option("--rate-lag", type=val.nonnegative("s", max=val.MAX_RATE_LAG_S), default=None,
               help="model mismatch: body-rate lag time constant, s  [default: the airframe's]")
-@click.option("--drag", type=float, default=None,
+@click.option("--drag", type=val.nonnegative("1/s", max=val.MAX_DRAG), default=None,
               help="model mismatch: linear drag, 1/s  [default: the airframe's]")
 @click.option("--airframe", type=click.Choice(AIRFRAME_NAMES), default="report",
               show_default=True, help="vehicle limits and plant lag/drag (docs/flight.md); "
@@ -68,7 +79,7 @@ def load_instance(instance_dir: Path | None, cost: str | None):
               show_default=True, help="hold the first yaw, or face along the path")
 @click.option("--noise/--no-noise", default=True, show_default=True,
               help="state-estimate noise (0.01 m, 0.02 m/s, 0.05 m/s^2 std)")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True)
+@click.option("--seed", type=val.SEED, default=0, show_default=True)
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
@@ -78,46 +89,42 @@ def load_instance(instance_dir: Path | None, cost: str | None):
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
               "(its horizon, weights and control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
-              path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields)")
+              path_type=Path), help="vehicle JSON (schema below)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
-              show_default=True)
+              show_default=True, help="output directory (written whole or not at all)")
 def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
         drag, airframe, yaw_mode, noise, seed, precision, cost, instance_dir, vehicle_file, out):
     """Fly one path with the C flight step; write trajectory.csv, summary.json and plots."""
     from tqdm import tqdm
-
-    from quadmpc import Controller, Vehicle
 
     from firmware_sim import scenarios
     from firmware_sim.closed_loop import fly
     from firmware_sim.quadrotor import Quadrotor, Wind
 
     from .flight_files import save_flight
+    from .outputs import RunOutput
 
-    if not (np.isfinite(radius) and radius > 0):
-        raise click.BadParameter(f"--radius must be > 0, got {radius}")
-    if not (np.isfinite(wind) and wind >= 0):
-        raise click.BadParameter(f"--wind (gust std) must be finite and >= 0, got {wind}")
+    # ---- every input, before anything is flown or written
     vehicle, mismatch = scenarios.airframe(airframe)
-    try:
-        vehicle = Vehicle.from_json(vehicle_file) if vehicle_file else vehicle
-    except ValueError as exc:
-        raise click.BadParameter(str(exc), param_hint="--vehicle") from None
+    vehicle = val.vehicle_file(vehicle_file) or vehicle
     if rate_lag is not None:
         mismatch["rate_lag_tau"] = rate_lag
     if drag is not None:
         mismatch["drag_coeff"] = drag
-    path, start = flight_path(kind, radius, waypoints)
     instance = load_instance(instance_dir, cost)
-    try:
-        ctrl = Controller(vehicle, path, L=lookahead, precision=precision, cost=cost,
-                          instance=instance, initial_position=start, yaw_mode=yaw_mode)
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
+    path, start = flight_path(kind, radius, waypoints)
+    val.path_for(path, precision, {"circle": "--radius", "waypoints": "--waypoints"}.get(
+        kind, "--path"))
+    ctrl = val.controller({"Vehicle": "--vehicle" if vehicle_file else "--airframe"},
+                          vehicle=vehicle, path=path, L=lookahead, precision=precision,
+                          cost=cost, instance=instance, initial_position=start,
+                          yaw_mode=yaw_mode)
     cost = ctrl.cost
-    if not (np.isfinite(duration) and duration >= ctrl.dt):
-        raise click.BadParameter(f"--duration must be finite and at least one control step "
-                                 f"({ctrl.dt:g} s), got {duration}")
+    steps = val.duration_steps(duration, ctrl.dt)
+    lo, hi = val.THRUST_SCALE_RANGE
+    if not lo <= thrust_scale <= hi:
+        raise click.BadParameter(f"the plant's thrust_scale must be in [{lo:g}, {hi:g}], got "
+                                 f"{thrust_scale:g}", param_hint="'--thrust-scale'")
     try:
         gusts = Wind(mean=wind_mean, gust_std=wind, seed=seed) if wind > 0 or any(wind_mean) \
             else None
@@ -125,23 +132,53 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
         quad = Quadrotor(params, p0=start, wind=gusts,
                          noise=scenarios.estimate_noise(seed) if noise else None)
     except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
-    steps = int(round(duration / ctrl.dt))
-    with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
-        flight = fly(ctrl, quad, duration, progress=bar)
-    save_flight(flight, out, path, vehicle, f"{kind}, L = {lookahead:g} m, {ctrl.instance.name} "
-                f"({cost} cost), dt = {ctrl.dt:g} s", path=kind, lookahead_m=lookahead,
-                precision=precision, cost=cost, instance=ctrl.instance.name,
-                horizon=ctrl.instance.horizon, seed=seed, airframe=airframe,
-                yaw_mode=yaw_mode, plant=dict(mismatch, thrust_scale=thrust_scale),
-                controller_config=ctrl.config)
+        hint = "--thrust-scale" if "thrust" in str(exc) else \
+            ("--rate-lag" if "rate_lag" in str(exc) else "--wind")
+        raise val.bad(hint, exc) from None
+
+    # ---- fly, then write all files or none
+    with RunOutput(out, expected=OUTPUT_FILES) as run:
+        with tqdm(total=steps, desc=f"sim {kind}", unit="step", leave=False) as bar:
+            flight = fly(ctrl, quad, duration, progress=bar)
+        save_flight(flight, run.staging, path, vehicle,
+                    f"{kind}, L = {lookahead:g} m, {ctrl.instance.name} ({cost} cost), "
+                    f"dt = {ctrl.dt:g} s", path=kind, lookahead_m=lookahead,
+                    precision=precision, cost=cost, instance=ctrl.instance.name,
+                    horizon=ctrl.instance.horizon, seed=seed, airframe=airframe,
+                    yaw_mode=yaw_mode, plant=dict(mismatch, thrust_scale=thrust_scale),
+                    controller_config=ctrl.config)
+        files = run.commit()
     s = flight.summary
-    capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
-    click.echo(f"{kind}: cross-track rms {s['cross_track_rms_m']:.3f} m, max "
-               f"{s['cross_track_max_m']:.3f} m after capture at {capture}; "
-               f"statuses {s['solver_status_counts']}; real-time factor "
-               f"{s['real_time_factor']:.0f}x")
+    click.echo(flight_line(kind, s))
     raised = {k: v for k, v in s["health_counts"].items() if v}
-    click.echo(f"health flags: {raised if raised else 'none raised'}; final altitude "
-               f"{flight.rows[-1, 3]:.3f} m")
-    click.echo(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'flight.png'}")
+    final = f"{flight.rows[-1, 3]:.3f} m" if len(flight.rows) else "none (no step flown)"
+    click.echo(f"health flags: {raised if raised else 'none raised'}; final altitude {final}")
+    click.echo("wrote " + ", ".join(str(f) for f in files))
+    check_complete(s, out)
+
+
+def _m(x) -> str:
+    return "n/a" if x is None else f"{x:.3f}"
+
+
+def flight_line(kind: str, s: dict) -> str:
+    capture = "never" if s["capture_time_s"] is None else f"{s['capture_time_s']:.2f} s"
+    rtf = "n/a" if s["real_time_factor"] is None else f"{s['real_time_factor']:.0f}x"
+    return (f"{kind}: cross-track rms {_m(s['cross_track_rms_m'])} m, max "
+            f"{_m(s['cross_track_max_m'])} m after capture at {capture}; statuses "
+            f"{s['solver_status_counts']}; real-time factor {rtf}")
+
+
+def check_complete(summary: dict, out: Path, what: str = "the flight") -> None:
+    """RunIncomplete (exit status 1, one line) if the flight ended early or had refused
+    steps; the outputs are already written and say so."""
+    if summary.get("partial"):
+        raise val.RunIncomplete(f"{what} did not complete: {summary['end_reason']} "
+                                f"(partial results in {out})")
+    n = summary.get("invalid_steps", 0)
+    if n:
+        errors = ", ".join(f"{k} x{v}" for k, v in summary.get("invalid_step_errors",
+                                                               {}).items())
+        raise val.RunIncomplete(f"{what}: {n} of {summary['steps']} control steps were "
+                                f"refused as INVALID_INPUT ({errors}); they are not counted "
+                                f"as tracking (results in {out})")

@@ -324,11 +324,52 @@ _VEHICLE_FILES = [
 ]
 
 
+#: a vehicle file gives every limit that decides whether it flies (Vehicle.FILE_REQUIRED):
+#: each case above is completed with the report airframe's values for the required fields it
+#: does not set itself, so that it tests its own rule
+_REQUIRED_BASE = {"f_min": 5.0, "f_max": 20.0, "omega_max": 20.0, "v_max_xy": 3.0,
+                  "v_max_z": 2.0}
+
+
+def _complete(text: str) -> str:
+    t = text.strip()
+    if not (t.startswith("{") and t.endswith("}")):
+        return text
+    given = set(re.findall(r'"([^"]+)"\s*:', t))
+    base = ", ".join(f'"{k}": {v}' for k, v in _REQUIRED_BASE.items() if k not in given)
+    body = t[1:].lstrip()
+    if not base:
+        return t
+    return "{" + base + ("" if body.startswith("}") else ", ") + body
+
+
+_PARTIAL_VEHICLE_FILES = [
+    ("partial-f_max-only", '{"f_max": 25}', "missing field.*f_min.*omega_max"),
+    ("empty-object", "{}", "missing field"),
+    ("metadata-only", '{"name": "quad"}', "missing field"),
+    ("metadata-not-string", '{"name": 5, "f_min": 5, "f_max": 20, "omega_max": 20, '
+                            '"v_max_xy": 3, "v_max_z": 2}', "'name' must be a string"),
+    ("misspelt-required", '{"f_min": 5, "fmax": 20}', "unknown vehicle config key.*fmax"),
+]
+
+
+@pytest.mark.parametrize("text, match", [c[1:] for c in _PARTIAL_VEHICLE_FILES],
+                         ids=[c[0] for c in _PARTIAL_VEHICLE_FILES])
+def test_partial_vehicle_file_is_refused_naming_the_missing_fields(tmp_path, text, match):
+    """The dataclass defaults do not fly the packaged horizon (j_max 7.6 m/s^3): a partial
+    file is refused instead of silently filled in (issue 11)."""
+    f = tmp_path / "vehicle.json"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=match) as err:
+        Vehicle.from_json(f)
+    assert str(f) in str(err.value)
+
+
 @pytest.mark.parametrize("text, match", [c[1:] for c in _VEHICLE_FILES],
                          ids=[c[0] for c in _VEHICLE_FILES])
 def test_bad_vehicle_file(tmp_path, text, match):
     f = tmp_path / "vehicle.json"
-    f.write_text(text)
+    f.write_text(_complete(text))
     with pytest.raises(ValueError, match=match) as err:
         Vehicle.from_json(f)
     assert str(f) in str(err.value), "the message must name the file"

@@ -44,6 +44,7 @@ INTERSECT, NO_INTERSECTION, END, ENCLOSED = (int(GuidanceMode.INTERSECT),
                                              int(GuidanceMode.NO_INTERSECTION),
                                              int(GuidanceMode.END), int(GuidanceMode.ENCLOSED))
 WINDOW_FACTOR = 3.0
+JUMP_NONE, JUMP_REFUSED, JUMP_ACCEPTED = 0, 1, 2     # qmpc_<p>_vtp_t.jump
 
 # test label -> the C error (qmpc_status.h)
 ERR = {label: int(Error[name]) for label, name in {
@@ -118,11 +119,11 @@ def parse_init(line: str) -> dict:
 
 def parse_update(line: str) -> dict:
     t = line.split()
-    assert t[0] == "update" and len(t) == 17, line
+    assert t[0] == "update" and len(t) == 18, line
     return dict(rc=int(t[1]), same=int(t[2]), mode=int(t[3]),
                 vtp=np.array(list(map(float, t[4:7]))), nearest=np.array(list(map(float, t[7:10]))),
                 cross=float(t[10]), progress=float(t[11]), s=float(t[12]), gprogress=float(t[13]),
-                lap=int(t[14]), done=int(t[15]), segment=int(t[16]))
+                lap=int(t[14]), done=int(t[15]), segment=int(t[16]), jump=int(t[17]))
 
 
 # =========================================================================== ORACLE
@@ -298,6 +299,16 @@ def o_update(op: OPath, st: dict, pos, L: float):
     else:
         b = min(a + W, op.U)
     u = o_nearest(op, pos, a, b)
+    # jump guard (docs/guidance.md, rule 1): an advance the motion cannot explain, or a large
+    # one after a sudden displacement, stands only if the previous position agrees
+    moved = float(np.linalg.norm(pos - st["last"]))
+    advance = op.arc(u) - op.arc(a)
+    jump = JUMP_NONE
+    if advance > L + moved or (moved > L and advance > L):
+        if np.sum((st["last"] - op.point(u)) ** 2) < np.sum((st["last"] - op.point(a)) ** 2):
+            jump = JUMP_ACCEPTED
+        else:
+            jump, u = JUMP_REFUSED, a
     lap = st["lap"]
     if op.closed and u >= op.U:
         u -= op.U
@@ -330,7 +341,8 @@ def o_update(op: OPath, st: dict, pos, L: float):
     progress = op.arc(u) + (lap * op.U if op.closed else 0.0)
     progress = max(progress, st["progress"])
     new = dict(s=u, lap=lap, progress=progress, last=pos, done=done)
-    return new, dict(mode=mode, vtp=vtp, nearest=nearest, cross=cross, progress=progress, u=u, ue=ue)
+    return new, dict(mode=mode, vtp=vtp, nearest=nearest, cross=cross, progress=progress, u=u, ue=ue,
+                     jump=jump)
 
 
 def state_from_c(res: dict, pos) -> dict:
@@ -391,6 +403,8 @@ def random_positions(op: OPath, rng, n: int):
 def assert_matches_oracle(c: dict, o: dict, L: float, where: str, tol: float = 1e-6):
     assert c["rc"] == 0, where
     assert c["mode"] == o["mode"], f"{where}: mode C={c['mode']} oracle={o['mode']}"
+    if "jump" in c and "jump" in o:
+        assert c["jump"] == o["jump"], f"{where}: jump C={c['jump']} oracle={o['jump']}"
     np.testing.assert_allclose(c["nearest"], o["nearest"], atol=tol * 10, err_msg=where)
     np.testing.assert_allclose(c["cross"], o["cross"], atol=tol * 10, err_msg=where)
     np.testing.assert_allclose(c["vtp"], o["vtp"], atol=tol * 10, err_msg=where)
@@ -757,10 +771,15 @@ def test_open_path_end_mode(drivers, spec, end):
     np.testing.assert_allclose(op.point(op.U), end, atol=1e-12)
     near_end = op.point(op.U - 2.0) + np.array([0, 0, 0.2])
     beyond = end + (end - op.point(op.U - 1.0)) * 5.0
+    # beyond is reached in one sudden displacement: the jump guard may hold progress for that
+    # sample (a glitch); the second sample there confirms it (docs/guidance.md, rule 1)
     lines = [path_cmd(make_py(spec).c_fields()), init_cmd(near_end), update_cmd(near_end, 1.0),
-             update_cmd(near_end, 6.0), update_cmd(beyond, 2.0), update_cmd(near_end, 2.0)]
+             update_cmd(near_end, 6.0), update_cmd(beyond, 2.0), update_cmd(beyond, 2.0),
+             update_cmd(near_end, 2.0)]
     out = run_driver(drivers["f64"], lines)
-    c1, c2, c3, c4 = (parse_update(line) for line in out[1:])
+    c1, c2, c3a, c3, c4 = (parse_update(line) for line in out[1:])
+    assert c3a["jump"] in (JUMP_NONE, JUMP_REFUSED)
+    assert (c3a["done"] == 1) == (c3a["jump"] == JUMP_NONE)
     assert c1["mode"] == INTERSECT and c1["done"] == 0
     assert c2["mode"] == END and c2["done"] == 0  # crossing would lie past the end
     np.testing.assert_allclose(c2["vtp"], end, atol=1e-9)

@@ -21,6 +21,7 @@
 #define QMPC_P_G_TWO_PI (QMPC_P_LIT(2.0) * QMPC_P_PI)
 #define QMPC_P_G_MAX QMPC_P_LIT(QMPC_P_GUIDANCE_MAX_COORD)
 #define QMPC_P_G_MIN QMPC_P_LIT(QMPC_P_GUIDANCE_MIN_SIZE)
+#define QMPC_P_G_MAX_LENGTH QMPC_P_LIT(QMPC_P_GUIDANCE_MAX_LENGTH)
 /* vehicle this close to the circle axis (relative to r): all points equidistant */
 #define QMPC_P_G_AXIS_EPS QMPC_P_LIT(1.0e-9)
 /* relative tolerance for "horizontal" sine direction */

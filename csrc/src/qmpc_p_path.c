@@ -3,6 +3,7 @@
 
 const double qmpc_p_guidance_max_coord = QMPC_P_GUIDANCE_MAX_COORD;
 const double qmpc_p_guidance_min_size = QMPC_P_GUIDANCE_MIN_SIZE;
+const double qmpc_p_guidance_max_length = QMPC_P_GUIDANCE_MAX_LENGTH;
 const double qmpc_p_sine_max_slope = QMPC_P_SINE_MAX_SLOPE;
 
 /* ---- check -------------------------------------------------------------------------- */
@@ -92,7 +93,7 @@ static qmpc_error_t check_polyline(const qmpc_p_path_t *path)
     if (nonzero == 0) {
         return QMPC_ERR_PATH_TOO_FEW_POINTS;
     }
-    if (total < QMPC_P_G_MIN) {
+    if (total < QMPC_P_G_MIN || !(total <= QMPC_P_G_MAX_LENGTH)) {
         return QMPC_ERR_PATH_RANGE;
     }
     return QMPC_OK;
@@ -117,7 +118,12 @@ qmpc_error_t qmpc_p_path_check(const qmpc_p_path_t *path)
         if ((rc = check_point(path->origin)) != QMPC_OK) {
             return rc;
         }
-        return check_size(path->radius, 0, QMPC_ERR_PATH_RADIUS);
+        if ((rc = check_size(path->radius, 0, QMPC_ERR_PATH_RADIUS)) != QMPC_OK) {
+            return rc;
+        }
+        /* the lap is the parameter domain: its spacing bounds the VTP's resolution */
+        return (QMPC_P_G_TWO_PI * path->radius > QMPC_P_G_MAX_LENGTH) ? QMPC_ERR_PATH_RANGE
+                                                                        : QMPC_OK;
     case QMPC_PATH_SINE:
         if ((rc = check_point(path->origin)) != QMPC_OK) {
             return rc;

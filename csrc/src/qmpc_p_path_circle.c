@@ -64,22 +64,30 @@ qmpc_p_real qmpc_p_circle_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3
     return (v_dist2(pb, p) < v_dist2(pa, p)) ? b : a;
 }
 
+/*
+ * Exit angle alpha from the law of cosines, cos(alpha) = c0 = (rho^2 + r^2 + dz^2 - L^2) /
+ * (2 r rho). c0 itself is never formed: for L << r, L^2 falls below the rounding step of r^2
+ * (float32: r >= ~2e4 for L = 5) and c0 rounds to 1, which put the VTP on the vehicle. Instead
+ * w = 1 - c0 = (L^2 - (rho - r)^2 - dz^2) / (2 r rho) is computed from the small differences,
+ * and alpha = atan2(sqrt(w (2 - w)), 1 - w), since sin^2 = 1 - c0^2 = w (2 - w).
+ */
 int qmpc_p_circle_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real L,
                        qmpc_p_real u0, qmpc_p_real *u_exit)
 {
-    qmpc_p_real rho, phi, dz, c0, alpha, delta, dphi;
+    qmpc_p_real rho, phi, dz, e, w, alpha, delta, dphi;
     circle_polar(v, p, &rho, &phi, &dz);
     if (rho <= QMPC_P_G_AXIS_EPS * v->r) {
         return 0; /* constant distance <= L: whole circle inside */
     }
-    c0 = (rho * rho + v->r * v->r + dz * dz - L * L) / (QMPC_P_LIT(2.0) * v->r * rho);
-    if (c0 <= -QMPC_P_G_ONE) {
-        return 0;
+    e = QMPC_P_FABS(rho - v->r);
+    w = ((L - e) * (L + e) - dz * dz) / (QMPC_P_LIT(2.0) * v->r * rho);
+    if (w >= QMPC_P_LIT(2.0)) {
+        return 0; /* c0 <= -1: the whole circle lies inside the sphere */
     }
-    if (c0 > QMPC_P_G_ONE) {
-        c0 = QMPC_P_G_ONE;
+    if (!(w > QMPC_P_G_ZERO)) {
+        w = QMPC_P_G_ZERO; /* c0 >= 1 (rounding at cross-track = L): the nearest point */
     }
-    alpha = QMPC_P_ATAN2(QMPC_P_SQRT(r_max(QMPC_P_G_ZERO, QMPC_P_G_ONE - c0 * c0)), c0);
+    alpha = QMPC_P_ATAN2(QMPC_P_SQRT(w * (QMPC_P_LIT(2.0) - w)), QMPC_P_G_ONE - w);
     delta = wrap_pi(u0 / v->r - phi);
     dphi = alpha - delta;
     if (dphi < QMPC_P_G_ZERO) {

@@ -36,12 +36,22 @@ typedef struct {
     int32_t done;             /* 1 once the projection reached the end of an open path */
 } qmpc_f64_guidance_t;
 
+/* Progress jumps (vtp.jump). A jump is a projection that advances by more than the vehicle
+ * moved plus L, or by more than L when the vehicle moved more than L since the previous call
+ * (a position glitch). It is accepted only when the previous position also lies nearer to the
+ * new projection than to the held one (two samples agree); otherwise progress is held for
+ * this call and the VTP is taken from the held projection. Rules: docs/guidance.md. */
+#define QMPC_F64_GUIDANCE_JUMP_NONE 0
+#define QMPC_F64_GUIDANCE_JUMP_REFUSED 1   /* detected, progress held (a single glitched sample) */
+#define QMPC_F64_GUIDANCE_JUMP_ACCEPTED 2  /* detected and confirmed by the previous position */
+
 typedef struct {
     qmpc_f64_real vtp[3];        /* virtual target point */
     qmpc_f64_real nearest[3];    /* nearest path point used for cross-track */
     qmpc_f64_real cross_track;   /* distance vehicle -> nearest path point (m) */
     qmpc_f64_real progress;      /* arc length from the path start (monotonic, counts laps) */
     int mode;                  /* qmpc_guidance_mode_t */
+    int jump;                  /* QMPC_F64_GUIDANCE_JUMP_*: a progress jump this call */
 } qmpc_f64_vtp_t;
 
 /* progress = projection of pos on the whole path (global nearest point). */

@@ -21,13 +21,25 @@ extern "C" {
 #ifndef QMPC_F64_GUIDANCE_WINDOW_FACTOR
 #define QMPC_F64_GUIDANCE_WINDOW_FACTOR 3.0
 #endif
-/* Accepted magnitude of coordinates and sizes (m). Keeps every square finite in float32. */
+/* Accepted sizes, per precision (docs/guidance.md, "Accepted sizes"). Every accepted
+ * combination keeps the guidance sound in the real type: the spacing of the reals below
+ * MAX_COORD (coordinates) and below MAX_LENGTH (the path parameter) is at least 64 times
+ * smaller than the smallest accepted L (MIN_SIZE), so the VTP lies L ahead to within L/64
+ * and progress advances. float32: |x| <= 1e4 m, sizes and L >= 0.25 m, a circle lap or a
+ * polyline <= 65536 m; float64: |x| <= 1e6 m, >= 1e-3 m, <= 1e8 m. */
+#define QMPC_F64_GUIDANCE_IS_F32 (sizeof(qmpc_f64_real) == sizeof(float))
+/* Accepted magnitude of coordinates and sizes (m); also the largest L. */
 #ifndef QMPC_F64_GUIDANCE_MAX_COORD
-#define QMPC_F64_GUIDANCE_MAX_COORD 1.0e6
+#define QMPC_F64_GUIDANCE_MAX_COORD (QMPC_F64_GUIDANCE_IS_F32 ? 1.0e4 : 1.0e6)
 #endif
 /* Smallest accepted radius / wavelength / line length / polyline length / L (m). */
 #ifndef QMPC_F64_GUIDANCE_MIN_SIZE
-#define QMPC_F64_GUIDANCE_MIN_SIZE 1.0e-3
+#define QMPC_F64_GUIDANCE_MIN_SIZE (QMPC_F64_GUIDANCE_IS_F32 ? 0.25 : 1.0e-3)
+#endif
+/* Largest accepted path parameter domain (m): a circle's circumference, a polyline's total
+ * length (its progress is arc length summed over the segments). */
+#ifndef QMPC_F64_GUIDANCE_MAX_LENGTH
+#define QMPC_F64_GUIDANCE_MAX_LENGTH (QMPC_F64_GUIDANCE_IS_F32 ? 65536.0 : 1.0e8)
 #endif
 /* Largest accepted sine slope |A| * 2 pi / lambda (arc-length accuracy bound). */
 #ifndef QMPC_F64_SINE_MAX_SLOPE
@@ -52,6 +64,7 @@ extern "C" {
 /* The accepted ranges as the library was built (bindings read these, never a copy). */
 extern const double qmpc_f64_guidance_max_coord;   /* m */
 extern const double qmpc_f64_guidance_min_size;    /* m */
+extern const double qmpc_f64_guidance_max_length;  /* m */
 extern const double qmpc_f64_sine_max_slope;
 
 /* Fields not used by a kind are ignored (set them 0). kind is a qmpc_path_kind_t. */

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "de61b9f40213e3da23ddb4f478de9773e4f1585a22bffc08b256e07cd9d991e5"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "affd1fa4ede8fb5bdf08e1bfe3718b66a0d94f2683dea7bda734e1634b3d064e"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

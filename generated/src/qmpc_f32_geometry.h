@@ -22,6 +22,7 @@
 #define QMPC_F32_G_TWO_PI (QMPC_F32_LIT(2.0) * QMPC_F32_PI)
 #define QMPC_F32_G_MAX QMPC_F32_LIT(QMPC_F32_GUIDANCE_MAX_COORD)
 #define QMPC_F32_G_MIN QMPC_F32_LIT(QMPC_F32_GUIDANCE_MIN_SIZE)
+#define QMPC_F32_G_MAX_LENGTH QMPC_F32_LIT(QMPC_F32_GUIDANCE_MAX_LENGTH)
 /* vehicle this close to the circle axis (relative to r): all points equidistant */
 #define QMPC_F32_G_AXIS_EPS QMPC_F32_LIT(1.0e-9)
 /* relative tolerance for "horizontal" sine direction */

@@ -2,8 +2,9 @@
 /* quadmpc: NLGL guidance (rules: docs/guidance.md).
  *
  * update(): nearest point in the window [s, s + W] (W = 3 L + distance moved since the
- * previous call, at most one lap on closed paths), then the first outward crossing of the
- * sphere |x - pos| = L after it. The new state and the output are built in locals and copied
+ * previous call, at most one lap on closed paths), held where it would jump unless the previous
+ * position confirms the jump, then the first outward crossing of the sphere |x - pos| = L
+ * after it. The new state and the output are built in locals and copied
  * out only on success, so a failing call leaves *g and *out untouched.
  */
 #include "qmpc_f32_geometry.h"
@@ -94,7 +95,7 @@ qmpc_error_t qmpc_f32_guidance_update(qmpc_f32_guidance_t *g, const qmpc_f32_pat
     qmpc_f32_gview_t v;
     qmpc_f32_guidance_t ng;
     qmpc_f32_vtp_t res;
-    qmpc_f32_real win, a, b, u, ue, progress;
+    qmpc_f32_real moved, win, a, b, u, ue, progress, advance;
     qmpc_error_t rc;
     int seg, vseg;
     if (g == NULL || path == NULL || pos == NULL || out == NULL) {
@@ -116,7 +117,8 @@ qmpc_error_t qmpc_f32_guidance_update(qmpc_f32_guidance_t *g, const qmpc_f32_pat
     ng = *g;
 
     /* 1. bounded forward projection */
-    win = QMPC_F32_LIT(QMPC_F32_GUIDANCE_WINDOW_FACTOR) * L + QMPC_F32_SQRT(v_dist2(pos, g->last_pos));
+    moved = QMPC_F32_SQRT(v_dist2(pos, g->last_pos));
+    win = QMPC_F32_LIT(QMPC_F32_GUIDANCE_WINDOW_FACTOR) * L + moved;
     a = g->s;
     if (v.closed) {
         b = a + r_min(win, v.total);
@@ -126,6 +128,23 @@ qmpc_error_t qmpc_f32_guidance_update(qmpc_f32_guidance_t *g, const qmpc_f32_pat
         b = r_min(a + win, v.total);
     }
     u = snap_end(&v, r_clamp(qmpc_f32_path_nearest(&v, pos, a, b), a, b));
+
+    /* 1b. jump guard: an advance the vehicle's own motion cannot explain, or a large one after
+     * a sudden displacement, stands only if the previous position agrees (docs/guidance.md) */
+    res.jump = QMPC_F32_GUIDANCE_JUMP_NONE;
+    advance = qmpc_f32_path_arc(&v, u) - qmpc_f32_path_arc(&v, a);
+    if (advance > L + moved || (moved > L && advance > L)) {
+        qmpc_f32_real held[3], cand[3];
+        int hs, cs;
+        qmpc_f32_path_point(&v, a, held, &hs);
+        qmpc_f32_path_point(&v, u, cand, &cs);
+        if (v_dist2(g->last_pos, cand) < v_dist2(g->last_pos, held)) {
+            res.jump = QMPC_F32_GUIDANCE_JUMP_ACCEPTED;
+        } else {
+            res.jump = QMPC_F32_GUIDANCE_JUMP_REFUSED;
+            u = a;
+        }
+    }
     if (v.closed && u >= v.total) {
         if (ng.lap == INT32_MAX) {
             return QMPC_ERR_NUMERIC;

@@ -99,30 +99,31 @@ qmpc_f32_real qmpc_f32_poly_nearest(const qmpc_f32_gview_t *v, const qmpc_f32_re
 }
 
 /*
- * Larger root of |a + t d - p| = L on one segment (the only outward crossing,
- * the squared distance being convex along the segment).
+ * Larger root of |a + t d - p| = L on one segment (the only outward crossing, the squared
+ * distance being convex along the segment): t = t_f + sqrt(L^2 - h^2), with t_f the foot of
+ * p on the segment's line and h the distance to that foot. h^2 is taken from the foot point,
+ * not as |a - p|^2 - t_f^2: far from a (a long segment), |a - p|^2 exceeds L^2 by so much
+ * that its rounding step swamps L^2 (float32: |a - p| ~ 1e4 m gives a step of 8 m^2).
  */
 static qmpc_f32_real seg_exit_t(const qmpc_f32_real a[3], const qmpc_f32_real b[3], qmpc_f32_real len,
                               const qmpc_f32_real p[3], qmpc_f32_real L)
 {
-    qmpc_f32_real d[3], w[3], bq, cq, disc, sq;
+    qmpc_f32_real d[3], w[3], foot[3], tf, disc;
     d[0] = (b[0] - a[0]) / len;
     d[1] = (b[1] - a[1]) / len;
     d[2] = (b[2] - a[2]) / len;
-    w[0] = a[0] - p[0];
-    w[1] = a[1] - p[1];
-    w[2] = a[2] - p[2];
-    bq = v_dot(d, w);
-    cq = v_dot(w, w) - L * L;
-    disc = bq * bq - cq;
+    w[0] = p[0] - a[0];
+    w[1] = p[1] - a[1];
+    w[2] = p[2] - a[2];
+    tf = v_dot(d, w);
+    foot[0] = a[0] + tf * d[0];
+    foot[1] = a[1] + tf * d[1];
+    foot[2] = a[2] + tf * d[2];
+    disc = L * L - v_dist2(foot, p);
     if (disc < QMPC_F32_G_ZERO) {
         disc = QMPC_F32_G_ZERO;
     }
-    sq = QMPC_F32_SQRT(disc);
-    if (bq <= QMPC_F32_G_ZERO) {
-        return sq - bq;
-    }
-    return -cq / (bq + sq);
+    return tf + QMPC_F32_SQRT(disc);
 }
 
 /*

@@ -4,6 +4,7 @@
 
 const double qmpc_f64_guidance_max_coord = QMPC_F64_GUIDANCE_MAX_COORD;
 const double qmpc_f64_guidance_min_size = QMPC_F64_GUIDANCE_MIN_SIZE;
+const double qmpc_f64_guidance_max_length = QMPC_F64_GUIDANCE_MAX_LENGTH;
 const double qmpc_f64_sine_max_slope = QMPC_F64_SINE_MAX_SLOPE;
 
 /* ---- check -------------------------------------------------------------------------- */
@@ -93,7 +94,7 @@ static qmpc_error_t check_polyline(const qmpc_f64_path_t *path)
     if (nonzero == 0) {
         return QMPC_ERR_PATH_TOO_FEW_POINTS;
     }
-    if (total < QMPC_F64_G_MIN) {
+    if (total < QMPC_F64_G_MIN || !(total <= QMPC_F64_G_MAX_LENGTH)) {
         return QMPC_ERR_PATH_RANGE;
     }
     return QMPC_OK;
@@ -118,7 +119,12 @@ qmpc_error_t qmpc_f64_path_check(const qmpc_f64_path_t *path)
         if ((rc = check_point(path->origin)) != QMPC_OK) {
             return rc;
         }
-        return check_size(path->radius, 0, QMPC_ERR_PATH_RADIUS);
+        if ((rc = check_size(path->radius, 0, QMPC_ERR_PATH_RADIUS)) != QMPC_OK) {
+            return rc;
+        }
+        /* the lap is the parameter domain: its spacing bounds the VTP's resolution */
+        return (QMPC_F64_G_TWO_PI * path->radius > QMPC_F64_G_MAX_LENGTH) ? QMPC_ERR_PATH_RANGE
+                                                                        : QMPC_OK;
     case QMPC_PATH_SINE:
         if ((rc = check_point(path->origin)) != QMPC_OK) {
             return rc;

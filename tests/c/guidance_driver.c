@@ -9,7 +9,7 @@
  *   check                              -> check RC NAME
  *   init px py pz                      -> init RC SAME s progress lap done segment
  *   update px py pz L                  -> update RC SAME mode vtp[3] nearest[3] cross progress
- *                                          s lap done segment
+ *                                          s lap done segment jump
  *   garble                             fill the guidance state with 0xA5 bytes
  *   nulls px py pz L                   -> nulls rc(g) rc(path) rc(pos) rc(out) rc(init g) ...
  *   name CODE                          -> name CODE NAME
@@ -157,7 +157,7 @@ int main(void)
                 printf(" -1 0 0 0 0 0 0 0 0");
             }
             print_state(&g);
-            printf("\n");
+            printf(" %d\n", rc == 0 ? out.jump : -1);
         } else if (strcmp(cmd, "nulls") == 0) {
             double p[4];
             G(real) pos[3];
