@@ -266,7 +266,9 @@ class Vehicle:
         if not isinstance(d, Mapping):
             raise ValueError(f"vehicle config must be a mapping (JSON object), got {type(d).__name__}")
         known = {f.name for f in fields(cls)}
-        unknown = sorted(str(k) for k in d if k not in known)
+        # keys shown as typed when they are names, quoted (and cut) when not: one line
+        unknown = sorted(str(k) if str(k).isidentifier() and len(str(k)) <= 40
+                         else repr(str(k)[:40]) for k in d if k not in known)
         if unknown:
             raise ValueError(
                 f"unknown vehicle config key(s): {', '.join(unknown)}; "

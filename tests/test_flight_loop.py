@@ -410,6 +410,10 @@ def test_a_guidance_jump_to_another_branch_raises_progress_jump():
     R = np.eye(3)
     first = ctrl.step((8.0, 0.0, 2.0), np.zeros(3), np.zeros(3), R)
     assert not first.health & Health.PROGRESS_JUMP
+    # one sample there could be a glitch: the guidance's jump guard holds progress until a
+    # second sample agrees (docs/guidance.md, rule 1), then the jump stands and is flagged
+    held = ctrl.step((8.0, 0.6, 2.0), np.zeros(3), np.zeros(3), R)
+    assert held.progress == first.progress
     jump = ctrl.step((8.0, 0.6, 2.0), np.zeros(3), np.zeros(3), R)
     assert jump.health & Health.PROGRESS_JUMP and jump.progress - first.progress > 2.5
 

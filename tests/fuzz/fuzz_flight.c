@@ -41,7 +41,8 @@
  *     "unknown")
  *  G3 init()/update() failing -> *g (and *out for update) byte-identical to before (memcmp)
  *  G4 update() success -> VTP, nearest point, cross-track (>= 0), progress finite, mode in
- *     0..3, progress >= the previous progress (monotonic)
+ *     0..3, progress >= the previous progress (monotonic); jump in NONE/REFUSED/ACCEPTED, and
+ *     a REFUSED jump keeps the projection (s, lap) of the previous state
  *  C1 flight_config_check returns exactly the code of the first rule that fails, in the C
  *     check's order: AXIS_LIMITS (a box qmpc_<p>_axis_limits_valid refuses), GRAVITY (finite,
  *     > 0), LOOKAHEAD (finite, in [min size, max coord]), ATTITUDE_GAIN, CRUISE_SPEED,
@@ -2320,6 +2321,13 @@ static void ID(_run)(const case_t *c)
                      (double)out.progress);
             if (out.progress != gu.progress)
                 FAIL("%s: reported progress differs from the stored progress", WHO);
+            if (out.jump != MC(_GUIDANCE_JUMP_NONE) && out.jump != MC(_GUIDANCE_JUMP_REFUSED)
+                && out.jump != MC(_GUIDANCE_JUMP_ACCEPTED))
+                FAIL("%s: update jump %d", WHO, out.jump);
+            if (out.jump == MC(_GUIDANCE_JUMP_REFUSED)
+                && (memcmp(&gu.s, &before.s, sizeof gu.s) != 0 || gu.lap != before.lap))
+                FAIL("%s: a refused jump moved the projection (s %.9g -> %.9g, lap %d -> %d)",
+                     WHO, (double)before.s, (double)gu.s, (int)before.lap, (int)gu.lap);
         }
         /* --- the two flight steps */
         ID(_path_step)(c, i, &cfg, cfg_ok, cfg_moderate, pp, &g, &mem, &st, state_ok,
