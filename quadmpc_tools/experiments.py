@@ -137,8 +137,13 @@ def experiments(out, duration, seed, instance_dir):
     from .sim_cmd import load_instance
 
     instance = load_instance(instance_dir, None)
-    runs = len(PATH_KINDS) * (len(COSTS) if instance is None else 1) + 1
-    with RunOutput(out) as staged:
+    costs = COSTS if instance is None else (instance.name,)
+    runs = len(PATH_KINDS) * len(costs) + 1
+    names = [f"{k}_{c}" for k in PATH_KINDS for c in costs] + ["moving_target"]
+    expected = tuple(f"{n}/{f}" for n in names
+                     for f in ("trajectory.csv", "summary.json", "flight.png")) + \
+        tuple(f"compare_{k}.png" for k in PATH_KINDS) + ("experiments.json", "experiments.md")
+    with RunOutput(out, expected=expected) as staged:
         with tqdm(total=runs, desc="experiments", leave=False) as bar:
             results = run(staged.staging, duration=duration, seed=seed, progress=bar,
                           instance=instance)
