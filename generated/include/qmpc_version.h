@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "d8103098013d778587199877a6e15df07d661f3cc63258f42e8449e152482bf4"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "54569c2949ea5f90d458742975b425651b1465a6d32884f39f89a47532d31ce2"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
