@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from quadmpc_tools.firmware.fwtool import figures
+from quadmpc_tools.firmware.fwtool import figures_ctx as figures
+from quadmpc_tools.firmware.fwtool.figures_time import fit, sec_icount
 from quadmpc_tools.firmware.fwtool.icount import measured_rows
 from quadmpc_tools.firmware.fwtool.sil import field_differences, read_report
 
@@ -61,7 +62,7 @@ def test_unmeasured_records_are_skipped_when_aligning_the_trace(tmp_path):
 def test_flight_instructions_per_scenario_and_status(tmp_path):
     write_flight_files(tmp_path / "sil")
     ctx = ctx_for(tmp_path)
-    text = "\n".join(figures.sec_icount(ctx, True))
+    text = "\n".join(sec_icount(ctx, True))
     data = ctx.data["icount_flight"]
     assert data["calls"] == 5 and data["median"] == 60_000 and data["max"] == 90_000
     assert data["by_scenario"]["circle"] == {"path_kind": "circle", "calls": 3,
@@ -84,9 +85,9 @@ def test_field_differences_counts_records_and_ulps():
 def test_percentile_and_fit():
     assert figures.pct(list(range(1, 101)), 0.9) == 90
     assert figures.pct([5], 0.99) == 5
-    a, b = figures.fit([(0, 10), (1, 12), (2, 14)])
+    a, b = fit([(0, 10), (1, 12), (2, 14)])
     assert a == pytest.approx(10) and b == pytest.approx(2)
-    assert figures.fit([(1, 3), (1, 4)]) is None
+    assert fit([(1, 3), (1, 4)]) is None
 
 
 # ------------------------------------------------------------------------------------------
