@@ -12,22 +12,39 @@ import click
 
 from firmware_sim.campaign.specs import AIRFRAMES
 
+from . import validate as val
+from .outputs import RunOutput
 
-def _positive(name: str, value: float) -> None:
-    import math
+#: the files a finished campaign writes beside records.jsonl (staged, moved in together)
+OUTPUTS = ("flights.csv", "campaign.json", "campaign.md", "crosstrack_hist.png",
+           "capture_time.png", "status_counts.png", "airframes.png")
 
-    if not (math.isfinite(value) and value > 0):
-        raise click.BadParameter(f"{name} must be finite and > 0, got {value}")
+#: a campaign's flights are indices into one seeded sequence; beyond a million the records
+#: file and the aggregation (kept in memory) stop being a sensible unit of work
+MAX_FLIGHTS = 1_000_000
+
+
+def _one_flight(index: int, spec, rec: dict) -> str:
+    """The one-line summary of a flight re-run with --only."""
+    violations = (rec["thrust_limit_violations"] or 0) + (rec["rate_limit_violations"] or 0)
+    return (f"flight {index} ({spec.airframe}, {spec.kind}/{spec.variant}): captured "
+            f"{rec['captured']} at {rec['capture_time_s']} s, cross-track rms "
+            f"{rec['cross_track_rms_m']} max {rec['cross_track_max_m']} m, diverged "
+            f"{rec['diverged']}, NaN {rec['nan_count']}, limit violations {violations}, "
+            f"INVALID_INPUT steps {rec['status_INVALID_INPUT']}"
+            + (f", ERROR {rec['error']}" if rec["error"] else ""))
 
 
 @click.command()
-@click.option("--flights", type=click.IntRange(min=1), default=1000, show_default=True,
+@click.option("--flights", type=click.IntRange(min=1, max=MAX_FLIGHTS), default=1000,
+              show_default=True,
               help="number of flights (indices 0..N-1)")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+@click.option("--seed", type=val.SEED, default=0, show_default=True,
               help="campaign seed; flight i depends only on (seed, i)")
-@click.option("--duration", type=float, default=30.0, show_default=True,
-              help="simulated seconds per flight (open paths stop early once hovering at the end)")
-@click.option("--lookahead", type=float, default=5.0, show_default=True,
+@click.option("--duration", type=val.positive("s", max=val.MAX_DURATION_S), default=30.0,
+              show_default=True, help="simulated seconds per flight, at least one control "
+              "step (open paths stop early once hovering at the end)")
+@click.option("--lookahead", type=val.positive("m"), default=5.0, show_default=True,
               help="NLGL L, m (starts are up to L off the path; diverged = cross-track > 3 L)")
 @click.option("--workers", type=click.IntRange(min=1), default=None,
               help="worker processes of the local pool or of --scheduler local  [default: "
@@ -42,7 +59,7 @@ def _positive(name: str, value: float) -> None:
 @click.option("--airframe", "airframes", multiple=True, type=click.Choice(AIRFRAMES),
               help="fly only these airframes (repeatable; round-robin over them)  [default: "
                    "all of " + ", ".join(AIRFRAMES) + "]")
-@click.option("--capture", "capture_m", type=float, default=1.0, show_default=True,
+@click.option("--capture", "capture_m", type=val.positive("m"), default=1.0, show_default=True,
               help="captured = cross-track below this (m) at some step")
 @click.option("--only", "only", type=click.IntRange(min=0), default=None,
               help="re-run flight INDEX alone: print its record, write flight_INDEX.json and "
@@ -76,21 +93,18 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
     import numpy as np
     from tqdm import tqdm
 
-    from quadmpc import Vehicle
+    from quadmpc.instance import packaged
 
     from firmware_sim import campaign as cp
 
     from .campaign_plots import plots
     from .sim_cmd import load_instance
 
-    _positive("--duration", duration)
-    _positive("--lookahead", lookahead)
-    _positive("--capture", capture_m)
-    try:
-        vehicle = Vehicle.from_json(vehicle_file).to_dict() if vehicle_file else None
-    except ValueError as exc:
-        raise click.BadParameter(str(exc)) from None
-    load_instance(instance_dir, cost)            # a bad drop fails here, not in every worker
+    # every option is checked here, before any worker starts (docs/reliability.md)
+    veh = val.vehicle_file(vehicle_file)
+    vehicle = veh.to_dict() if veh is not None else None
+    inst = load_instance(instance_dir, cost)    # a bad drop fails here, not in every worker
+    val.duration_steps(duration, inst.dt if inst is not None else packaged(cost or "smooth").dt)
     if vehicle is not None and airframes:
         raise click.UsageError("--vehicle and --airframe are exclusive: --vehicle flies every "
                                "flight with its own limits")
@@ -102,92 +116,90 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
                            vehicle=vehicle, cost=cost, capture_m=capture_m,
                            instance=str(instance_dir.resolve()) if instance_dir else None,
                            airframes=tuple(airframes) or AIRFRAMES)
-    out.mkdir(parents=True, exist_ok=True)
+    # --out is checked before any flight; records.jsonl is appended in place (it is what
+    # --resume reads), the summary files are staged and moved in together at the end
+    with RunOutput(out, expected=() if only is not None else OUTPUTS) as staged:
+        if only is not None:
+            spec = cp.spec_of(settings, only)
+            rec, flight = cp.fly_record(settings, only)
+            if flight is not None:
+                from firmware_sim.closed_loop import COLUMNS
 
-    if only is not None:
-        spec = cp.spec_of(settings, only)
-        rec, flight = cp.fly_record(settings, only)
-        if flight is not None:
-            from firmware_sim.closed_loop import COLUMNS
+                np.savetxt(staged.path(f"trajectory_{only}.csv"), flight.rows, delimiter=",",
+                           header=",".join(COLUMNS), comments="", fmt="%.9g")
+            doc = {"settings": {"seed": seed, "duration_s": duration, "lookahead_m": lookahead,
+                                "precision": precision, "cost": cost, "capture_m": capture_m,
+                                "vehicle": vehicle, "airframes": list(settings.airframes)},
+                   "spec": cp.spec_dict(spec), "record": rec}
+            staged.path(f"flight_{only}.json").write_text(json.dumps(doc, indent=2) + "\n")
+            staged.commit()
+            click.echo(cp.csv_text([rec]), nl=False)
+            click.echo(_one_flight(only, spec, rec))
+            click.echo(f"wrote {out / f'flight_{only}.json'}")
+            bad = (rec["error"] or rec["nan_count"] or rec["thrust_limit_violations"]
+                   or rec["rate_limit_violations"] or rec["invalid_input"]
+                   or (fail_on_divergence and rec["diverged"]))
+            sys.exit(1 if bad else 0)
 
-            np.savetxt(out / f"trajectory_{only}.csv", flight.rows, delimiter=",",
-                       header=",".join(COLUMNS), comments="", fmt="%.9g")
-        doc = {"settings": {"seed": seed, "duration_s": duration, "lookahead_m": lookahead,
-                            "precision": precision, "cost": cost, "capture_m": capture_m,
-                            "vehicle": vehicle, "airframes": list(settings.airframes)},
-               "spec": cp.spec_dict(spec), "record": rec}
-        (out / f"flight_{only}.json").write_text(json.dumps(doc, indent=2) + "\n")
-        click.echo(cp.csv_text([rec]), nl=False)
-        click.echo(f"flight {only} ({spec.airframe}, {spec.kind}/{spec.variant}): captured "
-                   f"{rec['captured']} at {rec['capture_time_s']} s, cross-track rms "
-                   f"{rec['cross_track_rms_m']} max {rec['cross_track_max_m']} m, diverged {rec['diverged']}, "
-                   f"NaN {rec['nan_count']}, limit violations "
-                   f"{(rec['thrust_limit_violations'] or 0) + (rec['rate_limit_violations'] or 0)}"
-                   f", INVALID_INPUT steps {rec['status_INVALID_INPUT']}"
-                   + (f", ERROR {rec['error']}" if rec["error"] else ""))
-        click.echo(f"wrote {out / f'flight_{only}.json'}")
-        bad = (rec["error"] or rec["nan_count"] or rec["thrust_limit_violations"]
-               or rec["rate_limit_violations"] or rec["invalid_input"]
-               or (fail_on_divergence and rec["diverged"]))
-        sys.exit(1 if bad else 0)
+        from firmware_sim.campaign import checkpoint
 
-    from firmware_sim.campaign import checkpoint
-
-    source = cp.controller_source()
-    ckpt = out / checkpoint.NAME
-    try:
-        done = (checkpoint.load(ckpt, settings, source,
-                                warn=lambda m: click.echo(f"warning: {m}", err=True))
-                if resume else {})
-    except ValueError as exc:
-        raise click.UsageError(f"--resume: {exc}") from None
-    done = {i: r for i, r in done.items() if i < flights}
-    todo = [i for i in range(flights) if i not in done]
-    if resume:
-        click.echo(f"resuming: {len(done)} of {flights} flights already in {ckpt}, "
-                   f"{len(todo)} to fly", err=True)
-    if scheduler is None:
-        backend, workers = "process pool", workers or os.cpu_count() or 1
-        cluster = contextlib.nullcontext(None)
-    else:
-        from firmware_sim.campaign import dask_backend
-
-        backend = f"dask {'LocalCluster' if scheduler == 'local' else scheduler}"
-        cluster = dask_backend.connect(scheduler, workers)
-    try:
-        with checkpoint.Checkpoint(ckpt, settings, source, resume=resume) as ck, \
-                cluster as client, \
-                tqdm(total=flights, initial=len(done), desc="campaign", unit="flight",
-                     disable=quiet, smoothing=0.05) as bar:
-            if client is not None:
-                workers = dask_backend.threads(client)
-            new, wall = cp.run_campaign(settings, flights, workers=workers, progress=bar,
-                                        indices=todo, client=client, on_record=ck.append)
-    except KeyboardInterrupt:
-        click.echo(f"\ninterrupted: the flights flown so far are in {ckpt}; run the same "
-                   "command with --resume to fly the rest", err=True)
-        sys.exit(130)
-    except (RuntimeError, OSError) as exc:
+        source = cp.controller_source()
+        ckpt = out / checkpoint.NAME
+        try:
+            done = (checkpoint.load(ckpt, settings, source,
+                                    warn=lambda m: click.echo(f"warning: {m}", err=True))
+                    if resume else {})
+        except ValueError as exc:
+            raise click.UsageError(f"--resume: {exc}") from None
+        done = {i: r for i, r in done.items() if i < flights}
+        todo = [i for i in range(flights) if i not in done]
+        if resume:
+            click.echo(f"resuming: {len(done)} of {flights} flights already in {ckpt}, "
+                       f"{len(todo)} to fly", err=True)
         if scheduler is None:
-            raise
-        raise click.ClickException(f"--scheduler {scheduler}: {exc} (the flights flown so "
-                                   f"far are in {ckpt}: --resume continues)") from None
-    records = sorted([*done.values(), *new], key=lambda r: r["index"])
-    command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
-               f"--lookahead {lookahead:g}"
-               + (f" --workers {workers}" if not remote else "")
-               + (f" --scheduler {shlex.quote(scheduler)}" if scheduler else "")
-               + "".join(f" --airframe {a}" for a in airframes)
-               + f" --precision {precision}"
-               + (f" --cost {cost}" if cost else "")
-               + (f" --capture {capture_m:g}" if capture_m != 1.0 else "")
-               + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
-               + (f" --instance {shlex.quote(str(instance_dir))}" if instance_dir else "")
-               + f" --out {shlex.quote(str(out))}")
-    agg = cp.aggregate(records, settings, wall, workers, command=command, backend=backend,
-                       flown=len(new), source=source)
-    files = cp.write_outputs(records, agg, out) + [ckpt] + plots(records, out, capture_m)
-    click.echo(cp.markdown(agg), nl=False)
-    click.echo("wrote " + ", ".join(str(f) for f in files))
-    failed = agg["failed"] or (fail_on_divergence and agg["all"]["diverged"] > 0)
-    sys.exit(1 if failed else 0)
+            backend, workers = "process pool", workers or os.cpu_count() or 1
+            cluster = contextlib.nullcontext(None)
+        else:
+            from firmware_sim.campaign import dask_backend
+
+            backend = f"dask {'LocalCluster' if scheduler == 'local' else scheduler}"
+            cluster = dask_backend.connect(scheduler, workers)
+        try:
+            with checkpoint.Checkpoint(ckpt, settings, source, resume=resume) as ck, \
+                    cluster as client, \
+                    tqdm(total=flights, initial=len(done), desc="campaign", unit="flight",
+                         disable=quiet, smoothing=0.05) as bar:
+                if client is not None:
+                    workers = dask_backend.threads(client)
+                new, wall = cp.run_campaign(settings, flights, workers=workers, progress=bar,
+                                            indices=todo, client=client, on_record=ck.append)
+        except KeyboardInterrupt:
+            click.echo(f"\ninterrupted: the flights flown so far are in {ckpt}; run the same "
+                       "command with --resume to fly the rest", err=True)
+            sys.exit(130)
+        except (RuntimeError, OSError) as exc:
+            if scheduler is None:
+                raise
+            raise click.ClickException(f"--scheduler {scheduler}: {exc} (the flights flown so "
+                                       f"far are in {ckpt}: --resume continues)") from None
+        records = sorted([*done.values(), *new], key=lambda r: r["index"])
+        command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
+                   f"--lookahead {lookahead:g}"
+                   + (f" --workers {workers}" if not remote else "")
+                   + (f" --scheduler {shlex.quote(scheduler)}" if scheduler else "")
+                   + "".join(f" --airframe {a}" for a in airframes)
+                   + f" --precision {precision}"
+                   + (f" --cost {cost}" if cost else "")
+                   + (f" --capture {capture_m:g}" if capture_m != 1.0 else "")
+                   + (f" --vehicle {shlex.quote(str(vehicle_file))}" if vehicle_file else "")
+                   + (f" --instance {shlex.quote(str(instance_dir))}" if instance_dir else "")
+                   + f" --out {shlex.quote(str(out))}")
+        agg = cp.aggregate(records, settings, wall, workers, command=command, backend=backend,
+                           flown=len(new), source=source)
+        cp.write_outputs(records, agg, staged.staging)
+        plots(records, staged.staging, capture_m)
+        files = staged.commit() + [ckpt]
+        click.echo(cp.markdown(agg), nl=False)
+        click.echo("wrote " + ", ".join(str(f) for f in files))
+        failed = agg["failed"] or (fail_on_divergence and agg["all"]["diverged"] > 0)
+        sys.exit(1 if failed else 0)

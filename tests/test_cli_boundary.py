@@ -200,6 +200,17 @@ CLI_CASES = [
     ("out-under-proc", ["sim", "--out", "/proc/quadmpc-out"], 2, r"--out"),
     ("out-name-too-long", ["sim", "--out", "{long}"], 2, r"--out.*longer"),
     ("out-is-a-file", ["sim", "--out", "{a_file}"], 2, r"--out"),
+    # ---- campaign (checked before any worker starts; --out not created)
+    ("campaign-flights-huge", ["campaign", "--flights", "99999999999"], 2, r"--flights"),
+    ("campaign-flights-float", ["campaign", "--flights", "1e12"], 2, r"--flights"),
+    ("campaign-duration-below-a-step", ["campaign", "--duration", "1e-9"], 2, r"--duration"),
+    ("campaign-duration-inf", ["campaign", "--duration", "inf"], 2, r"--duration"),
+    ("campaign-duration-too-long", ["campaign", "--duration", "4000"], 2, r"--duration"),
+    ("campaign-seed-negative", ["campaign", "--seed", "-1"], 2, r"--seed"),
+    ("campaign-lookahead-nan", ["campaign", "--lookahead", "nan"], 2, r"--lookahead"),
+    ("campaign-capture-negative", ["campaign", "--capture", "-1"], 2, r"--capture"),
+    ("campaign-out-under-a-file", ["campaign", "--out", "{a_file}/x"], 2, r"--out.*is a file"),
+    ("campaign-vehicle-bad", ["campaign", "--vehicle", "{a_file}"], 2, r"--vehicle"),
     # ---- experiments
     ("experiments-duration-below-1", ["experiments", "--duration", "0.5"], 2, r"--duration"),
     ("experiments-duration-too-long", ["experiments", "--duration", "4000"], 2,
@@ -239,7 +250,7 @@ CLI_CASES = [
 def test_cli_bad_input(tmp_path, files, argv, status, match):
     argv = [a.format(**files) for a in argv]
     out = tmp_path / "out"
-    if argv[0] in ("sim", "experiments", "codegen") and "--out" not in argv:
+    if argv[0] in ("sim", "experiments", "codegen", "campaign") and "--out" not in argv:
         argv += ["--out", str(out)]
     if argv[0] == "sim" and "--duration" not in argv:
         argv += ["--duration", "0.16"]
