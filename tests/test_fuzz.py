@@ -2,8 +2,11 @@
 plus a replay of every saved crash input (tests/fuzz/regressions/), all under ASan + UBSan.
 
 The long campaign is `make fuzz` (bash tests/fuzz/run_fuzz.sh 600); docs/reliability.md has
-the numbers. Here each target runs FUZZ_SECONDS (default 20) with -seed=1 and must exit 0;
-the execution count and coverage libFuzzer reports are printed.
+the numbers. Here each target runs a fixed number of inputs (RUNS; FUZZ_RUNS overrides both)
+with -seed=1 from the checked-in corpus and must exit 0: a fixed count, not a time budget, so
+the run is the same on a fast and a slow machine and a CI failure replays here (FUZZ_SECONDS,
+default 120, only caps a very slow machine). The execution count and coverage libFuzzer
+reports are printed.
 
 clang without libFuzzer fails the module with a clear message; QUADMPC_SKIP_FUZZ=1 skips it.
 """
@@ -23,7 +26,9 @@ GEN = ROOT / "generated"
 FUZZ = ROOT / "tests" / "fuzz"
 TARGETS = ("axis", "flight")
 MAX_LEN = {"axis": 512, "flight": 2048}
-SECONDS = int(os.environ.get("FUZZ_SECONDS", "20"))
+SECONDS = int(os.environ.get("FUZZ_SECONDS", "120"))
+#: inputs per target: about 15-20 s each on a 2-core CI machine
+RUNS = {t: int(os.environ.get("FUZZ_RUNS", n)) for t, n in (("axis", 8000), ("flight", 600))}
 CC = os.environ.get("CC", "clang")
 SAN = ["-fsanitize=fuzzer,address,undefined", "-fno-sanitize-recover=all",
        "-fno-omit-frame-pointer"]
@@ -96,14 +101,14 @@ def test_fuzz_briefly(fuzzers, target, tmp_path, capsys):
         shutil.copy(seed, corpus / seed.name)
     artifacts = tmp_path / "artifacts"
     artifacts.mkdir()
-    cmd = [str(fuzzers[target]), f"-max_total_time={SECONDS}", "-seed=1",
+    cmd = [str(fuzzers[target]), f"-runs={RUNS[target]}", f"-max_total_time={SECONDS}", "-seed=1",
            f"-max_len={MAX_LEN[target]}", "-len_control=0", "-print_final_stats=1",
            "-timeout=10", f"-artifact_prefix={artifacts}/", str(corpus)]
     r = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=SECONDS + 300)
     log = r.stderr
     stats = _stats(log)
     with capsys.disabled():
-        print(f"\n[fuzz_{target}] {SECONDS} s, -seed=1: {stats.get('executions', '?')} "
+        print(f"\n[fuzz_{target}] -runs={RUNS[target]} -seed=1: {stats.get('executions', '?')} "
               f"executions, cov {stats.get('cov', '?')} edges, ft {stats.get('ft', '?')} "
               f"features, corpus {len(list(corpus.iterdir()))} inputs, exit {r.returncode}")
     if r.returncode != 0:
