@@ -126,10 +126,8 @@ def test_glitch_accepted_jumps_raise_the_health_flag():
     assert any(f & Health.PROGRESS_JUMP for f in flags), flags
 
 
-@pytest.mark.xfail(strict=True, reason="qmpc_x_flight.c flags PROGRESS_JUMP from the progress "
-                   "delta only; a refused jump (progress held) needs it to OR in vtp.jump "
-                   "(lead: remove this marker with that change)")
 def test_refused_glitch_raises_the_health_flag():
+    """A refused jump holds progress, and the flight step still reports it (vtp.jump)."""
     ctrl = Controller(report_vehicle(), HAIRPIN, L=L, initial_position=(5.0, 0.5, 2.0))
     _to_the_turn(ctrl)
     before = ctrl.step((37.0, 0.5, 2.0), (3.0, 0.0, 0.0), (0, 0, 0), np.eye(3)).progress

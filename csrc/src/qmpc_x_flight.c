@@ -142,12 +142,14 @@ qmpc_status_t qmpc_x_flight_step(qmpc_p_flight_memory_t *memory, qmpc_p_guidance
     if (status == QMPC_INVALID_INPUT) {
         return status;
     }
-    /* a jump: progress advanced by more than the vehicle moved plus L */
+    /* a jump: progress advanced by more than the vehicle moved plus L, or the guidance saw one
+     * (refused: progress held for this sample; accepted: two samples agreed) */
     for (k = 0; k < 3; ++k) {
         const qmpc_p_real dk = plan.p0[k] - guidance->last_pos[k];
         moved2 += dk * dk;
     }
-    if (next_guidance.progress - guidance->progress > QMPC_P_SQRT(moved2) + config->lookahead) {
+    if (next_guidance.progress - guidance->progress > QMPC_P_SQRT(moved2) + config->lookahead
+        || command->vtp.jump != QMPC_P_GUIDANCE_JUMP_NONE) {     /* or a jump the guidance held */
         command->health |= QMPC_HEALTH_PROGRESS_JUMP;
     }
     *guidance = next_guidance;

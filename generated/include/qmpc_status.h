@@ -118,7 +118,8 @@ typedef enum {
                                                the vehicle cannot compensate more */
 #define QMPC_HEALTH_PROGRESS_JUMP 0x20u     /* guidance progress advanced by more than the
                                                vehicle moved plus L (another branch of the
-                                               path came closer: check the path) */
+                                               path came closer: check the path), or the
+                                               guidance held a jump (vtp.jump, a glitch?) */
 
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);

@@ -143,12 +143,14 @@ qmpc_status_t qmpc_report_f64_flight_step(qmpc_f64_flight_memory_t *memory, qmpc
     if (status == QMPC_INVALID_INPUT) {
         return status;
     }
-    /* a jump: progress advanced by more than the vehicle moved plus L */
+    /* a jump: progress advanced by more than the vehicle moved plus L, or the guidance saw one
+     * (refused: progress held for this sample; accepted: two samples agreed) */
     for (k = 0; k < 3; ++k) {
         const qmpc_f64_real dk = plan.p0[k] - guidance->last_pos[k];
         moved2 += dk * dk;
     }
-    if (next_guidance.progress - guidance->progress > QMPC_F64_SQRT(moved2) + config->lookahead) {
+    if (next_guidance.progress - guidance->progress > QMPC_F64_SQRT(moved2) + config->lookahead
+        || command->vtp.jump != QMPC_F64_GUIDANCE_JUMP_NONE) {     /* or a jump the guidance held */
         command->health |= QMPC_HEALTH_PROGRESS_JUMP;
     }
     *guidance = next_guidance;

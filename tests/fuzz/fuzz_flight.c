@@ -102,7 +102,7 @@
  *     axis has that status; DISTURBANCE_SATURATED exactly when the estimate reached a bound;
  *     THRUST_SATURATED -> thrust at f_min or f_max; RATES_SATURATED -> |w3| == omega_max or
  *     ||(w1, w2)|| at omega_max; PROGRESS_JUMP exactly when the progress advanced by more than
- *     |p0 - last_pos| + L (never in the target step)
+ *     |p0 - last_pos| + L or the guidance reported a jump (vtp.jump) (never in the target step)
  *  L1 success -> command.limits: p_min, p_max, j_max those of the config; 0 <= v_max <= the
  *     config's; a_min, a_max the config's when the disturbance estimate is 0; v_max the
  *     config's when cruise_speed is 0 and the target does not move
@@ -2166,7 +2166,8 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
             const real dk = pl.p0[k] - g->last_pos[k];
             moved2 += dk * dk;
         }
-        jump = gu0.progress - g->progress > (real)sqrt((double)moved2) + cfg->lookahead;
+        jump = gu0.progress - g->progress > (real)sqrt((double)moved2) + cfg->lookahead
+               || out0.jump != MC(_GUIDANCE_JUMP_NONE);
         if (((cmd.health & QMPC_HEALTH_PROGRESS_JUMP) != 0) != jump)
             FAIL("[H1] %s: PROGRESS_JUMP flag differs from the documented rule\n"
                  "    health 0x%x, progress %.9g -> %.9g (moved %.9g, L %.9g)", who,
