@@ -46,6 +46,8 @@ typedef struct {
     int cw;
     qmpc_p_real amp, lambda, k, slope;
     int nseg;             /* POLYLINE segment count (incl. closing one) */
+    qmpc_p_real arc_prefix[QMPC_P_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
+                                                        over a quarter wave, once per view */
 } qmpc_p_gview_t;
 
 /* ---- small helpers ---------------------------------------------------------------- */
@@ -143,6 +145,7 @@ void qmpc_p_sine_frame(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_r
 qmpc_p_real qmpc_p_sine_nearest(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_p_real a, qmpc_p_real b);
 int qmpc_p_sine_exit(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_p_real L, qmpc_p_real u0, qmpc_p_real *u_exit);
 qmpc_p_real qmpc_p_sine_arc(const qmpc_p_gview_t *v, qmpc_p_real u);
+void qmpc_p_sine_arc_prepare(qmpc_p_gview_t *v);   /* v->arc_prefix, once per view */
 
 void qmpc_p_poly_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3], int *seg);
 qmpc_p_real qmpc_p_poly_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a, qmpc_p_real b);

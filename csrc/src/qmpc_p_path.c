@@ -209,6 +209,7 @@ void qmpc_p_make_view(const qmpc_p_path_t *p, qmpc_p_gview_t *v)
         v->k = QMPC_P_G_TWO_PI / p->wavelength;
         v->slope = QMPC_P_FABS(p->amplitude) * v->k;
         v->total = p->length;
+        qmpc_p_sine_arc_prepare(v);
         break;
     }
     default: { /* POLYLINE */

@@ -17,6 +17,53 @@ void qmpc_p_sine_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3
     out[2] = v->o[2];
 }
 
+/* Samples of sine_f at u_j = lo + j h without one sin per sample: the phase advances by a
+ * fixed delta, so (sin, cos) is rotated by (sin delta, cos delta), two multiplies and adds a
+ * sample; every QMPC_P_SINE_ANCHOR samples it is re-anchored with the exact sin/cos of u_j
+ * (as sine_lat computes it), which bounds the recurrence's drift to ANCHOR roundings. The
+ * samples only pick brackets and candidates; every refinement evaluates sine_f exactly. */
+#define QMPC_P_SINE_ANCHOR 8
+
+typedef struct {
+    qmpc_p_real lo, h, s, c, sd, cd;
+    int j;
+} sine_walk_t;
+
+static void walk_anchor(const qmpc_p_gview_t *v, sine_walk_t *w)
+{
+    const qmpc_p_real u = w->lo + (qmpc_p_real)w->j * w->h;
+    const qmpc_p_real ph = QMPC_P_G_TWO_PI * (QMPC_P_FMOD(u, v->lambda) / v->lambda);
+    w->s = QMPC_P_SIN(ph);
+    w->c = QMPC_P_COS(ph);
+}
+
+static void walk_start(const qmpc_p_gview_t *v, sine_walk_t *w, qmpc_p_real lo, qmpc_p_real h)
+{
+    const qmpc_p_real delta = QMPC_P_G_TWO_PI * (h / v->lambda);
+    w->lo = lo;
+    w->h = h;
+    w->j = 0;
+    w->sd = QMPC_P_SIN(delta);
+    w->cd = QMPC_P_COS(delta);
+    walk_anchor(v, w);
+}
+
+/* sine_f at u_j, then step to j + 1 */
+static qmpc_p_real walk_f(const qmpc_p_gview_t *v, const qmpc_p_real q[3], sine_walk_t *w)
+{
+    const qmpc_p_real da = q[0] - (w->lo + (qmpc_p_real)w->j * w->h);
+    const qmpc_p_real dl = q[1] - v->amp * w->s;
+    const qmpc_p_real s = w->s;
+    ++w->j;
+    if (w->j % QMPC_P_SINE_ANCHOR == 0) {
+        walk_anchor(v, w);
+    } else {
+        w->s = s * w->cd + w->c * w->sd;
+        w->c = w->c * w->cd - s * w->sd;
+    }
+    return da * da + dl * dl + q[2] * q[2];
+}
+
 /* vehicle in the (along, lateral, up) frame of the sine */
 void qmpc_p_sine_frame(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real q[3])
 {
@@ -126,14 +173,16 @@ qmpc_p_real qmpc_p_sine_nearest(const qmpc_p_gview_t *v, const qmpc_p_real q[3],
         int cj[QMPC_P_SINE_MAX_REFINE];
         int nc = 0, n, j, m;
         qmpc_p_real h, fprev, fcur, fnext, margin;
+        sine_walk_t walk;
         n = sine_sample_count(hi - lo, v->lambda / QMPC_P_LIT(QMPC_P_SINE_SAMPLES_PER_WAVE), 2);
         h = (hi - lo) / (qmpc_p_real)n;
+        walk_start(v, &walk, lo, h);
         fprev = QMPC_P_G_ZERO;
-        fcur = sine_f(v, q, lo);
+        fcur = walk_f(v, q, &walk);
         for (j = 0; j <= n; ++j) {
             int is_min;
-            fnext = (j < n) ? sine_f(v, q, (j + 1 == n) ? hi : lo + (qmpc_p_real)(j + 1) * h)
-                            : QMPC_P_G_ZERO;
+            fnext = (j + 1 < n) ? walk_f(v, q, &walk)
+                                : ((j + 1 == n) ? sine_f(v, q, hi) : QMPC_P_G_ZERO);
             is_min = (j == 0 || fcur <= fprev) && (j == n || fcur <= fnext);
             if (is_min && (nc < QMPC_P_SINE_MAX_REFINE || fcur < cf[nc - 1])) {
                 /* insertion into the sorted list of the lowest local minima */
@@ -172,6 +221,9 @@ qmpc_p_real qmpc_p_sine_nearest(const qmpc_p_gview_t *v, const qmpc_p_real q[3],
                 int it;
                 for (it = 0; it < QMPC_P_SINE_ITERS; ++it) {
                     qmpc_p_real mid = QMPC_P_G_HALF * (ul + ur);
+                    if (!(mid > ul && mid < ur)) {
+                        break;   /* no real between: the rest would change nothing */
+                    }
                     if (sine_df(v, q, mid) > QMPC_P_G_ZERO) {
                         ur = mid;
                     } else {
@@ -196,6 +248,9 @@ static qmpc_p_real sine_bisect(const qmpc_p_gview_t *v, const qmpc_p_real q[3], 
     int it;
     for (it = 0; it < QMPC_P_SINE_ITERS; ++it) {
         qmpc_p_real mid = QMPC_P_G_HALF * (lo + hi);
+        if (!(mid > lo && mid < hi)) {
+            break;       /* no real between: the rest would change nothing */
+        }
         if (sine_f(v, q, mid) > L2) {
             hi = mid;
         } else {
@@ -224,6 +279,7 @@ int qmpc_p_sine_exit(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_p_rea
     int path_end = 0;
     int n, j, nref = 0;
     qmpc_p_real h, ulo, dlo;
+    sine_walk_t walk;
     if (hi >= v->total) {
         hi = v->total;
         path_end = 1;
@@ -241,10 +297,11 @@ int qmpc_p_sine_exit(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_p_rea
                           1);
     h = (hi - u0) / (qmpc_p_real)n;
     ulo = u0;
-    dlo = QMPC_P_SQRT(sine_f(v, q, u0));
+    walk_start(v, &walk, u0, h);
+    dlo = QMPC_P_SQRT(walk_f(v, q, &walk));
     for (j = 1; j <= n; ++j) {
         qmpc_p_real uj = (j == n) ? hi : u0 + (qmpc_p_real)j * h;
-        qmpc_p_real fj = sine_f(v, q, uj);
+        qmpc_p_real fj = (j == n) ? sine_f(v, q, hi) : walk_f(v, q, &walk);
         qmpc_p_real dj;
         if (fj > L2) {
             *u_exit = sine_bisect(v, q, L2, ulo, uj);
@@ -277,14 +334,17 @@ static qmpc_p_real sine_g(const qmpc_p_gview_t *v, qmpc_p_real t)
 }
 
 /* 8-point Gauss-Legendre of the arc-length integrand on [lo, hi] */
+static const qmpc_p_real sine_gl_x[4] = {
+    QMPC_P_LIT(0.18343464249564980), QMPC_P_LIT(0.52553240991632899),
+    QMPC_P_LIT(0.79666647741362674), QMPC_P_LIT(0.96028985649753623)};
+static const qmpc_p_real sine_gl_w[4] = {
+    QMPC_P_LIT(0.36268378337836198), QMPC_P_LIT(0.31370664587788727),
+    QMPC_P_LIT(0.22238103445337448), QMPC_P_LIT(0.10122853629037626)};
+
 static qmpc_p_real sine_gl(const qmpc_p_gview_t *v, qmpc_p_real lo, qmpc_p_real hi)
 {
-    static const qmpc_p_real x[4] = {
-        QMPC_P_LIT(0.18343464249564980), QMPC_P_LIT(0.52553240991632899),
-        QMPC_P_LIT(0.79666647741362674), QMPC_P_LIT(0.96028985649753623)};
-    static const qmpc_p_real w[4] = {
-        QMPC_P_LIT(0.36268378337836198), QMPC_P_LIT(0.31370664587788727),
-        QMPC_P_LIT(0.22238103445337448), QMPC_P_LIT(0.10122853629037626)};
+    const qmpc_p_real *x = sine_gl_x;
+    const qmpc_p_real *w = sine_gl_w;
     qmpc_p_real half = QMPC_P_G_HALF * (hi - lo);
     qmpc_p_real mid = QMPC_P_G_HALF * (hi + lo);
     qmpc_p_real acc = QMPC_P_G_ZERO;
@@ -295,14 +355,65 @@ static qmpc_p_real sine_gl(const qmpc_p_gview_t *v, qmpc_p_real lo, qmpc_p_real 
     return half * acc;
 }
 
-/* integral of the arc-length integrand over [0, r], 0 <= r <= lambda/4 */
-static qmpc_p_real sine_quarter(const qmpc_p_gview_t *v, qmpc_p_real r)
+/* Prefix sums of the 8-point Gauss-Legendre panel integrals over the QMPC_P_G_ARC_PANELS
+ * panels of width w that tile a quarter wave. A node of panel j sits at phase theta_j + phi_i
+ * (theta_j = k j w, phi_i its offset inside a panel), so cos(theta_j + phi_i) = cos theta_j
+ * cos phi_i - sin theta_j sin phi_i, with (cos, sin) theta_j rotated from panel to panel and
+ * re-anchored every 4 panels: about 26 libm calls for all 128 nodes instead of one cos per
+ * node (the sine's cost on the M4F was its arc length, not its search). */
+#define QMPC_P_SINE_PANEL_ANCHOR 4
+
+static void sine_panel_sums(const qmpc_p_gview_t *v, qmpc_p_real w,
+                            qmpc_p_real prefix[QMPC_P_G_ARC_PANELS + 1])
 {
-    qmpc_p_real q = QMPC_P_LIT(0.25) * v->lambda;
-    qmpc_p_real w = q / (qmpc_p_real)QMPC_P_G_ARC_PANELS;
+    qmpc_p_real cphi[8], sphi[8], wgt[8], ct = QMPC_P_G_ONE, st = QMPC_P_G_ZERO, cd, sd;
+    const qmpc_p_real half = QMPC_P_G_HALF * w;
+    int i, j;
+    for (i = 0; i < 4; ++i) {
+        const qmpc_p_real lo = v->k * (half - half * sine_gl_x[i]);
+        const qmpc_p_real hi = v->k * (half + half * sine_gl_x[i]);
+        cphi[2 * i] = QMPC_P_COS(lo);
+        sphi[2 * i] = QMPC_P_SIN(lo);
+        cphi[2 * i + 1] = QMPC_P_COS(hi);
+        sphi[2 * i + 1] = QMPC_P_SIN(hi);
+        wgt[2 * i] = sine_gl_w[i];
+        wgt[2 * i + 1] = sine_gl_w[i];
+    }
+    cd = QMPC_P_COS(v->k * w);
+    sd = QMPC_P_SIN(v->k * w);
+    prefix[0] = QMPC_P_G_ZERO;
+    for (j = 0; j < QMPC_P_G_ARC_PANELS; ++j) {
+        qmpc_p_real acc = QMPC_P_G_ZERO, c0;
+        if (j % QMPC_P_SINE_PANEL_ANCHOR == 0) {
+            const qmpc_p_real th = v->k * ((qmpc_p_real)j * w);
+            ct = QMPC_P_COS(th);
+            st = QMPC_P_SIN(th);
+        }
+        for (i = 0; i < 8; ++i) {
+            const qmpc_p_real c = v->slope * (ct * cphi[i] - st * sphi[i]);
+            acc += wgt[i] * QMPC_P_SQRT(QMPC_P_G_ONE + c * c);
+        }
+        prefix[j + 1] = prefix[j] + half * acc;
+        c0 = ct;
+        ct = c0 * cd - st * sd;
+        st = st * cd + c0 * sd;
+    }
+}
+
+void qmpc_p_sine_arc_prepare(qmpc_p_gview_t *v)
+{
+    sine_panel_sums(v, QMPC_P_LIT(0.25) * v->lambda / (qmpc_p_real)QMPC_P_G_ARC_PANELS,
+                    v->arc_prefix);
+}
+
+/* integral of the arc-length integrand over [0, r], 0 <= r <= lambda/4: the whole panels
+ * from the prefix sums, the last partial one exactly */
+static qmpc_p_real sine_quarter(const qmpc_p_gview_t *v, qmpc_p_real r, qmpc_p_real w,
+                                const qmpc_p_real prefix[QMPC_P_G_ARC_PANELS + 1])
+{
     qmpc_p_real nf = QMPC_P_FLOOR(r / w);
-    qmpc_p_real acc = QMPC_P_G_ZERO;
-    int full, j;
+    qmpc_p_real acc;
+    int full;
     if (!(nf > QMPC_P_G_ZERO)) {
         nf = QMPC_P_G_ZERO;
     }
@@ -310,9 +421,7 @@ static qmpc_p_real sine_quarter(const qmpc_p_gview_t *v, qmpc_p_real r)
         nf = (qmpc_p_real)QMPC_P_G_ARC_PANELS;
     }
     full = (int)nf;
-    for (j = 0; j < full; ++j) {
-        acc += sine_gl(v, (qmpc_p_real)j * w, (qmpc_p_real)(j + 1) * w);
-    }
+    acc = prefix[full];
     if (full < QMPC_P_G_ARC_PANELS && r > (qmpc_p_real)full * w) {
         acc += sine_gl(v, (qmpc_p_real)full * w, r);
     }
@@ -322,18 +431,20 @@ static qmpc_p_real sine_quarter(const qmpc_p_gview_t *v, qmpc_p_real r)
 /* arc length from u = 0 to u (quarter-wave symmetry of the integrand) */
 qmpc_p_real qmpc_p_sine_arc(const qmpc_p_gview_t *v, qmpc_p_real u)
 {
-    qmpc_p_real q = QMPC_P_LIT(0.25) * v->lambda;
+    const qmpc_p_real q = QMPC_P_LIT(0.25) * v->lambda;
+    const qmpc_p_real w = q / (qmpc_p_real)QMPC_P_G_ARC_PANELS;
+    const qmpc_p_real *prefix = v->arc_prefix;
     qmpc_p_real r, m, sq, part;
     if (!(u > QMPC_P_G_ZERO)) {
         return QMPC_P_G_ZERO;
     }
     r = QMPC_P_FMOD(u, q);
     m = QMPC_P_FLOOR((u - r) / q + QMPC_P_G_HALF);
-    sq = sine_quarter(v, q);
+    sq = prefix[QMPC_P_G_ARC_PANELS];
     if (QMPC_P_FMOD(m, QMPC_P_LIT(2.0)) < QMPC_P_G_HALF) {
-        part = sine_quarter(v, r);
+        part = sine_quarter(v, r, w, prefix);
     } else {
-        part = sq - sine_quarter(v, q - r);
+        part = sq - sine_quarter(v, q - r, w, prefix);
     }
     return m * sq + part;
 }

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "32db0417c6b269ea213e9895ad9b0386eb68627b9bfcf0a1e8c0a8eeb698b7e9"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "4b032dc6fa44f64817a531ff4ea918fca202131cd9979fad16428340244872b6"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -47,6 +47,8 @@ typedef struct {
     int cw;
     qmpc_f32_real amp, lambda, k, slope;
     int nseg;             /* POLYLINE segment count (incl. closing one) */
+    qmpc_f32_real arc_prefix[QMPC_F32_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
+                                                        over a quarter wave, once per view */
 } qmpc_f32_gview_t;
 
 /* ---- small helpers ---------------------------------------------------------------- */
@@ -144,6 +146,7 @@ void qmpc_f32_sine_frame(const qmpc_f32_gview_t *v, const qmpc_f32_real p[3], qm
 qmpc_f32_real qmpc_f32_sine_nearest(const qmpc_f32_gview_t *v, const qmpc_f32_real q[3], qmpc_f32_real a, qmpc_f32_real b);
 int qmpc_f32_sine_exit(const qmpc_f32_gview_t *v, const qmpc_f32_real q[3], qmpc_f32_real L, qmpc_f32_real u0, qmpc_f32_real *u_exit);
 qmpc_f32_real qmpc_f32_sine_arc(const qmpc_f32_gview_t *v, qmpc_f32_real u);
+void qmpc_f32_sine_arc_prepare(qmpc_f32_gview_t *v);   /* v->arc_prefix, once per view */
 
 void qmpc_f32_poly_point(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_real out[3], int *seg);
 qmpc_f32_real qmpc_f32_poly_nearest(const qmpc_f32_gview_t *v, const qmpc_f32_real p[3], qmpc_f32_real a, qmpc_f32_real b);

@@ -210,6 +210,7 @@ void qmpc_f32_make_view(const qmpc_f32_path_t *p, qmpc_f32_gview_t *v)
         v->k = QMPC_F32_G_TWO_PI / p->wavelength;
         v->slope = QMPC_F32_FABS(p->amplitude) * v->k;
         v->total = p->length;
+        qmpc_f32_sine_arc_prepare(v);
         break;
     }
     default: { /* POLYLINE */

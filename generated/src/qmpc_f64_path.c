@@ -210,6 +210,7 @@ void qmpc_f64_make_view(const qmpc_f64_path_t *p, qmpc_f64_gview_t *v)
         v->k = QMPC_F64_G_TWO_PI / p->wavelength;
         v->slope = QMPC_F64_FABS(p->amplitude) * v->k;
         v->total = p->length;
+        qmpc_f64_sine_arc_prepare(v);
         break;
     }
     default: { /* POLYLINE */

@@ -18,6 +18,53 @@ void qmpc_f64_sine_point(const qmpc_f64_gview_t *v, qmpc_f64_real u, qmpc_f64_re
     out[2] = v->o[2];
 }
 
+/* Samples of sine_f at u_j = lo + j h without one sin per sample: the phase advances by a
+ * fixed delta, so (sin, cos) is rotated by (sin delta, cos delta), two multiplies and adds a
+ * sample; every QMPC_F64_SINE_ANCHOR samples it is re-anchored with the exact sin/cos of u_j
+ * (as sine_lat computes it), which bounds the recurrence's drift to ANCHOR roundings. The
+ * samples only pick brackets and candidates; every refinement evaluates sine_f exactly. */
+#define QMPC_F64_SINE_ANCHOR 8
+
+typedef struct {
+    qmpc_f64_real lo, h, s, c, sd, cd;
+    int j;
+} sine_walk_t;
+
+static void walk_anchor(const qmpc_f64_gview_t *v, sine_walk_t *w)
+{
+    const qmpc_f64_real u = w->lo + (qmpc_f64_real)w->j * w->h;
+    const qmpc_f64_real ph = QMPC_F64_G_TWO_PI * (QMPC_F64_FMOD(u, v->lambda) / v->lambda);
+    w->s = QMPC_F64_SIN(ph);
+    w->c = QMPC_F64_COS(ph);
+}
+
+static void walk_start(const qmpc_f64_gview_t *v, sine_walk_t *w, qmpc_f64_real lo, qmpc_f64_real h)
+{
+    const qmpc_f64_real delta = QMPC_F64_G_TWO_PI * (h / v->lambda);
+    w->lo = lo;
+    w->h = h;
+    w->j = 0;
+    w->sd = QMPC_F64_SIN(delta);
+    w->cd = QMPC_F64_COS(delta);
+    walk_anchor(v, w);
+}
+
+/* sine_f at u_j, then step to j + 1 */
+static qmpc_f64_real walk_f(const qmpc_f64_gview_t *v, const qmpc_f64_real q[3], sine_walk_t *w)
+{
+    const qmpc_f64_real da = q[0] - (w->lo + (qmpc_f64_real)w->j * w->h);
+    const qmpc_f64_real dl = q[1] - v->amp * w->s;
+    const qmpc_f64_real s = w->s;
+    ++w->j;
+    if (w->j % QMPC_F64_SINE_ANCHOR == 0) {
+        walk_anchor(v, w);
+    } else {
+        w->s = s * w->cd + w->c * w->sd;
+        w->c = w->c * w->cd - s * w->sd;
+    }
+    return da * da + dl * dl + q[2] * q[2];
+}
+
 /* vehicle in the (along, lateral, up) frame of the sine */
 void qmpc_f64_sine_frame(const qmpc_f64_gview_t *v, const qmpc_f64_real p[3], qmpc_f64_real q[3])
 {
@@ -127,14 +174,16 @@ qmpc_f64_real qmpc_f64_sine_nearest(const qmpc_f64_gview_t *v, const qmpc_f64_re
         int cj[QMPC_F64_SINE_MAX_REFINE];
         int nc = 0, n, j, m;
         qmpc_f64_real h, fprev, fcur, fnext, margin;
+        sine_walk_t walk;
         n = sine_sample_count(hi - lo, v->lambda / QMPC_F64_LIT(QMPC_F64_SINE_SAMPLES_PER_WAVE), 2);
         h = (hi - lo) / (qmpc_f64_real)n;
+        walk_start(v, &walk, lo, h);
         fprev = QMPC_F64_G_ZERO;
-        fcur = sine_f(v, q, lo);
+        fcur = walk_f(v, q, &walk);
         for (j = 0; j <= n; ++j) {
             int is_min;
-            fnext = (j < n) ? sine_f(v, q, (j + 1 == n) ? hi : lo + (qmpc_f64_real)(j + 1) * h)
-                            : QMPC_F64_G_ZERO;
+            fnext = (j + 1 < n) ? walk_f(v, q, &walk)
+                                : ((j + 1 == n) ? sine_f(v, q, hi) : QMPC_F64_G_ZERO);
             is_min = (j == 0 || fcur <= fprev) && (j == n || fcur <= fnext);
             if (is_min && (nc < QMPC_F64_SINE_MAX_REFINE || fcur < cf[nc - 1])) {
                 /* insertion into the sorted list of the lowest local minima */
@@ -173,6 +222,9 @@ qmpc_f64_real qmpc_f64_sine_nearest(const qmpc_f64_gview_t *v, const qmpc_f64_re
                 int it;
                 for (it = 0; it < QMPC_F64_SINE_ITERS; ++it) {
                     qmpc_f64_real mid = QMPC_F64_G_HALF * (ul + ur);
+                    if (!(mid > ul && mid < ur)) {
+                        break;   /* no real between: the rest would change nothing */
+                    }
                     if (sine_df(v, q, mid) > QMPC_F64_G_ZERO) {
                         ur = mid;
                     } else {
@@ -197,6 +249,9 @@ static qmpc_f64_real sine_bisect(const qmpc_f64_gview_t *v, const qmpc_f64_real 
     int it;
     for (it = 0; it < QMPC_F64_SINE_ITERS; ++it) {
         qmpc_f64_real mid = QMPC_F64_G_HALF * (lo + hi);
+        if (!(mid > lo && mid < hi)) {
+            break;       /* no real between: the rest would change nothing */
+        }
         if (sine_f(v, q, mid) > L2) {
             hi = mid;
         } else {
@@ -225,6 +280,7 @@ int qmpc_f64_sine_exit(const qmpc_f64_gview_t *v, const qmpc_f64_real q[3], qmpc
     int path_end = 0;
     int n, j, nref = 0;
     qmpc_f64_real h, ulo, dlo;
+    sine_walk_t walk;
     if (hi >= v->total) {
         hi = v->total;
         path_end = 1;
@@ -242,10 +298,11 @@ int qmpc_f64_sine_exit(const qmpc_f64_gview_t *v, const qmpc_f64_real q[3], qmpc
                           1);
     h = (hi - u0) / (qmpc_f64_real)n;
     ulo = u0;
-    dlo = QMPC_F64_SQRT(sine_f(v, q, u0));
+    walk_start(v, &walk, u0, h);
+    dlo = QMPC_F64_SQRT(walk_f(v, q, &walk));
     for (j = 1; j <= n; ++j) {
         qmpc_f64_real uj = (j == n) ? hi : u0 + (qmpc_f64_real)j * h;
-        qmpc_f64_real fj = sine_f(v, q, uj);
+        qmpc_f64_real fj = (j == n) ? sine_f(v, q, hi) : walk_f(v, q, &walk);
         qmpc_f64_real dj;
         if (fj > L2) {
             *u_exit = sine_bisect(v, q, L2, ulo, uj);
@@ -278,14 +335,17 @@ static qmpc_f64_real sine_g(const qmpc_f64_gview_t *v, qmpc_f64_real t)
 }
 
 /* 8-point Gauss-Legendre of the arc-length integrand on [lo, hi] */
+static const qmpc_f64_real sine_gl_x[4] = {
+    QMPC_F64_LIT(0.18343464249564980), QMPC_F64_LIT(0.52553240991632899),
+    QMPC_F64_LIT(0.79666647741362674), QMPC_F64_LIT(0.96028985649753623)};
+static const qmpc_f64_real sine_gl_w[4] = {
+    QMPC_F64_LIT(0.36268378337836198), QMPC_F64_LIT(0.31370664587788727),
+    QMPC_F64_LIT(0.22238103445337448), QMPC_F64_LIT(0.10122853629037626)};
+
 static qmpc_f64_real sine_gl(const qmpc_f64_gview_t *v, qmpc_f64_real lo, qmpc_f64_real hi)
 {
-    static const qmpc_f64_real x[4] = {
-        QMPC_F64_LIT(0.18343464249564980), QMPC_F64_LIT(0.52553240991632899),
-        QMPC_F64_LIT(0.79666647741362674), QMPC_F64_LIT(0.96028985649753623)};
-    static const qmpc_f64_real w[4] = {
-        QMPC_F64_LIT(0.36268378337836198), QMPC_F64_LIT(0.31370664587788727),
-        QMPC_F64_LIT(0.22238103445337448), QMPC_F64_LIT(0.10122853629037626)};
+    const qmpc_f64_real *x = sine_gl_x;
+    const qmpc_f64_real *w = sine_gl_w;
     qmpc_f64_real half = QMPC_F64_G_HALF * (hi - lo);
     qmpc_f64_real mid = QMPC_F64_G_HALF * (hi + lo);
     qmpc_f64_real acc = QMPC_F64_G_ZERO;
@@ -296,14 +356,65 @@ static qmpc_f64_real sine_gl(const qmpc_f64_gview_t *v, qmpc_f64_real lo, qmpc_f
     return half * acc;
 }
 
-/* integral of the arc-length integrand over [0, r], 0 <= r <= lambda/4 */
-static qmpc_f64_real sine_quarter(const qmpc_f64_gview_t *v, qmpc_f64_real r)
+/* Prefix sums of the 8-point Gauss-Legendre panel integrals over the QMPC_F64_G_ARC_PANELS
+ * panels of width w that tile a quarter wave. A node of panel j sits at phase theta_j + phi_i
+ * (theta_j = k j w, phi_i its offset inside a panel), so cos(theta_j + phi_i) = cos theta_j
+ * cos phi_i - sin theta_j sin phi_i, with (cos, sin) theta_j rotated from panel to panel and
+ * re-anchored every 4 panels: about 26 libm calls for all 128 nodes instead of one cos per
+ * node (the sine's cost on the M4F was its arc length, not its search). */
+#define QMPC_F64_SINE_PANEL_ANCHOR 4
+
+static void sine_panel_sums(const qmpc_f64_gview_t *v, qmpc_f64_real w,
+                            qmpc_f64_real prefix[QMPC_F64_G_ARC_PANELS + 1])
 {
-    qmpc_f64_real q = QMPC_F64_LIT(0.25) * v->lambda;
-    qmpc_f64_real w = q / (qmpc_f64_real)QMPC_F64_G_ARC_PANELS;
+    qmpc_f64_real cphi[8], sphi[8], wgt[8], ct = QMPC_F64_G_ONE, st = QMPC_F64_G_ZERO, cd, sd;
+    const qmpc_f64_real half = QMPC_F64_G_HALF * w;
+    int i, j;
+    for (i = 0; i < 4; ++i) {
+        const qmpc_f64_real lo = v->k * (half - half * sine_gl_x[i]);
+        const qmpc_f64_real hi = v->k * (half + half * sine_gl_x[i]);
+        cphi[2 * i] = QMPC_F64_COS(lo);
+        sphi[2 * i] = QMPC_F64_SIN(lo);
+        cphi[2 * i + 1] = QMPC_F64_COS(hi);
+        sphi[2 * i + 1] = QMPC_F64_SIN(hi);
+        wgt[2 * i] = sine_gl_w[i];
+        wgt[2 * i + 1] = sine_gl_w[i];
+    }
+    cd = QMPC_F64_COS(v->k * w);
+    sd = QMPC_F64_SIN(v->k * w);
+    prefix[0] = QMPC_F64_G_ZERO;
+    for (j = 0; j < QMPC_F64_G_ARC_PANELS; ++j) {
+        qmpc_f64_real acc = QMPC_F64_G_ZERO, c0;
+        if (j % QMPC_F64_SINE_PANEL_ANCHOR == 0) {
+            const qmpc_f64_real th = v->k * ((qmpc_f64_real)j * w);
+            ct = QMPC_F64_COS(th);
+            st = QMPC_F64_SIN(th);
+        }
+        for (i = 0; i < 8; ++i) {
+            const qmpc_f64_real c = v->slope * (ct * cphi[i] - st * sphi[i]);
+            acc += wgt[i] * QMPC_F64_SQRT(QMPC_F64_G_ONE + c * c);
+        }
+        prefix[j + 1] = prefix[j] + half * acc;
+        c0 = ct;
+        ct = c0 * cd - st * sd;
+        st = st * cd + c0 * sd;
+    }
+}
+
+void qmpc_f64_sine_arc_prepare(qmpc_f64_gview_t *v)
+{
+    sine_panel_sums(v, QMPC_F64_LIT(0.25) * v->lambda / (qmpc_f64_real)QMPC_F64_G_ARC_PANELS,
+                    v->arc_prefix);
+}
+
+/* integral of the arc-length integrand over [0, r], 0 <= r <= lambda/4: the whole panels
+ * from the prefix sums, the last partial one exactly */
+static qmpc_f64_real sine_quarter(const qmpc_f64_gview_t *v, qmpc_f64_real r, qmpc_f64_real w,
+                                const qmpc_f64_real prefix[QMPC_F64_G_ARC_PANELS + 1])
+{
     qmpc_f64_real nf = QMPC_F64_FLOOR(r / w);
-    qmpc_f64_real acc = QMPC_F64_G_ZERO;
-    int full, j;
+    qmpc_f64_real acc;
+    int full;
     if (!(nf > QMPC_F64_G_ZERO)) {
         nf = QMPC_F64_G_ZERO;
     }
@@ -311,9 +422,7 @@ static qmpc_f64_real sine_quarter(const qmpc_f64_gview_t *v, qmpc_f64_real r)
         nf = (qmpc_f64_real)QMPC_F64_G_ARC_PANELS;
     }
     full = (int)nf;
-    for (j = 0; j < full; ++j) {
-        acc += sine_gl(v, (qmpc_f64_real)j * w, (qmpc_f64_real)(j + 1) * w);
-    }
+    acc = prefix[full];
     if (full < QMPC_F64_G_ARC_PANELS && r > (qmpc_f64_real)full * w) {
         acc += sine_gl(v, (qmpc_f64_real)full * w, r);
     }
@@ -323,18 +432,20 @@ static qmpc_f64_real sine_quarter(const qmpc_f64_gview_t *v, qmpc_f64_real r)
 /* arc length from u = 0 to u (quarter-wave symmetry of the integrand) */
 qmpc_f64_real qmpc_f64_sine_arc(const qmpc_f64_gview_t *v, qmpc_f64_real u)
 {
-    qmpc_f64_real q = QMPC_F64_LIT(0.25) * v->lambda;
+    const qmpc_f64_real q = QMPC_F64_LIT(0.25) * v->lambda;
+    const qmpc_f64_real w = q / (qmpc_f64_real)QMPC_F64_G_ARC_PANELS;
+    const qmpc_f64_real *prefix = v->arc_prefix;
     qmpc_f64_real r, m, sq, part;
     if (!(u > QMPC_F64_G_ZERO)) {
         return QMPC_F64_G_ZERO;
     }
     r = QMPC_F64_FMOD(u, q);
     m = QMPC_F64_FLOOR((u - r) / q + QMPC_F64_G_HALF);
-    sq = sine_quarter(v, q);
+    sq = prefix[QMPC_F64_G_ARC_PANELS];
     if (QMPC_F64_FMOD(m, QMPC_F64_LIT(2.0)) < QMPC_F64_G_HALF) {
-        part = sine_quarter(v, r);
+        part = sine_quarter(v, r, w, prefix);
     } else {
-        part = sq - sine_quarter(v, q - r);
+        part = sq - sine_quarter(v, q - r, w, prefix);
     }
     return m * sq + part;
 }
