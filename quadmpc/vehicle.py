@@ -112,12 +112,16 @@ class Vehicle:
                      s -> 1 trades climb for lateral agility, s -> 0 the reverse.
     """
 
-    f_min: float = 2.0
+    # The defaults are the report's simulated airframe (firmware_sim.scenarios "report"), so
+    # Vehicle() flies the packaged N = 5 drop: omega_max 20 rad/s at f_min 5 m/s^2 gives
+    # j_max 63.6 m/s^3, enough to brake inside the 0.4 s horizon (the earlier defaults, f_min 2
+    # and omega_max 6, gave 7.6 and most steps INFEASIBLE).
+    f_min: float = 5.0
     f_max: float = 20.0
-    omega_max: float = 6.0
+    omega_max: float = 20.0
     g: float = 9.81
-    v_max_xy: float = 5.0
-    v_max_z: float = 3.0
+    v_max_xy: float = 3.0
+    v_max_z: float = 2.0
     p_min: tuple[float, float, float] = (-_INF, -_INF, -_INF)
     p_max: tuple[float, float, float] = (_INF, _INF, _INF)
     horizontal_share: float = 0.5
@@ -283,8 +287,8 @@ class Vehicle:
         return cls(**kwargs)
 
     #: fields a vehicle *file* must give: together they decide whether the vehicle can fly
-    #: the packaged horizon (the dataclass defaults cannot: j_max 7.6 m/s^3), so a partial
-    #: file is refused instead of silently filled in. Optional in a file: g (9.81),
+    #: the packaged horizon, and a file describes one airframe, so a partial file is refused
+    #: instead of silently filled in from another airframe's numbers (the defaults). Optional in a file: g (9.81),
     #: horizontal_share (0.5), p_min / p_max (unbounded), and the metadata keys below.
     FILE_REQUIRED = ("f_min", "f_max", "omega_max", "v_max_xy", "v_max_z")
     #: metadata keys a vehicle file may carry (strings, not limits; ignored)

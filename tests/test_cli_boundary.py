@@ -507,15 +507,18 @@ def test_sim_help_documents_the_vehicle_schema():
         assert word in text, word
 
 
-def test_vehicle_defaults_do_not_fly_so_files_must_be_complete():
-    """Why a partial vehicle file is refused (issue 11): the dataclass defaults' jerk bound
-    is too small for the packaged N = 5 drop to brake (most steps INFEASIBLE)."""
+def test_vehicle_defaults_fly_the_packaged_drop():
+    """Vehicle() is the report's airframe and flies the packaged N = 5 drop (issue 11: the
+    library's defaults must fly). A vehicle file must still be complete: it describes one
+    airframe, and mixing in another's numbers for a forgotten field hides the mistake."""
     from firmware_sim.closed_loop import fly_path
-    from firmware_sim.scenarios import report_path
+    from firmware_sim.scenarios import AIRFRAMES, report_path
 
+    assert Vehicle() == Vehicle(**AIRFRAMES["report"][0])
     path, start = report_path("circle")
     s = fly_path(path, Vehicle(), start, duration=20.0).summary
-    assert s["solver_status_counts"]["INFEASIBLE"] > 0.2 * s["steps"]
+    assert s["capture_time_s"] is not None
+    assert s["solver_status_counts"]["INFEASIBLE"] <= 0.02 * s["steps"]
     assert Vehicle.FILE_REQUIRED == ("f_min", "f_max", "omega_max", "v_max_xy", "v_max_z")
 
 

@@ -78,14 +78,14 @@ def test_default_limits_are_axis_limits_with_expected_values():
         assert isinstance(lim, AxisLimits)
     assert x == y
     assert x.a_min == -x.a_max
-    g, fmin, fmax = 9.81, 2.0, 20.0
+    g, fmin, fmax = 9.81, 5.0, 20.0
     a_h = math.sqrt(0.5 * (fmax**2 - g**2) / 2)
     a_zmax = math.sqrt(g**2 + 0.5 * (fmax**2 - g**2)) - g
     assert x.a_max == pytest.approx(a_h, rel=1e-8)
     assert z.a_max == pytest.approx(a_zmax, rel=1e-8)
     assert z.a_min == pytest.approx(fmin - g, rel=1e-8)
-    assert x.j_max == pytest.approx(6.0 * fmin * 2 / (math.sqrt(3) + math.sqrt(2)), rel=1e-8)
-    assert (x.v_max, z.v_max) == (5.0, 3.0)
+    assert x.j_max == pytest.approx(20.0 * fmin * 2 / (math.sqrt(3) + math.sqrt(2)), rel=1e-8)
+    assert (x.v_max, z.v_max) == (3.0, 2.0)
     assert (x.p_min, x.p_max) == (-math.inf, math.inf)
     # the budget is used (up to the 1e-9 margin), not thrown away
     assert math.sqrt(2 * x.a_max**2 + (z.a_max + g) ** 2) == pytest.approx(fmax, rel=1e-8)
@@ -254,7 +254,7 @@ REJECT = [
     (dict(f_min=9.81), r"f_min .* must be < g .*cannot hover or accelerate downward"),
     (dict(f_min=12.0), r"f_min .* must be < g"),
     (dict(f_max=9.81), r"f_max .* must be > g .*cannot\s+hover"),
-    (dict(f_max=5.0), r"f_max .* must be > g"),
+    (dict(f_max=7.0), r"f_max .* must be > g"),
     (dict(f_min=3.0, f_max=3.0), r"f_max .* must be > f_min"),
     (dict(f_min=3.0, f_max=2.0), r"f_max .* must be > f_min"),
     (dict(omega_max=0.0), r"omega_max must be > 0"),
@@ -291,7 +291,7 @@ def test_rejections(kwargs, pattern):
 
 
 def test_numpy_scalars_and_lists_are_accepted_and_normalized():
-    v = Vehicle(f_min=np.float64(2.0), f_max=np.int64(20), p_min=[-1, -1, 0], p_max=np.array([1.0, 1.0, 5.0]))
+    v = Vehicle(f_min=np.float64(5.0), f_max=np.int64(20), p_min=[-1, -1, 0], p_max=np.array([1.0, 1.0, 5.0]))
     assert isinstance(v.f_max, float) and v.f_max == 20.0
     assert v.p_min == (-1.0, -1.0, 0.0) and isinstance(v.p_min, tuple)
     assert v.p_max == (1.0, 1.0, 5.0) and isinstance(v.p_max, tuple)
@@ -322,7 +322,7 @@ def test_from_dict_rejects_non_mapping_and_bad_values():
     with pytest.raises(ValueError, match="must be a mapping"):
         Vehicle.from_dict([("f_min", 2.0)])
     with pytest.raises(ValueError, match=r"f_max .* must be > g"):
-        Vehicle.from_dict({"f_max": 5})
+        Vehicle.from_dict({"f_max": 7})
 
 
 def test_from_json(tmp_path):

@@ -12,7 +12,7 @@ A *problem* is one call of the per-axis MPC: a state (p0, v0, a0), a target posi
     re-solving recorded problems with the flight's instance gives the flight's plans bit for
     bit.
 (b) **Random states** (``SOURCE_RANDOM_*``, 40 %): states inside and slightly outside the
-    limit boxes of ``Vehicle()`` (|v| up to 1.1 v_max, a up to 10 % beyond the box, positions
+    limit boxes of ``RANDOM_VEHICLE`` (|v| up to 1.1 v_max, a up to 10 % beyond the box, positions
     beyond a geofence), with near targets (within ~1 m) and far ones (5-200 m), for the open
     vehicle limits and a geofenced variant (finite position boxes, so position rows become
     active). Unchanged from the first version of the benchmark.
@@ -101,10 +101,15 @@ class ProblemSet:
         return {name: int(c) for name, c in zip(SOURCE_NAMES, counts)}
 
 
+#: the random part's vehicle: the library's first defaults (f_min 2, omega_max 6, j_max
+#: 7.6 m/s^3), frozen here so the problem set stays the one every earlier run measured
+RANDOM_VEHICLE = dict(f_min=2.0, f_max=20.0, omega_max=6.0, v_max_xy=5.0, v_max_z=3.0)
+
+
 def limit_table() -> tuple[AxisLimits, ...]:
-    """Boxes of the random part: ids 0-2 open Vehicle() x, y, z; 3-5 geofenced x, y, z."""
-    open_ = Vehicle().axis_limits()
-    fenced = Vehicle(p_min=GEOFENCE_MIN, p_max=GEOFENCE_MAX).axis_limits()
+    """Boxes of the random part: ids 0-2 open RANDOM_VEHICLE x, y, z; 3-5 geofenced."""
+    open_ = Vehicle(**RANDOM_VEHICLE).axis_limits()
+    fenced = Vehicle(**RANDOM_VEHICLE, p_min=GEOFENCE_MIN, p_max=GEOFENCE_MAX).axis_limits()
     return tuple(open_) + tuple(fenced)
 
 
