@@ -6,6 +6,8 @@ names. Floating constants are printed round-trip exact: %.17g (double), %.9g + f
 """
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 
 #: feasibility / linear-dependence tolerances in the unit-norm d-space, per real type
@@ -72,27 +74,98 @@ def math_header(real: str) -> str:
 """
 
 
-def _table(rows, L) -> str:
-    return ",\n".join("    {" + ", ".join(L(v) for v in row) + "}" for row in rows)
+def _table(values, real: str, indent: str = "    ") -> str:
+    """Nested C initializer of a 1-, 2- or 3-D array of reals."""
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim == 1:
+        return "{" + ", ".join(c_literal(v, real) for v in arr) + "}"
+    inner = (",\n" + indent).join(_table(a, real, indent + "    ") for a in arr)
+    return "{\n" + indent + inner + "}"
+
+
+def _ints(values) -> str:
+    return "{" + ", ".join(str(int(v)) for v in values) + "}"
+
+
+def warm_tag(model, real: str) -> int:
+    """32-bit tag of an instance's solver tables: a warm-start state written by an instance
+    with other tables (another cost, precision, horizon or generation) carries another tag
+    and is ignored. Never 0: a zeroed state is the empty one."""
+    key = f"{real}:{model.horizon}:{model.dt!r}:{model.weights}:" + \
+        ",".join(f"{v:.17g}" for v in model.G_hat.ravel())
+    return zlib.crc32(key.encode()) | 1
+
+
+#: Horizons up to this use the warm fast path (Cholesky of the previous set's Gram matrix,
+#: O(q^3)); longer ones re-form the previous set's QR factor instead, which costs about what
+#: the changes it saves cost (measured at N = 20 and 40, docs/benchmark.md).
+WARM_FAST_MAX_N = 10
+#: Constraint rows up to which the Gram matrix of the rows is a table (N <= 12).
+GRAM_MAX_ROWS = 48
+
+
+def solver_choices(model, real: str) -> dict:
+    """The algorithm choices the generator makes for one instance (data header and
+    model.json), each with the quantity it is decided on."""
+    n = model.horizon
+    eps = float(np.finfo(np.float32 if real == "float" else np.float64).eps)
+    tol_feas = TOLERANCES[real][0]
+    c_norm = np.linalg.norm(model.C_mat, axis=1)
+    ratio_max = float((model.row_norm / c_norm).max())
+    # Rounding in d -> jerk cannot break a jerk-space row by the tolerance when
+    # eps * cond(R) * max ||g_r|| / ||c_r|| (with a 1e3 margin) stays below it: then the
+    # phase-B test is needed only when the last scan saw a row near its bound.
+    rounding_safe = eps * float(np.linalg.cond(model.R)) * ratio_max * 1e3 < tol_feas
+    # The scan by simulation (w = R^-1 x, then the triple integrator from rest: O(N^2/2 + N)
+    # instead of the dense table's O(4 N^2)) adds the rounding of sum |C| |R^-1| relative to
+    # |C R^-1| per row; it is used from N = 10 where that amplification stays within a few
+    # times the dense scan's own (~N).
+    amp = float(((np.abs(model.C_mat) @ np.abs(model.R_inv)).sum(axis=1) / model.row_norm).max())
+    structured = n >= 10 and amp <= 4.0 * n
+    return {"rounding_safe": bool(rounding_safe), "ratio_max": ratio_max,
+            "structured_scan": bool(structured), "scan_amplification": amp,
+            "warm_fast_path": n <= WARM_FAST_MAX_N, "gram_table": 4 * n <= GRAM_MAX_ROWS,
+            "unroll": n + 3 if n + 3 <= 16 else 4}
 
 
 def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str:
-    """Constant data of one instance's solver, derived from the CasADi model."""
+    """Constant data of one instance's solver (model.solver_tables), its tolerances and the
+    algorithm choices of solver_choices()."""
     n, m = model.horizon, 4 * model.horizon
+    t = model.solver_tables()
+    T = lambda v: _table(v, real)  # noqa: E731
     L = lambda v: c_literal(v, real)  # noqa: E731
     tol_feas, tol_dep = TOLERANCES[real]
-    u0_rows = [r for r in range(m) if np.allclose(model.C_hat[r], np.eye(n)[0], rtol=0, atol=0)]
-    kinds = ", ".join(str(min(r // n, 3)) for r in range(m))
+    ch = solver_choices(model, real)
+    nb = m // 4
+    blk = t["g"].reshape(nb, 4, n).transpose(0, 2, 1)          # [block][column][lane]
+    # Inputs below this bound cannot overflow any bound the tables compute (each bound is a
+    # sum of four products of a coefficient and an input of at most this size).
+    coef = t["s"] + np.abs(t["alpha"]) + np.abs(t["beta"]) + np.abs(t["gamma"])
+    real_max = float(np.finfo(np.float32 if real == "float" else np.float64).max)
+    safe = real_max / (16.0 * float(coef.max()))
+    c_norm = t["c_norm"]
+    cb = t["c_hat"]                     # jerk-space rows, model order: p_i, v_i, a_i use u_0..u_{i-1}
+    cb_k0 = [int(np.flatnonzero(row)[0]) for row in cb]
+    cb_k1 = [int(np.flatnonzero(row)[-1]) for row in cb]
     w = model.weights
-    return f"""/* Constant data of this instance's solver, derived from the CasADi model (private). */
+    dt = model.dt
+    gram = ("static const qmpc_p_real QMPC_X_GRAM[QMPC_X_M][QMPC_X_M] = "
+            + T(t["g"] @ t["g"].T) + ";") if ch["gram_table"] else ""
+    return f"""/* Constant data of this instance's solver (private): model.solver_tables() of
+ * codegen/model.py, the tolerances and the algorithm choices of codegen/ctext.py. */
 #ifndef QMPC_X_AXIS_DATA_H
 #define QMPC_X_AXIS_DATA_H
 
 #include "qmpc_p_math.h"
 
-#define QMPC_X_M {m}                 /* constraint rows: p, v, a at steps 1..N; j at 0..N-1 */
+#define QMPC_X_REAL_IS_FLOAT {1 if real == "float" else 0}
+#define QMPC_X_M {m}                 /* constraint rows (scan order: v, a, j, p by step) */
 #define QMPC_X_NS 3                  /* phase-2 slacks: position, velocity, acceleration */
+#define QMPC_X_NB {nb}                /* blocks of 4 scan rows */
+#define QMPC_X_NB_FREE_POS {-(-3 * n // 4)}       /* blocks holding every v, a and j row */
 #define QMPC_X_NPARAM {n_param}             /* parameter vector of the CasADi maps */
+#define QMPC_X_MAPS_SZ_W {max(sz_w, 1)}
 #define QMPC_X_MAX_ITER {max_iter}
 #define QMPC_X_W_POSITION {c_literal(w.position, "double")}
 #define QMPC_X_W_VELOCITY {c_literal(w.velocity, "double")}
@@ -100,40 +173,104 @@ def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str
 #define QMPC_X_W_JERK {c_literal(w.jerk, "double")}
 #define QMPC_X_TOL_FEAS {L(tol_feas)}
 #define QMPC_X_TOL_DEP {L(tol_dep)}
-#define QMPC_X_MAPS_SZ_W {max(sz_w, 1)}
+#define QMPC_X_WARM_TAG {warm_tag(model, real)}u
+/* 1 if rounding in d -> jerk cannot break a jerk-space row by the tolerance; then phase B
+ * can only be needed when the last scan saw a row within TOL_FEAS / RATIO_MAX of its bound. */
+#define QMPC_X_ROUNDING_SAFE {1 if ch["rounding_safe"] else 0}
+#define QMPC_X_RATIO_MAX {L(ch["ratio_max"])}
+/* Scan by simulation (1) or by the dense table (0); rounding amplification
+ * {ch["scan_amplification"]:.3g} at horizon {n}. */
+#define QMPC_X_STRUCTURED_SCAN {1 if ch["structured_scan"] else 0}
+#define QMPC_X_DT1 {L(dt)}
+#define QMPC_X_DT2H {L(dt * dt / 2)}
+#define QMPC_X_DT3S {L(dt ** 3 / 6)}
+#define QMPC_X_SAFE_INPUT {L(safe)}
+/* Warm start by the Cholesky factor of the previous set's Gram matrix (short horizons). */
+#define QMPC_X_WARM_FAST {1 if ch["warm_fast_path"] else 0}
+#define QMPC_X_HAVE_GRAM {1 if ch["gram_table"] else 0}
+/* Cholesky pivot below which the fast path hands over to the QR factor (ill-conditioned). */
+#define QMPC_X_PIVOT_MIN {L(1e-6 if real == "double" else 1e-3)}
+/* Gram-Schmidt repeats its pass when |z|^2 * REORTH <= |n|^2 (double keeps orthogonality to
+ * ~100 eps with one pass down to |z| = |n| / 100; float needs the classic 1/sqrt(2)). */
+#define QMPC_X_REORTH {L(1e4 if real == "double" else 2.0)}
 
-/* Unit-norm constraint normals in d-coordinates. */
-static const qmpc_p_real QMPC_X_G_HAT[QMPC_X_M][QMPC_P_N] = {{
-{_table(model.G_hat, L)}
-}};
+/* Loops over the generation-time sizes (N, N + 3) are unrolled
+ * {"completely" if ch["unroll"] == n + 3 else "by 4"}. */
+#if defined(__GNUC__)
+#define QMPC_X_UNROLL _Pragma("GCC unroll {ch["unroll"]}")
+#else
+#define QMPC_X_UNROLL
+#endif
 
-/* The same rows transposed (column k = coefficient of d_k in every row): the violation scan
- * runs over rows in its inner loop, which compilers vectorize. */
-static const qmpc_p_real QMPC_X_G_HAT_T[QMPC_P_N][QMPC_X_M] = {{
-{_table(model.G_hat.T, L)}
-}};
+/* Constraint-table layout, per target. Where the target has SIMD registers (x86-64, NEON)
+ * the scan reads the rows in blocks of 4, column-interleaved, a few vector multiply-adds per
+ * block; elsewhere (Cortex-M4F) one row per dot product with the iterate in registers. Both
+ * start every row at its block's first nonzero column and add the columns in the same order,
+ * so the two layouts compute bit-identical row values. */
+#ifndef QMPC_X_ROW_LAYOUT
+#if defined(__SSE2__) || defined(_M_X64) || defined(__ARM_NEON) || defined(__aarch64__)
+#define QMPC_X_ROW_LAYOUT 0
+#else
+#define QMPC_X_ROW_LAYOUT 1
+#endif
+#endif
 
-/* The jerk-space rows below, transposed (phase-B scan). */
-static const qmpc_p_real QMPC_X_C_HAT_T[QMPC_P_N][QMPC_X_M] = {{
-{_table(model.C_hat.T, L)}
-}};
+/* Unit-norm constraint normals in d-coordinates, scan order: one row per constraint (the
+ * per-constraint work everywhere, the scan without SIMD) and, with SIMD, the same values in
+ * blocks of 4 rows, column-interleaved (the scan). */
+static const qmpc_p_real QMPC_X_G_ROW[QMPC_X_M][QMPC_P_N] = {T(t["g"])};
+#if !QMPC_X_ROW_LAYOUT
+static const qmpc_p_real QMPC_X_G_BLK[QMPC_X_NB][QMPC_P_N][4] = {T(blk)};
+#endif
+/* First column with a nonzero entry in each block (the structural zeros of R^-1 in the jerk
+ * rows before it are skipped). */
+static const unsigned char QMPC_X_G_K0[QMPC_X_NB] = {_ints(t["k0"])};
+#define QMPC_X_G_K0_MAX {int(max(t["k0"]))}     /* 0: every block starts at column 0 */
 
-/* Unit-norm constraint rows in jerk space (phase-B projection). */
-static const qmpc_p_real QMPC_X_C_HAT[QMPC_X_M][QMPC_P_N] = {{
-{_table(model.C_hat, L)}
-}};
+/* Gram matrix of the rows, GRAM[r][c] = g_r . g_c (scan order): the warm fast path. */
+{gram}
 
-/* Rows that depend on the first jerk alone (step-1 p, v, a and j_0): their jerk-space rows
- * are +e_0, so their bounds intersect to an interval for j_0 and an empty one proves the
- * problem infeasible before any iteration. */
-#define QMPC_X_N_U0_ROWS {len(u0_rows)}
-static const unsigned char QMPC_X_U0_ROWS[QMPC_X_N_U0_ROWS] = {{{", ".join(map(str, u0_rows))}}};
+/* Row kind (0 position, 1 velocity, 2 acceleration, 3 jerk), scan order. */
+static const unsigned char QMPC_X_KIND[QMPC_X_M] = {_ints(t["kind"])};
+/* Model row (p_1..p_N, v_1..v_N, a_1..a_N, j_0..j_N-1) of each scan row. */
+static const unsigned char QMPC_X_ORDER[QMPC_X_M] = {_ints(t["order"])};
 
-/* Row kind: 0 position, 1 velocity, 2 acceleration, 3 jerk (never relaxed). */
-static const unsigned char QMPC_X_ROW_KIND[QMPC_X_M] = {{{kinds}}};
+/* d-space bounds, affine in the inputs: lo = S * limit_lo + (ALPHA v0 + BETA a0) +
+ * GAMMA (target - p0), hi the same with limit_hi (limit by kind: p_min - p0 / p_max - p0,
+ * -+v_max, a_min / a_max, -+j_max). */
+static const qmpc_p_real QMPC_X_BND_S[QMPC_X_M] = {T(t["s"])};
+static const qmpc_p_real QMPC_X_BND_ALPHA[QMPC_X_M] = {T(t["alpha"])};
+static const qmpc_p_real QMPC_X_BND_BETA[QMPC_X_M] = {T(t["beta"])};
+static const qmpc_p_real QMPC_X_BND_GAMMA[QMPC_X_M] = {T(t["gamma"])};
 
-/* Phase-2 slack coefficient of each row: 1 / (rho_kind * ||C R^-1 row||). */
-static const qmpc_p_real QMPC_X_SLACK_COEF[QMPC_X_M] = {{{", ".join(L(v) for v in model.slack_coef)}}};
+/* Phase-2 slack coefficient of each scan row: 1 / (rho_kind * ||C R^-1 row||); 0 for jerk. */
+static const qmpc_p_real QMPC_X_SLACK_COEF[QMPC_X_M] = {T(t["slack"])};
+
+/* Jerk from d: u = RINV d + (JV v0 + JA a0) + JT (target - p0); RINV is upper triangular. */
+static const qmpc_p_real QMPC_X_RINV[QMPC_P_N][QMPC_P_N] = {T(t["rinv"])};
+static const qmpc_p_real QMPC_X_JV[QMPC_P_N] = {T(t["jv"])};
+static const qmpc_p_real QMPC_X_JA[QMPC_P_N] = {T(t["ja"])};
+static const qmpc_p_real QMPC_X_JT[QMPC_P_N] = {T(t["jt"])};
+
+/* The rows that involve j_0 alone (p_1, v_1, a_1, j_0): in jerk space each bounds u_0 by
+ * SCALE * limit + (V v0 + A a0), so an empty intersection proves infeasibility at once. */
+#define QMPC_X_N_U0 {len(t["u0_rows"])}
+static const unsigned char QMPC_X_U0_KIND[QMPC_X_N_U0] = {_ints(t["u0_kind"])};
+static const qmpc_p_real QMPC_X_U0_SCALE[QMPC_X_N_U0] = {T(t["u0_scale"])};
+static const qmpc_p_real QMPC_X_U0_V[QMPC_X_N_U0] = {T(t["u0_v"])};
+static const qmpc_p_real QMPC_X_U0_A[QMPC_X_N_U0] = {T(t["u0_a"])};
+
+/* Phase-B test in physical units on the predicted trajectory: TOL_FEAS * ||jerk-space row||
+ * for p_i, v_i, a_i (the jerk rows have norm 1). */
+static const qmpc_p_real QMPC_X_TOLB_P[QMPC_P_N] = {T(tol_feas * c_norm[:n])};
+static const qmpc_p_real QMPC_X_TOLB_V[QMPC_P_N] = {T(tol_feas * c_norm[n:2 * n])};
+static const qmpc_p_real QMPC_X_TOLB_A[QMPC_P_N] = {T(tol_feas * c_norm[2 * n:3 * n])};
+
+/* Unit-norm constraint rows in jerk space, model order (phase-B projection), and the range
+ * of columns each row depends on (lower-triangular structure). */
+static const qmpc_p_real QMPC_X_C_HAT[QMPC_X_M][QMPC_P_N] = {T(cb)};
+static const unsigned char QMPC_X_CB_K0[QMPC_X_M] = {_ints(cb_k0)};
+static const unsigned char QMPC_X_CB_K1[QMPC_X_M] = {_ints(cb_k1)};
 
 #endif
 """

@@ -171,6 +171,81 @@ class AxisModel:
         self.slack_coef = 1.0 / (rho * row_norm)
         self.slack_coef[3 * n:] = 0.0
 
+    # ------------------------------------------------------------------ solver tables
+    def solver_tables(self) -> dict:
+        """Numeric tables of the generated solver (csrc/src/qmpc_x_axis.c, written by
+        ctext.data_header), all taken from the symbolic maps above: every map the solver needs
+        is affine in the parameters, and the coefficients are the Jacobians of the CasADi
+        expressions (checked affine), so the C evaluates a few multiply-adds per row instead
+        of a generated map.
+
+        Rows are in *scan order*: velocity, acceleration, jerk, position (each by step), so
+        the position rows, which are unbounded in flight (no geofence), form the tail that
+        the violation scan can stop before. ``order[k]`` is the model row (p, v, a, j) of
+        scan row k.
+        """
+        n, m = self.horizon, 4 * self.horizon
+        order = np.concatenate([np.arange(n, 2 * n), np.arange(2 * n, 3 * n),
+                                np.arange(3 * n, 4 * n), np.arange(0, n)])
+        kind_of = np.minimum(np.arange(m) // n, 3)          # model row -> 0 p, 1 v, 2 a, 3 j
+        p = self.param
+        idx = {name: i for i, name in enumerate(PARAM_NAMES)}
+
+        def affine(expr, wrt):
+            """Coefficients of expr (vector) in the parameters `wrt`, after checking that expr
+            is affine in param (constant Jacobian) and vanishes at param = 0."""
+            jac = ca.Function("coef", [p], [ca.jacobian(expr, p)])
+            rng = np.random.default_rng(0)
+            j0 = np.array(jac(np.zeros(N_PARAM)))
+            for _ in range(3):
+                if not np.allclose(np.array(jac(rng.normal(size=N_PARAM))), j0, rtol=1e-12,
+                                   atol=1e-12 * max(1.0, np.abs(j0).max())):
+                    raise ValueError("solver map is not affine in the parameters")
+            at0 = np.array(ca.Function("value", [p], [expr])(np.zeros(N_PARAM))).ravel()
+            if np.abs(at0).max() > 0:
+                raise ValueError("solver map has a constant term")
+            return {w: j0[:, idx[w]] for w in wrt}
+
+        # d-space bounds: lo_r = s_r * L_lo + (alpha v0 + beta a0) + gamma (target - p0)
+        lo = affine(self.bounds_lo, PARAM_NAMES)
+        hi = affine(self.bounds_hi, PARAM_NAMES)
+        s = 1.0 / self.row_norm
+        for name in ("v0", "a0", "target"):
+            if not np.allclose(lo[name], hi[name], rtol=1e-13, atol=0):
+                raise ValueError("lower and upper bounds differ in their state part")
+        pos = kind_of == 0
+        expect_p0 = -lo["target"] - np.where(pos, s, 0.0)
+        if not np.allclose(lo["p0"], expect_p0, rtol=1e-10, atol=1e-12 * np.abs(expect_p0).max()):
+            raise ValueError("bounds do not depend on p0 through (limit - p0, target - p0)")
+        # jerk from d: u = R^-1 d + (jv v0 + ja a0 + jt (target - p0))
+        jfd = affine(ca.substitute(self.jerk_from_d, self.d_sym, ca.DM.zeros(n)), PARAM_NAMES)
+        if not np.allclose(jfd["p0"], -jfd["target"], rtol=1e-10,
+                           atol=1e-12 * max(1e-300, np.abs(jfd["target"]).max())):
+            raise ValueError("jerk_from_d does not depend on p0 through target - p0")
+        # u0 rows (p_1, v_1, a_1, j_0): jerk-space bounds u_0 in [l_lo, l_hi], with
+        # l = c * L + (cv v0 + ca a0) (c = 1 / ||C row||)
+        jlo = affine(self.jerk_bounds_lo, PARAM_NAMES)
+        c_norm = np.linalg.norm(self.C_mat, axis=1)
+        u0_rows = [r for r in range(m) if np.array_equal(self.C_hat[r], np.eye(n)[0])]
+        # structural zeros: first column with a nonzero entry, per block of 4 scan rows
+        g_scan = self.G_hat[order]
+        blocks = g_scan.reshape(m // 4, 4, n)
+        k0 = np.array([int(np.argmax(np.any(b != 0.0, axis=0))) for b in blocks])
+        for b in range(m // 4):
+            if np.any(blocks[b][:, :k0[b]] != 0.0):
+                raise AssertionError("block start column")
+        return {
+            "order": order, "kind": kind_of[order], "g": g_scan, "k0": k0,
+            "s": s[order], "alpha": lo["v0"][order], "beta": lo["a0"][order],
+            "gamma": lo["target"][order], "slack": self.slack_coef[order],
+            # R^-1 of an upper-triangular R is upper triangular: keep the structure exact
+            "rinv": np.triu(self.R_inv), "jv": jfd["v0"], "ja": jfd["a0"], "jt": jfd["target"],
+            "u0_rows": u0_rows, "u0_scale": 1.0 / c_norm[u0_rows],
+            "u0_v": jlo["v0"][u0_rows], "u0_a": jlo["a0"][u0_rows],
+            "u0_kind": kind_of[u0_rows],
+            "c_norm": c_norm, "c_hat": self.C_hat, "ratio": self.row_norm / c_norm,
+        }
+
     # ------------------------------------------------------------------ generated maps
     def casadi_functions(self, prefix: str) -> list[ca.Function]:
         """The numeric maps CasADi generates C for (names carry the instance prefix)."""

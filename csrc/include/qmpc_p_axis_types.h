@@ -30,6 +30,21 @@ typedef struct {
     qmpc_status_t status;
 } qmpc_p_axis_result_t;
 
+/* Optional warm start, caller-owned and carried from one solve of an axis to the next (one
+ * per axis): the active set the previous solve ended with. It never holds a factorization:
+ * every warm solve re-forms it from the instance's constant tables and verifies the result
+ * with the same optimality tests as a cold solve, so no content can make a solve wrong,
+ * only slower. A state of another instance (tag), or with out-of-range, repeated or
+ * dependent constraints, is ignored or repaired entry by entry. All zero (static storage,
+ * memset, or the instance's axis_warm_reset) is the empty state: the solve starts cold. */
+#define QMPC_P_WARM_MAX_ACTIVE (QMPC_P_N + 3)   /* N + one slack per state kind */
+typedef struct {
+    unsigned int tag;                    /* the instance's table tag while it holds a set, else 0 */
+    signed char phase;                   /* 1: hard problem, 2: relaxed (infeasible), 0: empty */
+    unsigned char n_active;              /* <= QMPC_P_WARM_MAX_ACTIVE */
+    short active[QMPC_P_N + 3];          /* constraint ids: 2 * scan row + side (0 lo, 1 hi) */
+} qmpc_p_axis_warm_t;
+
 /* 1 if the box is one the solver accepts (the rules above), else 0. */
 int qmpc_p_axis_limits_valid(const qmpc_p_axis_limits_t *limits);
 

@@ -1,22 +1,86 @@
 /* quadmpc: dual active-set (Goldfarb-Idnani) solver for one axis of the jerk MPC.
  *
- * The QP is solved in d-coordinates (see codegen/model.py): the cost is ||d||^2, so the
- * Hessian is the identity and the method starts at d = 0 with J = I, never factoring an
- * ill-conditioned matrix. Constraint rows lo <= g_r . d <= hi have unit-norm normals g_r
- * (the G_HAT table of the instance's data header), bounds from the CasADi-generated map
- * qp_bounds().
+ * The QP is solved in d-coordinates (codegen/model.py): the cost is ||d||^2, so the Hessian
+ * is the identity and the method starts at d = 0, never factoring an ill-conditioned matrix.
+ * Constraint rows lo <= g_r . d <= hi have unit-norm normals g_r (QMPC_X_G_*); the bounds are
+ * affine in the inputs (QMPC_X_BND_* tables: the Jacobians of the CasADi map).
+ *
+ * Factorization: the active normals N_A (n x q) are kept as N_A = Q R with Q orthonormal
+ * (n x q, thin) and R upper triangular. Adding a constraint is one Gram-Schmidt step
+ * (repeated when it cancels), whose residual is at the same time the primal step direction
+ * of the dual method; dropping one is a column shift of R and Givens rotations on two of its
+ * rows and two columns of Q at a time. Both cost O(q n): the complement of span(Q), which the
+ * textbook method keeps as a full n x n J, is never formed. Why QR and not an LDL^T of the
+ * active rows' Gram matrix: the rows are nearly parallel (|cos| up to 0.999998), and a Gram
+ * factor squares that conditioning, which float32 cannot afford.
  *
  * Phase 1 solves the hard problem. If it is infeasible, phase 2 adds one slack per state
- * kind (position, velocity, acceleration) with a quadratic penalty; the jerk rows stay hard,
- * so phase 2 is always feasible. Work is bounded by MAX_ITER active-set changes.
+ * kind (position, velocity, acceleration) with a quadratic penalty, starting from phase 1's
+ * final active set; the jerk rows stay hard, so phase 2 is always feasible. Phase B (only
+ * when the answer breaks a row in jerk space, which the prediction the result needs anyway
+ * shows) projects the jerk onto the rows written in jerk space, where they are well
+ * conditioned. Work is bounded by QMPC_X_MAX_ITER active-set changes per attempt.
+ *
+ * Warm start (qmpc_x_axis_solve_warm): the caller's state holds the previous active set. It
+ * is re-formed from the constant tables (invalid or dependent entries dropped, negative
+ * multipliers dropped), which gives a valid starting pair of the dual method; the usual scan
+ * then either confirms it at once or the method continues from it. So a warm solve passes
+ * exactly the optimality tests of a cold one, whatever the state held.
+ *
+ * Sizes are generation-time constants: every loop runs to N, N + 3 or 4 N, and the core is
+ * inlined into one copy per constraint space. No work array is cleared per phase: the active
+ * mask is cleared once per solve, then only the active rows' entries.
  */
 #include "qmpc_x_axis.h"
 #include "qmpc_x_axis_data.h"
 #include "qmpc_x_maps.h"
 
-#define NV_MAX (QMPC_P_N + QMPC_X_NS)
+/* SSE2 (every x86-64) evaluates the block layout with vector operations: the same IEEE
+ * operations in the same order as the scalar code, so results do not depend on it. */
+#if !QMPC_X_ROW_LAYOUT && defined(__SSE2__)
+#define QMPC_X_USE_SSE2 1
+#include <emmintrin.h>
+#if QMPC_X_REAL_IS_FLOAT
+typedef __m128 vreal;
+#define VW 4
+#define V_LOAD(p) _mm_loadu_ps(p)
+#define V_STORE(p, v) _mm_storeu_ps((p), (v))
+#define V_SET1(v) _mm_set1_ps(v)
+#define V_ADD(a, b) _mm_add_ps((a), (b))
+#define V_SUB(a, b) _mm_sub_ps((a), (b))
+#define V_MUL(a, b) _mm_mul_ps((a), (b))
+#define V_MAX(a, b) _mm_max_ps((a), (b))
+#define V_CMPLT(a, b) _mm_cmplt_ps((a), (b))
+#define V_AND(a, b) _mm_and_ps((a), (b))
+#define V_ALLSET(m) (_mm_movemask_ps(m) == 0xf)
+#else
+typedef __m128d vreal;
+#define VW 2
+#define V_LOAD(p) _mm_loadu_pd(p)
+#define V_STORE(p, v) _mm_storeu_pd((p), (v))
+#define V_SET1(v) _mm_set1_pd(v)
+#define V_ADD(a, b) _mm_add_pd((a), (b))
+#define V_SUB(a, b) _mm_sub_pd((a), (b))
+#define V_MUL(a, b) _mm_mul_pd((a), (b))
+#define V_MAX(a, b) _mm_max_pd((a), (b))
+#define V_CMPLT(a, b) _mm_cmplt_pd((a), (b))
+#define V_AND(a, b) _mm_and_pd((a), (b))
+#define V_ALLSET(m) (_mm_movemask_pd(m) == 0x3)
+#endif
+#define VPB (4 / VW)                /* vectors per block of 4 rows */
+#else
+#define QMPC_X_USE_SSE2 0
+#endif
+
+#define NX QMPC_P_N                 /* d-coordinates (phase 1) or jerk (phase B) */
+#define NV (QMPC_P_N + QMPC_X_NS)   /* with the phase-2 slacks */
+#define NM QMPC_X_M
+#define NB QMPC_X_NB
 #define SIDE_LO 0
 #define SIDE_HI 1
+
+/* the public warm-start state has room for NV constraints, and ids fit its shorts */
+typedef char qmpc_x_warm_size_check[(NV <= QMPC_P_WARM_MAX_ACTIVE && 2 * NM < 32767) ? 1 : -1];
 
 const int qmpc_x_horizon = QMPC_P_N;
 const double qmpc_x_dt = QMPC_P_DT;
@@ -24,55 +88,305 @@ const double qmpc_x_weights[4] = {QMPC_X_W_POSITION, QMPC_X_W_VELOCITY, QMPC_X_W
                                   QMPC_X_W_JERK};
 const int qmpc_x_max_iter = QMPC_X_MAX_ITER;
 
+/* The phase-specific callers pass constant sizes; forcing these helpers inline lets every
+ * loop run to a generation-time size. */
+#if defined(__GNUC__)
+#define INLINE static inline __attribute__((always_inline))
+#else
+#define INLINE static inline
+#endif
+
+#define ZERO QMPC_P_LIT(0.0)
+#define ONE QMPC_P_LIT(1.0)
+
+/* Which constraints the method works on. */
+enum { SPACE_HARD = 0, SPACE_RELAXED = 1, SPACE_JERK = 2 };
+
 typedef struct {
-    int nv;                          /* N (phase 1) or N + NS (phase 2) */
-    int q;                           /* active constraints */
-    qmpc_p_real x[NV_MAX];
-    qmpc_p_real J[NV_MAX][NV_MAX];   /* J^T N_A = [R; 0], columns q.. span the free space */
-    qmpc_p_real R[NV_MAX][NV_MAX];
-    qmpc_p_real u[NV_MAX + 1];       /* multipliers of the active set (+ the one being added) */
-    int act[NV_MAX];                 /* active constraint ids: 2 * row + side */
-    signed char side_of_row[QMPC_X_M]; /* -1 inactive, else SIDE_LO / SIDE_HI */
-    unsigned char rows[QMPC_X_M];      /* rows with a finite bound: the only ones to scan */
-    int n_rows;
-    const qmpc_p_real (*normal)[QMPC_P_N]; /* unit-norm constraint rows of this space */
-    const qmpc_p_real (*normal_t)[QMPC_X_M]; /* the same, transposed (for the scan) */
-    const qmpc_p_real *lo, *hi;
+    qmpc_p_real x[NV];
+    qmpc_p_real Q[NV][NV];       /* Q[j][i]: column j of the orthonormal basis */
+    qmpc_p_real R[NV][NV];       /* R[j][i], i <= j: column j of the triangular factor */
+    qmpc_p_real u[NV + 1];       /* multipliers; u[q] belongs to the constraint being added */
+    qmpc_p_real pen[NM];         /* 0: row inactive, -INF: one of its sides is active */
+    const qmpc_p_real *lo, *hi;  /* bounds of the space's rows */
+    short act[NV];               /* active constraint ids: 2 * row + side */
+    qmpc_p_real worst;           /* largest violation of an inactive row at the last scan */
+    int q;                       /* active constraints */
+    int n_scan;                  /* rows the scan must look at (a multiple of 4) */
 } gi_t;
 
-/* Normal of one-sided constraint id = 2*row + side, written as n . x >= b. */
-static void constraint_normal(const gi_t *s, int id, qmpc_p_real n[NV_MAX])
+/* ------------------------------------------------------------------------ constraint rows */
+
+#define G_AT(row, k) (QMPC_X_G_ROW[(row)][(k)])
+
+/* g_row . x over the d-coordinates, from the block's first nonzero column, in column order:
+ * exactly the value the scan computes for that row in either layout. */
+INLINE qmpc_p_real row_dot(int row, const qmpc_p_real *x)
+{
+    const int k0 = QMPC_X_G_K0_MAX == 0 ? 0 : QMPC_X_G_K0[row >> 2];
+    qmpc_p_real acc = G_AT(row, k0) * x[k0];
+    int k;
+    QMPC_X_UNROLL
+    for (k = k0 + 1; k < NX; ++k) {
+        acc += G_AT(row, k) * x[k];
+    }
+    return acc;
+}
+
+/* c_row . x in jerk space (phase B), over the row's nonzero columns. */
+static qmpc_p_real jerk_row_dot(int row, const qmpc_p_real *x)
+{
+    const int k1 = QMPC_X_CB_K1[row];
+    int k = QMPC_X_CB_K0[row];
+    qmpc_p_real acc = QMPC_X_C_HAT[row][k] * x[k];
+    for (++k; k <= k1; ++k) {
+        acc += QMPC_X_C_HAT[row][k] * x[k];
+    }
+    return acc;
+}
+
+/* Dense normal of constraint id, written n . x >= b (nv entries); returns |n|^2 (the rows
+ * are unit-norm; in phase 2 the slack entry adds to it). */
+INLINE qmpc_p_real normal_of(int space, int id, qmpc_p_real n[NV])
 {
     const int row = id >> 1;
-    const qmpc_p_real sign = (id & 1) ? QMPC_P_LIT(-1.0) : QMPC_P_LIT(1.0);
+    const qmpc_p_real sign = (id & 1) ? -ONE : ONE;
     int k;
-    for (k = 0; k < QMPC_P_N; ++k) {
-        n[k] = sign * s->normal[row][k];
+    if (space == SPACE_JERK) {
+        QMPC_X_UNROLL
+        for (k = 0; k < NX; ++k) {
+            n[k] = sign * QMPC_X_C_HAT[row][k];
+        }
+        return ONE;
     }
-    for (k = QMPC_P_N; k < s->nv; ++k) {
-        n[k] = QMPC_P_LIT(0.0);
+    QMPC_X_UNROLL
+    for (k = 0; k < NX; ++k) {
+        n[k] = sign * G_AT(row, k);
     }
-    if (s->nv > QMPC_P_N && QMPC_X_ROW_KIND[row] < QMPC_X_NS) {
-        n[QMPC_P_N + QMPC_X_ROW_KIND[row]] = QMPC_X_SLACK_COEF[row];
+    if (space == SPACE_RELAXED) {
+        const qmpc_p_real c = QMPC_X_SLACK_COEF[row];
+        for (k = NX; k < NV; ++k) {
+            n[k] = ZERO;
+        }
+        if (QMPC_X_KIND[row] < QMPC_X_NS) {
+            n[NX + QMPC_X_KIND[row]] = c;
+        }
+        return ONE + c * c;
     }
+    return ONE;
+}
+
+/* Relaxation of a row by the slacks (phase 2 only; the same product as relaxations()). */
+INLINE qmpc_p_real row_relax(int space, int row, const qmpc_p_real *x)
+{
+    if (space == SPACE_RELAXED) {
+        const int kind = QMPC_X_KIND[row];
+        return QMPC_X_SLACK_COEF[row] * (kind < QMPC_X_NS ? x[NX + kind] : ZERO);
+    }
+    return ZERO;
 }
 
 /* Constraint value n . x - b (>= 0 when satisfied). */
-static qmpc_p_real constraint_slack(const gi_t *s, int id)
+INLINE qmpc_p_real constraint_slack(const gi_t *s, int space, int id)
 {
     const int row = id >> 1;
-    qmpc_p_real gx = QMPC_P_LIT(0.0);
-    int k;
-    for (k = 0; k < QMPC_P_N; ++k) {
-        gx += s->normal[row][k] * s->x[k];
-    }
-    {
-        const qmpc_p_real relax = (s->nv > QMPC_P_N && QMPC_X_ROW_KIND[row] < QMPC_X_NS)
-            ? QMPC_X_SLACK_COEF[row] * s->x[QMPC_P_N + QMPC_X_ROW_KIND[row]]
-            : QMPC_P_LIT(0.0);
-        return (id & 1) ? (s->hi[row] - gx + relax) : (gx - s->lo[row] + relax);
+    const qmpc_p_real gx = space == SPACE_JERK ? jerk_row_dot(row, s->x) : row_dot(row, s->x);
+    const qmpc_p_real relax = row_relax(space, row, s->x);
+    return (id & 1) ? (s->hi[row] - gx + relax) : (gx - s->lo[row] + relax);
+}
+
+/* Slack relaxation of every row in phase 2: SLACK_COEF[r] * sigma[kind(r)], the jerk rows
+ * (coefficient 0) relaxed by 0. */
+static void relaxations(const qmpc_p_real *x, qmpc_p_real relax[NM])
+{
+    qmpc_p_real sig[4];
+    int r;
+    sig[0] = x[NX];
+    sig[1] = x[NX + 1];
+    sig[2] = x[NX + 2];
+    sig[3] = ZERO;
+    for (r = 0; r < NM; ++r) {
+        relax[r] = QMPC_X_SLACK_COEF[r] * sig[QMPC_X_KIND[r]];
     }
 }
+
+/* Most violated inactive constraint of the jerk-space rows (phase B), or -1. */
+static int most_violated_jerk(const gi_t *s)
+{
+    qmpc_p_real worst = QMPC_X_TOL_FEAS;
+    int r, best = -1;
+    for (r = 0; r < NM; ++r) {
+        qmpc_p_real v, elo, ehi;
+        if (s->pen[r] != ZERO) {
+            continue;
+        }
+        v = jerk_row_dot(r, s->x);
+        elo = s->lo[r] - v;
+        ehi = v - s->hi[r];
+        if (elo > worst) {
+            worst = elo;
+            best = 2 * r + SIDE_LO;
+        }
+        if (ehi > worst) {
+            worst = ehi;
+            best = 2 * r + SIDE_HI;
+        }
+    }
+    return best;
+}
+
+#if QMPC_X_STRUCTURED_SCAN
+/* Every row value g_r . x at once (scan order v, a, j, p), for long horizons: the rows are
+ * C R^-1 / ||C R^-1 row||, so with w = R^-1 x (upper triangular) each value is the response
+ * of the triple integrator from rest to the jerk sequence w, divided by the row norm:
+ * O(N^2 / 2 + N) operations instead of O(4 N^2). */
+static void row_values_structured(const qmpc_p_real *x, qmpc_p_real vals[NM])
+{
+    qmpc_p_real w[QMPC_P_N];
+    qmpc_p_real p = ZERO, v = ZERO, a = ZERO;
+    int k, j;
+    for (k = 0; k < QMPC_P_N; ++k) {
+        qmpc_p_real acc = QMPC_X_RINV[k][k] * x[k];
+        QMPC_X_UNROLL
+        for (j = k + 1; j < QMPC_P_N; ++j) {
+            acc += QMPC_X_RINV[k][j] * x[j];
+        }
+        w[k] = acc;
+    }
+    for (k = 0; k < QMPC_P_N; ++k) {
+        const qmpc_p_real wk = w[k];
+        p = ((p + v * QMPC_X_DT1) + a * QMPC_X_DT2H) + wk * QMPC_X_DT3S;
+        v = (v + a * QMPC_X_DT1) + wk * QMPC_X_DT2H;
+        a = a + wk * QMPC_X_DT1;
+        vals[k] = v * QMPC_X_BND_S[k];
+        vals[QMPC_P_N + k] = a * QMPC_X_BND_S[QMPC_P_N + k];
+        vals[2 * QMPC_P_N + k] = wk * QMPC_X_BND_S[2 * QMPC_P_N + k];
+        vals[3 * QMPC_P_N + k] = p * QMPC_X_BND_S[3 * QMPC_P_N + k];
+    }
+}
+#endif
+
+/* Most violated inactive d-space constraint (by more than the tolerance), or -1; relax is
+ * null in phase 1. Violation of row r: e = max(lo - v - relax, v - hi - relax), v = g_r . x;
+ * the first row with the largest e wins (every code path below picks the same one). */
+#if QMPC_X_USE_SSE2
+static int most_violated(gi_t *s, const qmpc_p_real *relax)
+{
+    qmpc_p_real vals[NM], viol[NM], wl[VW];
+    vreal xb[NX], w = V_SET1(-QMPC_P_INF);
+    const int nb = s->n_scan >> 2;
+    qmpc_p_real wmax;
+    int b, k, v, r;
+#if QMPC_X_STRUCTURED_SCAN
+    row_values_structured(s->x, vals);
+    (void)xb;
+    (void)k;
+    for (b = 0; b < nb; ++b) {
+        for (v = 0; v < VPB; ++v) {
+            const int r0 = 4 * b + VW * v;
+            const vreal acc = V_LOAD(vals + r0);
+            vreal elo = V_SUB(V_LOAD(s->lo + r0), acc), ehi = V_SUB(acc, V_LOAD(s->hi + r0)), e;
+            if (relax != 0) {
+                const vreal rel = V_LOAD(relax + r0);
+                elo = V_SUB(elo, rel);
+                ehi = V_SUB(ehi, rel);
+            }
+            e = V_ADD(V_MAX(elo, ehi), V_LOAD(s->pen + r0));
+            V_STORE(viol + r0, e);
+            w = V_MAX(w, e);
+        }
+    }
+#else
+    QMPC_X_UNROLL
+    for (k = 0; k < NX; ++k) {
+        xb[k] = V_SET1(s->x[k]);
+    }
+    for (b = 0; b < nb; ++b) {
+        const qmpc_p_real *g = &QMPC_X_G_BLK[b][0][0];
+        const int k0 = QMPC_X_G_K0_MAX == 0 ? 0 : QMPC_X_G_K0[b];
+        for (v = 0; v < VPB; ++v) {
+            const int r0 = 4 * b + VW * v;
+            vreal acc = V_MUL(V_LOAD(g + 4 * k0 + VW * v), xb[k0]), elo, ehi, e;
+            QMPC_X_UNROLL
+            for (k = k0 + 1; k < NX; ++k) {
+                acc = V_ADD(acc, V_MUL(V_LOAD(g + 4 * k + VW * v), xb[k]));
+            }
+            elo = V_SUB(V_LOAD(s->lo + r0), acc);
+            ehi = V_SUB(acc, V_LOAD(s->hi + r0));
+            if (relax != 0) {
+                const vreal rel = V_LOAD(relax + r0);
+                elo = V_SUB(elo, rel);
+                ehi = V_SUB(ehi, rel);
+            }
+            e = V_ADD(V_MAX(elo, ehi), V_LOAD(s->pen + r0));
+            V_STORE(vals + r0, acc);
+            V_STORE(viol + r0, e);
+            w = V_MAX(w, e);
+        }
+    }
+#endif
+    V_STORE(wl, w);
+    wmax = wl[0];
+    for (v = 1; v < VW; ++v) {
+        wmax = wl[v] > wmax ? wl[v] : wmax;
+    }
+    s->worst = wmax;
+    if (!(wmax > QMPC_X_TOL_FEAS)) {
+        return -1;
+    }
+    for (r = 0; viol[r] != wmax; ++r) {
+    }
+    {
+        qmpc_p_real elo = s->lo[r] - vals[r], ehi = vals[r] - s->hi[r];
+        if (relax != 0) {
+            elo -= relax[r];
+            ehi -= relax[r];
+        }
+        return 2 * r + (ehi > elo ? SIDE_HI : SIDE_LO);
+    }
+}
+#else
+static int most_violated(gi_t *s, const qmpc_p_real *relax)
+{
+    /* one dot product per inactive row, the iterate in registers */
+    qmpc_p_real worst = -QMPC_P_INF, xl[NX];
+    int r, best = -1;
+    QMPC_X_UNROLL
+    for (r = 0; r < NX; ++r) {
+        xl[r] = s->x[r];
+    }
+#if QMPC_X_STRUCTURED_SCAN
+    qmpc_p_real vals[NM];
+    row_values_structured(s->x, vals);
+#endif
+    for (r = 0; r < s->n_scan; ++r) {
+        qmpc_p_real v, elo, ehi, e;
+        if (s->pen[r] != ZERO) {
+            continue;
+        }
+#if QMPC_X_STRUCTURED_SCAN
+        v = vals[r];
+#else
+        v = row_dot(r, xl);
+#endif
+        elo = s->lo[r] - v;
+        ehi = v - s->hi[r];
+        if (relax != 0) {
+            elo -= relax[r];
+            ehi -= relax[r];
+        }
+        e = ehi > elo ? ehi : elo;
+        if (e > worst) {
+            worst = e;
+            best = 2 * r + (ehi > elo ? SIDE_HI : SIDE_LO);
+        }
+    }
+    s->worst = worst;
+    return worst > QMPC_X_TOL_FEAS ? best : -1;
+}
+#endif
+
+/* ------------------------------------------------------------------------ factorization */
 
 static qmpc_p_real hypot2(qmpc_p_real a, qmpc_p_real b)
 {
@@ -80,215 +394,182 @@ static qmpc_p_real hypot2(qmpc_p_real a, qmpc_p_real b)
     const qmpc_p_real big = fa > fb ? fa : fb;
     const qmpc_p_real small = fa > fb ? fb : fa;
     qmpc_p_real t;
-    if (big == QMPC_P_LIT(0.0)) {
-        return QMPC_P_LIT(0.0);
+    if (big == ZERO) {
+        return ZERO;
     }
     t = small / big;
-    return big * QMPC_P_SQRT(QMPC_P_LIT(1.0) + t * t);
+    return big * QMPC_P_SQRT(ONE + t * t);
 }
 
-/* Rotate columns a, b of J by (c, s): [Ja Jb] <- [c Ja + s Jb, -s Ja + c Jb]. */
-static void rotate_J_columns(gi_t *s, int a, int b, qmpc_p_real c, qmpc_p_real sn)
+/* One classical Gram-Schmidt pass against the q active columns: c = Q^T z, z -= Q c,
+ * d1 (+)= c. The q dot products are independent of each other. */
+INLINE void gs_pass(const gi_t *s, int nv, qmpc_p_real d1[NV], qmpc_p_real z[NV], int first)
 {
-    int i;
-    for (i = 0; i < s->nv; ++i) {
-        const qmpc_p_real ja = s->J[i][a], jb = s->J[i][b];
-        s->J[i][a] = c * ja + sn * jb;
-        s->J[i][b] = -sn * ja + c * jb;
+    const int q = s->q;
+    qmpc_p_real c[NV];
+    int i, j;
+    for (j = 0; j < q; ++j) {
+        const qmpc_p_real *qj = s->Q[j];
+        qmpc_p_real acc = qj[0] * z[0];
+        QMPC_X_UNROLL
+        for (i = 1; i < nv; ++i) {
+            acc += qj[i] * z[i];
+        }
+        c[j] = acc;
+        d1[j] = first ? acc : d1[j] + acc;
     }
-}
-
-/* Append the constraint whose d = J^T n is given: Givens-reduce d[q..nv-1] into d[q]. */
-static void add_constraint(gi_t *s, int id, qmpc_p_real d[NV_MAX])
-{
-    int j, i;
-    for (j = s->nv - 1; j > s->q; --j) {
-        const qmpc_p_real h = hypot2(d[j - 1], d[j]);
-        if (h != QMPC_P_LIT(0.0)) {
-            const qmpc_p_real c = d[j - 1] / h, sn = d[j] / h;
-            d[j - 1] = h;
-            d[j] = QMPC_P_LIT(0.0);
-            rotate_J_columns(s, j - 1, j, c, sn);
+    for (j = 0; j < q; ++j) {
+        const qmpc_p_real *qj = s->Q[j];
+        const qmpc_p_real cj = c[j];
+        QMPC_X_UNROLL
+        for (i = 0; i < nv; ++i) {
+            z[i] -= cj * qj[i];
         }
     }
-    for (i = 0; i <= s->q; ++i) {
-        s->R[i][s->q] = d[i];
-    }
-    s->act[s->q] = id;
-    s->side_of_row[id >> 1] = (signed char)(id & 1);
-    s->q += 1;
 }
 
-/* Remove active constraint at position k and restore R to upper-triangular form. */
-static void drop_constraint(gi_t *s, int k)
+/* For the normal n (|n|^2 = nn): d1 = Q^T n and z = n - Q d1, the part of n outside the
+ * active span, which is the primal step direction; returns |z|^2. Classical Gram-Schmidt,
+ * repeated once when the first pass cancels too much of |n|^2 (|z|^2 * QMPC_X_REORTH <= nn;
+ * "twice is enough"). */
+INLINE qmpc_p_real direction(const gi_t *s, int nv, const qmpc_p_real n[NV], qmpc_p_real nn,
+                             qmpc_p_real d1[NV], qmpc_p_real z[NV])
 {
+    qmpc_p_real zz;
+    int i;
+    QMPC_X_UNROLL
+    for (i = 0; i < nv; ++i) {
+        z[i] = n[i];
+    }
+    if (s->q == 0) {
+        return nn;
+    }
+    gs_pass(s, nv, d1, z, 1);
+    zz = z[0] * z[0];
+    QMPC_X_UNROLL
+    for (i = 1; i < nv; ++i) {
+        zz += z[i] * z[i];
+    }
+    if (!(zz * QMPC_X_REORTH > nn)) {
+        gs_pass(s, nv, d1, z, 0);
+        zz = z[0] * z[0];
+        QMPC_X_UNROLL
+        for (i = 1; i < nv; ++i) {
+            zz += z[i] * z[i];
+        }
+    }
+    return zz;
+}
+
+/* r = R^-1 d1 (back substitution over the q active columns). */
+INLINE void back_solve(const gi_t *s, const qmpc_p_real d1[NV], qmpc_p_real r[NV])
+{
+    int k, i;
+    for (k = s->q - 1; k >= 0; --k) {
+        qmpc_p_real acc = d1[k];
+        for (i = k + 1; i < s->q; ++i) {
+            acc -= s->R[i][k] * r[i];
+        }
+        r[k] = acc / s->R[k][k];
+    }
+}
+
+/* Append the constraint whose d1 and residual z (|z|^2 = zz > 0) are given. */
+INLINE void append(gi_t *s, int nv, int id, const qmpc_p_real d1[NV], const qmpc_p_real z[NV],
+                   qmpc_p_real zz)
+{
+    const int q = s->q;
+    const qmpc_p_real zn = QMPC_P_SQRT(zz);
+    const qmpc_p_real inv = ONE / zn;
+    int i;
+    QMPC_X_UNROLL
+    for (i = 0; i < nv; ++i) {
+        s->Q[q][i] = z[i] * inv;
+    }
+    for (i = 0; i < q; ++i) {
+        s->R[q][i] = d1[i];
+    }
+    s->R[q][q] = zn;
+    s->act[q] = (short)id;
+    s->pen[id >> 1] = -QMPC_P_INF;
+    s->q = q + 1;
+}
+
+/* Remove the active constraint at position k; Givens rotations restore R to triangular
+ * form (rows k.. of R, columns k.. of Q). The multiplier of the one being added moves down. */
+INLINE void drop(gi_t *s, int nv, int k)
+{
+    const int q = s->q;
     int col, i, cc;
-    s->side_of_row[s->act[k] >> 1] = -1;
-    for (col = k; col < s->q - 1; ++col) {
+    s->pen[s->act[k] >> 1] = ZERO;
+    for (col = k; col < q - 1; ++col) {
         s->act[col] = s->act[col + 1];
         s->u[col] = s->u[col + 1];
-        for (i = 0; i < s->q; ++i) {
-            s->R[i][col] = s->R[i][col + 1];
+        for (i = 0; i <= col + 1; ++i) {
+            s->R[col][i] = s->R[col + 1][i];
         }
     }
-    s->u[s->q - 1] = s->u[s->q];   /* keep the multiplier of the constraint being added */
-    for (col = k; col < s->q - 1; ++col) {
-        const qmpc_p_real a = s->R[col][col], b = s->R[col + 1][col];
+    s->u[q - 1] = s->u[q];
+    for (col = k; col < q - 1; ++col) {
+        const qmpc_p_real a = s->R[col][col], b = s->R[col][col + 1];
         const qmpc_p_real h = hypot2(a, b);
-        if (h != QMPC_P_LIT(0.0)) {
+        if (h != ZERO) {
             const qmpc_p_real c = a / h, sn = b / h;
-            for (cc = col; cc < s->q - 1; ++cc) {
-                const qmpc_p_real ra = s->R[col][cc], rb = s->R[col + 1][cc];
-                s->R[col][cc] = c * ra + sn * rb;
-                s->R[col + 1][cc] = -sn * ra + c * rb;
+            qmpc_p_real *qa = s->Q[col], *qb = s->Q[col + 1];
+            s->R[col][col] = h;
+            s->R[col][col + 1] = ZERO;
+            for (cc = col + 1; cc < q - 1; ++cc) {
+                const qmpc_p_real ra = s->R[cc][col], rb = s->R[cc][col + 1];
+                s->R[cc][col] = c * ra + sn * rb;
+                s->R[cc][col + 1] = -sn * ra + c * rb;
             }
-            rotate_J_columns(s, col, col + 1, c, sn);
+            QMPC_X_UNROLL
+            for (i = 0; i < nv; ++i) {
+                const qmpc_p_real ja = qa[i], jb = qb[i];
+                qa[i] = c * ja + sn * jb;
+                qb[i] = -sn * ja + c * jb;
+            }
         }
     }
-    for (i = 0; i < s->q; ++i) {
-        s->R[i][s->q - 1] = QMPC_P_LIT(0.0);
-    }
-    s->q -= 1;
+    s->q = q - 1;
 }
 
-/* Start at the unconstrained minimiser x0 of 1/2 ||x - x0||^2 (x0 = 0 if null). */
-static void gi_init(gi_t *s, int nv, const qmpc_p_real (*normal)[QMPC_P_N],
-                    const qmpc_p_real (*normal_t)[QMPC_X_M], const qmpc_p_real *lo,
-                    const qmpc_p_real *hi, const qmpc_p_real *x0)
-{
-    int i, j;
-    s->nv = nv;
-    s->normal = normal;
-    s->normal_t = normal_t;
-    s->q = 0;
-    s->lo = lo;
-    s->hi = hi;
-    for (i = 0; i < NV_MAX; ++i) {
-        s->x[i] = QMPC_P_LIT(0.0);
-        s->u[i] = QMPC_P_LIT(0.0);
-        s->act[i] = -1;
-        for (j = 0; j < NV_MAX; ++j) {
-            s->J[i][j] = (i == j) ? QMPC_P_LIT(1.0) : QMPC_P_LIT(0.0);
-            s->R[i][j] = QMPC_P_LIT(0.0);
-        }
-    }
-    for (i = 0; x0 != 0 && i < nv; ++i) {
-        s->x[i] = x0[i];
-    }
-    s->u[NV_MAX] = QMPC_P_LIT(0.0);
-    s->n_rows = 0;
-    for (i = 0; i < QMPC_X_M; ++i) {
-        s->side_of_row[i] = -1;
-        if (lo[i] != -QMPC_P_INF || hi[i] != QMPC_P_INF) {  /* e.g. p_min/p_max = -+INF */
-            s->rows[s->n_rows++] = (unsigned char)i;
-        }
-    }
-}
+/* ------------------------------------------------------------------------ the dual method */
 
-/* g_r . x for every row r from the transposed table (the d-part of x only): the inner loop
- * runs over rows, which compilers vectorize (restrict: gx aliases neither input). */
-static void row_values(const qmpc_p_real (*restrict normal_t)[QMPC_X_M],
-                       const qmpc_p_real *restrict x, qmpc_p_real *restrict gx)
+/* Goldfarb-Idnani from the current pair (x, active set): min 1/2 |x - x_start|^2 over the
+ * space's constraints. *iterations counts active-set changes against the cap. */
+INLINE qmpc_status_t gi_run(gi_t *s, int space, int *iterations, int first_p)
 {
-    int i, k;
-    for (i = 0; i < QMPC_X_M; ++i) {
-        gx[i] = normal_t[0][i] * x[0];
-    }
-    for (k = 1; k < QMPC_P_N; ++k) {
-        const qmpc_p_real xk = x[k];
-        for (i = 0; i < QMPC_X_M; ++i) {
-            gx[i] += normal_t[k][i] * xk;
-        }
-    }
-}
-
-/* Most violated inactive constraint, or -1 if all hold within tolerance. One dot product per
- * row serves both of its sides (this scan is most of the solver's work). */
-static int most_violated(const gi_t *s)
-{
-    qmpc_p_real gx[QMPC_X_M];
-    int i, best = -1;
-    qmpc_p_real worst = -QMPC_X_TOL_FEAS;
-    const int relaxed = s->nv > QMPC_P_N;
-    row_values(s->normal_t, s->x, gx);
-    for (i = 0; i < s->n_rows; ++i) {
-        const int row = s->rows[i];
-        qmpc_p_real relax = QMPC_P_LIT(0.0), lo_slack, hi_slack;
-        if (s->side_of_row[row] >= 0) {
-            continue;
-        }
-        if (relaxed && QMPC_X_ROW_KIND[row] < QMPC_X_NS) {
-            relax = QMPC_X_SLACK_COEF[row] * s->x[QMPC_P_N + QMPC_X_ROW_KIND[row]];
-        }
-        lo_slack = gx[row] - s->lo[row] + relax;
-        hi_slack = s->hi[row] - gx[row] + relax;
-        if (lo_slack < worst) {
-            worst = lo_slack;
-            best = 2 * row + SIDE_LO;
-        }
-        if (hi_slack < worst) {
-            worst = hi_slack;
-            best = 2 * row + SIDE_HI;
-        }
-    }
-    return best;
-}
-
-/* Whether x breaks any row by more than the tolerance: a quick test (no solver set-up)
- * that lets phase B return at once when phase A's answer already holds in jerk space. */
-static int violates(const qmpc_p_real (*normal_t)[QMPC_X_M], const qmpc_p_real *lo,
-                    const qmpc_p_real *hi, const qmpc_p_real x[QMPC_P_N])
-{
-    qmpc_p_real gx[QMPC_X_M];
-    int i, bad = 0;
-    row_values(normal_t, x, gx);
-    for (i = 0; i < QMPC_X_M; ++i) {
-        bad |= (gx[i] < lo[i] - QMPC_X_TOL_FEAS) | (gx[i] > hi[i] + QMPC_X_TOL_FEAS);
-    }
-    return bad;
-}
-
-/* Goldfarb-Idnani dual method for min 1/2 ||x - x0||^2 s.t. n_i . x >= b_i. */
-static qmpc_status_t gi_solve(gi_t *s, int *iterations)
-{
-    qmpc_p_real n[NV_MAX], d[NV_MAX], z[NV_MAX], r[NV_MAX];
+    const int nv = space == SPACE_RELAXED ? NV : NX;
+    qmpc_p_real n[NV], d1[NV], z[NV], r[NV];
     for (;;) {
-        const int p = most_violated(s);
+        int p;
+        if (first_p >= 0) {
+            p = first_p;
+            first_p = -1;
+        } else if (space == SPACE_JERK) {
+            p = most_violated_jerk(s);
+        } else if (space == SPACE_RELAXED) {
+            qmpc_p_real relax[NM];
+            relaxations(s->x, relax);
+            p = most_violated(s, relax);
+        } else {
+            p = most_violated(s, 0);
+        }
         if (p < 0) {
             return QMPC_SOLVED;
         }
-        s->u[s->q] = QMPC_P_LIT(0.0);
-        constraint_normal(s, p, n);
+        const qmpc_p_real nn = normal_of(space, p, n);
+        s->u[s->q] = ZERO;
         for (;;) {
-            int i, k, kdrop = -1;
-            qmpc_p_real t1 = QMPC_P_LIT(0.0), t2 = QMPC_P_LIT(0.0), t, zn = QMPC_P_LIT(0.0);
-            int have_t1 = 0, have_t2 = 0;
+            int i, k, kdrop = -1, have_t1 = 0, have_t2 = 0;
+            qmpc_p_real t1 = ZERO, t2 = ZERO, t, zz;
             if (*iterations >= QMPC_X_MAX_ITER) {
                 return QMPC_MAX_ITER;
             }
-            for (k = 0; k < s->nv; ++k) {
-                qmpc_p_real acc = QMPC_P_LIT(0.0);
-                for (i = 0; i < s->nv; ++i) {
-                    acc += s->J[i][k] * n[i];
-                }
-                d[k] = acc;
-            }
-            for (i = 0; i < s->nv; ++i) {
-                qmpc_p_real acc = QMPC_P_LIT(0.0);
-                for (k = s->q; k < s->nv; ++k) {
-                    acc += s->J[i][k] * d[k];
-                }
-                z[i] = acc;
-                zn += acc * n[i];
-            }
-            for (k = s->q - 1; k >= 0; --k) {       /* r = R^{-1} d[0..q-1] */
-                qmpc_p_real acc = d[k];
-                for (i = k + 1; i < s->q; ++i) {
-                    acc -= s->R[k][i] * r[i];
-                }
-                r[k] = acc / s->R[k][k];
-            }
-            for (k = 0; k < s->q; ++k) {            /* dual step length */
+            zz = direction(s, nv, n, nn, d1, z);
+            back_solve(s, d1, r);
+            for (k = 0; k < s->q; ++k) {             /* dual step length */
                 if (r[k] > QMPC_X_TOL_DEP) {
                     const qmpc_p_real tk = s->u[k] / r[k];
                     if (!have_t1 || tk < t1) {
@@ -298,10 +579,10 @@ static qmpc_status_t gi_solve(gi_t *s, int *iterations)
                     }
                 }
             }
-            if (zn > QMPC_X_TOL_DEP) {              /* primal step length */
-                t2 = -constraint_slack(s, p) / zn;
-                if (t2 < QMPC_P_LIT(0.0)) {
-                    t2 = QMPC_P_LIT(0.0);
+            if (s->q < nv && zz > QMPC_X_TOL_DEP) {  /* primal step length */
+                t2 = -constraint_slack(s, space, p) / zz;
+                if (t2 < ZERO) {
+                    t2 = ZERO;
                 }
                 have_t2 = 1;
             }
@@ -316,7 +597,8 @@ static qmpc_status_t gi_solve(gi_t *s, int *iterations)
                 return QMPC_MAX_ITER;
             }
             if (have_t2) {
-                for (i = 0; i < s->nv; ++i) {
+                QMPC_X_UNROLL
+                for (i = 0; i < nv; ++i) {
                     s->x[i] += t * z[i];
                 }
             }
@@ -325,36 +607,403 @@ static qmpc_status_t gi_solve(gi_t *s, int *iterations)
             }
             s->u[s->q] += t;
             if (have_t2 && t == t2) {
-                add_constraint(s, p, d);
+                append(s, nv, p, d1, z, zz);
                 break;
             }
-            drop_constraint(s, kdrop);
+            drop(s, nv, kdrop);
         }
     }
 }
+
+static qmpc_status_t gi_run_hard(gi_t *s, int *iterations, int first_p)
+{
+    return gi_run(s, SPACE_HARD, iterations, first_p);
+}
+
+static qmpc_status_t gi_run_relaxed(gi_t *s, int *iterations)
+{
+    return gi_run(s, SPACE_RELAXED, iterations, -1);
+}
+
+static qmpc_status_t gi_run_jerk(gi_t *s, int *iterations)
+{
+    return gi_run(s, SPACE_JERK, iterations, -1);
+}
+
+/* Append the constraints ids[0..count) to the factor, skipping every invalid one (out of
+ * range, row already active, infinite bound) and every one dependent on those before it. */
+INLINE void gi_factor(gi_t *s, int space, const short *ids, int count)
+{
+    const int nv = space == SPACE_RELAXED ? NV : NX;
+    qmpc_p_real n[NV], d1[NV], z[NV];
+    int a;
+    for (a = 0; a < count && s->q < nv; ++a) {
+        const int id = ids[a];
+        qmpc_p_real zz;
+        if (id < 0 || id >= 2 * NM || s->pen[id >> 1] != ZERO) {
+            continue;
+        }
+        if (!QMPC_P_ISFINITE((id & 1) ? s->hi[id >> 1] : s->lo[id >> 1])) {
+            continue;
+        }
+        zz = direction(s, nv, n, normal_of(space, id, n), d1, z);
+        if (s->q < nv && zz > QMPC_X_TOL_DEP) {
+            append(s, nv, id, d1, z, zz);
+        }
+    }
+}
+
+/* Start from the constraints ids[0..count) (gi_factor), then x is the minimum-norm point on
+ * them as equalities (x = Q y, R^T y = b) and u = R^-1 y its multipliers; the most negative
+ * is dropped until u >= 0. The result is a valid starting pair of the dual method. */
+INLINE void gi_reform(gi_t *s, int space, const short *ids, int count, int *iterations)
+{
+    const int nv = space == SPACE_RELAXED ? NV : NX;
+    qmpc_p_real y[NV];
+    int i, j, k;
+    gi_factor(s, space, ids, count);
+    for (;;) {
+        qmpc_p_real umin = ZERO;
+        int kmin = -1;
+        for (j = 0; j < s->q; ++j) {                /* R^T y = b */
+            const int id = s->act[j];
+            qmpc_p_real acc = (id & 1) ? -s->hi[id >> 1] : s->lo[id >> 1];
+            for (i = 0; i < j; ++i) {
+                acc -= s->R[j][i] * y[i];
+            }
+            y[j] = acc / s->R[j][j];
+        }
+        back_solve(s, y, s->u);                     /* u = R^-1 y */
+        for (k = 0; k < s->q; ++k) {
+            if (s->u[k] < umin) {
+                umin = s->u[k];
+                kmin = k;
+            }
+        }
+        if (kmin < 0) {
+            break;
+        }
+        s->u[s->q] = ZERO;
+        drop(s, nv, kmin);
+        *iterations += 1;
+    }
+    for (i = 0; i < nv; ++i) {                      /* x = Q y */
+        qmpc_p_real acc = ZERO;
+        for (j = 0; j < s->q; ++j) {
+            acc += s->Q[j][i] * y[j];
+        }
+        s->x[i] = acc;
+    }
+}
+
+/* Gram entry n_a . n_b of two phase-1 constraints. */
+INLINE qmpc_p_real gram(int ida, int idb)
+{
+    const int ra = ida >> 1, rb = idb >> 1;
+#if QMPC_X_HAVE_GRAM
+    const qmpc_p_real g = QMPC_X_GRAM[ra][rb];
+#else
+    qmpc_p_real g = G_AT(ra, 0) * G_AT(rb, 0);
+    int k;
+    for (k = 1; k < NX; ++k) {
+        g += G_AT(ra, k) * G_AT(rb, k);
+    }
+#endif
+    return ((ida ^ idb) & 1) ? -g : g;
+}
+
+/* Warm fast path of phase 1: the previous active set as equalities, from the Cholesky factor
+ * of its Gram matrix (no QR factor). The constraint with the most negative multiplier is
+ * dropped until u >= 0, as gi_reform does. Succeeds (returns 1, with x = N_A u, u, act and
+ * pen set, q constraints and no QR factor) only if the ids are valid and distinct, the factor
+ * is well conditioned and every active row is tight at x within the tolerance: then (x, A)
+ * is a valid starting pair of the dual method whatever the state held. Returns -1 if every
+ * constraint was dropped (the cold start) and 0 otherwise, with s as it was. */
+static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterations)
+{
+    qmpc_p_real L[NX][NX], b[NX], y[NX], u[NX];
+    short ids[NX];
+    int a, c, k, i, drops = 0;
+    if (count <= 0 || count > NX) {
+        return 0;
+    }
+    for (a = 0; a < count; ++a) {
+        const int id = ids_in[a];
+        if (id < 0 || id >= 2 * NM || s->pen[id >> 1] != ZERO) {
+            for (c = 0; c < a; ++c) {
+                s->pen[ids[c] >> 1] = ZERO;
+            }
+            return 0;
+        }
+        ids[a] = (short)id;
+        b[a] = (id & 1) ? -s->hi[id >> 1] : s->lo[id >> 1];
+        s->pen[id >> 1] = -QMPC_P_INF;       /* marks the row (distinctness); kept on success */
+        if (!QMPC_P_ISFINITE(b[a])) {
+            count = a + 1;
+            goto fail;
+        }
+    }
+    for (;;) {
+        int kmin = -1;
+        qmpc_p_real umin = ZERO;
+        for (a = 0; a < count; ++a) {        /* K_A = L L^T */
+            for (c = 0; c <= a; ++c) {
+                qmpc_p_real acc = gram(ids[a], ids[c]);
+                for (k = 0; k < c; ++k) {
+                    acc -= L[a][k] * L[c][k];
+                }
+                if (c < a) {
+                    L[a][c] = acc / L[c][c];
+                } else if (acc > QMPC_X_PIVOT_MIN) {
+                    L[a][a] = QMPC_P_SQRT(acc);
+                } else {
+                    goto fail;
+                }
+            }
+        }
+        for (a = 0; a < count; ++a) {        /* L y = b */
+            qmpc_p_real acc = b[a];
+            for (k = 0; k < a; ++k) {
+                acc -= L[a][k] * y[k];
+            }
+            y[a] = acc / L[a][a];
+        }
+        for (a = count - 1; a >= 0; --a) {   /* L^T u = y */
+            qmpc_p_real acc = y[a];
+            for (k = a + 1; k < count; ++k) {
+                acc -= L[k][a] * u[k];
+            }
+            u[a] = acc / L[a][a];
+            if (u[a] < umin) {
+                umin = u[a];
+                kmin = a;
+            }
+        }
+        if (kmin < 0) {
+            break;
+        }
+        s->pen[ids[kmin] >> 1] = ZERO;       /* drop the most negative multiplier */
+        for (a = kmin; a < count - 1; ++a) {
+            ids[a] = ids[a + 1];
+            b[a] = b[a + 1];
+        }
+        count -= 1;
+        drops += 1;
+        if (count == 0) {
+            *iterations += drops;
+            return -1;                       /* nothing left: the cold start */
+        }
+    }
+    for (i = 0; i < NX; ++i) {               /* x = N_A u, from the constant rows */
+        s->x[i] = ZERO;
+    }
+    for (a = 0; a < count; ++a) {
+        const qmpc_p_real *g = QMPC_X_G_ROW[ids[a] >> 1];
+        const qmpc_p_real ua = (ids[a] & 1) ? -u[a] : u[a];
+        QMPC_X_UNROLL
+        for (i = 0; i < NX; ++i) {
+            s->x[i] += ua * g[i];
+        }
+    }
+    for (a = 0; a < count; ++a) {            /* every active row tight */
+        const int id = ids[a];
+        const qmpc_p_real v = row_dot(id >> 1, s->x);
+        const qmpc_p_real r = (id & 1) ? (s->hi[id >> 1] - v) : (v - s->lo[id >> 1]);
+        if (!(QMPC_P_FABS(r) <= QMPC_X_TOL_FEAS)) {
+            goto fail;
+        }
+    }
+    for (a = 0; a < count; ++a) {
+        s->act[a] = ids[a];
+        s->u[a] = u[a];
+    }
+    s->q = count;
+    *iterations += drops;
+    return 1;
+fail:
+    for (a = 0; a < count; ++a) {
+        s->pen[ids[a] >> 1] = ZERO;
+    }
+    for (i = 0; i < NX; ++i) {
+        s->x[i] = ZERO;
+    }
+    return 0;
+}
+
+static void gi_reform_hard(gi_t *s, const short *ids, int count, int *iterations)
+{
+    gi_reform(s, SPACE_HARD, ids, count, iterations);
+}
+
+static void gi_reform_relaxed(gi_t *s, const short *ids, int count, int *iterations)
+{
+    gi_reform(s, SPACE_RELAXED, ids, count, iterations);
+}
+
+static void gi_clear_active(gi_t *s)
+{
+    int k;
+    for (k = 0; k < s->q; ++k) {
+        s->pen[s->act[k] >> 1] = ZERO;
+    }
+    s->q = 0;
+}
+
+static void gi_zero_x(gi_t *s)
+{
+    int i;
+    for (i = 0; i < NV; ++i) {
+        s->x[i] = ZERO;
+    }
+}
+
+/* ------------------------------------------------------------------------ problem data */
 
 static void zero_result(qmpc_p_axis_result_t *out, qmpc_status_t status)
 {
     int k;
     for (k = 0; k < QMPC_P_N; ++k) {
-        out->jerk[k] = QMPC_P_LIT(0.0);
-        out->position[k] = QMPC_P_LIT(0.0);
-        out->velocity[k] = QMPC_P_LIT(0.0);
-        out->acceleration[k] = QMPC_P_LIT(0.0);
+        out->jerk[k] = ZERO;
+        out->position[k] = ZERO;
+        out->velocity[k] = ZERO;
+        out->acceleration[k] = ZERO;
     }
     out->iterations = 0;
     out->status = status;
 }
 
-/* Exact ZOH prediction of the returned jerk, p0-relative then shifted (float32 accuracy). */
-static int predict(const qmpc_p_real state[3], qmpc_p_axis_result_t *out)
+/* The inputs the tables are affine in: v0, a0, target - p0 and the limits, with the
+ * position limits relative to p0. */
+typedef struct {
+    qmpc_p_real v0, a0, rt;
+    qmpc_p_real lim_lo[4], lim_hi[4];   /* by kind: p - p0, v, a, j */
+} inputs_t;
+
+#if !QMPC_X_USE_SSE2
+static qmpc_p_real max_abs(qmpc_p_real m, qmpc_p_real v)
+{
+    const qmpc_p_real a = QMPC_P_FABS(v);
+    return a > m ? a : m;
+}
+#endif
+
+/* d-space bounds (scan order: v, a, j, p rows) from the affine tables. Returns 0 if they
+ * are not usable (finite inputs that overflow, e.g. |target| ~ 1e38 in float). */
+static int qp_bounds(const inputs_t *in, qmpc_p_real lo[NM], qmpc_p_real hi[NM])
+{
+    qmpc_p_real llo[NM], lhi[NM];
+    int r;
+#if !QMPC_X_USE_SSE2
+    qmpc_p_real big = ZERO;
+    int kind;
+#endif
+    for (r = 0; r < QMPC_P_N; ++r) {
+        llo[r] = in->lim_lo[1];
+        lhi[r] = in->lim_hi[1];
+        llo[QMPC_P_N + r] = in->lim_lo[2];
+        lhi[QMPC_P_N + r] = in->lim_hi[2];
+        llo[2 * QMPC_P_N + r] = in->lim_lo[3];
+        lhi[2 * QMPC_P_N + r] = in->lim_hi[3];
+        llo[3 * QMPC_P_N + r] = in->lim_lo[0];
+        lhi[3 * QMPC_P_N + r] = in->lim_hi[0];
+    }
+#if QMPC_X_USE_SSE2
+    {
+        /* usable unless a bound is NaN, lo = +INF or hi = -INF (overflow of finite inputs) */
+        const vreal v0 = V_SET1(in->v0), a0 = V_SET1(in->a0), rt = V_SET1(in->rt);
+        const vreal inf = V_SET1(QMPC_P_INF), minf = V_SET1(-QMPC_P_INF);
+        vreal ok = V_CMPLT(minf, inf);
+        for (r = 0; r < NM; r += VW) {
+            const vreal base = V_ADD(V_ADD(V_MUL(V_LOAD(QMPC_X_BND_ALPHA + r), v0),
+                                           V_MUL(V_LOAD(QMPC_X_BND_BETA + r), a0)),
+                                     V_MUL(V_LOAD(QMPC_X_BND_GAMMA + r), rt));
+            const vreal sc = V_LOAD(QMPC_X_BND_S + r);
+            const vreal l = V_ADD(V_MUL(sc, V_LOAD(llo + r)), base);
+            const vreal h = V_ADD(V_MUL(sc, V_LOAD(lhi + r)), base);
+            V_STORE(lo + r, l);
+            V_STORE(hi + r, h);
+            ok = V_AND(ok, V_AND(V_CMPLT(l, inf), V_CMPLT(minf, h)));
+        }
+        return V_ALLSET(ok);
+    }
+#else
+    for (r = 0; r < NM; ++r) {
+        const qmpc_p_real base = (QMPC_X_BND_ALPHA[r] * in->v0 + QMPC_X_BND_BETA[r] * in->a0)
+                                 + QMPC_X_BND_GAMMA[r] * in->rt;
+        lo[r] = QMPC_X_BND_S[r] * llo[r] + base;
+        hi[r] = QMPC_X_BND_S[r] * lhi[r] + base;
+    }
+    /* below QMPC_X_SAFE_INPUT nothing can overflow; above it, check every bound */
+    big = max_abs(big, in->v0);
+    big = max_abs(big, in->a0);
+    big = max_abs(big, in->rt);
+    for (kind = 0; kind < 4; ++kind) {
+        if (QMPC_P_ISFINITE(in->lim_lo[kind])) {
+            big = max_abs(big, in->lim_lo[kind]);
+        }
+        if (QMPC_P_ISFINITE(in->lim_hi[kind])) {
+            big = max_abs(big, in->lim_hi[kind]);
+        }
+    }
+    if (big <= QMPC_X_SAFE_INPUT) {
+        return 1;
+    }
+    for (r = 0; r < NM; ++r) {
+        if (QMPC_P_ISNAN(lo[r]) || QMPC_P_ISNAN(hi[r]) || lo[r] == QMPC_P_INF
+            || hi[r] == -QMPC_P_INF) {
+            return 0;
+        }
+    }
+    return 1;
+#endif
+}
+
+/* Cheap certificate of infeasibility from the rows that involve j_0 only (jerk space). */
+static int first_jerk_interval_empty(const inputs_t *in)
+{
+    qmpc_p_real lo = -QMPC_P_INF, hi = QMPC_P_INF;
+    int i;
+    for (i = 0; i < QMPC_X_N_U0; ++i) {
+        const int kind = QMPC_X_U0_KIND[i];
+        const qmpc_p_real base = QMPC_X_U0_V[i] * in->v0 + QMPC_X_U0_A[i] * in->a0;
+        const qmpc_p_real l = QMPC_X_U0_SCALE[i] * in->lim_lo[kind] + base;
+        const qmpc_p_real h = QMPC_X_U0_SCALE[i] * in->lim_hi[kind] + base;
+        lo = l > lo ? l : lo;
+        hi = h < hi ? h : hi;
+    }
+    return lo > hi + QMPC_X_TOL_FEAS * (ONE + QMPC_P_FABS(hi));
+}
+
+/* Jerk from the d-iterate, u = R^-1 d + offset (the structural zeros of R^-1 skipped),
+ * clamped to the hard box. 0 if not finite. */
+static int jerk_from_iterate(const qmpc_p_real *x, const inputs_t *in, qmpc_p_real j_max,
+                             qmpc_p_real jerk[QMPC_P_N])
+{
+    qmpc_p_real probe = ZERO;                /* x * 0 is 0 unless x is Inf or NaN */
+    int k, j;
+    QMPC_X_UNROLL
+    for (k = 0; k < QMPC_P_N; ++k) {
+        qmpc_p_real acc = QMPC_X_RINV[k][k] * x[k];
+        QMPC_X_UNROLL
+        for (j = k + 1; j < QMPC_P_N; ++j) {
+            acc += QMPC_X_RINV[k][j] * x[j];
+        }
+        acc += (QMPC_X_JV[k] * in->v0 + QMPC_X_JA[k] * in->a0) + QMPC_X_JT[k] * in->rt;
+        probe += acc * ZERO;
+        acc = acc > j_max ? j_max : acc;
+        jerk[k] = acc < -j_max ? -j_max : acc;
+    }
+    return probe == ZERO;
+}
+
+/* Exact ZOH prediction of the returned jerk, relative to p0 (CasADi map). */
+static void predict_relative(const qmpc_p_real state[3], qmpc_p_axis_result_t *out)
 {
     const qmpc_p_real *arg[2];
     qmpc_p_real *res[3];
     qmpc_p_real w[QMPC_X_MAPS_SZ_W];
     qmpc_p_real x0[3];
-    int k, finite = 1;
-    x0[0] = QMPC_P_LIT(0.0);
+    x0[0] = ZERO;
     x0[1] = state[1];
     x0[2] = state[2];
     arg[0] = x0;
@@ -363,71 +1012,174 @@ static int predict(const qmpc_p_real state[3], qmpc_p_axis_result_t *out)
     res[1] = out->velocity;
     res[2] = out->acceleration;
     qmpc_x_predict(arg, res, 0, w, 0);
-    for (k = 0; k < QMPC_P_N; ++k) {
-        out->position[k] += state[0];
-        finite = finite && QMPC_P_ISFINITE(out->position[k]) && QMPC_P_ISFINITE(out->velocity[k])
-                 && QMPC_P_ISFINITE(out->acceleration[k]);
-    }
-    return finite;
 }
 
-/* Jerk from the d-iterate (CasADi map), clamped to the hard box. 0 if not finite. */
-static int jerk_from_iterate(const gi_t *s, const qmpc_p_real param[QMPC_X_NPARAM],
-                             qmpc_p_real j_max, qmpc_p_axis_result_t *out)
+/* Whether the predicted trajectory (relative positions) breaks a row by more than the
+ * jerk-space tolerance: the phase-B test, on values the result needs anyway. */
+static int prediction_violates(const qmpc_p_axis_result_t *out, const inputs_t *in)
 {
-    const qmpc_p_real *arg[2];
-    qmpc_p_real *res[1];
-    qmpc_p_real w[QMPC_X_MAPS_SZ_W];
-    int k, finite = 1;
-    arg[0] = s->x;
-    arg[1] = param;
-    res[0] = out->jerk;
-    qmpc_x_jerk_from_d(arg, res, 0, w, 0);
-    for (k = 0; k < QMPC_P_N; ++k) {
-        qmpc_p_real jk = out->jerk[k];
-        finite = finite && QMPC_P_ISFINITE(jk);
-        jk = jk > j_max ? j_max : jk;
-        out->jerk[k] = jk < -j_max ? -j_max : jk;
+    int i, bad = 0;
+    for (i = 0; i < QMPC_P_N; ++i) {
+        bad |= (out->position[i] < in->lim_lo[0] - QMPC_X_TOLB_P[i])
+               | (out->position[i] > in->lim_hi[0] + QMPC_X_TOLB_P[i]);
+        bad |= (out->velocity[i] < in->lim_lo[1] - QMPC_X_TOLB_V[i])
+               | (out->velocity[i] > in->lim_hi[1] + QMPC_X_TOLB_V[i]);
+        bad |= (out->acceleration[i] < in->lim_lo[2] - QMPC_X_TOLB_A[i])
+               | (out->acceleration[i] > in->lim_hi[2] + QMPC_X_TOLB_A[i]);
     }
-    return finite;
+    return bad;
 }
 
-static int bounds_finite(const qmpc_p_real *lo, const qmpc_p_real *hi)
+/* Phase B: Euclidean projection of the jerk onto the hard polytope in jerk space, where the
+ * rows are well conditioned. In d-space a late acceleration row has norm ~3e5, so float32
+ * rounding there is several m/s^2; here it is at rounding level. The cost is flat along the
+ * directions this moves (that flatness is the ill-conditioning). Returns the status. */
+static qmpc_status_t phase_b(gi_t *s, const qmpc_p_real param[QMPC_X_NPARAM],
+                             qmpc_p_real j_max, qmpc_p_real jerk[QMPC_P_N], int *iterations)
 {
-    int i;
-    for (i = 0; i < QMPC_X_M; ++i) {    /* finite data may still overflow, e.g. |target| ~ 1e38 */
-        if (QMPC_P_ISNAN(lo[i]) || QMPC_P_ISNAN(hi[i]) || lo[i] == QMPC_P_INF
-            || hi[i] == -QMPC_P_INF) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-/* Cheap certificate of infeasibility from the rows that involve j_0 only. */
-static int first_jerk_interval_empty(const qmpc_p_real *plo, const qmpc_p_real *phi)
-{
-    qmpc_p_real lo = -QMPC_P_INF, hi = QMPC_P_INF;
-    int i;
-    for (i = 0; i < QMPC_X_N_U0_ROWS; ++i) {
-        const int r = QMPC_X_U0_ROWS[i];
-        lo = plo[r] > lo ? plo[r] : lo;
-        hi = phi[r] < hi ? phi[r] : hi;
-    }
-    return lo > hi + QMPC_X_TOL_FEAS * (QMPC_P_LIT(1.0) + QMPC_P_FABS(hi));
-}
-
-qmpc_status_t qmpc_x_axis_solve(const qmpc_p_real state[3], qmpc_p_real target,
-                                const qmpc_p_axis_limits_t *limits, qmpc_p_axis_result_t *out)
-{
-    qmpc_p_real param[QMPC_X_NPARAM];
-    qmpc_p_real lo[QMPC_X_M], hi[QMPC_X_M], plo[QMPC_X_M], phi[QMPC_X_M];
+    qmpc_p_real plo[NM], phi[NM], u0[QMPC_P_N];
     qmpc_p_real w[QMPC_X_MAPS_SZ_W];
     const qmpc_p_real *arg[1];
     qmpc_p_real *res[2];
+    qmpc_status_t status;
+    int k;
+    arg[0] = param;
+    res[0] = plo;
+    res[1] = phi;
+    qmpc_x_jerk_bounds(arg, res, 0, w, 0);
+    for (k = 0; k < NM; ++k) {
+        s->pen[k] = ZERO;
+    }
+    s->q = 0;
+    s->lo = plo;
+    s->hi = phi;
+    s->n_scan = NM;
+    gi_zero_x(s);
+    for (k = 0; k < QMPC_P_N; ++k) {
+        u0[k] = jerk[k];
+        s->x[k] = jerk[k];
+    }
+    status = gi_run_jerk(s, iterations);
+    for (k = 0; k < QMPC_P_N; ++k) {
+        const qmpc_p_real jk = status == QMPC_MAX_ITER ? u0[k] : s->x[k];
+        jerk[k] = jk > j_max ? j_max : (jk < -j_max ? -j_max : jk);
+    }
+    if (status == QMPC_INFEASIBLE) {     /* phase A found it feasible: rounding at a tight */
+        status = QMPC_SOLVED;            /* corner; keep phase A's jerk, clamped */
+        for (k = 0; k < QMPC_P_N; ++k) {
+            jerk[k] = u0[k];
+        }
+    }
+    return status;
+}
+
+/* Whether the warm state holds a set of this instance. */
+static int warm_usable(const qmpc_p_axis_warm_t *warm)
+{
+    return warm != 0 && warm->tag == QMPC_X_WARM_TAG && (warm->phase == 1 || warm->phase == 2)
+           && warm->n_active <= QMPC_P_WARM_MAX_ACTIVE;
+}
+
+/* Phase A (phases 1 and 2) from an optional starting set. */
+static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_p_real *lo,
+                             const qmpc_p_real *hi, const qmpc_p_axis_warm_t *warm,
+                             int *iterations, int *phase)
+{
+    qmpc_status_t status;
+    int k;
+    const int use_warm = warm_usable(warm);
+    s->lo = lo;
+    s->hi = hi;
+    s->q = 0;
+    s->n_scan = (in->lim_lo[0] == -QMPC_P_INF && in->lim_hi[0] == QMPC_P_INF)
+                ? 4 * QMPC_X_NB_FREE_POS : NM;
+    for (k = 0; k < NM; ++k) {
+        s->pen[k] = ZERO;
+    }
+    gi_zero_x(s);
+    *phase = 1;
+    if (first_jerk_interval_empty(in)) {
+        status = QMPC_INFEASIBLE;
+    } else {
+        int first_p = -1;
+        const int warmed = QMPC_X_WARM_FAST && use_warm && warm->phase == 1;
+        const int fast = warmed ? warm_fast_start(s, warm->active, warm->n_active, iterations)
+                                : 0;
+        if (fast > 0) {
+            /* the previous set as equalities is a valid pair: one scan confirms it, or the
+             * method continues from it (then it needs the QR factor of that set) */
+            first_p = most_violated(s, 0);
+            if (first_p < 0) {
+                return QMPC_SOLVED;
+            }
+            {
+                short ids[NX];
+                qmpc_p_real u[NX];
+                const int q = s->q;
+                for (k = 0; k < q; ++k) {
+                    ids[k] = s->act[k];
+                    u[k] = s->u[k];
+                    s->pen[ids[k] >> 1] = ZERO;
+                }
+                s->q = 0;
+                gi_factor(s, SPACE_HARD, ids, q);
+                if (s->q == q) {
+                    for (k = 0; k < q; ++k) {
+                        s->u[k] = u[k];
+                    }
+                } else {                   /* dependent after all: the full re-form */
+                    gi_clear_active(s);
+                    gi_reform_hard(s, ids, q, iterations);
+                    first_p = -1;
+                }
+            }
+        } else if (warmed && fast == 0) {
+            gi_reform_hard(s, warm->active, warm->n_active, iterations);
+        }
+        /* long horizons (no QMPC_X_WARM_FAST) start cold: re-forming the QR factor of the
+         * previous set cost about what the changes it saved cost */
+        status = gi_run_hard(s, iterations, first_p);
+        if (status == QMPC_MAX_ITER && warmed) {
+            /* a start that misleads the method: the cold solve is the reference */
+            gi_clear_active(s);
+            gi_zero_x(s);
+            *iterations = 0;
+            status = gi_run_hard(s, iterations, -1);
+        }
+    }
+    if (status == QMPC_INFEASIBLE) {
+        short ids[NV] = {0};
+        int count = 0;
+        *phase = 2;
+        if (QMPC_X_WARM_FAST && use_warm && warm->phase == 2) {
+            for (k = 0; k < warm->n_active; ++k) {
+                ids[count++] = warm->active[k];
+            }
+        } else {
+            for (k = 0; k < s->q; ++k) {
+                ids[count++] = s->act[k];
+            }
+        }
+        gi_clear_active(s);
+        gi_zero_x(s);
+        s->n_scan = NM;     /* relaxed rows: every row, the slacks are not per row */
+        gi_reform_relaxed(s, ids, count, iterations);
+        if (gi_run_relaxed(s, iterations) == QMPC_MAX_ITER) {
+            status = QMPC_MAX_ITER;
+        }
+    }
+    return status;
+}
+
+static qmpc_status_t solve(const qmpc_p_real state[3], qmpc_p_real target,
+                           const qmpc_p_axis_limits_t *limits, qmpc_p_axis_warm_t *warm,
+                           qmpc_p_axis_result_t *out)
+{
+    qmpc_p_real lo[NM], hi[NM];
+    inputs_t in;
     gi_t s;
     qmpc_status_t status;
-    int iterations = 0;
+    int iterations = 0, phase = 1, k;
 
     if (out == 0) {
         return QMPC_INVALID_INPUT;
@@ -435,77 +1187,106 @@ qmpc_status_t qmpc_x_axis_solve(const qmpc_p_real state[3], qmpc_p_real target,
     if (state == 0 || limits == 0 || !qmpc_p_axis_limits_valid(limits) || !QMPC_P_ISFINITE(state[0])
         || !QMPC_P_ISFINITE(state[1]) || !QMPC_P_ISFINITE(state[2]) || !QMPC_P_ISFINITE(target)) {
         zero_result(out, QMPC_INVALID_INPUT);
+        if (warm != 0) {
+            warm->tag = 0;
+        }
         return QMPC_INVALID_INPUT;
     }
-    param[0] = state[0];
-    param[1] = state[1];
-    param[2] = state[2];
-    param[3] = target;
-    param[4] = limits->p_min;
-    param[5] = limits->p_max;
-    param[6] = limits->v_max;
-    param[7] = limits->a_min;
-    param[8] = limits->a_max;
-    param[9] = limits->j_max;
-    arg[0] = param;
-    res[0] = lo;
-    res[1] = hi;
-    qmpc_x_qp_bounds(arg, res, 0, w, 0);
-    res[0] = plo;
-    res[1] = phi;
-    qmpc_x_jerk_bounds(arg, res, 0, w, 0);
-    if (!bounds_finite(lo, hi) || !bounds_finite(plo, phi)) {
+    in.v0 = state[1];
+    in.a0 = state[2];
+    in.rt = target - state[0];
+    in.lim_lo[0] = limits->p_min - state[0];
+    in.lim_hi[0] = limits->p_max - state[0];
+    in.lim_lo[1] = -limits->v_max;
+    in.lim_hi[1] = limits->v_max;
+    in.lim_lo[2] = limits->a_min;
+    in.lim_hi[2] = limits->a_max;
+    in.lim_lo[3] = -limits->j_max;
+    in.lim_hi[3] = limits->j_max;
+    if (!QMPC_P_ISFINITE(in.rt) || !qp_bounds(&in, lo, hi)) {
         zero_result(out, QMPC_INVALID_INPUT);
+        if (warm != 0) {
+            warm->tag = 0;
+        }
         return QMPC_INVALID_INPUT;
     }
 
-    /* Phase A: the report's problem in d-coordinates (cost-accurate). */
-    status = first_jerk_interval_empty(plo, phi) ? QMPC_INFEASIBLE : QMPC_SOLVED;
-    if (status == QMPC_SOLVED) {
-        gi_init(&s, QMPC_P_N, QMPC_X_G_HAT, QMPC_X_G_HAT_T, lo, hi, 0);
-        status = gi_solve(&s, &iterations);
-    }
-    if (status == QMPC_INFEASIBLE) {
-        gi_init(&s, QMPC_P_N + QMPC_X_NS, QMPC_X_G_HAT, QMPC_X_G_HAT_T, lo, hi, 0);
-        if (gi_solve(&s, &iterations) == QMPC_MAX_ITER) {
-            status = QMPC_MAX_ITER;
-        }
-    }
-    if (!jerk_from_iterate(&s, param, limits->j_max, out)) {
-        zero_result(out, QMPC_MAX_ITER);     /* numerically broken iterate: safe zero jerk */
-        status = QMPC_MAX_ITER;
-    }
-    /* Phase B: Euclidean projection of that jerk onto the hard polytope in jerk space, where
-     * the constraint rows are well conditioned. In d-space a late acceleration row has norm
-     * ~3e5, so float32 rounding there is several m/s^2; here it is at rounding level. The
-     * cost is flat along the directions this moves (that flatness is the ill-conditioning). */
-    if (status == QMPC_SOLVED && violates(QMPC_X_C_HAT_T, plo, phi, out->jerk)) {
-        qmpc_p_real u0[QMPC_P_N];
-        int k;
-        for (k = 0; k < QMPC_P_N; ++k) {
-            u0[k] = out->jerk[k];
-        }
-        gi_init(&s, QMPC_P_N, QMPC_X_C_HAT, QMPC_X_C_HAT_T, plo, phi, u0);
-        status = gi_solve(&s, &iterations);
-        for (k = 0; k < QMPC_P_N; ++k) {
-            const qmpc_p_real jk = status == QMPC_MAX_ITER ? u0[k] : s.x[k];
-            out->jerk[k] = jk > limits->j_max ? limits->j_max
-                         : (jk < -limits->j_max ? -limits->j_max : jk);
-        }
-        if (status == QMPC_INFEASIBLE) {     /* phase A found it feasible: rounding at a tight */
-            status = QMPC_SOLVED;            /* corner; keep phase A's jerk, clamped */
-            for (k = 0; k < QMPC_P_N; ++k) {
-                out->jerk[k] = u0[k];
+    status = phase_a(&s, &in, lo, hi, warm, &iterations, &phase);
+    if (warm != 0) {
+        /* the set that solved this problem starts the next one */
+        if (status == QMPC_MAX_ITER) {
+            warm->tag = 0;
+        } else {
+            warm->tag = QMPC_X_WARM_TAG;
+            warm->phase = (signed char)phase;
+            warm->n_active = (unsigned char)s.q;
+            for (k = 0; k < s.q; ++k) {
+                warm->active[k] = s.act[k];
             }
         }
     }
-    if (!predict(state, out)) {              /* overflow of finite inputs, e.g. |v0| ~ 1e38 */
-        zero_result(out, QMPC_INVALID_INPUT);
-        return QMPC_INVALID_INPUT;
+    if (!jerk_from_iterate(s.x, &in, limits->j_max, out->jerk)) {
+        zero_result(out, QMPC_MAX_ITER);     /* numerically broken iterate: safe zero jerk */
+        status = QMPC_MAX_ITER;
+    }
+    predict_relative(state, out);
+    if (status == QMPC_SOLVED
+        && (!QMPC_X_ROUNDING_SAFE || s.worst * QMPC_X_RATIO_MAX > QMPC_X_TOL_FEAS)
+        && prediction_violates(out, &in)) {
+        qmpc_p_real param[QMPC_X_NPARAM];
+        param[0] = state[0];
+        param[1] = state[1];
+        param[2] = state[2];
+        param[3] = target;
+        param[4] = limits->p_min;
+        param[5] = limits->p_max;
+        param[6] = limits->v_max;
+        param[7] = limits->a_min;
+        param[8] = limits->a_max;
+        param[9] = limits->j_max;
+        status = phase_b(&s, param, limits->j_max, out->jerk, &iterations);
+        predict_relative(state, out);
+    }
+    {
+        qmpc_p_real nan_probe = ZERO;        /* x * 0 is 0 unless x is Inf or NaN */
+        for (k = 0; k < QMPC_P_N; ++k) {     /* overflow of finite inputs, e.g. |v0| ~ 1e38 */
+            out->position[k] += state[0];
+            nan_probe += (out->position[k] * ZERO + out->velocity[k] * ZERO)
+                         + out->acceleration[k] * ZERO;
+        }
+        if (nan_probe != ZERO) {
+            zero_result(out, QMPC_INVALID_INPUT);
+            if (warm != 0) {
+                warm->tag = 0;
+            }
+            return QMPC_INVALID_INPUT;
+        }
     }
     out->iterations = iterations;
     out->status = status;
     return status;
+}
+
+qmpc_status_t qmpc_x_axis_solve(const qmpc_p_real state[3], qmpc_p_real target,
+                                const qmpc_p_axis_limits_t *limits, qmpc_p_axis_result_t *out)
+{
+    return solve(state, target, limits, 0, out);
+}
+
+qmpc_status_t qmpc_x_axis_solve_warm(const qmpc_p_real state[3], qmpc_p_real target,
+                                     const qmpc_p_axis_limits_t *limits,
+                                     qmpc_p_axis_warm_t *warm, qmpc_p_axis_result_t *out)
+{
+    return solve(state, target, limits, warm, out);
+}
+
+void qmpc_x_axis_warm_reset(qmpc_p_axis_warm_t *warm)
+{
+    if (warm != 0) {
+        warm->tag = 0;
+        warm->phase = 0;
+        warm->n_active = 0;
+    }
 }
 
 void qmpc_x_axis_solve_batch(int m, const qmpc_p_real *states, const qmpc_p_real *targets,

@@ -15,6 +15,20 @@ extern "C" {
 qmpc_status_t qmpc_smooth_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real target,
                                 const qmpc_f64_axis_limits_t *limits, qmpc_f64_axis_result_t *out);
 
+/* qmpc_smooth_f64_axis_solve, warm-started from *warm and leaving this solve's active set in it.
+ * warm may be NULL: then exactly qmpc_smooth_f64_axis_solve. Same outputs and statuses; the answer
+ * agrees with the cold solve within the solver tolerances (it is the same QP; the path to
+ * it may differ). A solve that returns QMPC_INVALID_INPUT or QMPC_MAX_ITER empties *warm.
+ * Work: at most the fast-path check plus twice the iteration cap (a warm attempt that reaches
+ * the cap is redone cold), see docs/worst-case.md. */
+qmpc_status_t qmpc_smooth_f64_axis_solve_warm(const qmpc_f64_real state[3], qmpc_f64_real target,
+                                     const qmpc_f64_axis_limits_t *limits,
+                                     qmpc_f64_axis_warm_t *warm, qmpc_f64_axis_result_t *out);
+
+/* Empty a warm-start state (the next warm solve starts cold); NULL is ignored. Call it when
+ * the sequence of problems is interrupted (a pause, a new flight, changed limits are fine). */
+void qmpc_smooth_f64_axis_warm_reset(qmpc_f64_axis_warm_t *warm);
+
 /* Solve m independent problems with shared limits (benchmarks, Monte Carlo).
  * jerk is m x N row-major; status and iterations have m entries. */
 void qmpc_smooth_f64_axis_solve_batch(int m, const qmpc_f64_real *states, const qmpc_f64_real *targets,
