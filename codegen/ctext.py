@@ -96,6 +96,29 @@ def warm_tag(model, real: str) -> int:
     return zlib.crc32(key.encode()) | 1
 
 
+#: The resolvable range of a precision: largest offsets, in units of what the jerk box moves
+#: over one horizon T = N dt (j_max T^3/6 of position, j_max T^2/2 of velocity, j_max T of
+#: acceleration), for which float32 still gets the applied jerk to a fraction of j_max: the
+#: target distance |target - p0|, and how far p0, v0 and a0 lie outside their boxes. Beyond
+#: them the d-space data are so much larger than the jerk box that its rounding decides the
+#: answer (issue 12: a float32 relaxed answer braking away from the box). Calibrated for
+#: float32 on the packaged costs (tests/test_resolvable_range.py: at the range, float32's
+#: jerk[0] within 0.16 j_max of float64's and the same status; 4x inside the first seen
+#: direction failure); the same relative resolution scales the float64 range by
+#: eps32 / eps64 = 2^29.
+RESOLVABLE_RANGE_F32 = {"target": 1.5e4, "position": 2e3, "velocity": 5e3, "acceleration": 1e4}
+
+
+def resolvable_range(model, real: str) -> dict:
+    """Per kind, the largest offset the instance accepts per unit of j_max (the data header's
+    QMPC_X_RANGE_*): RESOLVABLE_RANGE_F32 times the reach per unit jerk of one horizon."""
+    T = model.horizon * model.dt
+    scale = 1.0 if real == "float" else float(np.finfo(np.float32).eps / np.finfo(np.float64).eps)
+    reach = {"target": T ** 3 / 6, "position": T ** 3 / 6, "velocity": T ** 2 / 2,
+             "acceleration": T}
+    return {k: v * scale * reach[k] for k, v in RESOLVABLE_RANGE_F32.items()}
+
+
 #: Horizons up to this use the warm fast path (Cholesky of the previous set's Gram matrix,
 #: O(q^3)); longer ones re-form the previous set's QR factor instead, which costs about what
 #: the changes it saves cost (measured at N = 20 and 40, docs/benchmark.md).
@@ -137,6 +160,7 @@ def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str
     L = lambda v: c_literal(v, real)  # noqa: E731
     tol_feas, tol_dep = TOLERANCES[real]
     ch = solver_choices(model, real)
+    rng = resolvable_range(model, real)
     nb = m // 4
     blk = t["g"].reshape(nb, 4, n).transpose(0, 2, 1)          # [block][column][lane]
     # Inputs below this bound cannot overflow any bound the tables compute (each bound is a
@@ -185,6 +209,12 @@ def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str
 #define QMPC_X_DT2H {L(dt * dt / 2)}
 #define QMPC_X_DT3S {L(dt ** 3 / 6)}
 #define QMPC_X_SAFE_INPUT {L(safe)}
+/* Resolvable range (codegen/ctext.py resolvable_range): offsets beyond RANGE_* x j_max are
+ * refused (target distance, and p0, v0, a0 outside their boxes). */
+#define QMPC_X_RANGE_TARGET {L(rng["target"])}
+#define QMPC_X_RANGE_POSITION {L(rng["position"])}
+#define QMPC_X_RANGE_VELOCITY {L(rng["velocity"])}
+#define QMPC_X_RANGE_ACCELERATION {L(rng["acceleration"])}
 /* Warm start by the Cholesky factor of the previous set's Gram matrix (short horizons). */
 #define QMPC_X_WARM_FAST {1 if ch["warm_fast_path"] else 0}
 #define QMPC_X_HAVE_GRAM {1 if ch["gram_table"] else 0}
@@ -271,6 +301,10 @@ static const qmpc_p_real QMPC_X_TOLB_A[QMPC_P_N] = {T(tol_feas * c_norm[2 * n:3 
 static const qmpc_p_real QMPC_X_C_HAT[QMPC_X_M][QMPC_P_N] = {T(cb)};
 static const unsigned char QMPC_X_CB_K0[QMPC_X_M] = {_ints(cb_k0)};
 static const unsigned char QMPC_X_CB_K1[QMPC_X_M] = {_ints(cb_k1)};
+/* 1 / ||jerk-space row|| (model order) and 1 / rho per slack kind: phase B after phase 2
+ * widens row r by (sigma_kind / rho_kind) / ||c_r||, the physical violation its slack pays. */
+static const qmpc_p_real QMPC_X_CB_INV_NORM[QMPC_X_M] = {T(1.0 / c_norm)};
+static const qmpc_p_real QMPC_X_INV_RHO[QMPC_X_NS] = {T(1.0 / np.array([model.slack.position, model.slack.velocity, model.slack.acceleration]))};
 
 #endif
 """

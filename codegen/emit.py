@@ -212,7 +212,9 @@ def render(spec: DropSpec) -> tuple[dict[str, str], dict]:
         meta_instances[inst.name] = dict(
             model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
             prefix=inst.prefix, flight_defaults=dict(flight.__dict__, **leads),
-            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8))
+            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8),
+            solver=ctext.solver_choices(model, inst.real),
+            resolvable_range_per_j_max=ctext.resolvable_range(model, inst.real))
         check_usable(inst, meta_instances[inst.name])
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +
           ctext.drop_umbrella(spec, instances))

@@ -9,7 +9,8 @@
   (float64). float32 is held to the README's tolerances (1e-3 cost, 1e-4 relative violation).
 * Any finite input, including hopelessly infeasible and absurdly scaled ones: every output
   finite, |jerk| <= j_max, statuses valid; NaN/Inf in the state or target -> INVALID_INPUT;
-  moderate data (|x| <= 1e6) never INVALID_INPUT.
+  moderate data (|x| <= 1e6) never INVALID_INPUT inside the precision's resolvable range
+  (model.json ``resolvable_range_per_j_max``) and always beyond it.
 * solve_batch == solve row by row (bit-identical), NaN rows included.
 
 Deterministic (derandomize=True, no example database) and bounded (< 60 s).
@@ -189,17 +190,43 @@ def test_any_finite_input_gives_finite_output_within_jerk_box(precision, data):
     _check_safe(precision, sol, limits)
 
 
+def range_use(mpc: AxisMPC, p0, v0, a0, target, limits: AxisLimits) -> float:
+    """How much of the instance's resolvable range the offsets use (> 1: refused): the
+    largest of |target - p0| and the distances of p0, v0, a0 outside their boxes, each over
+    its range per unit j_max (model.json) times j_max. The C rule, in float64."""
+    inst = mpc.instance
+    name = inst.prefix(mpc.precision)[:-1]
+    rng = inst.drop.meta["instances"][name]["resolvable_range_per_j_max"]
+    # the values the instance sees (float32 rounds them, e.g. j_max = 1e-300 to 0)
+    real = np.float32 if mpc.precision == "float32" else np.float64
+    with np.errstate(over="ignore"):
+        p0, v0, a0, target = (float(real(x)) for x in (p0, v0, a0, target))
+        p_min, p_max, v_max, a_min, a_max, j_max = (float(real(x)) for x in limits.as_tuple())
+    if j_max == 0:
+        return 0.0
+    offsets = {"target": abs(target - p0), "position": max(p_min - p0, p0 - p_max, 0.0),
+               "velocity": max(abs(v0) - v_max, 0.0),
+               "acceleration": max(a_min - a0, a0 - a_max, 0.0)}
+    return max(offsets[k] / (rng[k] * j_max) for k in offsets)
+
+
 @pytest.mark.parametrize("precision", PRECISIONS)
 @settings(max_examples=300, **COMMON)
 @given(data=st.data())
-def test_moderate_valid_input_is_never_invalid(precision, data):
-    """|every value| <= 1e6: nothing can overflow, so INVALID_INPUT would be a false alarm."""
+def test_moderate_valid_input_is_invalid_only_beyond_the_resolvable_range(precision, data):
+    """|every value| <= 1e6: nothing can overflow, so INVALID_INPUT means the offsets are
+    beyond what the precision resolves (test_resolvable_range.py) -- and only then."""
     limits = data.draw(valid_limits(moderate=True))
     r = any_real(moderate=True)
     p0, v0, a0, target = (data.draw(r) for _ in range(4))
-    sol = MPC[precision].solve(p0, v0, a0, target, limits)
+    mpc = MPC[precision]
+    sol = mpc.solve(p0, v0, a0, target, limits)
     _check_safe(precision, sol, limits)
-    assert sol.status != Status.INVALID_INPUT, (p0, v0, a0, target, limits)
+    use = range_use(mpc, p0, v0, a0, target, limits)
+    if use < 0.999:
+        assert sol.status != Status.INVALID_INPUT, (p0, v0, a0, target, limits, use)
+    elif use > 1.001:
+        assert sol.status == Status.INVALID_INPUT, (p0, v0, a0, target, limits, use)
 
 
 @pytest.mark.parametrize("precision", PRECISIONS)
@@ -234,7 +261,10 @@ def test_solve_batch_equals_solve(precision, data):
         np.testing.assert_array_equal(batch.jerk[i], one.jerk)
         assert batch.status[i] == one.status and batch.iterations[i] == one.iterations
         finite = np.all(np.isfinite(states[i])) and np.isfinite(targets[i])
-        assert (batch.status[i] == Status.INVALID_INPUT) == (not finite)
+        if not finite:
+            assert batch.status[i] == Status.INVALID_INPUT
+        elif range_use(mpc, *states[i], targets[i], limits) < 0.999:
+            assert batch.status[i] != Status.INVALID_INPUT
 
 
 def test_feasible_generator_really_is_feasible():

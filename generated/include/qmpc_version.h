@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "e8da2349e35ac909121b758a6ff9eb7e9afff3cabe137d1fc547c6fcfd5e1603"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "3547be572bebac09eb40852dc8a70f49ced13170e88cf4af7d4d93a74260a91b"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -32,6 +32,12 @@
 #define QMPC_SMOOTH_F32_DT2H 0.00319999992f
 #define QMPC_SMOOTH_F32_DT3S 8.53333331e-05f
 #define QMPC_SMOOTH_F32_SAFE_INPUT 1.43916353e+35f
+/* Resolvable range (codegen/ctext.py resolvable_range): offsets beyond RANGE_* x j_max are
+ * refused (target distance, and p0, v0, a0 outside their boxes). */
+#define QMPC_SMOOTH_F32_RANGE_TARGET 160.0f
+#define QMPC_SMOOTH_F32_RANGE_POSITION 21.333334f
+#define QMPC_SMOOTH_F32_RANGE_VELOCITY 400.0f
+#define QMPC_SMOOTH_F32_RANGE_ACCELERATION 4000.0f
 /* Warm start by the Cholesky factor of the previous set's Gram matrix (short horizons). */
 #define QMPC_SMOOTH_F32_WARM_FAST 1
 #define QMPC_SMOOTH_F32_HAVE_GRAM 1
@@ -213,5 +219,9 @@ static const qmpc_f32_real QMPC_SMOOTH_F32_C_HAT[QMPC_SMOOTH_F32_M][QMPC_F32_N] 
     {0.0f, 0.0f, 0.0f, 0.0f, 1.0f}};
 static const unsigned char QMPC_SMOOTH_F32_CB_K0[QMPC_SMOOTH_F32_M] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 3, 4};
 static const unsigned char QMPC_SMOOTH_F32_CB_K1[QMPC_SMOOTH_F32_M] = {0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 3, 4};
+/* 1 / ||jerk-space row|| (model order) and 1 / rho per slack kind: phase B after phase 2
+ * widens row r by (sigma_kind / rho_kind) / ||c_r||, the physical violation its slack pays. */
+static const qmpc_f32_real QMPC_SMOOTH_F32_CB_INV_NORM[QMPC_SMOOTH_F32_M] = {11718.75f, 1657.28149f, 578.043335f, 277.761017f, 158.001236f, 312.5f, 98.8211746f, 52.8221397f, 34.0965462f, 24.3280926f, 12.5f, 8.83883476f, 7.21687841f, 6.25f, 5.59016991f, 1.0f, 1.0f, 1.0f, 1.0f, 1.0f};
+static const qmpc_f32_real QMPC_SMOOTH_F32_INV_RHO[QMPC_SMOOTH_F32_NS] = {0.00999999978f, 0.00999999978f, 0.00100000005f};
 
 #endif

@@ -959,6 +959,23 @@ static int qp_bounds(const inputs_t *in, qmpc_f64_real lo[NM], qmpc_f64_real hi[
 #endif
 }
 
+/* Whether the offsets are within the range this precision resolves (QMPC_SMOOTH_F64_RANGE_*, per
+ * unit of j_max): the target distance and how far p0, v0, a0 lie outside their boxes. Far
+ * beyond it the d-space data dwarf the jerk box and rounding, not the problem, decides the
+ * answer; such inputs are refused like those that overflow. A zero jerk box has the answer
+ * j = 0 at any offset. */
+static int resolvable(const inputs_t *in)
+{
+    const qmpc_f64_real j = in->lim_hi[3];
+    const qmpc_f64_real vp = in->lim_lo[0] > -in->lim_hi[0] ? in->lim_lo[0] : -in->lim_hi[0];
+    const qmpc_f64_real vv = (in->v0 > ZERO ? in->v0 : -in->v0) - in->lim_hi[1];
+    const qmpc_f64_real va = in->lim_lo[2] - in->a0 > in->a0 - in->lim_hi[2]
+                               ? in->lim_lo[2] - in->a0 : in->a0 - in->lim_hi[2];
+    return j == ZERO
+           || (QMPC_F64_FABS(in->rt) <= QMPC_SMOOTH_F64_RANGE_TARGET * j && vp <= QMPC_SMOOTH_F64_RANGE_POSITION * j
+               && vv <= QMPC_SMOOTH_F64_RANGE_VELOCITY * j && va <= QMPC_SMOOTH_F64_RANGE_ACCELERATION * j);
+}
+
 /* Cheap certificate of infeasibility from the rows that involve j_0 only (jerk space). */
 static int first_jerk_interval_empty(const inputs_t *in)
 {
@@ -973,6 +990,28 @@ static int first_jerk_interval_empty(const inputs_t *in)
         hi = h < hi ? h : hi;
     }
     return lo > hi + QMPC_SMOOTH_F64_TOL_FEAS * (ONE + QMPC_F64_FABS(hi));
+}
+
+/* The violation of each state kind that the first step forces (physical units): how far
+ * its step-1 row stays outside its box for the best |j_0| <= j_max. A lower bound on the
+ * relaxed optimum's violations, exact in jerk space, so phase B after phase 2 never narrows
+ * the polytope below it (in d-space the rows of large norm resolve their bound only to
+ * TOL_FEAS times that norm, which can leave phase 2's slacks near zero). */
+static void forced_violation(const inputs_t *in, qmpc_f64_real forced[3])
+{
+    int i;
+    forced[0] = forced[1] = forced[2] = ZERO;
+    for (i = 0; i < QMPC_SMOOTH_F64_N_U0; ++i) {
+        const int kind = QMPC_SMOOTH_F64_U0_KIND[i];
+        if (kind < QMPC_SMOOTH_F64_NS) {
+            const qmpc_f64_real base = QMPC_SMOOTH_F64_U0_V[i] * in->v0 + QMPC_SMOOTH_F64_U0_A[i] * in->a0;
+            const qmpc_f64_real l = QMPC_SMOOTH_F64_U0_SCALE[i] * in->lim_lo[kind] + base;
+            const qmpc_f64_real h = QMPC_SMOOTH_F64_U0_SCALE[i] * in->lim_hi[kind] + base;
+            const qmpc_f64_real below = l - in->lim_hi[3], above = in->lim_lo[3] - h;
+            const qmpc_f64_real v = (below > above ? below : above) / QMPC_SMOOTH_F64_U0_SCALE[i];
+            forced[kind] = v > forced[kind] ? v : forced[kind];
+        }
+    }
 }
 
 /* Jerk from the d-iterate, u = R^-1 d + offset (the structural zeros of R^-1 skipped),
@@ -1016,27 +1055,35 @@ static void predict_relative(const qmpc_f64_real state[3], qmpc_f64_axis_result_
 }
 
 /* Whether the predicted trajectory (relative positions) breaks a row by more than the
- * jerk-space tolerance: the phase-B test, on values the result needs anyway. */
-static int prediction_violates(const qmpc_f64_axis_result_t *out, const inputs_t *in)
+ * jerk-space tolerance: the phase-B test, on values the result needs anyway. relax: the
+ * physical relaxation of each state kind (position, velocity, acceleration), 0 for the hard
+ * problem. */
+static int prediction_violates(const qmpc_f64_axis_result_t *out, const inputs_t *in,
+                               const qmpc_f64_real relax[3])
 {
     int i, bad = 0;
     for (i = 0; i < QMPC_F64_N; ++i) {
-        bad |= (out->position[i] < in->lim_lo[0] - QMPC_SMOOTH_F64_TOLB_P[i])
-               | (out->position[i] > in->lim_hi[0] + QMPC_SMOOTH_F64_TOLB_P[i]);
-        bad |= (out->velocity[i] < in->lim_lo[1] - QMPC_SMOOTH_F64_TOLB_V[i])
-               | (out->velocity[i] > in->lim_hi[1] + QMPC_SMOOTH_F64_TOLB_V[i]);
-        bad |= (out->acceleration[i] < in->lim_lo[2] - QMPC_SMOOTH_F64_TOLB_A[i])
-               | (out->acceleration[i] > in->lim_hi[2] + QMPC_SMOOTH_F64_TOLB_A[i]);
+        bad |= (out->position[i] < in->lim_lo[0] - (relax[0] + QMPC_SMOOTH_F64_TOLB_P[i]))
+               | (out->position[i] > in->lim_hi[0] + (relax[0] + QMPC_SMOOTH_F64_TOLB_P[i]));
+        bad |= (out->velocity[i] < in->lim_lo[1] - (relax[1] + QMPC_SMOOTH_F64_TOLB_V[i]))
+               | (out->velocity[i] > in->lim_hi[1] + (relax[1] + QMPC_SMOOTH_F64_TOLB_V[i]));
+        bad |= (out->acceleration[i] < in->lim_lo[2] - (relax[2] + QMPC_SMOOTH_F64_TOLB_A[i]))
+               | (out->acceleration[i] > in->lim_hi[2] + (relax[2] + QMPC_SMOOTH_F64_TOLB_A[i]));
     }
     return bad;
 }
 
-/* Phase B: Euclidean projection of the jerk onto the hard polytope in jerk space, where the
- * rows are well conditioned. In d-space a late acceleration row has norm ~3e5, so float32
+/* Phase B: Euclidean projection of the jerk onto the polytope in jerk space, where the rows
+ * are well conditioned. In d-space a late acceleration row has norm ~3e5, so float32
  * rounding there is several m/s^2; here it is at rounding level. The cost is flat along the
- * directions this moves (that flatness is the ill-conditioning). Returns the status. */
+ * directions this moves (that flatness is the ill-conditioning). relax == 0: the hard
+ * polytope (after phase 1); otherwise the state rows widened by phase 2's slacks (physical
+ * units per kind), so a relaxed answer holds the violations its slacks pay for and no more.
+ * Returns the status of the hard projection (SOLVED or MAX_ITER); a projection that finds
+ * its polytope empty (rounding at a tight corner) keeps the phase-A jerk. */
 static qmpc_status_t phase_b(gi_t *s, const qmpc_f64_real param[QMPC_SMOOTH_F64_NPARAM],
-                             qmpc_f64_real j_max, qmpc_f64_real jerk[QMPC_F64_N], int *iterations)
+                             qmpc_f64_real j_max, const qmpc_f64_real *relax,
+                             qmpc_f64_real jerk[QMPC_F64_N], int *iterations)
 {
     qmpc_f64_real plo[NM], phi[NM], u0[QMPC_F64_N];
     qmpc_f64_real w[QMPC_SMOOTH_F64_MAPS_SZ_W];
@@ -1048,6 +1095,13 @@ static qmpc_status_t phase_b(gi_t *s, const qmpc_f64_real param[QMPC_SMOOTH_F64_
     res[0] = plo;
     res[1] = phi;
     qmpc_smooth_f64_jerk_bounds(arg, res, 0, w, 0);
+    if (relax != 0) {
+        for (k = 0; k < 3 * QMPC_F64_N; ++k) {     /* model order: p, v, a rows, then j */
+            const qmpc_f64_real r = relax[k / QMPC_F64_N] * QMPC_SMOOTH_F64_CB_INV_NORM[k];
+            plo[k] -= r;
+            phi[k] += r;
+        }
+    }
     for (k = 0; k < NM; ++k) {
         s->pen[k] = ZERO;
     }
@@ -1062,16 +1116,10 @@ static qmpc_status_t phase_b(gi_t *s, const qmpc_f64_real param[QMPC_SMOOTH_F64_
     }
     status = gi_run_jerk(s, iterations);
     for (k = 0; k < QMPC_F64_N; ++k) {
-        const qmpc_f64_real jk = status == QMPC_MAX_ITER ? u0[k] : s->x[k];
+        const qmpc_f64_real jk = status == QMPC_SOLVED ? s->x[k] : u0[k];
         jerk[k] = jk > j_max ? j_max : (jk < -j_max ? -j_max : jk);
     }
-    if (status == QMPC_INFEASIBLE) {     /* phase A found it feasible: rounding at a tight */
-        status = QMPC_SOLVED;            /* corner; keep phase A's jerk, clamped */
-        for (k = 0; k < QMPC_F64_N; ++k) {
-            jerk[k] = u0[k];
-        }
-    }
-    return status;
+    return status == QMPC_MAX_ITER ? QMPC_MAX_ITER : QMPC_SOLVED;
 }
 
 /* Whether the warm state holds a set of this instance. */
@@ -1204,7 +1252,7 @@ static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
     in.lim_hi[2] = limits->a_max;
     in.lim_lo[3] = -limits->j_max;
     in.lim_hi[3] = limits->j_max;
-    if (!QMPC_F64_ISFINITE(in.rt) || !qp_bounds(&in, lo, hi)) {
+    if (!QMPC_F64_ISFINITE(in.rt) || !resolvable(&in) || !qp_bounds(&in, lo, hi)) {
         zero_result(out, QMPC_INVALID_INPUT);
         if (warm != 0) {
             warm->tag = 0;
@@ -1231,22 +1279,39 @@ static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
         status = QMPC_MAX_ITER;
     }
     predict_relative(state, out);
-    if (status == QMPC_SOLVED
-        && (!QMPC_SMOOTH_F64_ROUNDING_SAFE || s.worst * QMPC_SMOOTH_F64_RATIO_MAX > QMPC_SMOOTH_F64_TOL_FEAS)
-        && prediction_violates(out, &in)) {
-        qmpc_f64_real param[QMPC_SMOOTH_F64_NPARAM];
-        param[0] = state[0];
-        param[1] = state[1];
-        param[2] = state[2];
-        param[3] = target;
-        param[4] = limits->p_min;
-        param[5] = limits->p_max;
-        param[6] = limits->v_max;
-        param[7] = limits->a_min;
-        param[8] = limits->a_max;
-        param[9] = limits->j_max;
-        status = phase_b(&s, param, limits->j_max, out->jerk, &iterations);
-        predict_relative(state, out);
+    {
+        /* phase B's polytope: hard after phase 1, widened by the slacks after phase 2 */
+        qmpc_f64_real relax[3] = {ZERO, ZERO, ZERO};
+        int check = 0;
+        if (status == QMPC_SOLVED) {
+            check = !QMPC_SMOOTH_F64_ROUNDING_SAFE || s.worst * QMPC_SMOOTH_F64_RATIO_MAX > QMPC_SMOOTH_F64_TOL_FEAS;
+        } else if (status == QMPC_INFEASIBLE) {
+            qmpc_f64_real forced[3];
+            forced_violation(&in, forced);
+            for (k = 0; k < QMPC_SMOOTH_F64_NS; ++k) {
+                const qmpc_f64_real paid = s.x[NX + k] * QMPC_SMOOTH_F64_INV_RHO[k];
+                relax[k] = paid > forced[k] ? paid : forced[k];
+            }
+            check = 1;
+        }
+        if (check && prediction_violates(out, &in, relax)) {
+            qmpc_f64_real param[QMPC_SMOOTH_F64_NPARAM];
+            qmpc_status_t sb;
+            param[0] = state[0];
+            param[1] = state[1];
+            param[2] = state[2];
+            param[3] = target;
+            param[4] = limits->p_min;
+            param[5] = limits->p_max;
+            param[6] = limits->v_max;
+            param[7] = limits->a_min;
+            param[8] = limits->a_max;
+            param[9] = limits->j_max;
+            sb = phase_b(&s, param, limits->j_max, status == QMPC_SOLVED ? 0 : relax, out->jerk,
+                         &iterations);
+            status = sb == QMPC_MAX_ITER ? QMPC_MAX_ITER : status;
+            predict_relative(state, out);
+        }
     }
     {
         qmpc_f64_real nan_probe = ZERO;        /* x * 0 is 0 unless x is Inf or NaN */

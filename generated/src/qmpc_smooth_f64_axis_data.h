@@ -32,6 +32,12 @@
 #define QMPC_SMOOTH_F64_DT2H 0.0032000000000000002
 #define QMPC_SMOOTH_F64_DT3S 8.5333333333333352e-05
 #define QMPC_SMOOTH_F64_SAFE_INPUT 7.6030226891351102e+304
+/* Resolvable range (codegen/ctext.py resolvable_range): offsets beyond RANGE_* x j_max are
+ * refused (target distance, and p0, v0, a0 outside their boxes). */
+#define QMPC_SMOOTH_F64_RANGE_TARGET 85899345920.000031
+#define QMPC_SMOOTH_F64_RANGE_POSITION 11453246122.66667
+#define QMPC_SMOOTH_F64_RANGE_VELOCITY 214748364800.00003
+#define QMPC_SMOOTH_F64_RANGE_ACCELERATION 2147483648000.0
 /* Warm start by the Cholesky factor of the previous set's Gram matrix (short horizons). */
 #define QMPC_SMOOTH_F64_WARM_FAST 1
 #define QMPC_SMOOTH_F64_HAVE_GRAM 1
@@ -213,5 +219,9 @@ static const qmpc_f64_real QMPC_SMOOTH_F64_C_HAT[QMPC_SMOOTH_F64_M][QMPC_F64_N] 
     {0.0, 0.0, 0.0, 0.0, 1.0}};
 static const unsigned char QMPC_SMOOTH_F64_CB_K0[QMPC_SMOOTH_F64_M] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 2, 3, 4};
 static const unsigned char QMPC_SMOOTH_F64_CB_K1[QMPC_SMOOTH_F64_M] = {0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 3, 4};
+/* 1 / ||jerk-space row|| (model order) and 1 / rho per slack kind: phase B after phase 2
+ * widens row r by (sigma_kind / rho_kind) / ||c_r||, the physical violation its slack pays. */
+static const qmpc_f64_real QMPC_SMOOTH_F64_CB_INV_NORM[QMPC_SMOOTH_F64_M] = {11718.749999999998, 1657.2815184059707, 578.04330898475393, 277.76101355858037, 158.00122966950886, 312.5, 98.821176880261845, 52.822140920532284, 34.096545349373812, 24.328092005047598, 12.5, 8.8388347648318444, 7.2168783648703219, 6.25, 5.5901699437494745, 1.0, 1.0, 1.0, 1.0, 1.0};
+static const qmpc_f64_real QMPC_SMOOTH_F64_INV_RHO[QMPC_SMOOTH_F64_NS] = {0.01, 0.01, 0.001};
 
 #endif
