@@ -215,6 +215,10 @@ def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str
 #define QMPC_X_RANGE_POSITION {L(rng["position"])}
 #define QMPC_X_RANGE_VELOCITY {L(rng["velocity"])}
 #define QMPC_X_RANGE_ACCELERATION {L(rng["acceleration"])}
+#define QMPC_X_RANGE_TARGET_PER_J {c_literal(rng["target"], "double")}
+#define QMPC_X_RANGE_POSITION_PER_J {c_literal(rng["position"], "double")}
+#define QMPC_X_RANGE_VELOCITY_PER_J {c_literal(rng["velocity"], "double")}
+#define QMPC_X_RANGE_ACCELERATION_PER_J {c_literal(rng["acceleration"], "double")}
 /* Warm start by the Cholesky factor of the previous set's Gram matrix (short horizons). */
 #define QMPC_X_WARM_FAST {1 if ch["warm_fast_path"] else 0}
 #define QMPC_X_HAVE_GRAM {1 if ch["gram_table"] else 0}

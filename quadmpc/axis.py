@@ -87,6 +87,62 @@ def real_array(name: str, value, shape: tuple) -> np.ndarray:
     return arr.astype(float)
 
 
+class AxisWarmStart:
+    """Warm-start state of one axis (``qmpc_<p>_axis_warm_t``), caller-owned and carried from
+    one solve to the next: the active set the last solve ended with. A new one is empty (the
+    first solve starts cold). It never holds a factorization: the solver re-forms it from its
+    constant tables and verifies the result like a cold solve, so any content (another
+    instance's state, stale or corrupted bytes: ``from_bytes``) can make a solve slower, never
+    wrong. One per axis and sequence; ``reset()`` when the sequence is interrupted.
+
+    >>> mpc = AxisMPC(cost="smooth")
+    >>> warm = mpc.warm_start()
+    >>> sol = mpc.solve(0.0, 0.0, 0.0, 1.0, AxisLimits(-10, 10, 3, -5, 5, 60), warm=warm)
+    """
+
+    __slots__ = ("_ffi", "_types", "_c", "_reset")
+
+    def __init__(self, mpc: "AxisMPC") -> None:
+        if not isinstance(mpc, AxisMPC):
+            raise ValueError(f"AxisWarmStart needs an AxisMPC, got {type(mpc).__name__}")
+        self._ffi = mpc._ffi
+        self._types = mpc._types
+        self._c = self._ffi.new(f"{self._types}axis_warm_t *")     # zeroed: empty
+        self._reset = mpc._warm_reset
+
+    def reset(self) -> None:
+        """Empty the state: the next solve starts cold."""
+        self._reset(self._c)
+
+    @property
+    def phase(self) -> int:
+        """1: the last solve was feasible, 2: relaxed (infeasible), 0: empty."""
+        return int(self._c.phase) if self._c.tag else 0
+
+    @property
+    def active(self) -> tuple[int, ...]:
+        """Constraint ids of the last solve's active set (2 * scan row + side)."""
+        if not self._c.tag:
+            return ()
+        n = min(int(self._c.n_active), len(self._c.active))
+        return tuple(int(self._c.active[i]) for i in range(n))
+
+    def to_bytes(self) -> bytes:
+        """The C struct's bytes (what a firmware would keep)."""
+        return bytes(self._ffi.buffer(self._c))
+
+    def from_bytes(self, data: bytes) -> None:
+        """Overwrite the state with raw bytes of the C struct's size (any content is safe)."""
+        buf = self._ffi.buffer(self._c)
+        if not isinstance(data, (bytes, bytearray, memoryview)) or len(data) != len(buf):
+            raise ValueError(f"a warm-start state is {len(buf)} bytes, got "
+                             f"{len(data) if hasattr(data, '__len__') else type(data).__name__}")
+        buf[:] = bytes(data)
+
+    def __repr__(self) -> str:
+        return f"AxisWarmStart(phase={self.phase}, active={self.active})"
+
+
 class AxisMPC:
     """The generated jerk MPC of one decoupled axis.
 
@@ -106,6 +162,8 @@ class AxisMPC:
         self._ffi = inst.ffi
         self._types = inst.types(precision)
         self._solve = inst.fn(precision, "axis_solve")
+        self._solve_warm = inst.fn(precision, "axis_solve_warm")
+        self._warm_reset = inst.fn(precision, "axis_warm_reset")
         self._batch = inst.fn(precision, "axis_solve_batch")
         self._horizon = inst.horizon
         self._dt = inst.dt
@@ -141,16 +199,32 @@ class AxisMPC:
     def max_iter(self) -> int:
         return self._instance.max_iter
 
+    def warm_start(self) -> AxisWarmStart:
+        """A new, empty warm-start state for ``solve(..., warm=...)``."""
+        return AxisWarmStart(self)
+
     def solve(self, p0: float, v0: float, a0: float, target: float,
-              limits: AxisLimits) -> AxisSolution:
-        """One solve. NaN/Inf state or target -> Status.INVALID_INPUT with zero jerk."""
+              limits: AxisLimits, warm: AxisWarmStart | None = None) -> AxisSolution:
+        """One solve. NaN/Inf state or target -> Status.INVALID_INPUT with zero jerk.
+
+        ``warm``: an AxisWarmStart of this precision, warm-starting the solve from the
+        previous solve's active set and updated to this one's (the answer is the cold one's,
+        within the solver tolerances)."""
         ffi = self._ffi
         state = [_scalar("p0", p0), _scalar("v0", v0), _scalar("a0", a0)]
         tgt = _scalar("target", target)
         c_lim = limits_struct(ffi, self._types, limits)
         out = ffi.new(f"{self._types}axis_result_t *")
         c_state = ffi.new(f"{self._ctype}[3]", state)
-        status = self._solve(c_state, tgt, c_lim, out)
+        if warm is None:
+            status = self._solve(c_state, tgt, c_lim, out)
+        else:
+            if not isinstance(warm, AxisWarmStart) or warm._types != self._types \
+                    or warm._ffi is not ffi:
+                raise ValueError("warm must be an AxisWarmStart of this instance's drop and "
+                                 f"precision ({self._precision}): mpc.warm_start(), got "
+                                 f"{type(warm).__name__}")
+            status = self._solve_warm(c_state, tgt, c_lim, warm._c, out)
         n = self._horizon
         as_array = lambda field: np.frombuffer(ffi.buffer(field), dtype=self._dtype, count=n).astype(float)  # noqa: E731
         return AxisSolution(Status(status), as_array(out.jerk), as_array(out.position),
@@ -174,4 +248,4 @@ class AxisMPC:
         return BatchSolution(jerk.astype(float), status.astype(int), iters.astype(int))
 
 
-__all__ = ["AxisMPC", "AxisSolution", "BatchSolution", "Status", "status_name"]
+__all__ = ["AxisMPC", "AxisSolution", "AxisWarmStart", "BatchSolution", "Status", "status_name"]

@@ -9,7 +9,9 @@
 extern "C" {
 #endif
 
-/* Solve one axis. state = {p0, v0, a0}. Never writes NaN/Inf into *out; returns out->status.
+/* Solve one axis. state = {p0, v0, a0}. Never writes NaN/Inf into *out; returns out->status:
+ * QMPC_INVALID_INPUT for non-finite or invalid inputs, finite ones that overflow, and offsets
+ * beyond qmpc_x_resolvable_range (then all outputs are 0).
  * Reentrant: all work arrays are on the stack and sized at code generation. */
 qmpc_status_t qmpc_x_axis_solve(const qmpc_p_real state[3], qmpc_p_real target,
                                 const qmpc_p_axis_limits_t *limits, qmpc_p_axis_result_t *out);
@@ -40,6 +42,11 @@ extern const int qmpc_x_horizon;
 extern const double qmpc_x_dt;
 extern const double qmpc_x_weights[4];   /* position, velocity, acceleration, jerk */
 extern const int qmpc_x_max_iter;
+/* The resolvable range, per unit of j_max: target distance |target - p0|, and how far p0,
+ * v0, a0 may lie outside their boxes. A solve whose offsets exceed range[k] * j_max returns
+ * QMPC_INVALID_INPUT (the precision cannot resolve the jerk box against them; see
+ * docs/worst-case.md). A zero jerk box accepts any offset. */
+extern const double qmpc_x_resolvable_range[4];   /* target, position, velocity, acceleration */
 
 #ifdef __cplusplus
 }

@@ -87,6 +87,9 @@ const double qmpc_x_dt = QMPC_P_DT;
 const double qmpc_x_weights[4] = {QMPC_X_W_POSITION, QMPC_X_W_VELOCITY, QMPC_X_W_ACCELERATION,
                                   QMPC_X_W_JERK};
 const int qmpc_x_max_iter = QMPC_X_MAX_ITER;
+const double qmpc_x_resolvable_range[4] = {QMPC_X_RANGE_TARGET_PER_J, QMPC_X_RANGE_POSITION_PER_J,
+                                           QMPC_X_RANGE_VELOCITY_PER_J,
+                                           QMPC_X_RANGE_ACCELERATION_PER_J};
 
 /* The phase-specific callers pass constant sizes; forcing these helpers inline lets every
  * loop run to a generation-time size. */
@@ -1187,8 +1190,11 @@ static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_p_real *lo,
         /* long horizons (no QMPC_X_WARM_FAST) start cold: re-forming the QR factor of the
          * previous set cost about what the changes it saved cost */
         status = gi_run_hard(s, iterations, first_p);
-        if (status == QMPC_MAX_ITER && warmed) {
-            /* a start that misleads the method: the cold solve is the reference */
+        if (status != QMPC_SOLVED && (fast > 0 || (warmed && fast == 0))) {
+            /* The cold solve is the reference for what is not a verified optimum: a start
+             * that misleads the method into the cap, and an infeasibility found from the
+             * re-formed set (in a degenerate problem, e.g. a zero box, rounding in the
+             * re-formed iterate can make a dependent row look violated). */
             gi_clear_active(s);
             gi_zero_x(s);
             *iterations = 0;
@@ -1308,7 +1314,9 @@ static qmpc_status_t solve(const qmpc_p_real state[3], qmpc_p_real target,
             param[9] = limits->j_max;
             sb = phase_b(&s, param, limits->j_max, status == QMPC_SOLVED ? 0 : relax, out->jerk,
                          &iterations);
-            status = sb == QMPC_MAX_ITER ? QMPC_MAX_ITER : status;
+            /* after phase 1 the projection is the answer; after phase 2 only a repair (a
+             * projection that reaches the cap keeps the relaxed optimum, phase_b) */
+            status = (status == QMPC_SOLVED && sb == QMPC_MAX_ITER) ? QMPC_MAX_ITER : status;
             predict_relative(state, out);
         }
     }
@@ -1326,6 +1334,9 @@ static qmpc_status_t solve(const qmpc_p_real state[3], qmpc_p_real target,
             }
             return QMPC_INVALID_INPUT;
         }
+    }
+    if (warm != 0 && status == QMPC_MAX_ITER) {
+        warm->tag = 0;                       /* also after phase B: nothing verified to keep */
     }
     out->iterations = iterations;
     out->status = status;

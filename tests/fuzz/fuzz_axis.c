@@ -23,11 +23,19 @@
  *     -> INVALID_INPUT
  *  P5 INVALID_INPUT -> all outputs exactly 0 and iterations 0
  *  P6 0 <= iterations <= qmpc_<x>_max_iter
- *  P7 valid, moderate data (every |value| <= 1e6) is never INVALID_INPUT (nothing overflows)
+ *  P7 valid, moderate data (every |value| <= 1e6) within the instance's resolvable range
+ *     (qmpc_<x>_resolvable_range: offsets per unit j_max) is never INVALID_INPUT; offsets
+ *     beyond the range always are
  *  P8 deterministic and reentrant: a second solve gives bit-identical output
  *  P9 qmpc_<x>_axis_solve_batch == the single solves (jerk bits, status, iterations)
  *  P10 NULL state / limits -> INVALID_INPUT; NULL out -> INVALID_INPUT, nothing written
  *  P11 qmpc_status_name() of any int is a non-NULL string
+ *  P12 warm start: qmpc_<x>_axis_solve_warm from a warm state built from the fuzz bytes (raw
+ *     struct bytes; this instance's tag with fuzzed phase, count and ids; another instance's
+ *     tag; or the state a real solve left) gives the cold solve's status, the properties
+ *     P2, P3, P5, iterations <= 2 * max_iter, and leaves a state that is empty after
+ *     INVALID_INPUT / MAX_ITER and holds <= QMPC_<P>_WARM_MAX_ACTIVE ids otherwise; a second
+ *     warm solve from that state gives the same status again
  */
 #include <float.h>
 #include <math.h>
@@ -186,6 +194,26 @@ DEFINE_CONTRACT(f, float)
 DEFINE_CONTRACT(sd, double)
 DEFINE_CONTRACT(sf, float)
 
+/* How much of the resolvable range the offsets use (> 1: the solver refuses), from the
+ * instance's values in double: the contract of qmpc_<x>_resolvable_range. */
+#define DEFINE_RANGE_USE(real)                                                              \
+    static double range_use_##real(const real st[3], real tgt, const real lim[6],           \
+                                   const double range[4])                                   \
+    {                                                                                       \
+        const double j = (double)lim[5];                                                    \
+        double off[4], use = 0.0;                                                           \
+        int k;                                                                              \
+        if (j == 0.0) return 0.0;                                                           \
+        off[0] = fabs((double)tgt - (double)st[0]);                                         \
+        off[1] = fmax(fmax((double)lim[0] - (double)st[0], (double)st[0] - (double)lim[1]), 0.0); \
+        off[2] = fmax(fabs((double)st[1]) - (double)lim[2], 0.0);                           \
+        off[3] = fmax(fmax((double)lim[3] - (double)st[2], (double)st[2] - (double)lim[4]), 0.0); \
+        for (k = 0; k < 4; ++k) use = fmax(use, off[k] / (range[k] * j));                   \
+        return use;                                                                         \
+    }
+DEFINE_RANGE_USE(double)
+DEFINE_RANGE_USE(float)
+
 /* One instance: solve, check P1-P8, P10; returns the status. */
 #define DEFINE_CHECK(tag, tpfx, pfx, real, NN)                                                    \
     static int check_##tag(const real st[3], real tgt, const real lim[6], int nulls)        \
@@ -236,8 +264,13 @@ DEFINE_CONTRACT(sf, float)
         for (k = 0; k < 3; ++k) moderate = moderate && fabs((double)st[k]) <= 1e6;          \
         moderate = moderate && fabs((double)tgt) <= 1e6;                                    \
         for (k = 0; k < 6; ++k) moderate = moderate && fabs((double)lim[k]) <= 1e6;         \
-        if (moderate && s == QMPC_INVALID_INPUT)                                            \
-            FAIL(#tag ": moderate valid data gave INVALID_INPUT");                          \
+        if (moderate) {                                                                     \
+            const double use = range_use_##real(st, tgt, lim, pfx##_resolvable_range);      \
+            if (use < 1.0 - 1e-5 && s == QMPC_INVALID_INPUT)                                \
+                FAIL(#tag ": moderate valid data within the range (%.6g) gave INVALID_INPUT", use); \
+            if (use > 1.0 + 1e-5 && s != QMPC_INVALID_INPUT)                                \
+                FAIL(#tag ": offsets beyond the resolvable range (%.6g) gave status %d", use, (int)s); \
+        }                                                                                   \
         memset(&again, 0x5A, sizeof again);                                                 \
         if (pfx##_axis_solve(st, tgt, &L, &again) != s                                      \
             || memcmp(out.jerk, again.jerk, sizeof out.jerk) != 0                           \
@@ -290,6 +323,80 @@ DEFINE_BATCH(d, qmpc_f64, qmpc_report_f64, double, QMPC_F64_N)
 DEFINE_BATCH(f, qmpc_f32, qmpc_report_f32, float, QMPC_F32_N)
 DEFINE_BATCH(sd, qmpc_f64, qmpc_smooth_f64, double, QMPC_F64_N)
 DEFINE_BATCH(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N)
+
+/* P12: warm start from a state made of fuzz bytes (see the header); cold = the checked
+ * cold status of this case. `mode` picks how the state is built. */
+#define DEFINE_WARM(nm, tpfx, pfx, real, NN, other)                                          \
+    static void warm_##nm(rd_t *r, const real st[3], real tgt, const real lim[6], int cold, \
+                           const real st2[3], real tgt2)                                    \
+    {                                                                                       \
+        tpfx##_axis_limits_t L;                                                              \
+        tpfx##_axis_warm_t w, probe;                                                         \
+        tpfx##_axis_result_t out;                                                            \
+        qmpc_status_t s;                                                                    \
+        unsigned char *raw = (unsigned char *)&w;                                           \
+        const uint8_t mode = rd_u8(r);                                                      \
+        int pass, k;                                                                        \
+        L.p_min = lim[0]; L.p_max = lim[1]; L.v_max = lim[2];                               \
+        L.a_min = lim[3]; L.a_max = lim[4]; L.j_max = lim[5];                               \
+        memset(&w, 0, sizeof w);                                                            \
+        /* a real state of this instance (tag) from another problem, and of another one */  \
+        pfx##_axis_warm_reset(&probe);                                                      \
+        pfx##_axis_solve_warm(st2, tgt2, &L, &probe, &out);                                 \
+        switch (mode % 5) {                                                                 \
+        case 0:                                     /* raw bytes */                         \
+            for (k = 0; k < (int)sizeof w; ++k) raw[k] = rd_u8(r);                          \
+            break;                                                                          \
+        case 1:                                     /* the tag, fuzzed contents */          \
+        case 2:                                                                             \
+            w.tag = probe.tag != 0 ? probe.tag : 1u;                                        \
+            w.phase = (signed char)(mode % 5 == 1 ? 1 + (rd_u8(r) & 1) : (int8_t)rd_u8(r)); \
+            w.n_active = rd_u8(r);                                                          \
+            if (mode % 5 == 1) w.n_active %= (unsigned char)(QMPC_##tpfx##_WARM_MAX_ACTIVE + 1); \
+            for (k = 0; k < QMPC_##tpfx##_WARM_MAX_ACTIVE; ++k)                             \
+                w.active[k] = (short)(mode & 0x80 ? (int16_t)rd_bytes(r, 2)                 \
+                                                  : (int)(rd_u8(r) % (8 * NN + 8)) - 4);    \
+            break;                                                                          \
+        case 3:                                     /* another problem's state */           \
+            w = probe;                                                                      \
+            break;                                                                          \
+        default: {                                  /* another instance's state */          \
+            other##_axis_warm_reset(&w);                                                    \
+            other##_axis_solve_warm(st2, tgt2, &L, &w, &out);                               \
+            break;                                                                          \
+        }                                                                                   \
+        }                                                                                   \
+        for (pass = 0; pass < 2; ++pass) {                                                  \
+            memset(&out, 0xA5, sizeof out);                                                 \
+            s = pfx##_axis_solve_warm(st, tgt, &L, &w, &out);                               \
+            if ((int)s != cold || out.status != s)                                          \
+                FAIL(#nm ": warm solve (mode %d, pass %d) status %d, cold %d", mode % 5, pass, \
+                     (int)s, cold);                                                         \
+            for (k = 0; k < NN; ++k) {                                                      \
+                if (!isfinite(out.jerk[k]) || !isfinite(out.position[k])                    \
+                    || !isfinite(out.velocity[k]) || !isfinite(out.acceleration[k]))        \
+                    FAIL(#nm ": warm solve: non-finite output at k=%d", k);                \
+                if (s == QMPC_INVALID_INPUT ? out.jerk[k] != 0                              \
+                                            : !(fabs((double)out.jerk[k]) <= (double)lim[5])) \
+                    FAIL(#nm ": warm solve: jerk[%d] = %.9g, status %d", k,                \
+                         (double)out.jerk[k], (int)s);                                      \
+            }                                                                               \
+            if (out.iterations < 0 || out.iterations > 2 * pfx##_max_iter)                  \
+                FAIL(#nm ": warm solve: iterations %d", out.iterations);                   \
+            if ((s == QMPC_INVALID_INPUT || s == QMPC_MAX_ITER) ? w.tag != 0                \
+                    : (w.tag == 0 || w.n_active > QMPC_##tpfx##_WARM_MAX_ACTIVE))           \
+                FAIL(#nm ": warm state after status %d: tag %u, %d ids", (int)s, w.tag,     \
+                     (int)w.n_active);                                                      \
+        }                                                                                   \
+        pfx##_axis_warm_reset(NULL);                /* NULL is ignored */                   \
+    }
+
+#define QMPC_qmpc_f64_WARM_MAX_ACTIVE QMPC_F64_WARM_MAX_ACTIVE
+#define QMPC_qmpc_f32_WARM_MAX_ACTIVE QMPC_F32_WARM_MAX_ACTIVE
+DEFINE_WARM(d, qmpc_f64, qmpc_report_f64, double, QMPC_F64_N, qmpc_smooth_f64)
+DEFINE_WARM(f, qmpc_f32, qmpc_report_f32, float, QMPC_F32_N, qmpc_smooth_f32)
+DEFINE_WARM(sd, qmpc_f64, qmpc_smooth_f64, double, QMPC_F64_N, qmpc_report_f64)
+DEFINE_WARM(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N, qmpc_report_f32)
 
 /* ------------------------------------------------------------------ entry point */
 
@@ -355,10 +462,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     for (i = 0; i < m; ++i) {
         const int nulls = i == 0 && (flags & 0x40) != 0;
-        check_d(st[i], tg[i], lim, nulls);
-        check_f(st32[i], tg32[i], lim32, nulls);
-        check_sd(st[i], tg[i], lim, nulls);
-        check_sf(st32[i], tg32[i], lim32, nulls);
+        const int j = (i + 1) % m;        /* the warm states come from another row's problem */
+        const int cd = check_d(st[i], tg[i], lim, nulls);
+        const int cf = check_f(st32[i], tg32[i], lim32, nulls);
+        const int csd = check_sd(st[i], tg[i], lim, nulls);
+        const int csf = check_sf(st32[i], tg32[i], lim32, nulls);
+        warm_d(&r, st[i], tg[i], lim, cd, st[j], tg[j]);
+        warm_f(&r, st32[i], tg32[i], lim32, cf, st32[j], tg32[j]);
+        warm_sd(&r, st[i], tg[i], lim, csd, st[j], tg[j]);
+        warm_sf(&r, st32[i], tg32[i], lim32, csf, st32[j], tg32[j]);
     }
     if (m > 1) {
         batch_d(m, &st[0][0], tg, lim);

@@ -1,0 +1,257 @@
+"""Warm start (qmpc_<instance>_axis_solve_warm, AxisMPC.solve(..., warm=AxisWarmStart)).
+
+The warm answer must be the cold one within the agreement tests' tolerances
+(test_axis_reference.py: float64 cost 1e-6 relative to max(J, 1e-2) and violation 1e-7;
+float32 1e-3 and 1e-4 relative), with the same status, on
+
+* recorded closed-loop sequences: every axis of bench flights (quadmpc_tools.bench.flights,
+  the closed loop the benchmark records), in order, one state per axis;
+* random sequences: random walks of state and target, and unrelated random problems;
+* corrupted and foreign states: random bytes, a valid tag with random, repeated or
+  out-of-range ids, another instance's state, another problem's state. A state is a hint the
+  solver verifies, never trusts.
+
+Plus the deterministic proxies of what warm start is for: fewer active-set changes on the
+closed-loop sequences, and an empty state giving exactly (bit for bit) the cold solve.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import reference as ref
+from quadmpc import AxisLimits, AxisMPC, Status
+from quadmpc.axis import AxisWarmStart
+
+PRECISIONS = ("float64", "float32")
+COSTS = ("report", "smooth")
+COST_FLOOR = 1e-2
+TOL = {"float64": dict(viol=1e-7, relative=False, cost=1e-6),
+       "float32": dict(viol=1e-4, relative=True, cost=1e-3)}
+RHO = (1e2, 1e2, 1e3)      # phase-2 slack penalties per state kind (codegen/model.py)
+
+
+def objective(r: ref.Reference, p: ref.Problem, jerk, status) -> float:
+    """The cost the status says was minimised: the tracking cost, plus for INFEASIBLE the
+    slack penalties on the largest violation of each state kind."""
+    j = r.cost(p, jerk)
+    if status == Status.INFEASIBLE:
+        xs = r.simulate(p, jerk)
+        p_min, p_max, v_max, a_min, a_max, _ = p.limits
+        viol = (max(np.max(p_min - xs[:, 0]), np.max(xs[:, 0] - p_max), 0.0),
+                max(np.max(np.abs(xs[:, 1]) - v_max), 0.0),
+                max(np.max(a_min - xs[:, 2]), np.max(xs[:, 2] - a_max), 0.0))
+        j += sum((rho * v) ** 2 for rho, v in zip(RHO, viol))
+    return j
+
+
+def check_same_answer(mpc, r, p: ref.Problem, cold, warm, precision):
+    tol = TOL[precision]
+    assert warm.status == cold.status, (p, cold, warm)
+    assert np.all(np.isfinite(warm.jerk)) and np.all(np.abs(warm.jerk) <= np.float32(p.limits[5])
+                                                     if precision == "float32"
+                                                     else np.abs(warm.jerk) <= p.limits[5])
+    if cold.status == Status.INVALID_INPUT:
+        assert np.all(warm.jerk == 0)
+        return 0.0
+    if cold.status == Status.SOLVED:
+        # the flights fly without a position box: +-inf bounds (ref.Reference takes finite)
+        finite = ref.Problem(p.p0, p.v0, p.a0, p.target,
+                             tuple(np.clip(p.limits, -1e30, 1e30)))
+        assert r.violation(finite, warm.jerk, relative=tol["relative"]) <= tol["viol"], (p, warm)
+    jc = objective(r, p, cold.jerk, cold.status)
+    jw = objective(r, p, warm.jerk, warm.status)
+    rel = (jw - jc) / max(jc, COST_FLOOR)
+    assert rel <= tol["cost"], (p, cold, warm, jc, jw)
+    return rel
+
+
+def solve_sequence(mpc, problems, warm, precision, r):
+    """Solve a sequence cold and warm; returns (worst rel. cost, cold changes, warm changes)."""
+    worst, it_cold, it_warm = 0.0, 0, 0
+    for p in problems:
+        lim = AxisLimits(*p.limits)
+        cold = mpc.solve(p.p0, p.v0, p.a0, p.target, lim)
+        hot = mpc.solve(p.p0, p.v0, p.a0, p.target, lim, warm=warm)
+        worst = max(worst, check_same_answer(mpc, r, p, cold, hot, precision))
+        it_cold += cold.iterations
+        it_warm += hot.iterations
+    return worst, it_cold, it_warm
+
+
+# ------------------------------------------------------------------ recorded closed loops
+@pytest.fixture(scope="module")
+def flight_sequences():
+    """Per recorded flight and axis, the sequence of problems the flight step solved."""
+    from quadmpc_tools.bench import flights
+
+    seqs = []
+    for kind, variant in (("sine", 1), ("circle", 2), ("line", 1)):
+        rec = flights.record_flight(flights.flight_spec(kind, variant, seed=3), duration=12.0)
+        states, targets, limits, axis, _ = rec.axis_problems()
+        for k in range(3):
+            sel = np.flatnonzero(axis == k)
+            seqs.append([ref.Problem(*states[i], targets[i], tuple(limits[i])) for i in sel])
+    return seqs
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("cost", COSTS)
+def test_warm_equals_cold_on_recorded_flights(flight_sequences, cost, precision):
+    mpc = AxisMPC(precision, cost=cost)
+    r = ref.Reference.of(mpc)
+    worst, it_cold, it_warm = 0.0, 0, 0
+    for seq in flight_sequences:
+        w, c, h = solve_sequence(mpc, seq, mpc.warm_start(), precision, r)
+        worst, it_cold, it_warm = max(worst, w), it_cold + c, it_warm + h
+    n = sum(map(len, flight_sequences))
+    print(f"{cost} {precision}: {n} closed-loop solves, worst rel. cost warm vs cold "
+          f"{worst:.2e}; active-set changes per solve cold {it_cold / n:.2f}, "
+          f"warm {it_warm / n:.2f}")
+    # what warm start is for (deterministic proxy, not a time): far fewer changes
+    assert it_warm <= 0.8 * it_cold, (it_warm, it_cold)
+
+
+# ------------------------------------------------------------------ random sequences
+def random_walk(rng, count: int):
+    """A drifting problem: state and target move a little each step, boxes fixed."""
+    base = ref.random_problems(rng, 1)[0]
+    p0, v0, a0, target = base.p0, base.v0, base.a0, base.target
+    lim = base.limits
+    out = []
+    for _ in range(count):
+        p0 += rng.normal(0, 0.05)
+        v0 = float(np.clip(v0 + rng.normal(0, 0.1), -1.05 * lim[2], 1.05 * lim[2]))
+        a0 = float(np.clip(a0 + rng.normal(0, 0.3), lim[3] * 1.05, lim[4] * 1.05))
+        target += rng.normal(0, 0.3)
+        out.append(ref.Problem(p0, v0, a0, target, lim))
+    return out
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("cost", COSTS)
+def test_warm_equals_cold_on_random_sequences(cost, precision):
+    mpc = AxisMPC(precision, cost=cost)
+    r = ref.Reference.of(mpc)
+    rng = np.random.default_rng(20261216 + COSTS.index(cost))
+    worst = 0.0
+    for _ in range(40):                                  # random walks
+        w, _, _ = solve_sequence(mpc, random_walk(rng, 25), mpc.warm_start(), precision, r)
+        worst = max(worst, w)
+    w, _, _ = solve_sequence(mpc, ref.random_problems(rng, 1000), mpc.warm_start(), precision, r)
+    print(f"{cost} {precision}: worst rel. cost warm vs cold {max(worst, w):.2e}")
+
+
+# ------------------------------------------------------------------ corrupted states
+def corrupted_states(mpc: AxisMPC, rng, problems):
+    """Warm states a caller could hand in by mistake: (label, bytes). Layout of
+    qmpc_<p>_axis_warm_t: uint32 tag, int8 phase, uint8 n_active, int16 active[N + 3], pad."""
+    size = len(mpc.warm_start().to_bytes())
+    n_max = mpc.horizon + 3
+    m = 8 * mpc.horizon                                   # 2 ids per row, 4 N rows
+    other = AxisMPC(mpc.precision, cost="smooth" if mpc.cost == "report" else "report")
+    good, foreign = mpc.warm_start(), other.warm_start()
+    for p in problems:                                    # states that hold a set
+        lim = AxisLimits(*p.limits)
+        if not good.active:
+            mpc.solve(p.p0, p.v0, p.a0, p.target, lim, warm=good)
+        if not foreign.active:
+            other.solve(p.p0, p.v0, p.a0, p.target, lim, warm=foreign)
+    assert good.active and foreign.active
+    tag = good.to_bytes()[:4]
+
+    def state(phase, ids, count=None):
+        ids = np.asarray(ids, dtype="<i2")
+        raw = tag + bytes([phase % 256, (len(ids) if count is None else count) % 256])
+        return (raw + np.resize(ids, n_max).tobytes()).ljust(size, b"\0")
+
+    out = [("another problem's state", good.to_bytes()),
+           ("another instance's state", foreign.to_bytes())]
+    for _ in range(30):
+        k = int(rng.integers(1, n_max + 1))
+        out.append(("random bytes", rng.bytes(size)))
+        out.append(("tag + random ids", state(rng.integers(1, 3), rng.integers(-40, m + 40, k))))
+        out.append(("tag + one id repeated", state(1, np.full(k, rng.integers(0, m)))))
+        out.append(("tag + distinct valid ids", state(rng.integers(1, 3),
+                                                      rng.permutation(m)[:k])))
+        out.append(("tag + too many ids", state(1, rng.permutation(m)[:n_max],
+                                                count=int(rng.integers(n_max + 1, 256)))))
+        out.append(("tag + bad phase", state(int(rng.choice([0, 3, 127, 255])),
+                                             rng.permutation(m)[:k])))
+    assert all(len(b) == size for _, b in out)
+    return out
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("cost", COSTS)
+def test_corrupted_states_are_never_trusted(cost, precision):
+    mpc = AxisMPC(precision, cost=cost)
+    r = ref.Reference.of(mpc)
+    rng = np.random.default_rng(99 + COSTS.index(cost))
+    problems = ref.random_problems(rng, 150)
+    states = corrupted_states(mpc, rng, problems)
+    warm = mpc.warm_start()
+    worst, used = 0.0, 0
+    for i, p in enumerate(problems):
+        lim = AxisLimits(*p.limits)
+        cold = mpc.solve(p.p0, p.v0, p.a0, p.target, lim)
+        for label, raw in states[i % 13::13]:
+            warm.from_bytes(raw)
+            hot = mpc.solve(p.p0, p.v0, p.a0, p.target, lim, warm=warm)
+            try:
+                worst = max(worst, check_same_answer(mpc, r, p, cold, hot, precision))
+            except AssertionError as exc:
+                raise AssertionError(f"{label}: {exc}") from None
+            used += hot.iterations != cold.iterations
+            # a warm attempt that reaches the cap is redone cold: at most twice the cap
+            assert hot.iterations <= 2 * mpc.max_iter
+    # the states were really used (a different path to the same answer), not all rejected
+    assert used >= 0.2 * len(problems) * len(states) / 13, used
+    print(f"{cost} {precision}: worst rel. cost with corrupted states {worst:.2e} "
+          f"({used} warm solves took another path than the cold one)")
+
+
+# ------------------------------------------------------------------ contract details
+@pytest.mark.parametrize("precision", PRECISIONS)
+def test_empty_state_is_exactly_the_cold_solve(precision):
+    mpc = AxisMPC(precision, cost="smooth")
+    rng = np.random.default_rng(5)
+    warm = mpc.warm_start()
+    for p in ref.random_problems(rng, 200):
+        lim = AxisLimits(*p.limits)
+        cold = mpc.solve(p.p0, p.v0, p.a0, p.target, lim)
+        warm.reset()
+        hot = mpc.solve(p.p0, p.v0, p.a0, p.target, lim, warm=warm)
+        np.testing.assert_array_equal(cold.jerk, hot.jerk)
+        assert (cold.status, cold.iterations) == (hot.status, hot.iterations)
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+def test_invalid_input_empties_the_state(precision):
+    mpc = AxisMPC(precision)
+    warm = mpc.warm_start()
+    lim = AxisLimits(-10, 10, 3, -5, 5, 60)
+    mpc.solve(0.0, 0.0, 0.0, 8.0, lim, warm=warm)
+    assert warm.phase == 1 and warm.active
+    sol = mpc.solve(math.nan, 0.0, 0.0, 8.0, lim, warm=warm)
+    assert sol.status == Status.INVALID_INPUT and warm.phase == 0 and warm.active == ()
+    mpc.solve(0.0, 5.0, 0.0, 8.0, lim, warm=warm)            # infeasible start: phase 2
+    assert warm.phase == 2
+
+
+def test_warm_state_must_match_the_precision():
+    m64, m32 = AxisMPC("float64"), AxisMPC("float32")
+    lim = AxisLimits(-10, 10, 3, -5, 5, 60)
+    with pytest.raises(ValueError, match="AxisWarmStart"):
+        m64.solve(0.0, 0.0, 0.0, 1.0, lim, warm=m32.warm_start())
+    with pytest.raises(ValueError, match="AxisWarmStart"):
+        m64.solve(0.0, 0.0, 0.0, 1.0, lim, warm=object())
+    with pytest.raises(ValueError, match="bytes"):
+        m64.warm_start().from_bytes(b"\0")
+    with pytest.raises(ValueError, match="AxisMPC"):
+        AxisWarmStart(None)
+    # another cost of the same precision is accepted by the type and ignored by the tag
+    assert m64.solve(0.0, 0.0, 0.0, 1.0, lim,
+                     warm=AxisMPC("float64", cost="smooth").warm_start()).status == Status.SOLVED
