@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "4f6cb65f03783436704f7a9e0ee1301c74f2855a34b406cde0ccb6f88933b5bc"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "0ba87652e3f7ffd2d613997c364f71f741afa12145b84bfeae2380b68100fe96"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -1191,11 +1191,10 @@ static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_f32_real *l
         /* long horizons (no QMPC_REPORT_F32_WARM_FAST) start cold: re-forming the QR factor of the
          * previous set cost about what the changes it saved cost */
         status = gi_run_hard(s, iterations, first_p);
-        if (status != QMPC_SOLVED && (fast > 0 || (warmed && fast == 0))) {
-            /* The cold solve is the reference for what is not a verified optimum: a start
-             * that misleads the method into the cap, and an infeasibility found from the
-             * re-formed set (in a degenerate problem, e.g. a zero box, rounding in the
-             * re-formed iterate can make a dependent row look violated). */
+        if (status == QMPC_INFEASIBLE && (fast > 0 || (warmed && fast == 0))) {
+            /* Infeasibility is decided cold: from a re-formed set, rounding in the iterate
+             * can make a dependent row look violated in a degenerate problem (e.g. a zero
+             * box). (A warm solve that reaches the cap is redone cold as a whole.) */
             gi_clear_active(s);
             gi_zero_x(s);
             *iterations = 0;
@@ -1354,7 +1353,15 @@ qmpc_status_t qmpc_report_f32_axis_solve_warm(const qmpc_f32_real state[3], qmpc
                                      const qmpc_f32_axis_limits_t *limits,
                                      qmpc_f32_axis_warm_t *warm, qmpc_f32_axis_result_t *out)
 {
-    return solve(state, target, limits, warm, out);
+    const int had_set = warm_usable(warm);
+    qmpc_status_t status = solve(state, target, limits, warm, out);
+    if (status == QMPC_MAX_ITER && had_set) {
+        /* a start that leads the method into the cap: the cold solve is the reference, so a
+         * warm solve is never worse than a cold one (work: at most twice the cap) */
+        warm->tag = 0;                       /* empty: exactly the cold path, */
+        status = solve(state, target, limits, warm, out);    /* which leaves its own set */
+    }
+    return status;
 }
 
 void qmpc_report_f32_axis_warm_reset(qmpc_f32_axis_warm_t *warm)

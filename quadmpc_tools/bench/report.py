@@ -266,6 +266,15 @@ def markdown(res: dict) -> str:
     else:
         lines += [f"callgrind: not run ({cg.get('reason')})", ""]
 
+    if res.get("peer"):
+        from .peer import markdown as peer_markdown
+
+        lines += peer_markdown(res["peer"]).splitlines() + [""]
+    m4 = res.get("m4f_flight_step") or {}
+    if m4.get("available"):
+        lines += [f"Cortex-M4F flight step (`{m4['cmd']}`, {m4['calls']} SIL flight records): "
+                  f"median {m4['median']:,.0f}, mean {m4['mean']:,.0f}, max {m4['max']:,.0f} "
+                  "instructions.", ""]
     lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
     for t in res["targets"]:
         lines.append(f"| {t['target']} | {t['measured']} | {'yes' if t['met'] else 'no'} |")

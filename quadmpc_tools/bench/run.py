@@ -15,13 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from .lineup import reference_solvers
-from . import callgrind, formats, harness, references, timing
+from . import callgrind, formats, harness, peer, references, timing
 from . import instances as bi
 from . import problems as pset
 from .flights import flight_step_dataset, flight_vehicle
 from .report import write_outputs
 from .stats import STATUS_NAMES, dist_us, status_counts
-from .targets import ratios_and_targets
+from .targets import peer_targets, ratios_and_targets
 
 OPT_LEVELS = harness.OPT_LEVELS
 #: problem counts: full run, --quick; reference subsample (full, quick)
@@ -272,8 +272,13 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
                                      seed, fl_records)
     fs["callgrind"] = res["callgrind"].get("flight_step")
 
+    log("peer: DAQP built from its C source, cold and warm; scaling N = 5, 10, 20, 40")
+    res["peer"] = peer.run(probs, pbin, work, seed, quick, log)
+    res["m4f_flight_step"] = peer.m4f_flight_step(work, quick, log)
+
     res["speedup_median_ratios"], res["targets"] = ratios_and_targets(
         res, h["single_ns"], h["min_ns"], ridx, probs.source < pset.N_FLIGHT_SOURCES)
+    res["targets"] += peer_targets(res)
     res["wall_s"] = time.perf_counter() - t_start
     res["load_average_at_end"] = list(os.getloadavg())
 

@@ -78,3 +78,83 @@ def ratios_and_targets(res: dict, c_single_ns: dict, c_min_ns: dict, ridx: np.nd
                     targets.append({"target": f"faster than {key} (median, its own C timer)",
                                     "measured": f"{spi:.2f}×", "met": spi > 1.0})
     return ratios, targets
+
+
+#: issue 13 item 5 (reported, never asserted): ratios against DAQP built from its C source
+PEER_TARGETS = {"speedup": 2.0, "flight_median_us": 0.4, "p999_us": 2.0, "worst_us": 5.0,
+                "flight_step_median_us": 1.2, "python_step_us": 8.0,
+                "m4f_flight_median": 15_000, "m4f_flight_max": 40_000}
+
+
+def peer_targets(res: dict) -> list:
+    """Issue 13's targets from the peer stage (peer.py) and the flight-step stage. Ratios are
+    DAQP (its faster form) over ours, both in one process; the min-mean ratio (per-problem
+    minimum over passes) decides, the raw mean of every call is shown beside it."""
+    from .peer import best_daqp
+
+    peer = res.get("peer") or {}
+    out = []
+    if "bench_set" not in peer:
+        out.append({"target": "DAQP comparison (issue 13)", "measured":
+                    f"skipped: {peer.get('skipped', 'not run')}", "met": False})
+        return out
+    T = PEER_TARGETS
+    b = peer["bench_set"]["instances"]
+    for tag in ("s64", "f64"):
+        s = b[tag]["summary"]
+        for mode, what in (("cold", "cold, closed-loop problems"),
+                           ("warm", "warm, closed-loop sequences")):
+            ours = s[f"ours_{mode}"]["flight"]
+            v, dmin = best_daqp(s, mode, "flight")
+            _, dmean = best_daqp(s, mode, "flight", key="mean")
+            r_min = dmin / ours["per_problem_min"]["mean_us"]
+            r_mean = dmean / ours["single"]["mean_us"]
+            out.append({"target": f"{tag} ≥ {T['speedup']:g}× faster than DAQP {what} (mean)",
+                        "measured": f"{r_min:.2f}× min-mean ({ours['per_problem_min']['mean_us']:.3f} "
+                                    f"vs {dmin:.3f} µs, {v}); {r_mean:.2f}× raw mean",
+                        "met": r_min >= T["speedup"]})
+        for mode in ("cold", "warm"):
+            med = s[f"ours_{mode}"]["flight"]["single"]["median_us"]
+            out.append({"target": f"{tag} {mode} median ≤ {T['flight_median_us']:g} µs on "
+                                  "closed-loop problems",
+                        "measured": f"{med:.3f} µs", "met": med <= T["flight_median_us"]})
+        a = s["ours_cold"]["all"]["per_problem_min"]
+        out.append({"target": f"{tag} cold p99.9 ≤ {T['p999_us']:g} µs and worst ≤ "
+                              f"{T['worst_us']:g} µs on the bench set (per-problem minimum)",
+                    "measured": f"p99.9 {a['p999_us']:.2f} µs, worst {a['max_us']:.2f} µs",
+                    "met": a["p999_us"] <= T["p999_us"] and a["max_us"] <= T["worst_us"]})
+    n20 = peer["scaling"]["horizons"].get("20")
+    if n20:
+        for tag in ("s64", "f64"):
+            s = n20["instances"][tag]["summary"]
+            for mode in ("cold", "warm"):
+                v, dmin = best_daqp(s, mode, "all")
+                ours = s[f"ours_{mode}"]["all"]["per_problem_min"]["mean_us"]
+                out.append({"target": f"{tag} ≥ {T['speedup']:g}× faster than DAQP {mode} at "
+                                      "N = 20 (scaling set, mean)",
+                            "measured": f"{dmin / ours:.2f}× min-mean ({ours:.2f} vs {dmin:.2f} "
+                                        f"µs, {v})", "met": dmin / ours >= T["speedup"]})
+    fs = res.get("flight_step") or {}
+    if fs.get("c"):
+        med = fs["c"][OPT_LEVELS[0]]["s32"]["all"]["median_us"]
+        out.append({"target": f"flight step ≤ {T['flight_step_median_us']:g} µs median in C "
+                              "(s32, cold axis solves: warm start in the flight memory is the "
+                              "lead's integration)",
+                    "measured": f"{med:.2f} µs", "met": med <= T["flight_step_median_us"]})
+        py = fs["python_controller_step"]["s32"]["all"]["median_us"]
+        out.append({"target": f"Controller.step ≤ {T['python_step_us']:g} µs from Python",
+                    "measured": f"{py:.1f} µs median", "met": py <= T["python_step_us"]})
+    m4 = res.get("m4f_flight_step") or {}
+    if m4.get("available"):
+        out.append({"target": f"M4F flight step median ≤ {T['m4f_flight_median']:,} and max ≤ "
+                              f"{T['m4f_flight_max']:,} instructions",
+                    "measured": f"median {m4['median']:,.0f}, max {m4['max']:,.0f} "
+                                f"({m4['calls']} steps, QEMU trace)",
+                    "met": m4["median"] <= T["m4f_flight_median"]
+                    and m4["max"] <= T["m4f_flight_max"]})
+    else:
+        out.append({"target": f"M4F flight step median ≤ {T['m4f_flight_median']:,} and max ≤ "
+                              f"{T['m4f_flight_max']:,} instructions",
+                    "measured": f"not measured in this run: {m4.get('reason', 'quick run')}",
+                    "met": False})
+    return out

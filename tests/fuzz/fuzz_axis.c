@@ -32,7 +32,10 @@
  *  P11 qmpc_status_name() of any int is a non-NULL string
  *  P12 warm start: qmpc_<x>_axis_solve_warm from a warm state built from the fuzz bytes (raw
  *     struct bytes; this instance's tag with fuzzed phase, count and ids; another instance's
- *     tag; or the state a real solve left) gives the cold solve's status, the properties
+ *     tag; or the state a real solve left) is never worse than the cold solve (the same
+ *     status, or SOLVED < INFEASIBLE < MAX_ITER better: a warm start may prove feasible to the
+ *     tolerance a problem the cold one calls infeasible at the tolerance's edge, or finish
+ *     where the cold one reaches the cap; INVALID_INPUT exactly when cold), the properties
  *     P2, P3, P5, iterations <= 2 * max_iter, and leaves a state that is empty after
  *     INVALID_INPUT / MAX_ITER and holds <= QMPC_<P>_WARM_MAX_ACTIVE ids otherwise; a second
  *     warm solve from that state gives the same status again
@@ -369,7 +372,8 @@ DEFINE_BATCH(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N)
         for (pass = 0; pass < 2; ++pass) {                                                  \
             memset(&out, 0xA5, sizeof out);                                                 \
             s = pfx##_axis_solve_warm(st, tgt, &L, &w, &out);                               \
-            if ((int)s != cold || out.status != s)                                          \
+            if (out.status != s || ((s == QMPC_INVALID_INPUT) != (cold == QMPC_INVALID_INPUT)) \
+                || (int)s > cold)                                                           \
                 FAIL(#nm ": warm solve (mode %d, pass %d) status %d, cold %d", mode % 5, pass, \
                      (int)s, cold);                                                         \
             for (k = 0; k < NN; ++k) {                                                      \
