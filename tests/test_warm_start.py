@@ -255,3 +255,63 @@ def test_warm_state_must_match_the_precision():
     # another cost of the same precision is accepted by the type and ignored by the tag
     assert m64.solve(0.0, 0.0, 0.0, 1.0, lim,
                      warm=AxisMPC("float64", cost="smooth").warm_start()).status == Status.SOLVED
+
+
+# ------------------------------------------------------------------ a warm attempt redone cold
+@pytest.fixture(scope="module")
+def capped_instance():
+    """The packaged costs generated with a cap of 3 active-set changes, so that warm attempts
+    that do not end in a verified optimum (cap, or infeasible) are common."""
+    from quadmpc_codegen import emit
+    from quadmpc_codegen.spec import PACKAGED, DropSpec
+
+    import quadmpc
+    from drops import DROPS
+
+    spec = DropSpec(name="capped", horizon=5, dt=0.08, costs=PACKAGED.costs, max_iter=3)
+    out = DROPS / "capped-max-iter-3"
+    if not (out / "model.json").exists() or emit.drift(out, spec):
+        emit.generate(out, spec)
+    return quadmpc.load(out, "smooth")
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+def test_warm_attempt_that_is_not_an_optimum_is_redone_cold(capped_instance, precision):
+    """Misleading states (another problem's set) on a capped solver: whenever the warm attempt
+    reaches the cap or ends infeasible, the answer is the cold one bit for bit and the
+    iterations count both attempts; a warm status is never worse than the cold one."""
+    mpc = AxisMPC(precision, instance=capped_instance)
+    assert mpc.max_iter == 3
+    rng = np.random.default_rng(31)
+    problems = ref.random_problems(rng, 600)
+    warm, redone, better = mpc.warm_start(), 0, 0
+    # optimal sets of other problems, from the uncapped packaged solver (same tables, so the
+    # same tag: the capped one accepts them)
+    full = AxisMPC(precision, cost="smooth")
+    sets, w = [], full.warm_start()
+    for q in problems[:100]:
+        full.solve(q.p0, q.v0, q.a0, q.target, AxisLimits(*q.limits), warm=w)
+        if w.phase == 1 and w.active:
+            sets.append(w.to_bytes())
+    assert len(sets) >= 20, len(sets)
+    for i, p in enumerate(problems):
+        lim = AxisLimits(*p.limits)
+        cold = mpc.solve(p.p0, p.v0, p.a0, p.target, lim)
+        warm.from_bytes(sets[i % len(sets)])              # another problem's set
+        had_hard_set = warm.phase == 1
+        hot = mpc.solve(p.p0, p.v0, p.a0, p.target, lim, warm=warm)
+        assert int(hot.status) <= int(cold.status), (p, cold, hot)
+        # per attempt: the cap, plus (warm) the drops of the re-formed set, at most N
+        assert hot.iterations <= 2 * mpc.max_iter + mpc.horizon
+        if had_hard_set and hot.status != Status.SOLVED:
+            # only an optimum comes from a warm phase 1: this is the cold solve (a phase-2
+            # state starts phase 2 of a cold phase 1, and its relaxed optimum is verified)
+            redone += 1
+            np.testing.assert_array_equal(hot.jerk, cold.jerk)
+            assert hot.status == cold.status
+            assert hot.iterations >= cold.iterations
+        better += int(hot.status) < int(cold.status)
+    assert redone >= 30, redone                           # the path really ran
+    assert better >= 10, better                           # and the states were accepted
+    print(f"{precision}: {redone} of {len(problems)} warm solves redone cold, "
+          f"{better} warm optima where the cold solve reached the cap")

@@ -26,7 +26,8 @@ typedef struct {
     qmpc_p_real position[QMPC_P_N];      /* predicted p_1..p_N under the returned jerk */
     qmpc_p_real velocity[QMPC_P_N];
     qmpc_p_real acceleration[QMPC_P_N];
-    int iterations;                      /* active-set changes, both phases */
+    int iterations;                      /* active-set changes, all phases (and a warm
+                                            attempt redone cold) */
     qmpc_status_t status;
 } qmpc_p_axis_result_t;
 

@@ -27,7 +27,8 @@ typedef struct {
     qmpc_f32_real position[QMPC_F32_N];      /* predicted p_1..p_N under the returned jerk */
     qmpc_f32_real velocity[QMPC_F32_N];
     qmpc_f32_real acceleration[QMPC_F32_N];
-    int iterations;                      /* active-set changes, both phases */
+    int iterations;                      /* active-set changes, all phases (and a warm
+                                            attempt redone cold) */
     qmpc_status_t status;
 } qmpc_f32_axis_result_t;
 

@@ -27,7 +27,8 @@ typedef struct {
     qmpc_f64_real position[QMPC_F64_N];      /* predicted p_1..p_N under the returned jerk */
     qmpc_f64_real velocity[QMPC_F64_N];
     qmpc_f64_real acceleration[QMPC_F64_N];
-    int iterations;                      /* active-set changes, both phases */
+    int iterations;                      /* active-set changes, all phases (and a warm
+                                            attempt redone cold) */
     qmpc_status_t status;
 } qmpc_f64_axis_result_t;
 

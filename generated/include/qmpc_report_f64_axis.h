@@ -20,9 +20,11 @@ qmpc_status_t qmpc_report_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_
 /* qmpc_report_f64_axis_solve, warm-started from *warm and leaving this solve's active set in it.
  * warm may be NULL: then exactly qmpc_report_f64_axis_solve. Same outputs and statuses; the answer
  * agrees with the cold solve within the solver tolerances (it is the same QP; the path to
- * it may differ). A solve that returns QMPC_INVALID_INPUT or QMPC_MAX_ITER empties *warm.
- * Work: at most the fast-path check plus twice the iteration cap (a warm attempt that reaches
- * the cap is redone cold), see docs/worst-case.md. */
+ * it may differ). Only an optimum is taken from a warm attempt: one that ends infeasible or
+ * at the cap is redone cold, so the status is never worse than the cold solve's and
+ * out->iterations counts both attempts. A solve that returns QMPC_INVALID_INPUT or
+ * QMPC_MAX_ITER empties *warm. Work: at most the fast-path check plus twice the iteration
+ * cap, see docs/worst-case.md. */
 qmpc_status_t qmpc_report_f64_axis_solve_warm(const qmpc_f64_real state[3], qmpc_f64_real target,
                                      const qmpc_f64_axis_limits_t *limits,
                                      qmpc_f64_axis_warm_t *warm, qmpc_f64_axis_result_t *out);

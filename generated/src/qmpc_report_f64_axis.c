@@ -1132,6 +1132,10 @@ static int warm_usable(const qmpc_f64_axis_warm_t *warm)
            && warm->n_active <= QMPC_F64_WARM_MAX_ACTIVE;
 }
 
+/* phase_a's and solve's answer when a warm attempt is not a verified answer: the caller
+ * redoes the solve cold (not a qmpc_status_t; never returned to the user) */
+#define QMPC_REPORT_F64_REDO_COLD ((qmpc_status_t)QMPC_STATUS_COUNT)
+
 /* Phase A (phases 1 and 2) from an optional starting set. */
 static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_f64_real *lo,
                              const qmpc_f64_real *hi, const qmpc_f64_axis_warm_t *warm,
@@ -1191,14 +1195,12 @@ static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_f64_real *l
         /* long horizons (no QMPC_REPORT_F64_WARM_FAST) start cold: re-forming the QR factor of the
          * previous set cost about what the changes it saved cost */
         status = gi_run_hard(s, iterations, first_p);
-        if (status == QMPC_INFEASIBLE && (fast > 0 || (warmed && fast == 0))) {
-            /* Infeasibility is decided cold: from a re-formed set, rounding in the iterate
-             * can make a dependent row look violated in a degenerate problem (e.g. a zero
-             * box). (A warm solve that reaches the cap is redone cold as a whole.) */
-            gi_clear_active(s);
-            gi_zero_x(s);
-            *iterations = 0;
-            status = gi_run_hard(s, iterations, -1);
+        if (status != QMPC_SOLVED && (fast > 0 || (warmed && fast == 0))) {
+            /* Only an optimum is taken from a warm phase 1; infeasibility and the cap are
+             * decided by the cold solve, redone as a whole (qmpc_report_f64_axis_solve_warm): from a
+             * re-formed set, rounding in the iterate can make a dependent row look violated
+             * in a degenerate problem (e.g. a zero box). */
+            return QMPC_REPORT_F64_REDO_COLD;
         }
     }
     if (status == QMPC_INFEASIBLE) {
@@ -1225,10 +1227,14 @@ static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_f64_real *l
     return status;
 }
 
+/* One attempt, cold (warm NULL or empty) or from *warm. Returns QMPC_REPORT_F64_REDO_COLD with
+ * *spent = its iterations when a warm attempt did not end in a verified answer (out is then
+ * unspecified: the caller redoes the solve cold). */
 static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
                            const qmpc_f64_axis_limits_t *limits, qmpc_f64_axis_warm_t *warm,
-                           qmpc_f64_axis_result_t *out)
+                           qmpc_f64_axis_result_t *out, int *spent)
 {
+    const int had_set = warm_usable(warm);
     qmpc_f64_real lo[NM], hi[NM];
     inputs_t in;
     gi_t s;
@@ -1266,6 +1272,10 @@ static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
     }
 
     status = phase_a(&s, &in, lo, hi, warm, &iterations, &phase);
+    if (status == QMPC_REPORT_F64_REDO_COLD) {
+        *spent = iterations;                 /* out not written yet: the cold solve writes it */
+        return status;
+    }
     if (warm != 0) {
         /* the set that solved this problem starts the next one */
         if (status == QMPC_MAX_ITER) {
@@ -1335,6 +1345,10 @@ static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
             return QMPC_INVALID_INPUT;
         }
     }
+    if (had_set && status == QMPC_MAX_ITER) {
+        *spent = iterations;                 /* a start that led the method into the cap */
+        return QMPC_REPORT_F64_REDO_COLD;
+    }
     if (warm != 0 && status == QMPC_MAX_ITER) {
         warm->tag = 0;                       /* also after phase B: nothing verified to keep */
     }
@@ -1346,20 +1360,23 @@ static qmpc_status_t solve(const qmpc_f64_real state[3], qmpc_f64_real target,
 qmpc_status_t qmpc_report_f64_axis_solve(const qmpc_f64_real state[3], qmpc_f64_real target,
                                 const qmpc_f64_axis_limits_t *limits, qmpc_f64_axis_result_t *out)
 {
-    return solve(state, target, limits, 0, out);
+    int spent = 0;
+    return solve(state, target, limits, 0, out, &spent);   /* cold: never QMPC_REPORT_F64_REDO_COLD */
 }
 
 qmpc_status_t qmpc_report_f64_axis_solve_warm(const qmpc_f64_real state[3], qmpc_f64_real target,
                                      const qmpc_f64_axis_limits_t *limits,
                                      qmpc_f64_axis_warm_t *warm, qmpc_f64_axis_result_t *out)
 {
-    const int had_set = warm_usable(warm);
-    qmpc_status_t status = solve(state, target, limits, warm, out);
-    if (status == QMPC_MAX_ITER && had_set) {
-        /* a start that leads the method into the cap: the cold solve is the reference, so a
-         * warm solve is never worse than a cold one (work: at most twice the cap) */
+    int spent = 0, cold_spent = 0;
+    qmpc_status_t status = solve(state, target, limits, warm, out, &spent);
+    if (status == QMPC_REPORT_F64_REDO_COLD) {
+        /* the cold solve is the reference for all but a verified optimum, so a warm solve
+         * is never worse than a cold one; out->iterations counts both attempts (work: at
+         * most twice the cap) */
         warm->tag = 0;                       /* empty: exactly the cold path, */
-        status = solve(state, target, limits, warm, out);    /* which leaves its own set */
+        status = solve(state, target, limits, warm, out, &cold_spent);   /* leaves its set */
+        out->iterations += spent;
     }
     return status;
 }
