@@ -145,12 +145,15 @@ class Controller:
     ff_lead_v/_a       s, s^2: target feed-forward leads (k_v/k_p, k_a/k_p of the cost)
     yaw_mode           "hold" (the yaw at the first step after a reset) or "path" (face
                        along the path / toward the target); yaw_gain 1/s; yaw_min_distance m
+    warm_start         True (default): each axis solve starts from the active set the last
+                       step's ended with (carried in the flight memory); False: every step
+                       solves cold. The answer is the same QP's optimum either way.
     """
 
     def __init__(self, vehicle: Vehicle, path: Path | None, L: float | None = None,
                  precision: str = "float32", cost: str | None = None,
                  initial_position=(0.0, 0.0, 0.0), instance: Instance | None = None,
-                 yaw_mode: str = "hold", **options) -> None:
+                 yaw_mode: str = "hold", warm_start: bool = True, **options) -> None:
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
@@ -190,6 +193,9 @@ class Controller:
         self._guidance = ffi.new(f"{t}guidance_t *")
         self._memory = ffi.new(f"{t}flight_memory_t *")
         self._memory_reset = getattr(lib, f"{t}flight_memory_reset")
+        # False: every step solves cold (the memory's warm starts are emptied before it)
+        self.warm_start = bool(warm_start)
+        self._warm_bytes = ffi.sizeof(f"{t}axis_warm_t")
         # reused C buffers: step() fills and reads them, allocating nothing in C
         self._c_state = ffi.new(f"{t}flight_state_t *")
         self._c_cmd = ffi.new(f"{t}flight_command_t *")
@@ -274,18 +280,33 @@ class Controller:
         out = {name: np.array(list(getattr(m, name)), float)
                for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")}
         out.update(thrust=float(m.thrust), yaw_ref=float(m.yaw_ref),
-                   initialized=bool(m.initialized))
+                   initialized=bool(m.initialized),
+                   warm=tuple(bytes(self._ffi.buffer(self._ffi.addressof(m.warm, k))) for k in range(3)))
         return out
 
     def load_memory(self, memory: dict) -> None:
         """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
-        next step checks it (ValueError naming "the flight memory" if not finite)."""
+        next step checks it (ValueError naming "the flight memory" if not finite).
+        ``"warm"`` (optional; missing: emptied, the next step solves cold): the three axis
+        warm starts as the C structs' bytes (``AxisWarmStart.to_bytes``). Any content of the
+        right size is accepted: the solver verifies it, never trusts it."""
+        warm = memory.get("warm")
+        if warm is not None:
+            if isinstance(warm, (bytes, bytearray, str)) or len(warm) != 3 or not all(
+                    isinstance(w, (bytes, bytearray, memoryview))
+                    and len(w) == self._warm_bytes for w in warm):
+                raise ValueError(f"warm must be 3 bytes objects of {self._warm_bytes} bytes "
+                                 "(one axis warm start each, as memory['warm'] gives), got "
+                                 f"{warm!r:.80}")
         m = self._memory
         for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat"):
             setattr(m, name, [float(x) for x in real_array(name, memory[name], (3,))])
         m.thrust = _number("thrust", memory["thrust"])
         m.yaw_ref = _number("yaw_ref", memory["yaw_ref"])
         m.initialized = int(bool(memory["initialized"]))
+        for k in range(3):
+            buf = self._ffi.buffer(self._ffi.addressof(m.warm, k))
+            buf[:] = bytes(warm[k]) if warm is not None else bytes(self._warm_bytes)
 
     # ---- the step ------------------------------------------------------------------------------
     def step(self, p, v, a, R, target=None, target_velocity=None, target_acceleration=None,
@@ -323,6 +344,9 @@ class Controller:
         ffi = self._ffi
         ffi.memmove(self._c_state, ffi.from_buffer(packed[:18]), self._state_bytes)
         cmd = self._c_cmd
+        if not self.warm_start:
+            for w in self._memory.warm:
+                w.tag = 0                  # empty (qmpc_<x>_axis_warm_reset): a cold solve
         if target is not None:
             tgt = self._c_target
             ffi.memmove(tgt, ffi.from_buffer(packed[18:27]), self._motion_bytes)

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import reference as ref
-from quadmpc import AxisLimits, AxisMPC, Status
+from quadmpc import AxisLimits, AxisMPC, Controller, Status
 from quadmpc.axis import AxisWarmStart
 
 PRECISIONS = ("float64", "float32")
@@ -315,3 +315,101 @@ def test_warm_attempt_that_is_not_an_optimum_is_redone_cold(capped_instance, pre
     assert better >= 10, better                           # and the states were accepted
     print(f"{precision}: {redone} of {len(problems)} warm solves redone cold, "
           f"{better} warm optima where the cold solve reached the cap")
+
+
+# ------------------------------------------------------------------ carried by the flight step
+class ColdTwin:
+    """A Controller (warm start on) that also steps a cold twin from the same memory (all but
+    the warm part loaded each step) and the same inputs, and records how the commands and the
+    active-set changes differ. The twins' guidance states stay equal: both see the same p0."""
+
+    def __init__(self, vehicle, path, precision, cost, start):
+        opts = dict(precision=precision, cost=cost, initial_position=start)
+        self.warm = Controller(vehicle, path, **opts)
+        self.cold = Controller(vehicle, path, warm_start=False, **opts)
+        self.dt, self.path, self.vehicle = self.warm.dt, path, vehicle
+        self.diff, self.changes = [], [0, 0]
+
+    def step(self, p, v, a, R, **kw):
+        memory = self.warm.memory
+        self.cold.load_memory({k: x for k, x in memory.items() if k != "warm"})
+        c = self.cold.step(p, v, a, R, **kw)
+        w = self.warm.step(p, v, a, R, **kw)
+        assert c.status == w.status and all(x.status == y.status for x, y in zip(c.axes, w.axes))
+        self.diff.append([abs(c.thrust - w.thrust), *np.abs(np.subtract(c.body_rates, w.body_rates)),
+                          *np.abs(np.subtract(c.jerk, w.jerk))])
+        self.changes[0] += sum(ax.iterations for ax in c.axes)
+        self.changes[1] += sum(ax.iterations for ax in w.axes)
+        return w
+
+
+#: command agreement warm vs cold, relative to the actuator box (f_max, omega_max, j_max): the
+#: same QP, solved to the precision's tolerances (float32: the solver's 1e-3 relative cost
+#: agreement; measured at most 2.2e-4 of j_max on these flights, float64 1e-12)
+FLIGHT_TOL = {"float64": 1e-9, "float32": 1e-3}
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("cost", COSTS)
+def test_flight_step_carries_the_warm_start(cost, precision):
+    from firmware_sim import scenarios as sc
+    from firmware_sim.closed_loop import fly
+    from firmware_sim.quadrotor import Quadrotor
+
+    vehicle = sc.report_vehicle()
+    box = np.array([vehicle.f_max, *[vehicle.omega_max] * 3, *[0.0] * 3])
+    total = [0, 0]
+    for kind in ("circle", "sine", "moving"):
+        path, start = (None, (0.0, 0.0, 1.0)) if kind == "moving" else sc.report_path(kind)
+        twin = ColdTwin(vehicle, path, precision, cost, start)
+        plant = Quadrotor(sc.plant_params(vehicle), p0=start, noise=sc.estimate_noise(1))
+        fly(twin, plant, 20.0, target_fn=sc.moving_target_state if path is None else None)
+        j_max = [lim.j_max for lim in vehicle.axis_limits_for(precision)]
+        box[4:] = j_max
+        worst = np.max(np.array(twin.diff) / box, axis=0)
+        assert np.all(worst <= FLIGHT_TOL[precision]), (kind, worst)
+        # what warm start is for (deterministic proxy, not a time)
+        assert twin.changes[1] <= twin.changes[0], (kind, twin.changes)
+        total = [total[0] + twin.changes[0], total[1] + twin.changes[1]]
+        print(f"{cost} {precision} {kind}: {len(twin.diff)} steps, worst command difference "
+              f"/ box {worst.max():.1e}, active-set changes cold {twin.changes[0]} warm "
+              f"{twin.changes[1]}")
+    assert total[1] <= 0.9 * total[0], total
+
+
+def test_flight_memory_warm_part():
+    """memory["warm"] round-trips through load_memory; missing: emptied; a bad shape is
+    refused naming "warm"; any bytes of the right size fly (verified, never trusted); a reset
+    empties it."""
+    from firmware_sim import scenarios as sc
+
+    vehicle = sc.report_vehicle()
+    path, start = sc.report_path("circle")
+    ctrl = Controller(vehicle, path, initial_position=start)
+    state = (np.array(start), np.zeros(3), np.zeros(3), np.eye(3))
+    for _ in range(3):
+        ctrl.step(*state)
+    memory = ctrl.memory
+    size = len(memory["warm"][0])
+    assert len(memory["warm"]) == 3 and any(any(w[:4]) for w in memory["warm"])
+    ctrl.load_memory(memory)
+    assert ctrl.memory["warm"] == memory["warm"]
+    ctrl.load_memory({k: x for k, x in memory.items() if k != "warm"})
+    assert ctrl.memory["warm"] == (bytes(size),) * 3
+    for bad in (b"\0" * size, [b"\0" * size] * 2, [b"\0" * (size - 1)] * 3, [1, 2, 3]):
+        with pytest.raises(ValueError, match="warm"):
+            ctrl.load_memory({**memory, "warm": bad})
+    cold = Controller(vehicle, path, initial_position=start, warm_start=False)
+    j_max = max(lim.j_max for lim in vehicle.axis_limits_for("float32"))
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        garbage = tuple(memory["warm"][0][:4] + rng.bytes(size - 4) for _ in range(3))
+        ctrl.load_memory({**memory, "warm": garbage})
+        cold.load_memory(memory)
+        w, c = ctrl.step(*state), cold.step(*state)
+        assert w.status == c.status
+        np.testing.assert_allclose(w.jerk, c.jerk, rtol=0, atol=FLIGHT_TOL["float32"] * j_max)
+        ctrl.reset(start)
+        cold.reset(start)
+    ctrl.reset_memory()
+    assert ctrl.memory["warm"] == (bytes(size),) * 3 and not ctrl.memory["initialized"]

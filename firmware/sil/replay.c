@@ -23,8 +23,9 @@
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
  *                (2 + 4N words) from qmpc_report_f32_axis_solve()
- *   flight  in:  (102 + 3 count words) for qmpc_smooth_f32_flight_step(), the smooth float32
- *                instance (the flight default)
+ *   flight  in:  (135 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
+ *                smooth float32 instance (the flight default). W = 3 + QMPC_F32_WARM_MAX_ACTIVE
+ *                (11) words per axis warm start, M = 18 + 3 W (51) memory words
  *             0      chain(i): 0 = start from the guidance state and memory in this record,
  *                    1 = continue from what the previous flight record left (firmware)
  *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
@@ -36,12 +37,13 @@
  *                    yaw_gain yaw_min_distance
  *            54..63  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
  *                    kind(i) segment(i) done(i)
- *            64..81  flight memory before the step: p_pred[3] v_pred[3] a_ref[3] a_cmd[3]
- *                    d_hat[3] thrust yaw_ref initialized(i)
- *            82..99  vehicle state: p[3] v[3] a[3] R[3][3] (row-major)
- *           100..101 yaw override: use(i) yaw (use 0: NULL, the config's yaw mode)
- *           102..    POLYLINE points, count x (x y z)
- *           out: (58 + 3 (2 + 4N) + 28 words)
+ *            64..    flight memory before the step (M words): p_pred[3] v_pred[3] a_ref[3]
+ *                    a_cmd[3] d_hat[3] thrust yaw_ref initialized(i), then warm[x,y,z]
+ *                    {tag(i) phase(i) n_active(i) active[QMPC_F32_WARM_MAX_ACTIVE](i)}
+ *           64+M..   vehicle state (18): p[3] v[3] a[3] R[3][3] (row-major)
+ *           82+M..   yaw override (2): use(i) yaw (use 0: NULL, the config's yaw mode)
+ *           84+M..   POLYLINE points, count x (x y z)
+ *           out: (58 + 3 (2 + 4N) + 10 + M words)
  *             0..2   status(i) (return value) error(i) chain_ok(i)
  *             3..16  thrust body_rates[3] jerk[3] acc_cmd[3] disturbance[3] yaw_ref
  *            17..27  vtp[3] nearest[3] cross_track progress mode(i) command.status(i)
@@ -50,7 +52,7 @@
  *            40..57  limits[x,y,z] {p_min p_max v_max a_min a_max j_max} the step used
  *            58..    axis[x,y,z]: status(i) iterations(i) jerk[N] position[N] velocity[N]
  *                    acceleration[N]; then the guidance state (10 words) and the flight
- *                    memory (18 words) after the step
+ *                    memory (M words) after the step
  *           The config is checked first, as a binding does once (qmpc_f32_flight_config_check);
  *           a refused config gives status INVALID_INPUT, its error, and the zeroed command.
  *           chain_ok is 1 when the guidance state and memory the replay used (carried, for
@@ -71,8 +73,12 @@
 
 #define MAX_WORDS 512          /* per record, inputs and outputs */
 #define MAX_LINE 8192
-#define FLIGHT_N_FIXED 102     /* flight input words before the polyline points */
-#define MEMORY_WORDS 18
+/* the flight memory: 18 words, then per axis the warm start tag phase n_active active[] */
+#define WARM_WORDS (3 + QMPC_F32_WARM_MAX_ACTIVE)
+#define MEMORY_WORDS (18 + 3 * WARM_WORDS)
+#define MEMORY_AT 64           /* flight input word of the memory */
+#define STATE_AT (MEMORY_AT + MEMORY_WORDS)
+#define FLIGHT_N_FIXED (STATE_AT + 20)   /* flight input words before the polyline points */
 #define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
 
 typedef union {
@@ -221,6 +227,16 @@ static void get_memory(const word_t *w, qmpc_f32_flight_memory_t *m)
     m->thrust = w[15].f;
     m->yaw_ref = w[16].f;
     m->initialized = (int32_t)w[17].u;
+    for (k = 0; k < 3; ++k) {
+        const word_t *ww = &w[18 + WARM_WORDS * k];
+        int i;
+        m->warm[k].tag = (unsigned int)ww[0].u;
+        m->warm[k].phase = (signed char)(int32_t)ww[1].u;
+        m->warm[k].n_active = (unsigned char)ww[2].u;
+        for (i = 0; i < QMPC_F32_WARM_MAX_ACTIVE; ++i) {
+            m->warm[k].active[i] = (short)(int32_t)ww[3 + i].u;
+        }
+    }
 }
 
 static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
@@ -234,6 +250,13 @@ static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
     put_float(out, n, m->thrust);
     put_float(out, n, m->yaw_ref);
     put_int(out, n, (int)m->initialized);
+    for (k = 0; k < 3; ++k) {
+        int i;
+        put_int(out, n, (int)m->warm[k].tag);
+        put_int(out, n, m->warm[k].phase);
+        put_int(out, n, m->warm[k].n_active);
+        for (i = 0; i < QMPC_F32_WARM_MAX_ACTIVE; ++i) put_int(out, n, m->warm[k].active[i]);
+    }
 }
 
 static int memory_equal(const qmpc_f32_flight_memory_t *a, const qmpc_f32_flight_memory_t *b)
@@ -341,17 +364,17 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     cfg.yaw_min_distance = in[53].f;
 
     get_guidance(&in[54], &recorded);
-    get_memory(&in[64], &recorded_memory);
+    get_memory(&in[MEMORY_AT], &recorded_memory);
     for (k = 0; k < 3; ++k) {
-        st.p[k] = in[82 + k].f;
-        st.v[k] = in[85 + k].f;
-        st.a[k] = in[88 + k].f;
+        st.p[k] = in[STATE_AT + k].f;
+        st.v[k] = in[STATE_AT + 3 + k].f;
+        st.a[k] = in[STATE_AT + 6 + k].f;
         for (i = 0; i < 3; ++i) {
-            st.R[k][i] = in[91 + 3 * k + i].f;
+            st.R[k][i] = in[STATE_AT + 9 + 3 * k + i].f;
         }
     }
-    yaw = in[101].f;
-    yaw_override = in[100].u != 0u ? &yaw : 0;
+    yaw = in[STATE_AT + 19].f;
+    yaw_override = in[STATE_AT + 18].u != 0u ? &yaw : 0;
 
     if (chain == 1u) {
         guidance = flight_carried;                 /* what the firmware holds */

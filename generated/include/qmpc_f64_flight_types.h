@@ -88,7 +88,12 @@ typedef struct {
 } qmpc_f64_flight_state_t;
 
 /* State carried across steps, caller-owned. qmpc_f64_flight_memory_reset() before the first
- * step (and after any pause in stepping); a step writes it only when it succeeds. */
+ * step (and after any pause in stepping); a step writes it only when it succeeds.
+ * warm: each axis solver's warm start (qmpc_f64_axis_types.h), the active set its last solve
+ * ended with. A hint the solver verifies, never trusts: it is not part of the memory check
+ * (a stale or corrupted one costs time, never a refusal or a different status), it is
+ * ignored while initialized is 0, and emptying it (qmpc_<x>_axis_warm_reset, or all zero)
+ * makes the next step solve cold. */
 typedef struct {
     qmpc_f64_real p_pred[3];         /* m: predicted position at this step (actuation model) */
     qmpc_f64_real v_pred[3];         /* m/s: predicted velocity at this step */
@@ -99,6 +104,7 @@ typedef struct {
     qmpc_f64_real d_hat[3];          /* m/s^2: disturbance estimate (bounded) */
     qmpc_f64_real yaw_ref;           /* rad in (-pi, pi]: yaw reference */
     int32_t initialized;           /* 0 after reset: the next step seeds from the state */
+    qmpc_f64_axis_warm_t warm[3];    /* x, y, z solver warm starts (verified, never trusted) */
 } qmpc_f64_flight_memory_t;
 
 /* Target of a step to a given target: position, feed-forward velocity and acceleration

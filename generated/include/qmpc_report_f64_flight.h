@@ -4,7 +4,8 @@
  * A pure function over explicit, caller-owned structs. Two of them carry state across steps
  * and are written only when a step succeeds: the guidance progress (qmpc_f64_guidance_t) and
  * the flight memory (qmpc_f64_flight_memory_t: prediction, planned acceleration, disturbance
- * estimate, last thrust, yaw reference). No heap, no I/O, bounded time.
+ * estimate, last thrust, yaw reference, the axis solvers' warm starts). No heap, no I/O,
+ * bounded time.
  */
 #ifndef QMPC_REPORT_F64_FLIGHT_H
 #define QMPC_REPORT_F64_FLIGHT_H

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "e8dcec13c1625033bd8adedb58f86f39e7975285c67a2f2e7c75556b86430f09"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "156cc58ed2a938226f637687a7de6951572e061e9cf206b29d5325c09ca3f1f6"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -10,6 +10,7 @@
  * the same bytes as one that passes a fresh zeroed struct (replays compare all of them). */
 static const qmpc_f32_flight_command_t zero_command;
 static const qmpc_f32_real zero3[3];
+static const qmpc_f32_axis_warm_t empty_warm;   /* every byte defined: memories compare bitwise */
 
 qmpc_error_t qmpc_report_f32_flight_config_default(const qmpc_f32_vehicle_t *vehicle,
                                           qmpc_f32_flight_config_t *config)
@@ -68,7 +69,8 @@ static qmpc_error_t check_inputs(const qmpc_f32_flight_memory_t *memory,
     return QMPC_OK;
 }
 
-/* Shape, solve, map and commit; *next is written only when the step succeeds. */
+/* Shape, solve (warm-started from memory->warm), map and commit into *next, which the
+ * caller keeps only when the step succeeds. */
 static qmpc_status_t plan_and_map(const qmpc_f32_flight_config_t *config,
                                   const qmpc_f32_flight_memory_t *memory,
                                   const qmpc_f32_flight_state_t *state, const qmpc_f32_real v_t[3],
@@ -87,7 +89,10 @@ static qmpc_status_t plan_and_map(const qmpc_f32_flight_config_t *config,
         x0[1] = command->initial[k][1] = plan->v0[k];
         x0[2] = command->initial[k][2] = plan->a0[k];
         command->axis_target[k] = plan->target[k];
-        s = qmpc_report_f32_axis_solve(x0, plan->target[k], &command->limits[k], &command->axis[k]);
+        /* the warm start travels in *next, so a refused step leaves *memory's untouched */
+        next->warm[k] = memory->initialized ? memory->warm[k] : empty_warm;
+        s = qmpc_report_f32_axis_solve_warm(x0, plan->target[k], &command->limits[k], &next->warm[k],
+                                   &command->axis[k]);
         worst = s > worst ? s : worst;
     }
     if (worst == QMPC_INVALID_INPUT) {         /* finite data the solver cannot represent */

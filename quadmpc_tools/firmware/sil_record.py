@@ -44,7 +44,7 @@ from firmware_sim import scenarios
 from firmware_sim.closed_loop import fly
 from firmware_sim.quadrotor import Quadrotor, Wind
 
-from .sil_words import (FORMAT_VERSION, bits, flight_input_words, guidance_words,
+from .sil_words import (FORMAT_VERSION, WARM_WORDS, bits, flight_input_words, guidance_words,
                         memory_words, output_words, read_flight_inputs, word_float)
 
 #: the flight step replay.c replays: the flight default (float32, smooth cost)
@@ -394,8 +394,9 @@ def main(argv: list[str] | None = None) -> int:
         inst = packaged(FLIGHT_COST)
         header = (f"# quadmpc replay inputs v{FORMAT_VERSION}: {inst.prefix(FLIGHT_PRECISION)}"
                   f"flight_step records from quadmpc.Controller closed loops, {len(recs)} "
-                  "records\n# flight chain path[14] config[39] guidance[10] memory[18] "
-                  "state[18] yaw[2] points[3 count] (firmware/sil/replay.c)\n")
+                  "records\n# flight chain path[14] config[39] guidance[10] "
+                  f"memory[18 + 3 x {WARM_WORDS} warm] state[18] yaw[2] points[3 count] "
+                  "(firmware/sil/replay.c)\n")
         lines, notes = [], None
         for r in recs:
             if r.note != notes:

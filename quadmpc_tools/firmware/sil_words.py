@@ -5,8 +5,15 @@ from __future__ import annotations
 
 import struct
 
-FORMAT_VERSION = 4
-FLIGHT_N_FIXED = 102      # flight input words before the polyline points (replay.c)
+FORMAT_VERSION = 5        # 5: the flight memory carries the axis warm starts
+#: one axis warm start: tag(i) phase(i) n_active(i) active[N + 3](i), for the packaged drop's
+#: N = 5 (QMPC_F32_WARM_MAX_ACTIVE; replay.c derives the same from the header)
+WARM_ACTIVE = 8
+WARM_WORDS = 3 + WARM_ACTIVE
+MEMORY_WORDS = 18 + 3 * WARM_WORDS
+MEMORY_AT = 64            # flight input word of the memory (replay.c)
+STATE_AT = MEMORY_AT + MEMORY_WORDS
+FLIGHT_N_FIXED = STATE_AT + 20   # flight input words before the polyline points (replay.c)
 LIMIT_FIELDS = ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
 #: scalar config fields after the three boxes, in replay.c's order (yaw_mode is an integer)
 CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor",
@@ -15,7 +22,8 @@ CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor
                  "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_mode", "yaw_gain",
                  "yaw_min_distance")
 CONFIG_INTS = {"yaw_mode"}
-#: flight memory: vector fields (3 words each), then thrust, yaw_ref, initialized(i)
+#: flight memory: vector fields (3 words each), then thrust, yaw_ref, initialized(i), then
+#: warm[x, y, z] (WARM_WORDS each)
 MEMORY_VECTORS = ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")
 
 
@@ -56,7 +64,14 @@ def config_words(cfg) -> list[str]:
 
 def memory_words(m) -> list[str]:
     w = [bits(getattr(m, f)[k]) for f in MEMORY_VECTORS for k in range(3)]
-    return w + [bits(m.thrust), bits(m.yaw_ref), ibits(m.initialized)]
+    w += [bits(m.thrust), bits(m.yaw_ref), ibits(m.initialized)]
+    for warm in m.warm:
+        if len(warm.active) != WARM_ACTIVE:
+            raise ValueError(f"SIL records are for N = {WARM_ACTIVE - 3} "
+                             f"(warm start of {len(warm.active)} ids)")
+        w += [ibits(warm.tag), ibits(warm.phase), ibits(warm.n_active),
+              *(ibits(x) for x in warm.active)]
+    return w
 
 
 def guidance_words(g) -> list[str]:
@@ -130,15 +145,21 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
     g.last_pos = [f(x) for x in gw[2:5]]
     g.lap, g.magic, g.kind, g.segment, g.done = (i(x) for x in gw[5:10])
     mem = ffi.new(f"{types}flight_memory_t *")
-    mw = w[64:82]
+    mw = w[MEMORY_AT:STATE_AT]
     for n, name in enumerate(MEMORY_VECTORS):
         setattr(mem, name, [f(x) for x in mw[3 * n:3 * n + 3]])
     mem.thrust, mem.yaw_ref, mem.initialized = f(mw[15]), f(mw[16]), i(mw[17])
+    for k in range(3):
+        ww = mw[18 + WARM_WORDS * k:18 + WARM_WORDS * (k + 1)]
+        warm = mem.warm[k]
+        warm.tag, warm.phase, warm.n_active = int(ww[0], 16), i(ww[1]), i(ww[2])
+        warm.active = [i(x) for x in ww[3:]]
     st = ffi.new(f"{types}flight_state_t *")
-    st.p = [f(x) for x in w[82:85]]
-    st.v = [f(x) for x in w[85:88]]
-    st.a = [f(x) for x in w[88:91]]
-    st.R = [[f(x) for x in w[91 + 3 * r:94 + 3 * r]] for r in range(3)]
-    yaw = f(w[101]) if i(w[100]) else None
+    s0 = STATE_AT
+    st.p = [f(x) for x in w[s0:s0 + 3]]
+    st.v = [f(x) for x in w[s0 + 3:s0 + 6]]
+    st.a = [f(x) for x in w[s0 + 6:s0 + 9]]
+    st.R = [[f(x) for x in w[s0 + 9 + 3 * r:s0 + 12 + 3 * r]] for r in range(3)]
+    yaw = f(w[s0 + 19]) if i(w[s0 + 18]) else None
     return {"chain": i(w[0]), "path": path, "points": points, "config": cfg, "guidance": g,
             "guidance_words": gw, "memory": mem, "memory_words": mw, "state": st, "yaw": yaw}

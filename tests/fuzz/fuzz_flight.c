@@ -23,7 +23,9 @@
  *    valid edge (0, 1, 1/dt, denormal, FLT_MAX, ...), an invalid edge (NaN, +-Inf, 1 + eps,
  *    1/dt + ulp, -denormal, yaw_mode 2, ...) or any real; and per step a flight memory
  *    (carried from the previous step, memory_reset(), fuzzed incl. NaN/Inf and a bad
- *    `initialized`, or carried with one field replaced), a yaw override (NULL, finite, +-4 pi
+ *    `initialized` with the carried (stale) warm starts, carried with one field replaced, or
+ *    carried with the warm starts of some axes replaced by raw bytes, this instance's tag with
+ *    fuzzed phase / count / ids, another axis' set, or emptied), a yaw override (NULL, finite, +-4 pi
  *    and one ulp beyond, huge, NaN) and the target's v, a, yaw, use_yaw. After the repair one
  *    config field can be set to an invalid edge on purpose, so that every QMPC_ERR_CONFIG_*
  *    code is reached with the fields the check looks at first valid.
@@ -59,7 +61,8 @@
  *     result is OK or NO_DESCENT / NO_CLIMB / NO_ROOM; on error *config byte-identical
  *  V2 flight_config_default success -> the config passes flight_config_check, its boxes are
  *     qmpc_<p>_vehicle_limits(vehicle) and g, f_min, f_max, omega_max the vehicle's
- *  R1 flight_memory_reset -> every field +0, initialized 0; reset(NULL) does not crash
+ *  R1 flight_memory_reset -> every field +0, initialized 0, warm starts empty; reset(NULL)
+ *     does not crash
  *  F0 a config the check refused: the step is outside its contract, but still returns a
  *     status in range, writes a finite command, and on success a finite memory with
  *     initialized 1; never crashes
@@ -85,8 +88,12 @@
  *     memory's prediction blended toward it, a corrected for the held thrust) and
  *     command->axis_target[k] == the documented shaped target aim + ff_lead_v v_t + ff_lead_a
  *     a_t - damping_lead_v (v0 - v_t) - damping_lead_a (a0 - a_t) (aim = the carrot toward the
- *     VTP / the target), bit for bit; plans bit-identical to direct qmpc_<x>_axis_solve()
- *     calls on that problem with command->limits
+ *     VTP / the target), bit for bit; plans bit-identical to direct
+ *     qmpc_<x>_axis_solve_warm() calls on that problem with command->limits from a copy of
+ *     the memory's warm start (emptied if not initialized), which then equals
+ *     memory.warm[k] after the step; their status never worse than a direct cold
+ *     qmpc_<x>_axis_solve()'s (the same QP: against the cold plan only the solver's
+ *     tolerances hold, not bit identity, so the bit-exact oracle is the warm solve)
  *  M3 success -> thrust in [f_min, f_max]; ||(w1, w2)|| <= omega_max (+ rounding); |w3| <=
  *     omega_max; |yaw_ref| <= pi (+ rounding) (F6: the actuator clamps)
  *  M2 success -> every memory field finite, initialized == 1; with the estimator on
@@ -124,8 +131,9 @@
  *  F7 a valid step with moderate values (|p| <= 1e5, |v|, |a|, boxes, thrust and rate limits,
  *     cruise <= 1e4, |R_ij| <= 2; g, gains, leads, speed margin <= 1e3; memory |p_pred| <= 1e5,
  *     other fields <= 1e4; a valid yaw; target |p| <= 1e5, |v|, |a| <= 1e4) is never
- *     INVALID_INPUT
- *     (nothing can overflow: a false alarm, or a harness that left a new config field 0)
+ *     INVALID_INPUT (nothing can overflow: a false alarm, or a harness that left a new
+ *     config field 0), unless an axis was handed offsets beyond its resolvable range
+ *     (qmpc_<x>_resolvable_range x j_max: a small jerk box), which the solver refuses
  *  T1-T3 qmpc_<x>_flight_step_to_target(): T1 the checks F0-F2, M1-M6, F4 (plans toward the
  *     target with v_t, a_t as feed-forward), M3, D1, H1, L1, Y1, F7; T2 the target order of
  *     M4; T3 success -> vtp.vtp and vtp.nearest == target p, cross_track = |target p - p|
@@ -292,8 +300,14 @@ typedef struct {
 /* memory field index: 0-2 p_pred, 3-5 v_pred, 6-8 a_ref, 9-11 a_cmd, 12 thrust, 13-15 d_hat,
  * 16 yaw_ref, 17 initialized */
 #define MEM_NREAL 17
-enum { MEM_CARRY, MEM_RESET, MEM_FUZZ, MEM_CORRUPT };
-static const char *const MEM_MODE_NAME[] = {"carried", "reset", "fuzzed", "carried+corrupt"};
+enum { MEM_CARRY, MEM_RESET, MEM_FUZZ, MEM_CORRUPT, MEM_WARM };
+static const char *const MEM_MODE_NAME[] = {"carried", "reset", "fuzzed", "carried+corrupt",
+                                            "carried+warm corrupt"};
+/* MEM_WARM: what replaces the warm start of the selected axes */
+enum { WARM_RAW, WARM_TAG_IDS, WARM_OTHER_AXIS, WARM_EMPTY };
+static const char *const WARM_MODE_NAME[] = {"raw bytes", "tag + fuzzed phase/count/ids",
+                                             "another axis' set", "emptied"};
+#define WARM_RAW_BYTES 40
 
 typedef struct {
     int mode;
@@ -302,6 +316,9 @@ typedef struct {
     int field;                /* MEM_CORRUPT: 0..MEM_NREAL (MEM_NREAL = initialized) */
     double value;
     int32_t init_value;
+    int warm_mode;            /* MEM_WARM */
+    int warm_axes;            /* bit k: axis k's warm start is replaced */
+    uint8_t warm_raw[3][WARM_RAW_BYTES];
 } mem_in_t;
 
 typedef struct {
@@ -736,6 +753,17 @@ static void decode_memory(rd_t *r, mem_in_t *m, const double p[3])
         }
         break;
     }
+    case 7: {
+        const uint8_t ws = rd_u8(r);
+        m->mode = MEM_WARM;
+        m->warm_mode = ws % 4;
+        m->warm_axes = (ws >> 2) % 8 ? (ws >> 2) % 8 : 7;
+        for (k = 0; k < 3; ++k) {
+            size_t i;
+            for (i = 0; i < WARM_RAW_BYTES; ++i) m->warm_raw[k][i] = rd_u8(r);
+        }
+        break;
+    }
     default: m->mode = MEM_CARRY; break;
     }
 }
@@ -983,6 +1011,8 @@ static void dump_case(const case_t *c, int upto)
             for (k = 0; k < MEM_NREAL; ++k) {
                 fprintf(stderr, " %.17g", m->f[k]);
             }
+        } else if (m->mode == MEM_WARM) {
+            fprintf(stderr, ": axes mask %d := %s", m->warm_axes, WARM_MODE_NAME[m->warm_mode]);
         } else if (m->mode == MEM_CORRUPT) {
             if (m->field == MEM_NREAL) {
                 fprintf(stderr, ": initialized := %d", (int)m->init_value);
@@ -1305,6 +1335,12 @@ static int ID(_same_vtp)(const TY(_vtp_t) *a, const TY(_vtp_t) *b)
            && a->mode == b->mode;
 }
 
+static int ID(_same_warm)(const TY(_axis_warm_t) *a, const TY(_axis_warm_t) *b)
+{
+    return a->tag == b->tag && a->phase == b->phase && a->n_active == b->n_active
+           && memcmp(a->active, b->active, sizeof a->active) == 0;
+}
+
 /* field by field (the struct may have padding a step need not define) */
 static int ID(_same_memory)(const ID(_mem_t) *a, const ID(_mem_t) *b)
 {
@@ -1315,7 +1351,9 @@ static int ID(_same_memory)(const ID(_mem_t) *a, const ID(_mem_t) *b)
            && memcmp(&a->thrust, &b->thrust, sizeof a->thrust) == 0
            && memcmp(a->d_hat, b->d_hat, sizeof a->d_hat) == 0
            && memcmp(&a->yaw_ref, &b->yaw_ref, sizeof a->yaw_ref) == 0
-           && a->initialized == b->initialized;
+           && a->initialized == b->initialized && ID(_same_warm)(&a->warm[0], &b->warm[0])
+           && ID(_same_warm)(&a->warm[1], &b->warm[1])
+           && ID(_same_warm)(&a->warm[2], &b->warm[2]);
 }
 
 /* field by field: the guidance copies its VTP with the struct's padding (indeterminate) */
@@ -1411,6 +1449,31 @@ static int ID(_mem_moderate)(const ID(_mem_t) *m)
         if (!MODERATE(*ID(_mem_field)((ID(_mem_t) *)m, i), i < 3 ? 1e5 : 1e4)) return 0;
     }
     return 1;
+}
+
+/* F7's exception: an axis of the refused step was handed a problem beyond the instance's
+ * resolvable range (qmpc_<x>_resolvable_range, offsets per unit j_max; the solver refuses it
+ * by contract, so moderate values with a small jerk box can be refused). The refused command
+ * still reports the problems the axes were given. */
+static int ID(_beyond_range)(const ID(_cmd_t) *cmd)
+{
+    int k, i;
+    for (k = 0; k < 3; ++k) {
+        const TY(_axis_limits_t) *l = &cmd->limits[k];
+        const double j = (double)l->j_max, p0 = (double)cmd->initial[k][0];
+        const double v0 = (double)cmd->initial[k][1], a0 = (double)cmd->initial[k][2];
+        double off[4];
+        if (cmd->axis[k].status != QMPC_INVALID_INPUT || !(j > 0.0)) continue;
+        off[0] = fabs((double)cmd->axis_target[k] - p0);
+        off[1] = fmax(fmax((double)l->p_min - p0, p0 - (double)l->p_max), 0.0);
+        off[2] = fmax(fabs(v0) - (double)l->v_max, 0.0);
+        off[3] = fmax(fmax((double)l->a_min - a0, a0 - (double)l->a_max), 0.0);
+        for (i = 0; i < 4; ++i) {
+            /* 1e-6: the solver compares in its own precision */
+            if (off[i] > FN(_resolvable_range)[i] * j * (1.0 - 1e-6)) return 1;
+        }
+    }
+    return 0;
 }
 
 static int ID(_fnn)(real x) { return isfinite(x) && x >= RL(0.0); }
@@ -1968,8 +2031,25 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
                  who, k, (double)cmd->initial[k][0], (double)cmd->initial[k][1],
                  (double)cmd->initial[k][2], (double)cmd->axis_target[k], (double)x0[0],
                  (double)x0[1], (double)x0[2], (double)target[k]);
-        memset(&direct, 0, sizeof direct);
-        s = FN(_axis_solve)(x0, target[k], &cmd->limits[k], &direct);
+        /* the same warm solve from the memory's warm start (empty when not initialized): bit
+         * for bit, and it leaves the memory's new warm start; a direct cold solve agrees
+         * within the solver tolerances only (the same QP, another path to it), so against it
+         * the status may only be better (as fuzz_axis P12) */
+        {
+            TY(_axis_result_t) cold;
+            TY(_axis_warm_t) w = m_in->warm[k];
+            qmpc_status_t sc;
+            if (!m_in->initialized) memset(&w, 0, sizeof w);   /* as the step: all zero */
+            memset(&cold, 0, sizeof cold);
+            sc = FN(_axis_solve)(x0, target[k], &cmd->limits[k], &cold);
+            memset(&direct, 0, sizeof direct);
+            s = FN(_axis_solve_warm)(x0, target[k], &cmd->limits[k], &w, &direct);
+            if ((int)s > (int)sc || sc == QMPC_INVALID_INPUT)
+                FAIL("[F4] %s: axis %d warm status %d worse than the cold solve's %d", who, k,
+                     (int)s, (int)sc);
+            if (!ID(_same_warm)(&w, &m_out->warm[k]))
+                FAIL("[F4] %s: memory.warm[%d] is not the warm start the solve left", who, k);
+        }
         if (s != ax->status || memcmp(direct.jerk, ax->jerk, sizeof direct.jerk) != 0
             || memcmp(direct.position, ax->position, sizeof direct.position) != 0
             || memcmp(direct.velocity, ax->velocity, sizeof direct.velocity) != 0
@@ -2030,11 +2110,40 @@ static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_m
         }
         if (m->initialized != 0) FAIL("[R1] %s: flight_memory_reset left initialized %d", WHO,
                                       (int)m->initialized);
+        for (i = 0; i < 3; ++i) {
+            if (m->warm[i].tag != 0 || m->warm[i].phase != 0 || m->warm[i].n_active != 0)
+                FAIL("[R1] %s: flight_memory_reset left warm[%d] tag %u phase %d count %d", WHO,
+                     i, m->warm[i].tag, (int)m->warm[i].phase, (int)m->warm[i].n_active);
+        }
         break;
     case MEM_FUZZ:
         memset(m, 0, sizeof *m);
         for (i = 0; i < MEM_NREAL; ++i) *ID(_mem_field)(m, i) = (real)mi->f[i];
         m->initialized = mi->initialized;
+        for (i = 0; i < 3; ++i) m->warm[i] = chain->warm[i];   /* stale: never a refusal */
+        break;
+    case MEM_WARM:
+        *m = *chain;
+        for (i = 0; i < 3; ++i) {
+            TY(_axis_warm_t) *w = &m->warm[i];
+            const uint8_t *raw = mi->warm_raw[i];
+            size_t b;
+            if (!(mi->warm_axes >> i & 1)) continue;
+            switch (mi->warm_mode) {
+            case WARM_RAW:
+                for (b = 0; b < sizeof *w; ++b) ((uint8_t *)w)[b] = raw[b % WARM_RAW_BYTES];
+                break;
+            case WARM_TAG_IDS:              /* the chain's tag (if any) with fuzzed contents */
+                w->phase = (signed char)(raw[0] % 4);
+                w->n_active = raw[1] % 16 == 15 ? raw[2] : (unsigned char)(raw[1] % 16);
+                for (b = 0; b < sizeof w->active / sizeof w->active[0]; ++b)
+                    w->active[b] = (short)((int)raw[3 + b % (WARM_RAW_BYTES - 3)]
+                                           % (8 * MC(_N) + 8) - 4);   /* ids 0..8N-1, some out */
+                break;
+            case WARM_OTHER_AXIS: *w = chain->warm[(i + 1) % 3]; break;
+            default: FN(_axis_warm_reset)(w); break;
+            }
+        }
         break;
     case MEM_CORRUPT:
         *m = *chain;
@@ -2136,7 +2245,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m))   /* F7 */
+        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m) && !ID(_beyond_range)(&cmd))
             FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
@@ -2257,7 +2366,8 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (moderate) FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
+        if (moderate && !ID(_beyond_range)(&cmd))   /* F7 */
+            FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
     STAT(g_stat_outcome[1][fs == QMPC_INVALID_INPUT ? (int)cmd.error : QMPC_ERROR_COUNT]);

@@ -9,6 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 from .common import CheckFailed, emit_json
+from .. import sil_words
 
 def ulp_distance(a: int, b: int) -> int:
     """Distance in float32 units in the last place between two bit patterns."""
@@ -34,14 +35,25 @@ OUTPUT_FIELDS: dict[str, list[tuple[str, bool]]] = {
     "axis": _axis_fields(),
     "flight": ([("status", False), ("error", False), ("chain_ok", False),
                 ("thrust", True)]
-               + [(f"{n}[{i}]", True) for n in ("body_rates", "jerk", "acc_cmd", "vtp",
-                                                 "nearest") for i in range(3)]
+               + [(f"{n}[{i}]", True) for n in ("body_rates", "jerk", "acc_cmd",
+                                                 "disturbance") for i in range(3)]
+               + [("yaw_ref", True)]
+               + [(f"{n}[{i}]", True) for n in ("vtp", "nearest") for i in range(3)]
                + [("cross_track", True), ("progress", True), ("mode", False),
                   ("command.status", False), ("health", False)]
+               + [(f"initial_{ax}.{f}", True) for ax in "xyz" for f in ("p0", "v0", "a0")]
+               + [(f"axis_target_{ax}", True) for ax in "xyz"]
                + [(f"limits_{ax}.{f}", True) for ax in "xyz"
                   for f in ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")]
                + [f for ax in "xyz" for f in _axis_fields(f"axis_{ax}.")]
-               + [(f"guidance.{n}", fl) for n, fl in _GUIDANCE_FIELDS]),
+               + [(f"guidance.{n}", fl) for n, fl in _GUIDANCE_FIELDS]
+               + [(f"memory.{n}[{i}]", True) for n in sil_words.MEMORY_VECTORS
+                  for i in range(3)]
+               + [("memory.thrust", True), ("memory.yaw_ref", True),
+                  ("memory.initialized", False)]
+               + [(f"memory.warm_{ax}.{n}", False) for ax in "xyz"
+                  for n in ("tag", "phase", "n_active",
+                            *(f"active[{i}]" for i in range(sil_words.WARM_ACTIVE)))]),
 }
 
 
