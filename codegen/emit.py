@@ -139,6 +139,12 @@ def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
     return max(int(f.sz_w()) for f in functions)
 
 
+#: optimisation of the drop's build files (qmpc.mk's QMPC_CFLAGS default, CMake without a
+#: build type). -O3 gives bit-identical answers to -O2 (same operations, -ffp-contract=off
+#: always applied) and is faster (docs/firmware.md, section 2).
+BUILD_OPT = "-O3"
+
+
 def build_files(w: Writer, instances: list[Instance]) -> None:
     """qmpc.mk and CMakeLists.txt with the exact source list of each precision."""
     d = w.spec.name
@@ -160,7 +166,7 @@ def build_files(w: Writer, instances: list[Instance]) -> None:
     for name, lists in (("qmpc.mk", make_lists), ("CMakeLists.txt", cmake_lists)):
         text = (csrc_root() / "build" / name).read_text()
         text = text.replace("@QMPC_SOURCE_LISTS@", "\n".join(lists))
-        text = (text.replace("@QMPC_VERSION@", __version__)
+        text = (text.replace("@QMPC_VERSION@", __version__).replace("@QMPC_OPT@", BUILD_OPT)
                 .replace("@QMPC_INSTANCES@", instances_text).replace("@QMPC_NAME@", d))
         w.add(name, rename(text, d))
     cfg = (csrc_root() / "build" / "quadmpcConfig.cmake.in").read_text()

@@ -63,8 +63,10 @@ QMPC_INCLUDES ?= -I$(QMPC_DIR)/include \
 
 # Flags for the library's own objects. -ffp-contract=off keeps every float operation
 # separately rounded, so the target computes bit-for-bit what the host tests and the Python
-# binding compute (GCC's default in GNU C modes fuses a*b+c into vfma.f32 on an FPv4 FPU).
-QMPC_CFLAGS ?= -O2 -ffp-contract=off
+# binding compute (GCC's default in GNU C modes fuses a*b+c into vfma.f32 on an FPv4 FPU). It
+# is applied after $(CFLAGS) and before $(QMPC_CFLAGS), so overriding QMPC_CFLAGS (e.g. the
+# optimisation level) keeps it; only a -ffp-contract in QMPC_CFLAGS itself replaces it.
+QMPC_CFLAGS ?= -O3
 
 QMPC_BUILD_DIR ?= build/qmpc
 QMPC_LIB ?= $(QMPC_BUILD_DIR)/libqmpc.a
@@ -79,7 +81,7 @@ $(QMPC_LIB): $(QMPC_OBJECTS)
 
 $(QMPC_BUILD_DIR)/%.o: $(QMPC_DIR)/src/%.c $(QMPC_HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(QMPC_CFLAGS) $(QMPC_INCLUDES) -I$(QMPC_DIR)/src -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) -ffp-contract=off $(QMPC_CFLAGS) $(QMPC_INCLUDES) -I$(QMPC_DIR)/src -c $< -o $@
 
 .PHONY: qmpc-lib qmpc-clean
 qmpc-lib: $(QMPC_LIB)

@@ -104,6 +104,20 @@ def test_qmpc_mk_lists_every_float32_source_and_keeps_default_goal(toolchain, tm
     assert "-DQMPC_WITH_F64=0" in check(["make", "-s", "-C", str(tmp_path), "flags"]).stdout
 
 
+def test_qmpc_mk_flags_keep_fp_contract_off_under_an_override(toolchain, tmp_path):
+    """The library objects build at the shipped -O3; overriding QMPC_CFLAGS (the
+    optimisation level) keeps -ffp-contract=off, which a project's CFLAGS cannot undo."""
+    (tmp_path / "Makefile").write_text(f"include {GENERATED}/qmpc.mk\nall: $(QMPC_LIB)\n")
+    obj = "build/qmpc/qmpc_status.o"
+    for extra, opt in (([], "-O3"), (["QMPC_CFLAGS=-O1"], "-O1")):
+        cmd = next(line for line in check(["make", "-n", "-C", str(tmp_path), "CC=cc",
+                                           "CFLAGS=-ffp-contract=fast", *extra, obj]
+                                          ).stdout.splitlines() if obj in line)
+        flags = cmd.split()
+        assert opt in flags and flags.index("-ffp-contract=off") > flags.index(
+            "-ffp-contract=fast"), cmd
+
+
 def test_unbuilt_precision_is_a_compile_error(toolchain, tmp_path):
     """qmpc.h declares only what qmpc.mk builds: using the float64 instance of a float32
     build fails to compile (an undeclared type), not to link."""

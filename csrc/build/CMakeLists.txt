@@ -44,9 +44,10 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   if(QMPC_FP_CONTRACT_OFF)
     target_compile_options(@QMPC_NAME@ PRIVATE -ffp-contract=off)
   endif()
-  # No build type (the CMake default) means no optimisation at all: build the solver at -O2.
+  # No build type (the CMake default) means no optimisation at all: build the solver at
+  # @QMPC_OPT@ (docs/firmware.md, section 2: bit-identical to -O2, measured faster).
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-    target_compile_options(@QMPC_NAME@ PRIVATE -O2)
+    target_compile_options(@QMPC_NAME@ PRIVATE @QMPC_OPT@)
   endif()
 endif()
 if(NOT MSVC)
