@@ -140,9 +140,9 @@ def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
 
 
 #: optimisation of the drop's build files (qmpc.mk's QMPC_CFLAGS default, CMake without a
-#: build type). -O3 gives bit-identical answers to -O2 (same operations, -ffp-contract=off
-#: always applied) and is faster (docs/firmware.md, section 2).
-BUILD_OPT = "-O3"
+#: build type). -O3 is bit-identical to -O2 and 8 % fewer M4F instructions, but +53 % flash
+#: (72 kB for a flight step, over the 64 kB budget): opt-in only (docs/firmware.md, section 2).
+BUILD_OPT = "-O2"
 
 
 def build_files(w: Writer, instances: list[Instance]) -> None:

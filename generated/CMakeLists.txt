@@ -83,9 +83,9 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(qmpc PRIVATE -ffp-contract=off)
   endif()
   # No build type (the CMake default) means no optimisation at all: build the solver at
-  # -O3 (docs/firmware.md, section 2: bit-identical to -O2, measured faster).
+  # -O2 (docs/firmware.md, section 2).
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-    target_compile_options(qmpc PRIVATE -O3)
+    target_compile_options(qmpc PRIVATE -O2)
   endif()
 endif()
 if(NOT MSVC)

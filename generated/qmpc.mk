@@ -66,7 +66,7 @@ QMPC_INCLUDES ?= -I$(QMPC_DIR)/include \
 # binding compute (GCC's default in GNU C modes fuses a*b+c into vfma.f32 on an FPv4 FPU). It
 # is applied after $(CFLAGS) and before $(QMPC_CFLAGS), so overriding QMPC_CFLAGS (e.g. the
 # optimisation level) keeps it; only a -ffp-contract in QMPC_CFLAGS itself replaces it.
-QMPC_CFLAGS ?= -O3
+QMPC_CFLAGS ?= -O2
 
 QMPC_BUILD_DIR ?= build/qmpc
 QMPC_LIB ?= $(QMPC_BUILD_DIR)/libqmpc.a

@@ -144,9 +144,9 @@ target_link_libraries(two PRIVATE quadmpc::alpha quadmpc::beta)
     run(["cmake", "-S", tmp_path, "-B", build], tmp_path)
     run(["cmake", "--build", build], tmp_path)
     check_output(build / "two", tmp_path)
-    # the default build type is optimised (no build type would mean -O0): the shipped -O3
+    # the default build type is optimised (no build type would mean -O0)
     flags = (build / "alpha" / "CMakeFiles" / "alpha.dir" / "flags.make").read_text()
-    assert "-O3" in flags and "-ffp-contract=off" in flags
+    assert "-O2" in flags and "-ffp-contract=off" in flags
 
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="cmake not installed")

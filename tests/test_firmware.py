@@ -105,11 +105,12 @@ def test_qmpc_mk_lists_every_float32_source_and_keeps_default_goal(toolchain, tm
 
 
 def test_qmpc_mk_flags_keep_fp_contract_off_under_an_override(toolchain, tmp_path):
-    """The library objects build at the shipped -O3; overriding QMPC_CFLAGS (the
-    optimisation level) keeps -ffp-contract=off, which a project's CFLAGS cannot undo."""
+    """The library objects build at the shipped -O2; overriding QMPC_CFLAGS (e.g. -O3,
+    docs/firmware.md section 2) keeps -ffp-contract=off, which a project's CFLAGS cannot
+    undo."""
     (tmp_path / "Makefile").write_text(f"include {GENERATED}/qmpc.mk\nall: $(QMPC_LIB)\n")
     obj = "build/qmpc/qmpc_status.o"
-    for extra, opt in (([], "-O3"), (["QMPC_CFLAGS=-O1"], "-O1")):
+    for extra, opt in (([], "-O2"), (["QMPC_CFLAGS=-O3"], "-O3")):
         cmd = next(line for line in check(["make", "-n", "-C", str(tmp_path), "CC=cc",
                                            "CFLAGS=-ffp-contract=fast", *extra, obj]
                                           ).stdout.splitlines() if obj in line)

@@ -45,7 +45,7 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(@QMPC_NAME@ PRIVATE -ffp-contract=off)
   endif()
   # No build type (the CMake default) means no optimisation at all: build the solver at
-  # @QMPC_OPT@ (docs/firmware.md, section 2: bit-identical to -O2, measured faster).
+  # @QMPC_OPT@ (docs/firmware.md, section 2).
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     target_compile_options(@QMPC_NAME@ PRIVATE @QMPC_OPT@)
   endif()

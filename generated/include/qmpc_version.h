@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "b4a1636101a286c7b46526231ec44d02d10999f2ed2c1e3daaa5236c5092b7de"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "435cc55a805eeeb5f1da5bc1934abe5f23b68671e124c14de97b3f450c844803"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
