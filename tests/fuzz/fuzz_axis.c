@@ -36,8 +36,8 @@
  *     status, or SOLVED < INFEASIBLE < MAX_ITER better: a warm start may prove feasible to the
  *     tolerance a problem the cold one calls infeasible at the tolerance's edge, or finish
  *     where the cold one reaches the cap; INVALID_INPUT exactly when cold), the properties
- *     P2, P3, P5, iterations <= 2 * max_iter, and leaves a state that is empty after
- *     INVALID_INPUT / MAX_ITER and holds <= QMPC_<P>_WARM_MAX_ACTIVE ids otherwise; a second
+ *     P2, P3, P5, iterations <= 2 * max_iter + N (both attempts counted), and leaves a state
+ *     that is empty after INVALID_INPUT / MAX_ITER and holds <= QMPC_<P>_WARM_MAX_ACTIVE ids otherwise; a second
  *     warm solve from that state gives the same status again
  */
 #include <float.h>
@@ -385,7 +385,8 @@ DEFINE_BATCH(sf, qmpc_f32, qmpc_smooth_f32, float, QMPC_F32_N)
                     FAIL(#nm ": warm solve: jerk[%d] = %.9g, status %d", k,                \
                          (double)out.jerk[k], (int)s);                                      \
             }                                                                               \
-            if (out.iterations < 0 || out.iterations > 2 * pfx##_max_iter)                  \
+            /* both attempts; the warm one may add the drops of its set (<= N) to the cap */ \
+            if (out.iterations < 0 || out.iterations > 2 * pfx##_max_iter + NN)             \
                 FAIL(#nm ": warm solve: iterations %d", out.iterations);                   \
             if ((s == QMPC_INVALID_INPUT || s == QMPC_MAX_ITER) ? w.tag != 0                \
                     : (w.tag == 0 || w.n_active > QMPC_##tpfx##_WARM_MAX_ACTIVE))           \
