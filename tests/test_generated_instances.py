@@ -6,7 +6,8 @@ the committed one. The reference agreement over the same drops is in test_axis_r
   trajectory): SOLVED, no worse than the certificate, violation within the precision's
   tolerance;
 * any finite input: finite outputs, jerk within the box, iterations within the cap; NaN/Inf ->
-  INVALID_INPUT with zero jerk; moderate data never INVALID_INPUT;
+  INVALID_INPUT with zero jerk; moderate data INVALID_INPUT exactly beyond the resolvable
+  range;
 * bad arguments raise ValueError naming them; the Controller of a generated instance refuses
   bad options the same way and takes its control period from the instance.
 """
@@ -21,6 +22,7 @@ from hypothesis import strategies as st
 
 import reference as ref
 from drops import SWEEP, sweep_id, sweep_instance
+from test_properties import range_use
 from quadmpc import AxisLimits, AxisMPC, Controller, Status, paths
 from firmware_sim import scenarios as sc
 
@@ -102,7 +104,12 @@ def test_non_finite_and_moderate_inputs(horizon, dt, cost, precision):
     rng = np.random.default_rng(horizon)
     for _ in range(200):
         x = rng.uniform(-1e3, 1e3, 4)
-        assert mpc.solve(*x, lim).status != Status.INVALID_INPUT, x
+        # moderate data is refused only beyond the precision's resolvable range (x j_max)
+        use = range_use(mpc, *x, lim)
+        if use < 0.999:
+            assert mpc.solve(*x, lim).status != Status.INVALID_INPUT, (x, use)
+        elif use > 1.001:
+            assert mpc.solve(*x, lim).status == Status.INVALID_INPUT, (x, use)
 
 
 @pytest.mark.parametrize("horizon,dt", GENERATED, ids=[sweep_id(*s) for s in GENERATED])

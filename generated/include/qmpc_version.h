@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "435cc55a805eeeb5f1da5bc1934abe5f23b68671e124c14de97b3f450c844803"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "2f18c20006ece7f1440512713f7bc1e65512f963d9f27b955f3914655a38cf10"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -104,7 +104,7 @@ const double qmpc_smooth_f64_resolvable_range[4] = {QMPC_SMOOTH_F64_RANGE_TARGET
 #define ONE QMPC_F64_LIT(1.0)
 
 /* Which constraints the method works on. */
-enum { SPACE_HARD = 0, SPACE_RELAXED = 1, SPACE_JERK = 2 };
+enum { QMPC_SMOOTH_F64_SPACE_HARD = 0, QMPC_SMOOTH_F64_SPACE_RELAXED = 1, QMPC_SMOOTH_F64_SPACE_JERK = 2 };
 
 typedef struct {
     qmpc_f64_real x[NV];
@@ -156,7 +156,7 @@ INLINE qmpc_f64_real normal_of(int space, int id, qmpc_f64_real n[NV])
     const int row = id >> 1;
     const qmpc_f64_real sign = (id & 1) ? -ONE : ONE;
     int k;
-    if (space == SPACE_JERK) {
+    if (space == QMPC_SMOOTH_F64_SPACE_JERK) {
         QMPC_SMOOTH_F64_UNROLL
         for (k = 0; k < NX; ++k) {
             n[k] = sign * QMPC_SMOOTH_F64_C_HAT[row][k];
@@ -167,7 +167,7 @@ INLINE qmpc_f64_real normal_of(int space, int id, qmpc_f64_real n[NV])
     for (k = 0; k < NX; ++k) {
         n[k] = sign * G_AT(row, k);
     }
-    if (space == SPACE_RELAXED) {
+    if (space == QMPC_SMOOTH_F64_SPACE_RELAXED) {
         const qmpc_f64_real c = QMPC_SMOOTH_F64_SLACK_COEF[row];
         for (k = NX; k < NV; ++k) {
             n[k] = ZERO;
@@ -183,7 +183,7 @@ INLINE qmpc_f64_real normal_of(int space, int id, qmpc_f64_real n[NV])
 /* Relaxation of a row by the slacks (phase 2 only; the same product as relaxations()). */
 INLINE qmpc_f64_real row_relax(int space, int row, const qmpc_f64_real *x)
 {
-    if (space == SPACE_RELAXED) {
+    if (space == QMPC_SMOOTH_F64_SPACE_RELAXED) {
         const int kind = QMPC_SMOOTH_F64_KIND[row];
         return QMPC_SMOOTH_F64_SLACK_COEF[row] * (kind < QMPC_SMOOTH_F64_NS ? x[NX + kind] : ZERO);
     }
@@ -194,7 +194,7 @@ INLINE qmpc_f64_real row_relax(int space, int row, const qmpc_f64_real *x)
 INLINE qmpc_f64_real constraint_slack(const gi_t *s, int space, int id)
 {
     const int row = id >> 1;
-    const qmpc_f64_real gx = space == SPACE_JERK ? jerk_row_dot(row, s->x) : row_dot(row, s->x);
+    const qmpc_f64_real gx = space == QMPC_SMOOTH_F64_SPACE_JERK ? jerk_row_dot(row, s->x) : row_dot(row, s->x);
     const qmpc_f64_real relax = row_relax(space, row, s->x);
     return (id & 1) ? (s->hi[row] - gx + relax) : (gx - s->lo[row] + relax);
 }
@@ -544,16 +544,16 @@ INLINE void drop(gi_t *s, int nv, int k)
  * space's constraints. *iterations counts active-set changes against the cap. */
 INLINE qmpc_status_t gi_run(gi_t *s, int space, int *iterations, int first_p)
 {
-    const int nv = space == SPACE_RELAXED ? NV : NX;
+    const int nv = space == QMPC_SMOOTH_F64_SPACE_RELAXED ? NV : NX;
     qmpc_f64_real n[NV], d1[NV], z[NV], r[NV];
     for (;;) {
         int p;
         if (first_p >= 0) {
             p = first_p;
             first_p = -1;
-        } else if (space == SPACE_JERK) {
+        } else if (space == QMPC_SMOOTH_F64_SPACE_JERK) {
             p = most_violated_jerk(s);
-        } else if (space == SPACE_RELAXED) {
+        } else if (space == QMPC_SMOOTH_F64_SPACE_RELAXED) {
             qmpc_f64_real relax[NM];
             relaxations(s->x, relax);
             p = most_violated(s, relax);
@@ -621,24 +621,24 @@ INLINE qmpc_status_t gi_run(gi_t *s, int space, int *iterations, int first_p)
 
 static qmpc_status_t gi_run_hard(gi_t *s, int *iterations, int first_p)
 {
-    return gi_run(s, SPACE_HARD, iterations, first_p);
+    return gi_run(s, QMPC_SMOOTH_F64_SPACE_HARD, iterations, first_p);
 }
 
 static qmpc_status_t gi_run_relaxed(gi_t *s, int *iterations)
 {
-    return gi_run(s, SPACE_RELAXED, iterations, -1);
+    return gi_run(s, QMPC_SMOOTH_F64_SPACE_RELAXED, iterations, -1);
 }
 
 static qmpc_status_t gi_run_jerk(gi_t *s, int *iterations)
 {
-    return gi_run(s, SPACE_JERK, iterations, -1);
+    return gi_run(s, QMPC_SMOOTH_F64_SPACE_JERK, iterations, -1);
 }
 
 /* Append the constraints ids[0..count) to the factor, skipping every invalid one (out of
  * range, row already active, infinite bound) and every one dependent on those before it. */
 INLINE void gi_factor(gi_t *s, int space, const short *ids, int count)
 {
-    const int nv = space == SPACE_RELAXED ? NV : NX;
+    const int nv = space == QMPC_SMOOTH_F64_SPACE_RELAXED ? NV : NX;
     qmpc_f64_real n[NV], d1[NV], z[NV];
     int a;
     for (a = 0; a < count && s->q < nv; ++a) {
@@ -662,7 +662,7 @@ INLINE void gi_factor(gi_t *s, int space, const short *ids, int count)
  * is dropped until u >= 0. The result is a valid starting pair of the dual method. */
 INLINE void gi_reform(gi_t *s, int space, const short *ids, int count, int *iterations)
 {
-    const int nv = space == SPACE_RELAXED ? NV : NX;
+    const int nv = space == QMPC_SMOOTH_F64_SPACE_RELAXED ? NV : NX;
     qmpc_f64_real y[NV];
     int i, j, k;
     gi_factor(s, space, ids, count);
@@ -723,10 +723,12 @@ INLINE qmpc_f64_real gram(int ida, int idb)
  * is well conditioned and every active row is tight at x within the tolerance: then (x, A)
  * is a valid starting pair of the dual method whatever the state held. Returns -1 if every
  * constraint was dropped (the cold start) and 0 otherwise, with s as it was. */
-static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterations)
+/* warm_fast_start's work; on 0, *marked rows of ids[] are still marked in s->pen (the
+ * caller clears them and x). */
+static int warm_fast_core(gi_t *s, const short *ids_in, int count, short ids[NX], int *marked,
+                          int *iterations)
 {
     qmpc_f64_real L[NX][NX], b[NX], y[NX], u[NX];
-    short ids[NX];
     int a, c, k, i, drops = 0;
     if (count <= 0 || count > NX) {
         return 0;
@@ -743,8 +745,8 @@ static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterati
         b[a] = (id & 1) ? -s->hi[id >> 1] : s->lo[id >> 1];
         s->pen[id >> 1] = -QMPC_F64_INF;       /* marks the row (distinctness); kept on success */
         if (!QMPC_F64_ISFINITE(b[a])) {
-            count = a + 1;
-            goto fail;
+            *marked = a + 1;
+            return 0;
         }
     }
     for (;;) {
@@ -761,7 +763,8 @@ static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterati
                 } else if (acc > QMPC_SMOOTH_F64_PIVOT_MIN) {
                     L[a][a] = QMPC_F64_SQRT(acc);
                 } else {
-                    goto fail;
+                    *marked = count;
+                    return 0;
                 }
             }
         }
@@ -814,7 +817,8 @@ static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterati
         const qmpc_f64_real v = row_dot(id >> 1, s->x);
         const qmpc_f64_real r = (id & 1) ? (s->hi[id >> 1] - v) : (v - s->lo[id >> 1]);
         if (!(QMPC_F64_FABS(r) <= QMPC_SMOOTH_F64_TOL_FEAS)) {
-            goto fail;
+            *marked = count;
+            return 0;
         }
     }
     for (a = 0; a < count; ++a) {
@@ -824,24 +828,32 @@ static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterati
     s->q = count;
     *iterations += drops;
     return 1;
-fail:
-    for (a = 0; a < count; ++a) {
-        s->pen[ids[a] >> 1] = ZERO;
+}
+
+static int warm_fast_start(gi_t *s, const short *ids_in, int count, int *iterations)
+{
+    short ids[NX];
+    int marked = 0, a, i;
+    const int r = warm_fast_core(s, ids_in, count, ids, &marked, iterations);
+    if (r == 0) {
+        for (a = 0; a < marked; ++a) {
+            s->pen[ids[a] >> 1] = ZERO;
+        }
+        for (i = 0; i < NX; ++i) {
+            s->x[i] = ZERO;
+        }
     }
-    for (i = 0; i < NX; ++i) {
-        s->x[i] = ZERO;
-    }
-    return 0;
+    return r;
 }
 
 static void gi_reform_hard(gi_t *s, const short *ids, int count, int *iterations)
 {
-    gi_reform(s, SPACE_HARD, ids, count, iterations);
+    gi_reform(s, QMPC_SMOOTH_F64_SPACE_HARD, ids, count, iterations);
 }
 
 static void gi_reform_relaxed(gi_t *s, const short *ids, int count, int *iterations)
 {
-    gi_reform(s, SPACE_RELAXED, ids, count, iterations);
+    gi_reform(s, QMPC_SMOOTH_F64_SPACE_RELAXED, ids, count, iterations);
 }
 
 static void gi_clear_active(gi_t *s)
@@ -1178,7 +1190,7 @@ static qmpc_status_t phase_a(gi_t *s, const inputs_t *in, const qmpc_f64_real *l
                     s->pen[ids[k] >> 1] = ZERO;
                 }
                 s->q = 0;
-                gi_factor(s, SPACE_HARD, ids, q);
+                gi_factor(s, QMPC_SMOOTH_F64_SPACE_HARD, ids, q);
                 if (s->q == q) {
                     for (k = 0; k < q; ++k) {
                         s->u[k] = u[k];
