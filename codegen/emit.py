@@ -139,6 +139,12 @@ def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
     return max(int(f.sz_w()) for f in functions)
 
 
+#: optimisation of the drop's build files (qmpc.mk's QMPC_CFLAGS default, CMake without a
+#: build type). -O3 is bit-identical to -O2 and 8 % fewer M4F instructions, but +53 % flash
+#: (72 kB for a flight step, over the 64 kB budget): opt-in only (docs/firmware.md, section 2).
+BUILD_OPT = "-O2"
+
+
 def build_files(w: Writer, instances: list[Instance]) -> None:
     """qmpc.mk and CMakeLists.txt with the exact source list of each precision."""
     d = w.spec.name
@@ -160,7 +166,7 @@ def build_files(w: Writer, instances: list[Instance]) -> None:
     for name, lists in (("qmpc.mk", make_lists), ("CMakeLists.txt", cmake_lists)):
         text = (csrc_root() / "build" / name).read_text()
         text = text.replace("@QMPC_SOURCE_LISTS@", "\n".join(lists))
-        text = (text.replace("@QMPC_VERSION@", __version__)
+        text = (text.replace("@QMPC_VERSION@", __version__).replace("@QMPC_OPT@", BUILD_OPT)
                 .replace("@QMPC_INSTANCES@", instances_text).replace("@QMPC_NAME@", d))
         w.add(name, rename(text, d))
     cfg = (csrc_root() / "build" / "quadmpcConfig.cmake.in").read_text()
@@ -212,7 +218,9 @@ def render(spec: DropSpec) -> tuple[dict[str, str], dict]:
         meta_instances[inst.name] = dict(
             model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
             prefix=inst.prefix, flight_defaults=dict(flight.__dict__, **leads),
-            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8))
+            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8),
+            solver=ctext.solver_choices(model, inst.real),
+            resolvable_range_per_j_max=ctext.resolvable_range(model, inst.real))
         check_usable(inst, meta_instances[inst.name])
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +
           ctext.drop_umbrella(spec, instances))

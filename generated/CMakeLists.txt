@@ -82,7 +82,8 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   if(QMPC_FP_CONTRACT_OFF)
     target_compile_options(qmpc PRIVATE -ffp-contract=off)
   endif()
-  # No build type (the CMake default) means no optimisation at all: build the solver at -O2.
+  # No build type (the CMake default) means no optimisation at all: build the solver at
+  # -O2 (docs/firmware.md, section 2).
   if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     target_compile_options(qmpc PRIVATE -O2)
   endif()

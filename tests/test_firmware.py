@@ -104,6 +104,21 @@ def test_qmpc_mk_lists_every_float32_source_and_keeps_default_goal(toolchain, tm
     assert "-DQMPC_WITH_F64=0" in check(["make", "-s", "-C", str(tmp_path), "flags"]).stdout
 
 
+def test_qmpc_mk_flags_keep_fp_contract_off_under_an_override(toolchain, tmp_path):
+    """The library objects build at the shipped -O2; overriding QMPC_CFLAGS (e.g. -O3,
+    docs/firmware.md section 2) keeps -ffp-contract=off, which a project's CFLAGS cannot
+    undo."""
+    (tmp_path / "Makefile").write_text(f"include {GENERATED}/qmpc.mk\nall: $(QMPC_LIB)\n")
+    obj = "build/qmpc/qmpc_status.o"
+    for extra, opt in (([], "-O2"), (["QMPC_CFLAGS=-O3"], "-O3")):
+        cmd = next(line for line in check(["make", "-n", "-C", str(tmp_path), "CC=cc",
+                                           "CFLAGS=-ffp-contract=fast", *extra, obj]
+                                          ).stdout.splitlines() if obj in line)
+        flags = cmd.split()
+        assert opt in flags and flags.index("-ffp-contract=off") > flags.index(
+            "-ffp-contract=fast"), cmd
+
+
 def test_unbuilt_precision_is_a_compile_error(toolchain, tmp_path):
     """qmpc.h declares only what qmpc.mk builds: using the float64 instance of a float32
     build fails to compile (an undeclared type), not to link."""
@@ -263,8 +278,13 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
                                                   Error.STATE, Error.YAW, Error.MEMORY,
                                                   Error.CONFIG_GRAVITY}
     assert {as_int(r[26]) for r in out} >= {0, 2}                    # intersect, end (hover)
-    # the memory after the step (last 18 words) is carried: initialized after a success
-    assert all(as_int(r[-1]) == 1 for r in out if as_int(r[1]) != 3)
+    # the memory after the step (last 18 + 3 warm-start words) is carried: initialized after
+    # a success, and the warm starts hold this instance's sets (tag != 0) after most steps
+    from quadmpc_tools.firmware.sil_words import WARM_WORDS
+    init = -1 - 3 * WARM_WORDS
+    assert all(as_int(r[init]) == 1 for r in out if as_int(r[1]) != 3)
+    tags = [r[init + 1 + WARM_WORDS * k] for r in out if as_int(r[1]) != 3 for k in range(3)]
+    assert sum(t != "00000000" for t in tags) > 0.9 * len(tags)
     assert any(as_int(r[14]) > 0 for r in flights)                   # polyline points
 
 
