@@ -57,7 +57,9 @@ needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not inst
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    res = run(out, n_problems=1500, seed=0, quick=True)
+    # the peer stage's scaling set at N = 5 and 10 only and no QEMU counts: the path is the
+    # same at every N, and N = 20, 40 and QEMU cost minutes
+    res = run(out, n_problems=1500, seed=0, quick=True, peer_horizons=(5, 10), m4f=False)
     return out, res
 
 
@@ -283,3 +285,64 @@ def test_callgrind_flight_step_instruction_bounds(quick_run):
         assert e["sampled_max"] <= bound["max"], (tag, e["sampled_max"])
         # a flight step is more than three axis solves' fixed cost: guidance + map + 3 solves
         assert e["per_step_mean"] > 3 * res["callgrind"][tag]["per_solve_min"]
+
+
+# ------------------------------------------------------------------ peer stage (DAQP)
+#: the answers of every peer variant against ours cold (exact forward simulation): DAQP runs
+#: with primal_tol = 1e-12, so 1e-7 m (or m/s, ...) and 1e-9 relative cost leave margin over
+#: the measured ~1e-9 / ~1e-12 while catching a wrong formulation (violations ~0.1-1)
+PEER_MAX_VIOLATION = 1e-7
+PEER_MAX_REL_COST = 1e-9
+
+
+def _peer(res):
+    peer = res["peer"]
+    if not peer["daqp"]["available"]:
+        pytest.skip(f"DAQP could not be built here: {peer['daqp']['reason']}")
+    return peer
+
+
+@needs_gcc
+def test_quick_run_peer_structure(quick_run):
+    out, res = quick_run
+    peer = _peer(res)
+    assert peer["daqp"]["version"] and "-O3" in peer["daqp"]["flags"]
+    blocks = [("bench", peer["bench_set"])] + [(f"N{n}", h) for n, h in
+                                              peer["scaling"]["horizons"].items()]
+    assert [b for b, _ in blocks] == ["bench", "N5", "N10"]
+    for label, block in blocks:
+        for tag, e in block["instances"].items():
+            assert e["harness"]["horizon"] == block["horizon"], (label, tag)
+            for v in ("ours_cold", "ours_warm", "daqp_d_cold", "daqp_d_warm", "daqp_jerk_cold",
+                      "daqp_jerk_warm"):
+                for sub in ("flight", "random", "all"):
+                    d = e["summary"][v][sub]
+                    assert 0 < d["single"]["median_us"] <= d["single"]["max_us"], (label, v)
+                    assert d["per_problem_min"]["n"] == d["single"]["n"]
+    assert peer["bench_set"]["sequences"]["sequences"] >= 3
+    assert set(peer["scaling"]["growth_order"]) >= {"f64 ours_cold time", "s64 daqp_d_cold time"}
+    md = (out / "bench.md").read_text()
+    for head in ("## Against DAQP", "## Scaling: N = 5, 10", "## Before / after",
+                 "## Targets (issue 13"):
+        assert head in md, head
+    issue = [t for t in res["targets"] if "before" in t]
+    assert len(issue) >= 10 and all(t["met"] in (True, False, None) for t in issue)
+    assert any("N = 20" in t["target"] and t["met"] is None for t in issue)  # not in this run
+
+
+@needs_gcc
+def test_quick_run_peer_answers_agree(quick_run):
+    _, res = quick_run
+    peer = _peer(res)
+    blocks = [peer["bench_set"], *peer["scaling"]["horizons"].values()]
+    for block in blocks:
+        for tag, e in block["instances"].items():
+            for v, a in e["agreement"].items():
+                where = (block["horizon"], tag, v)
+                assert a["solver_not_ok_on_ours_solved"] == 0, where
+                assert a["max_violation"] <= PEER_MAX_VIOLATION, where
+                assert abs(a["rel_cost_diff_max"]) <= PEER_MAX_REL_COST, where
+                assert a["n_solver_better"] == 0, where
+                assert a["feasible_point_where_ours_infeasible"] == 0, where
+                if v == "ours_warm":
+                    assert a["status_differs_from_cold"] == 0, where

@@ -34,7 +34,11 @@ HORIZONS = (5, 10, 20, 40)
 #: scaling set: problems (full, quick), timed passes; M4F records per N (full, quick)
 SCALING_PROBLEMS, QUICK_SCALING_PROBLEMS = 10_000, 1_000
 SCALING_PASSES = 2
-M4F_RECORDS, QUICK_M4F_RECORDS = 200, 40
+#: M4F solves traced per N (full, quick): QEMU's trace runs ~0.4 M instructions/s here, and a
+#: solve is ~5 M instructions at N = 40, so the long horizons get few solves (0: not traced)
+M4F_RECORDS = {5: 200, 10: 60, 20: 16, 40: 4}
+QUICK_M4F_RECORDS = {5: 20, 10: 6, 20: 2, 40: 0}
+M4F_WARN_FLAGS = "-std=c99 -Wall -Wextra"
 
 
 def subsets(probs) -> dict:
@@ -122,11 +126,19 @@ def m4f_icount(drop: Path, probs, work: Path, records: int, log) -> dict:
 
     arm = work / "arm"
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
-    proc = subprocess.run(["make", "-s", "-C", str(ROOT / "firmware"), "TARGET=arm",
-                           f"GENERATED={drop}", f"ARM_DIR={arm}", f"PYTHON={sys.executable}",
-                           "lib", f"{arm}/replay.elf"], capture_output=True, text=True, env=env)
+    cmd = ["make", "-s", "-C", str(ROOT / "firmware"), "TARGET=arm", f"GENERATED={drop}",
+           f"ARM_DIR={arm}", f"PYTHON={sys.executable}"]
+    # The drops generated at N != 5 are not the firmware's -Werror gate (make firmware is);
+    # a warning there must not cost the count, so it is built with the same warnings but
+    # without -Werror, and the warnings are reported.
+    if drop != DROP:
+        cmd.append(f"WARN_FLAGS={M4F_WARN_FLAGS}")
+    proc = subprocess.run([*cmd, "lib", f"{arm}/replay.elf"], capture_output=True, text=True,
+                          env=env)
     if proc.returncode != 0:
         return {"available": False, "reason": f"firmware build failed: {proc.stderr[-600:]}"}
+    warnings = sorted({ln.split("warning: ", 1)[1] for ln in proc.stderr.splitlines()
+                       if "warning: " in ln})
     flight = np.flatnonzero(probs.source < pset.N_FLIGHT_SOURCES)
     rand = np.flatnonzero(probs.source >= pset.N_FLIGHT_SOURCES)
     half = records // 2
@@ -152,6 +164,7 @@ def m4f_icount(drop: Path, probs, work: Path, records: int, log) -> dict:
             "median": float(np.median(per)), "mean": float(per.mean()), "max": float(per.max()),
             "flight_median": float(np.median(per[:nfl])), "flight_max": float(per[:nfl].max()),
             "random_median": float(np.median(per[nfl:])), "random_max": float(per[nfl:].max()),
+            "build_warnings": warnings,
             "cmd": "fwtool icount on the replay ELF built by make -C firmware TARGET=arm "
                    "GENERATED=<drop> lib <ARM_DIR>/replay.elf"}
 
@@ -173,8 +186,10 @@ def growth(ns, ys) -> float | None:
     return float(np.polyfit(np.log(ns[ok]), np.log(ys[ok]), 1)[0])
 
 
-def scaling(work: Path, seed: int, quick: bool, daqp: dict, log) -> dict:
-    n_probs = QUICK_SCALING_PROBLEMS if quick else SCALING_PROBLEMS
+def scaling(work: Path, seed: int, quick: bool, daqp: dict, log, horizons=HORIZONS,
+            m4f: bool = True, n_probs: int | None = None) -> dict:
+    if n_probs is None:
+        n_probs = QUICK_SCALING_PROBLEMS if quick else SCALING_PROBLEMS
     log(f"scaling set: {n_probs:,} problems (seed {seed + 7})")
     probs = pset.generate(n_probs, seed + 7)
     pbin = formats.write_problems(work / "scaling_problems.bin", probs)
@@ -182,37 +197,43 @@ def scaling(work: Path, seed: int, quick: bool, daqp: dict, log) -> dict:
            "note": "the same states, targets and boxes at every N; the closed-loop ones were "
                    "recorded by the packaged N = 5 flight at 0.08 s (consecutive problems of a "
                    "sequence are 0.08 s apart at every N)"}
-    m4f_skip = m4f_tools()
-    for n in HORIZONS:
+    m4f_skip = m4f_tools() if m4f else "not requested (m4f=False)"
+    for n in horizons:
         dt = 0.4 / n
         drop = drop_at(n, work / "drops")
         wn = work / f"N{n}"
         wn.mkdir(parents=True, exist_ok=True)
         entry = compare(probs, pbin, wn, daqp, drop, n, dt, 1 if quick else SCALING_PASSES, log,
                         f"N{n}")
-        entry["m4f"] = (m4f_icount(drop, probs, wn / "m4f", QUICK_M4F_RECORDS if quick
-                                   else M4F_RECORDS, log)
-                        if m4f_skip is None else {"available": False, "reason": m4f_skip})
+        records = (QUICK_M4F_RECORDS if quick else M4F_RECORDS).get(n, 4)
+        if m4f_skip is None and records == 0:
+            entry["m4f"] = {"available": False, "reason": f"N = {n} not traced in --quick "
+                                                          "(QEMU: ~10 s per solve at N = 40)"}
+        else:
+            entry["m4f"] = (m4f_icount(drop, probs, wn / "m4f", records, log)
+                            if m4f_skip is None else {"available": False, "reason": m4f_skip})
         entry["drop"] = rel(drop)
         out["horizons"][str(n)] = entry
+    # random problems, cold: the workload the issue's before-figures scale on
     fits = {}
     for tag in TAGS:
-        for v in ("ours_cold", "ours_warm", "daqp_d_cold", "daqp_jerk_cold"):
-            ys = [out["horizons"][str(n)]["instances"][tag]["summary"][v]["all"]
-                  ["per_problem_min"]["mean_us"] for n in HORIZONS]
-            fits[f"{tag} {v} time"] = growth(HORIZONS, ys)
-            its = [out["horizons"][str(n)]["instances"][tag]["summary"][v]["all"]["iterations"]
-                   ["mean"] for n in HORIZONS]
-            fits[f"{tag} {v} changes"] = growth(HORIZONS, its)
-    m4 = [out["horizons"][str(n)]["m4f"].get("mean") for n in HORIZONS]
+        hs = [out["horizons"][str(n)]["instances"][tag]["summary"] for n in horizons]
+        for v in ("ours_cold", "daqp_d_cold", "daqp_jerk_cold"):
+            fits[f"{tag} {v} time"] = growth(horizons, [_min_mean(h[v], "random") for h in hs])
+            fits[f"{tag} {v} changes"] = growth(
+                horizons, [h[v]["random"]["iterations"]["mean"] for h in hs])
+    m4 = [out["horizons"][str(n)]["m4f"].get("mean") for n in horizons]
     if all(m4):
-        fits["f32 report M4F instructions"] = growth(HORIZONS, m4)
+        fits["f32 report M4F instructions"] = growth(horizons, m4)
     out["growth_order"] = fits
     return out
 
 
 # ============================================================================ run
-def run(probs, pbin: Path, work: Path, seed: int, quick: bool, log) -> dict:
+def run(probs, pbin: Path, work: Path, seed: int, quick: bool, log, horizons=HORIZONS,
+        m4f: bool = True, scaling_problems: int | None = None) -> dict:
+    """The peer stage: the bench set (N = 5) and the scaling set at `horizons`; `m4f=False`
+    skips the QEMU counts, `scaling_problems` overrides the scaling set's size (tests)."""
     work = Path(work) / "peer"
     work.mkdir(parents=True, exist_ok=True)
     log("DAQP from its PyPI sdist (pip download --no-binary :all: --no-deps daqp)")
@@ -224,7 +245,8 @@ def run(probs, pbin: Path, work: Path, seed: int, quick: bool, log) -> dict:
     inst = packaged("smooth")
     res["bench_set"] = compare(probs, pbin, work, daqp, DROP, inst.horizon, inst.dt,
                                1 if quick else 3, log, "bench")
-    res["scaling"] = scaling(work, seed, quick, daqp, log)
+    res["scaling"] = scaling(work, seed, quick, daqp, log, tuple(horizons), m4f,
+                             scaling_problems)
     res["build"] = dq.build_command()
     return res
 
@@ -284,43 +306,131 @@ def markdown(peer: dict) -> str:
                              f"{_f(s['per_problem_min']['max_us'])} | "
                              f"{s['iterations']['mean']:.2f} / {s['iterations']['max']} | "
                              f"{100 * s['iterations']['zero_fraction']:.0f} % |")
-    lines += ["", "Agreement (exact forward simulation, on the problems ours solves; cost "
-              "relative to max(J, 1e-2)):", "",
-              "| instance | variant vs ours cold | compared | max violation | rel. cost diff "
-              "max | status differs / not ok |", "|---|---|---:|---:|---:|---:|"]
+    lines += ["", "Agreement with ours cold (exact forward simulation of each answer, on the "
+              "problems ours solves; relative cost difference (J - J_ours) / max(J_ours, "
+              f"{references.COST_FLOOR:g}), negative = lower cost than ours; better: feasible "
+              f"(≤ {references.FEAS_TOL:g}) and lower by > {references.BETTER_REL:g} relative):",
+              "", "| instance | variant | compared | max violation | rel. cost diff min / max | "
+              "better than ours | status differs / not ok |", "|---|---|---:|---:|---:|---:|---:|"]
     for tag, e in b["instances"].items():
         for v, a in e["agreement"].items():
             lines.append(f"| {tag} | {v} | {a['solver_ok_on_ours_solved']:,} | "
-                         f"{_f(a.get('max_violation'))} | {_f(a.get('rel_cost_diff_max'))} | "
+                         f"{_f(a.get('max_violation'))} | {_f(a.get('rel_cost_diff_min'))} / "
+                         f"{_f(a.get('rel_cost_diff_max'))} | {a.get('n_solver_better', 0)} | "
                          f"{a.get('status_differs_from_cold', a['solver_not_ok_on_ours_solved'])} |")
-    sc = peer["scaling"]
-    lines += ["", f"## Scaling: N = {', '.join(map(str, HORIZONS))} (dt = 0.4 / N)", "",
-              f"{sc['problems']:,} problems (seed {sc['seed']}; {sc['note']}). x86: min-mean "
-              "µs over all problems (DAQP: its faster form); M4F: instructions per "
-              "`qmpc_report_f32_axis_solve` (QEMU trace), median / max.", "",
-              "| N | instance | ours cold | ours warm | DAQP cold | DAQP warm | cold × | warm × | "
-              "changes ours / DAQP | M4F f32 instr. median / max |",
-              "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines += scaling_markdown(peer["scaling"])
+    lines += before_after_markdown(peer)
+    return "\n".join(lines) + "\n"
+
+
+def _med(entry: dict, sub: str) -> float:
+    return entry[sub]["single"]["median_us"]
+
+
+def _daqp_agreement(agree: dict) -> tuple[float, float, int]:
+    """Worst over DAQP's variants: max violation, max relative cost excess, answers better
+    than ours."""
+    a = [x for v, x in agree.items() if v.startswith("daqp") and "max_violation" in x]
+    if not a:
+        return math.nan, math.nan, 0
+    return (max(x["max_violation"] for x in a), max(x["rel_cost_diff_max"] for x in a),
+            sum(x.get("n_solver_better", 0) for x in a))
+
+
+def scaling_markdown(sc: dict) -> list[str]:
+    ns = list(sc["horizons"])
+    lines = ["", f"## Scaling: N = {', '.join(ns)} (dt = 0.4 / N)", "",
+             f"{sc['problems']:,} problems (seed {sc['seed']}; {sc['note']}). µs, x86; mean = "
+             "min-mean (per-problem minimum over the passes), median of every call; DAQP: its "
+             "faster form (d or jerk); × = DAQP / ours (> 1: ours faster). Random problems "
+             "are solved cold by every variant; closed-loop ones warm on their sequences. "
+             "Changes: active-set changes per solve (random, cold). Agreement: worst over "
+             "DAQP's four variants against ours cold. M4F: instructions per "
+             "`qmpc_report_f32_axis_solve` (QEMU trace of the replay ELF built against the "
+             "drop at that N), median / max.", "",
+             "| N | inst. | random cold: ours mean / median | DAQP mean / median | × | "
+             "closed-loop: ours cold / warm mean | DAQP cold / warm mean | warm × | all cold × "
+             "| changes ours / DAQP | DAQP max violation / rel. cost excess / better | M4F f32 "
+             "instr. median / max (solves) |",
+             "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for n, h in sc["horizons"].items():
         for tag, e in h["instances"].items():
             s = e["summary"]
-            oc, ow = _min_mean(s["ours_cold"], "all"), _min_mean(s["ours_warm"], "all")
-            vc, dc = best_daqp(s, "cold", "all")
-            vw, dw = best_daqp(s, "warm", "all")
+            oc = s["ours_cold"]
+            vc, dc = best_daqp(s, "cold", "random")
+            vw, dw = best_daqp(s, "warm", "flight")
+            _, dcf = best_daqp(s, "cold", "flight")
+            ow = _min_mean(s["ours_warm"], "flight")
+            _, dca = best_daqp(s, "cold", "all")
+            viol, excess, better = _daqp_agreement(e["agreement"])
             m4 = h["m4f"]
-            m4s = (f"{m4['median']:,.0f} / {m4['max']:,.0f}" if m4.get("available")
-                   else "–") if tag == "f64" else ""
-            lines.append(f"| {n} | {tag} | {_f(oc)} | {_f(ow)} | {_f(dc)} ({vc[5:-5]}) | "
-                         f"{_f(dw)} ({vw[5:-5]}) | {dc / oc:.2f} | {dw / ow:.2f} | "
-                         f"{s['ours_cold']['all']['iterations']['mean']:.1f} / "
-                         f"{s[vc]['all']['iterations']['mean']:.1f} | {m4s} |")
-    m4 = next(iter(sc["horizons"].values()))["m4f"]
-    if not m4.get("available"):
-        lines.append(f"\nM4F counts skipped: {m4.get('reason')}")
-    lines += ["", "Growth order (least-squares slope of log y on log N, N = 5..40): " +
+            m4s = ((f"{m4['median']:,.0f} / {m4['max']:,.0f} ({m4['calls']})"
+                    if m4.get("available") else "–") if tag == "f64" else "")
+            lines.append(
+                f"| {n} | {tag} | {_f(_min_mean(oc, 'random'))} / {_f(_med(oc, 'random'))} | "
+                f"{_f(dc)} / {_f(_med(s[vc], 'random'))} ({vc[5:-5]}) | "
+                f"{dc / _min_mean(oc, 'random'):.2f} | {_f(_min_mean(oc, 'flight'))} / {_f(ow)} | "
+                f"{_f(dcf)} / {_f(dw)} ({vw[5:-5]}) | "
+                f"{dw / ow:.2f} | {dca / _min_mean(oc, 'all'):.2f} | "
+                f"{oc['random']['iterations']['mean']:.1f} / "
+                f"{s[vc]['random']['iterations']['mean']:.1f} | {_f(viol)} / {_f(excess)} / "
+                f"{better} | {m4s} |")
+    skipped = {h["m4f"].get("reason") for h in sc["horizons"].values()
+               if not h["m4f"].get("available")}
+    if skipped:
+        lines.append(f"\nM4F counts not measured: {'; '.join(sorted(map(str, skipped)))}")
+    warned = {w for h in sc["horizons"].values() for w in h["m4f"].get("build_warnings", [])}
+    if warned:
+        lines.append(f"\nM4F builds of the generated drops (N != 5, without -Werror) warned: "
+                     f"{'; '.join(sorted(warned))}")
+    lines += ["", "Growth order (least-squares slope of log y on log N over N = "
+              f"{', '.join(ns)}; random problems, cold): " +
               ", ".join(f"{k} N^{v:.2f}" for k, v in sc["growth_order"].items()
                         if v is not None), ""]
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+#: issue 13's before-figures: main before the solver work (817823c), f64 (report cost), cold,
+#: µs (ours mean, ours median, DAQP mean, DAQP median); quoted, not re-measured here
+ISSUE_BEFORE = {"closed-loop, N = 5": (0.84, 0.83, 0.72, 0.71),
+                "random, N = 5": (2.16, 1.87, 1.93, 1.76),
+                "random, N = 10": (3.86, 3.64, 2.28, 1.98),
+                "random, N = 20": (18.3, 17.0, 7.72, 6.02),
+                "random, N = 40": (103.0, 97.5, 39.8, 28.6)}
+
+
+def now_figures(peer: dict) -> dict:
+    """This run's counterparts of ISSUE_BEFORE (f64, cold): workload -> (ours mean, ours
+    median, DAQP mean, DAQP median, DAQP form)."""
+    out = {}
+    cases = [("closed-loop, N = 5", peer["bench_set"], "flight"),
+             ("random, N = 5", peer["bench_set"], "random")]
+    for n, h in peer["scaling"]["horizons"].items():
+        if n != "5":
+            cases.append((f"random, N = {n}", h, "random"))
+    for name, block, sub in cases:
+        s = block["instances"]["f64"]["summary"]
+        v, dmean = best_daqp(s, "cold", sub)
+        out[name] = (_min_mean(s["ours_cold"], sub), _med(s["ours_cold"], sub), dmean,
+                     _med(s[v], sub), v[5:-5])
+    return out
+
+
+def before_after_markdown(peer: dict) -> list[str]:
+    now = now_figures(peer)
+    lines = ["## Before / after (f64, cold; µs mean / median; × = DAQP / ours)", "",
+             "Before: the figures of issue 13 for main before the solver work (commit 817823c), "
+             "quoted, not re-measured in this run. After: this run (N = 5 on the bench set, "
+             "N ≥ 10 on the scaling set; DAQP built as above in both).", "",
+             "| workload | before: ours | before: DAQP | before × | after: ours | after: DAQP "
+             "| after × |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for name, (bm, bmed, dm, dmed) in ISSUE_BEFORE.items():
+        a = now.get(name)
+        after = (f"{_f(a[0])} / {_f(a[1])} | {_f(a[2])} / {_f(a[3])} ({a[4]}) | "
+                 f"{a[2] / a[0]:.2f}" if a else "not run | | ")
+        lines.append(f"| {name} | {_f(bm)} / {_f(bmed)} | {_f(dm)} / {_f(dmed)} | "
+                     f"{dm / bm:.2f} | {after} |")
+    return lines + [""]
 
 
 def m4f_flight_step(work: Path, quick: bool, log) -> dict:

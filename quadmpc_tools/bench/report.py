@@ -275,14 +275,29 @@ def markdown(res: dict) -> str:
         lines += [f"Cortex-M4F flight step (`{m4['cmd']}`, {m4['calls']} SIL flight records): "
                   f"median {m4['median']:,.0f}, mean {m4['mean']:,.0f}, max {m4['max']:,.0f} "
                   "instructions.", ""]
-    lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
-    for t in res["targets"]:
-        lines.append(f"| {t['target']} | {t['measured']} | {'yes' if t['met'] else 'no'} |")
-    lines.append("")
+    lines += targets_markdown(res["targets"])
     note = (res.get("plot") or {}).get("note")
     if note:
         lines += [f"Note: {note}.", ""]
     return "\n".join(lines)
+
+
+def _met(met) -> str:
+    return "not measured" if met is None else ("met" if met else "missed")
+
+
+def targets_markdown(targets: list) -> list[str]:
+    """Issue 13's targets (rows with a "before") first, then the project brief's."""
+    issue = [t for t in targets if "before" in t]
+    brief = [t for t in targets if "before" not in t]
+    lines = ["## Targets (issue 13; reported, never asserted)", "",
+             "| target | before | after (this run) | |", "|---|---|---|---|"]
+    lines += [f"| {t['target']} | {t['before']} | {t['measured']} | {_met(t['met'])} |"
+              for t in issue]
+    lines += ["", "## Targets of the project brief", "", "| target | measured | |",
+              "|---|---|---|"]
+    lines += [f"| {t['target']} | {t['measured']} | {_met(t['met'])} |" for t in brief]
+    return lines + [""]
 
 
 def plot_latency(path: Path, series: dict) -> str | None:

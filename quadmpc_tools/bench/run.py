@@ -186,8 +186,10 @@ def run_callgrind(exe: Path, fexe: Path, work: Path, seed: int, records) -> dict
 
 
 # ============================================================================ run
-def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick: bool = False) -> dict:
-    """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir."""
+def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick: bool = False,
+        peer_horizons=peer.HORIZONS, m4f: bool = True) -> dict:
+    """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir.
+    peer_horizons: the scaling set's horizons; m4f=False skips the QEMU instruction counts."""
     missing = harness.missing_sources()
     if missing:
         raise SystemExit("quadmpc bench compiles the drop in generated/ and the C harnesses in "
@@ -272,9 +274,11 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
                                      seed, fl_records)
     fs["callgrind"] = res["callgrind"].get("flight_step")
 
-    log("peer: DAQP built from its C source, cold and warm; scaling N = 5, 10, 20, 40")
-    res["peer"] = peer.run(probs, pbin, work, seed, quick, log)
-    res["m4f_flight_step"] = peer.m4f_flight_step(work, quick, log)
+    log("peer: DAQP built from its C source, cold and warm; scaling N = "
+        + ", ".join(map(str, peer_horizons)))
+    res["peer"] = peer.run(probs, pbin, work, seed, quick, log, peer_horizons, m4f)
+    res["m4f_flight_step"] = (peer.m4f_flight_step(work, quick, log) if m4f else
+                              {"available": False, "reason": "not requested (--no-m4f)"})
 
     res["speedup_median_ratios"], res["targets"] = ratios_and_targets(
         res, h["single_ns"], h["min_ns"], ridx, probs.source < pset.N_FLIGHT_SOURCES)
@@ -302,6 +306,11 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
                          f"{QUICK_PROBLEMS:,})")
     ap.add_argument("--seed", type=int, default=0,
                     help="seed of the problem set and the recorded flights (default 0)")
+    ap.add_argument("--peer-horizons", type=int, nargs="+", default=list(peer.HORIZONS),
+                    metavar="N", help="horizons of the DAQP scaling set (default "
+                                      f"{' '.join(map(str, peer.HORIZONS))})")
+    ap.add_argument("--no-m4f", action="store_true",
+                    help="skip the Cortex-M4F instruction counts (QEMU)")
     ap.add_argument("--quick", action="store_true",
                     help=f"short run: {QUICK_PROBLEMS:,} problems, single timed passes, "
                          f"{QUICK_REFERENCE_SAMPLE} reference problems, report flights only")
@@ -313,7 +322,10 @@ def main(argv=None, prog: str | None = None) -> int:
     if args.problems is not None and args.problems < 1:
         parser(prog).error(f"--problems must be >= 1, got {args.problems}")
     n = args.problems if args.problems is not None else (QUICK_PROBLEMS if args.quick else DEFAULT_PROBLEMS)
-    run(args.out, n_problems=n, seed=args.seed, quick=args.quick)
+    if any(h < 1 for h in args.peer_horizons):
+        parser(prog).error(f"--peer-horizons must be >= 1, got {args.peer_horizons}")
+    run(args.out, n_problems=n, seed=args.seed, quick=args.quick,
+        peer_horizons=tuple(args.peer_horizons), m4f=not args.no_m4f)
     return 0
 
 
