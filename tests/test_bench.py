@@ -59,7 +59,8 @@ def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     # the peer stage's scaling set at N = 5 and 10 only and no QEMU counts: the path is the
     # same at every N, and N = 20, 40 and QEMU cost minutes
-    res = run(out, n_problems=1500, seed=0, quick=True, peer_horizons=(5, 10), m4f=False)
+    res = run(out, n_problems=1500, seed=0, quick=True, peer_horizons=(5, 10), m4f=False,
+              peer_scaling_problems=300)
     return out, res
 
 

@@ -26,7 +26,7 @@ from quadmpc import packaged
 from . import daqp as dq
 from . import formats, references
 from . import problems as pset
-from .harness import DROP, ROOT, rel
+from .harness import DROP, OBJECT_CACHE, ROOT, rel
 
 #: the float64 instances compared (DAQP is double): the flight cost and the report's
 TAGS = {"s64": "smooth", "f64": "report"}
@@ -89,7 +89,8 @@ def compare(probs, pbin: Path, work: Path, daqp: dict, drop: Path, horizon: int,
             data[form] = work / f"daqp_{label}_{tag}_{form}.bin"
             out.setdefault("forms", {})[form] = dq.write_daqp_data(data[form], model, probs,
                                                                    form)
-        exe = dq.build_harness(drop, f"{cost}_f64", daqp, work / "bin")
+        # cached across runs (the name hashes everything it is built from)
+        exe = dq.build_harness(drop, f"{cost}_f64", daqp, OBJECT_CACHE / "bench_daqp")
         log(f"bench_daqp {label} {tag}: {len(probs):,} problems x {passes} passes")
         t0 = time.perf_counter()
         info, res = dq.run_harness(exe, work, pbin, seq, data, passes, f"{label}_{tag}")
@@ -200,7 +201,7 @@ def scaling(work: Path, seed: int, quick: bool, daqp: dict, log, horizons=HORIZO
     m4f_skip = m4f_tools() if m4f else "not requested (m4f=False)"
     for n in horizons:
         dt = 0.4 / n
-        drop = drop_at(n, work / "drops")
+        drop = drop_at(n, OBJECT_CACHE / "drops")   # regenerated when the generator drifts
         wn = work / f"N{n}"
         wn.mkdir(parents=True, exist_ok=True)
         entry = compare(probs, pbin, wn, daqp, drop, n, dt, 1 if quick else SCALING_PASSES, log,

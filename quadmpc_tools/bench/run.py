@@ -187,16 +187,18 @@ def run_callgrind(exe: Path, fexe: Path, work: Path, seed: int, records) -> dict
 
 # ============================================================================ run
 def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick: bool = False,
-        peer_horizons=peer.HORIZONS, m4f: bool = True) -> dict:
+        peer_horizons=peer.HORIZONS, m4f: bool = True,
+        peer_scaling_problems: int | None = None) -> dict:
     """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir.
-    peer_horizons: the scaling set's horizons; m4f=False skips the QEMU instruction counts."""
+    peer_horizons / peer_scaling_problems: the DAQP scaling set's horizons and size (default:
+    peer.py's); m4f=False skips the QEMU instruction counts."""
     missing = harness.missing_sources()
     if missing:
         raise SystemExit("quadmpc bench compiles the drop in generated/ and the C harnesses in "
                          "firmware/bench/ with gcc, so it runs from a source checkout; not "
                          f"found: {', '.join(map(str, missing))}")
     bi.check_reference_cost()
-    out_dir = Path(out_dir)
+    out_dir = Path(out_dir).resolve()     # the firmware make runs in firmware/
     out_dir.mkdir(parents=True, exist_ok=True)
     work = out_dir / "build"
     work.mkdir(exist_ok=True)
@@ -276,7 +278,8 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
 
     log("peer: DAQP built from its C source, cold and warm; scaling N = "
         + ", ".join(map(str, peer_horizons)))
-    res["peer"] = peer.run(probs, pbin, work, seed, quick, log, peer_horizons, m4f)
+    res["peer"] = peer.run(probs, pbin, work, seed, quick, log, peer_horizons, m4f,
+                           peer_scaling_problems)
     res["m4f_flight_step"] = (peer.m4f_flight_step(work, quick, log) if m4f else
                               {"available": False, "reason": "not requested (--no-m4f)"})
 
