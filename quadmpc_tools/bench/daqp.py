@@ -30,6 +30,7 @@ import subprocess
 import sys
 import tarfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -209,20 +210,46 @@ def d_to_jerk(model, probs, d: np.ndarray) -> np.ndarray:
 
 
 # ============================================================================ harness
+def _drop_objects(drop: Path, flags: list, build_dir: Path) -> list[str]:
+    """The drop's sources compiled once per drop and flags (both instances link the same
+    objects), in parallel, cached by a hash of the flags, sources and headers."""
+    srcs = sorted((drop / "src").glob("*.c"))
+    headers = sorted((drop / "include").glob("*.h")) + sorted((drop / "src").glob("*.h"))
+    h = hashlib.sha256(" ".join(flags).encode())
+    for p in [*srcs, *headers]:
+        h.update(p.name.encode() + p.read_bytes())
+    out = build_dir / f"objs_{h.hexdigest()[:12]}"
+    out.mkdir(parents=True, exist_ok=True)
+
+    def one(src: Path) -> str:
+        o = out / f"{src.stem}.o"
+        if not o.is_file():
+            cmd = ["gcc", *flags, f"-I{drop / 'include'}", f"-I{drop / 'src'}", "-c", str(src),
+                   "-o", f"{o}.tmp"]
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise RuntimeError(f"compiling {src} failed:\n{' '.join(cmd)}\n{proc.stderr}")
+            os.replace(f"{o}.tmp", o)
+        return str(o)
+
+    with ThreadPoolExecutor(max_workers=max(1, os.cpu_count() or 1)) as pool:
+        return list(pool.map(one, srcs))
+
+
 def build_harness(drop: Path, inst: str, daqp: dict, build_dir: Path, opt: str = "-O2") -> Path:
     """bench_daqp against instance `inst` (e.g. smooth_f64) of `drop` (named qmpc); cached by
     a hash of everything it is built from."""
-    srcs = sorted((drop / "src").glob("*.c"))
-    headers = sorted((drop / "include").glob("*.h")) + sorted((drop / "src").glob("*.h"))
-    flags = [opt, *BASE_CFLAGS, f"-DINST={inst}"]
-    h = hashlib.sha256(" ".join(flags).encode() + Path(daqp["lib"]).read_bytes())
-    for p in [*srcs, *headers, DAQP_SRC, COMMON_H]:
-        h.update(p.name.encode() + p.read_bytes())
     build_dir.mkdir(parents=True, exist_ok=True)
+    base = [opt, *BASE_CFLAGS]
+    objs = _drop_objects(drop, base, build_dir)
+    flags = [*base, f"-DINST={inst}"]
+    h = hashlib.sha256(" ".join(flags).encode() + Path(daqp["lib"]).read_bytes())
+    for p in [*map(Path, objs), DAQP_SRC, COMMON_H]:
+        h.update(str(p).encode() + p.read_bytes())     # objs_<hash>/: the drop's headers too
     exe = build_dir / f"bench_daqp_{inst}_{h.hexdigest()[:12]}"
     if not exe.is_file():
         cmd = ["gcc", *flags, f"-I{drop / 'include'}", f"-I{drop / 'src'}", f"-I{HARNESS_DIR}",
-               f"-I{daqp['include']}", *map(str, srcs), str(DAQP_SRC), daqp["lib"], "-lm",
+               f"-I{daqp['include']}", str(DAQP_SRC), *objs, daqp["lib"], "-lm",
                "-o", str(exe) + ".tmp"]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
