@@ -13,7 +13,7 @@ help:
 	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"
 	@echo "make demo           solve one axis with both costs and plot the plan ($(OUT)/)"
 	@echo "make test           run the whole test suite"
-	@echo "make bench          solver benchmark (bench-out/)"
+	@echo "make bench          solver benchmark vs DAQP, scaling N=5..40, targets (bench-out/; BENCH_ARGS=--quick)"
 	@echo "make worst-case     dense search of the solver's worst-case iteration count"
 	@echo "make fuzz           libFuzzer on the axis and flight entry points (600 s each)"
 	@echo "make firmware       Cortex-M4F libqmpc.a (-Werror) + nm/size/stack reports"
@@ -43,8 +43,9 @@ demo:
 test: check-codegen
 	$(PYTHON) -m pytest tests
 
+# BENCH_ARGS: e.g. --quick (docs/benchmark.md)
 bench:
-	$(PYTHON) -m quadmpc_tools.bench --out bench-out
+	$(PYTHON) -m quadmpc_tools.bench --out bench-out $(BENCH_ARGS)
 
 # Dense search for the worst-case iteration count (docs/worst-case.md)
 worst-case:

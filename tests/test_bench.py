@@ -136,7 +136,7 @@ def test_command_line_help_lists_every_option(capsys):
     assert exc.value.code == 0
     text = capsys.readouterr().out
     assert text.startswith("usage: quadmpc bench")
-    for option in ("--out", "--problems", "--seed", "--quick"):
+    for option in ("--out", "--problems", "--seed", "--quick", "--peer-horizons", "--no-m4f"):
         assert option in text, option
 
 
