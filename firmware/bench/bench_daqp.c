@@ -13,7 +13,7 @@
  *   SEQ.bin       "QMPCSEQ1", uint32 M, M int32 warm slots (the axis 0..2 of a closed-loop
  *                 problem, -1: a random problem, solved cold by every variant), M int32
  *                 reset flags (1: the first problem of a sequence, whose state starts empty)
- *   FILE          DAQP's data of the same problems (formats.write_daqp): "QDAQPD1\0",
+ *   FILE          DAQP's data of the same problems (daqp.write_daqp_data): "QDAQPD1\0",
  *                 uint32 n, m, ms, M, has_f; H (n x n), A ((m - ms) x n) row-major; per
  *                 problem [f (n)] bupper (m) blower (m); +-1e30 for no bound
  *   LIST          comma-separated subset of ours_cold, ours_warm, daqp_d_cold, daqp_d_warm,

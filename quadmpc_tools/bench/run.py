@@ -299,7 +299,8 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
 def parser(prog: str | None = None) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog=prog or "python -m quadmpc_tools.bench",
-        description="Time the generated per-axis MPC and the C flight step against the "
+        description="Time the generated per-axis MPC and the C flight step against DAQP "
+                    "built from its C source (same process, cold and warm, N = 5..40), the "
                     "report's solver (CVXOPT) and other QP solvers; write bench.json, bench.md "
                     "and latency.png into --out (docs/benchmark.md).")
     ap.add_argument("--out", type=Path, required=True, metavar="DIR",
