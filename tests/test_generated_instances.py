@@ -131,3 +131,21 @@ def test_bad_arguments_name_themselves(horizon, dt):
         Controller(sc.report_vehicle(), circle, instance=inst, vel_blend=-0.5)
     with pytest.raises(ValueError, match="a contains NaN"):
         ctrl.step((15, 0, 2), (0, 0, 0), (math.nan, 0, 0), np.eye(3))
+
+
+@pytest.mark.parametrize("horizon, dt", SWEEP, ids=[sweep_id(*s) for s in SWEEP])
+def test_drop_compiles_with_werror(horizon, dt, tmp_path):
+    """Every drop is warning-free C99 under the firmware's warning set, not only the packaged
+    one (`make firmware` gates that one with -Werror): at N >= 10 the structured constraint
+    scan once left an unused copy of the iterate ("set but not used")."""
+    import subprocess
+
+    from drops import _drop_dir
+
+    drop = _drop_dir(horizon, dt)
+    for src in sorted((drop / "src").glob("*.c")):
+        cmd = ["gcc", "-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror",
+               f"-I{drop / 'include'}", f"-I{drop / 'src'}", "-c", str(src),
+               "-o", str(tmp_path / (src.stem + ".o"))]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        assert r.returncode == 0, f"{src.name}: {r.stderr[-800:]}"

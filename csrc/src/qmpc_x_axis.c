@@ -351,16 +351,19 @@ static int most_violated(gi_t *s, const qmpc_p_real *relax)
 #else
 static int most_violated(gi_t *s, const qmpc_p_real *relax)
 {
-    /* one dot product per inactive row, the iterate in registers */
-    qmpc_p_real worst = -QMPC_P_INF, xl[NX];
+    /* one dot product per inactive row, the iterate in registers (or, structured, all rows'
+     * values at once) */
+    qmpc_p_real worst = -QMPC_P_INF;
     int r, best = -1;
+#if QMPC_X_STRUCTURED_SCAN
+    qmpc_p_real vals[NM];
+    row_values_structured(s->x, vals);
+#else
+    qmpc_p_real xl[NX];
     QMPC_X_UNROLL
     for (r = 0; r < NX; ++r) {
         xl[r] = s->x[r];
     }
-#if QMPC_X_STRUCTURED_SCAN
-    qmpc_p_real vals[NM];
-    row_values_structured(s->x, vals);
 #endif
     for (r = 0; r < s->n_scan; ++r) {
         qmpc_p_real v, elo, ehi, e;

@@ -352,16 +352,19 @@ static int most_violated(gi_t *s, const qmpc_f64_real *relax)
 #else
 static int most_violated(gi_t *s, const qmpc_f64_real *relax)
 {
-    /* one dot product per inactive row, the iterate in registers */
-    qmpc_f64_real worst = -QMPC_F64_INF, xl[NX];
+    /* one dot product per inactive row, the iterate in registers (or, structured, all rows'
+     * values at once) */
+    qmpc_f64_real worst = -QMPC_F64_INF;
     int r, best = -1;
+#if QMPC_REPORT_F64_STRUCTURED_SCAN
+    qmpc_f64_real vals[NM];
+    row_values_structured(s->x, vals);
+#else
+    qmpc_f64_real xl[NX];
     QMPC_REPORT_F64_UNROLL
     for (r = 0; r < NX; ++r) {
         xl[r] = s->x[r];
     }
-#if QMPC_REPORT_F64_STRUCTURED_SCAN
-    qmpc_f64_real vals[NM];
-    row_values_structured(s->x, vals);
 #endif
     for (r = 0; r < s->n_scan; ++r) {
         qmpc_f64_real v, elo, ehi, e;

@@ -352,16 +352,19 @@ static int most_violated(gi_t *s, const qmpc_f32_real *relax)
 #else
 static int most_violated(gi_t *s, const qmpc_f32_real *relax)
 {
-    /* one dot product per inactive row, the iterate in registers */
-    qmpc_f32_real worst = -QMPC_F32_INF, xl[NX];
+    /* one dot product per inactive row, the iterate in registers (or, structured, all rows'
+     * values at once) */
+    qmpc_f32_real worst = -QMPC_F32_INF;
     int r, best = -1;
+#if QMPC_SMOOTH_F32_STRUCTURED_SCAN
+    qmpc_f32_real vals[NM];
+    row_values_structured(s->x, vals);
+#else
+    qmpc_f32_real xl[NX];
     QMPC_SMOOTH_F32_UNROLL
     for (r = 0; r < NX; ++r) {
         xl[r] = s->x[r];
     }
-#if QMPC_SMOOTH_F32_STRUCTURED_SCAN
-    qmpc_f32_real vals[NM];
-    row_values_structured(s->x, vals);
 #endif
     for (r = 0; r < s->n_scan; ++r) {
         qmpc_f32_real v, elo, ehi, e;
