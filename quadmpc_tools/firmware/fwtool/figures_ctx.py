@@ -18,7 +18,7 @@ from .size import member_group
 FWTOOL = "python -m quadmpc_tools.firmware.fwtool"
 AXIS_ENTRY = "qmpc_report_f32_axis_solve"
 FLIGHT_ENTRY = "qmpc_smooth_f32_flight_step"
-FLIGHT_SOLVE = "qmpc_smooth_f32_axis_solve"     # what the flight step calls
+FLIGHT_SOLVE = "qmpc_smooth_f32_axis_solve_warm"   # what the flight step calls (warm start)
 GUIDANCE_ENTRY = "qmpc_f32_guidance_update"
 STATUS = {0: "solved", 1: "infeasible", 2: "max_iter", 3: "invalid input"}
 PATH_KINDS = {1: "line", 2: "circle", 3: "sine", 4: "polyline"}
