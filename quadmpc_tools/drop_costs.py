@@ -96,7 +96,20 @@ def closed_loop(drop: Path) -> dict:
             "circle_infeasible": s["solver_status_counts"]["INFEASIBLE"]}
 
 
-def firmware(drop: Path, build: Path, inputs: Path, limit: int) -> dict:
+def warm_resized(line: str, horizon: int) -> str:
+    """A flight record of the packaged drop (N = 5) for a drop of another horizon: the memory's
+    three warm starts hold N + 3 ids there, so they are replaced by empty ones of this N (the
+    record's first step solves cold; chained records carry the replay's own warm starts)."""
+    from quadmpc_tools.firmware import sil_words as sw
+
+    words = line.split()
+    at = 1 + sw.MEMORY_AT + 18                  # after "flight" and the memory's 18 reals
+    empty = ["00000000"] * (3 + horizon + 3)
+    words[at:at + 3 * sw.WARM_WORDS] = empty * 3
+    return " ".join(words)
+
+
+def firmware(drop: Path, build: Path, inputs: Path, limit: int, horizon: int) -> dict:
     """ARM build through firmware/Makefile, then size, stack and QEMU instruction counts."""
     py = sys.executable
     fwtool = [py, "-m", "quadmpc_tools.firmware.fwtool"]
@@ -117,6 +130,8 @@ def firmware(drop: Path, build: Path, inputs: Path, limit: int) -> dict:
         work.mkdir(parents=True, exist_ok=True)
         lines = [line for line in (inputs / name).read_text().splitlines()
                  if line and not line.startswith("#")][:limit]
+        if kind == "flight":
+            lines = [warm_resized(line, horizon) for line in lines]
         (work / name).write_text("\n".join(lines) + "\n")
         run(["qemu-system-arm", *QEMU_FLAGS, "-semihosting-config",
              f"enable=on,target=native,arg=replay.elf,arg={name},arg=out.txt,arg=report.txt",
@@ -169,7 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     args.out = args.out.resolve()          # make -C firmware runs elsewhere
     args.out.mkdir(parents=True, exist_ok=True)
     inputs = args.out / "inputs"
-    if not args.no_firmware and not (inputs / "flight_inputs.txt").exists():
+    if not args.no_firmware:
+        # recorded afresh every run: a kept file may be of an older SIL format (the replay
+        # refuses it), and recording takes seconds against the traces' minutes
         inputs.mkdir(exist_ok=True)
         rec = [sys.executable, "-m", "quadmpc_tools.firmware.sil_record"]
         run([*rec, "-o", str(inputs / "inputs.txt")])
@@ -188,7 +205,8 @@ def main(argv: list[str] | None = None) -> int:
         meta = generate(work / "drop", horizon, dt)
         iters = host_iterations(work / "drop", args.problems)
         loop = closed_loop(work / "drop")
-        fw = None if args.no_firmware else firmware(work / "drop", work / "fw", inputs, args.limit)
+        fw = None if args.no_firmware else firmware(work / "drop", work / "fw", inputs,
+                                                    args.limit, horizon)
         results[f"{horizon}:{dt:g}"] = {"iterations": iters, "closed_loop": loop, "firmware": fw,
                                         "max_iter": meta["options"]["max_iter"]}
         lines.append(row(horizon, dt, meta, iters, loop, fw))

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "a6fe6486883fee9b1c0c25bbe2a834f63a1780580684e0cafa705c3aab3fce25"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "6a32ce769aa037f3b1315093407624bd116c90ce45f7fdb7773093b036174244"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
