@@ -103,7 +103,7 @@ def warm_resized(line: str, horizon: int) -> str:
     from quadmpc_tools.firmware import sil_words as sw
 
     words = line.split()
-    at = 1 + sw.MEMORY_AT + 18                  # after "flight" and the memory's 18 reals
+    at = 1 + sw.MEMORY_AT + sw.MEMORY_REALS      # after "flight" and the memory's reals
     empty = ["00000000"] * (3 + horizon + 3)
     words[at:at + 3 * sw.WARM_WORDS] = empty * 3
     return " ".join(words)

@@ -2,11 +2,15 @@
  * fixed-panel Gauss-Legendre quadrature). */
 #include "qmpc_p_geometry.h"
 
+/* phase of the sine at u: reduced before scaling so large u keeps full phase accuracy */
+static qmpc_p_real sine_phase(const qmpc_p_gview_t *v, qmpc_p_real u)
+{
+    return QMPC_P_G_TWO_PI * (QMPC_P_FMOD(u, v->lambda) / v->lambda);
+}
+
 static qmpc_p_real sine_lat(const qmpc_p_gview_t *v, qmpc_p_real u)
 {
-    /* reduce before scaling so large u keeps full phase accuracy */
-    qmpc_p_real ph = QMPC_P_G_TWO_PI * (QMPC_P_FMOD(u, v->lambda) / v->lambda);
-    return v->amp * QMPC_P_SIN(ph);
+    return v->amp * QMPC_P_SIN(sine_phase(v, u));
 }
 
 void qmpc_p_sine_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3])
@@ -31,8 +35,7 @@ typedef struct {
 
 static void walk_anchor(const qmpc_p_gview_t *v, sine_walk_t *w)
 {
-    const qmpc_p_real u = w->lo + (qmpc_p_real)w->j * w->h;
-    const qmpc_p_real ph = QMPC_P_G_TWO_PI * (QMPC_P_FMOD(u, v->lambda) / v->lambda);
+    const qmpc_p_real ph = sine_phase(v, w->lo + (qmpc_p_real)w->j * w->h);
     w->s = QMPC_P_SIN(ph);
     w->c = QMPC_P_COS(ph);
 }
@@ -87,7 +90,7 @@ static qmpc_p_real sine_f(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_
 /* half derivative of sine_f: (u - q_a) - (q_l - A sin ph) A k cos ph */
 static qmpc_p_real sine_df(const qmpc_p_gview_t *v, const qmpc_p_real q[3], qmpc_p_real u)
 {
-    qmpc_p_real ph = QMPC_P_G_TWO_PI * (QMPC_P_FMOD(u, v->lambda) / v->lambda);
+    qmpc_p_real ph = sine_phase(v, u);
     qmpc_p_real dl = q[1] - v->amp * QMPC_P_SIN(ph);
     return (u - q[0]) - dl * v->amp * v->k * QMPC_P_COS(ph);
 }

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "6a32ce769aa037f3b1315093407624bd116c90ce45f7fdb7773093b036174244"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "722bf75882555041355a6c49c1edfeec91ad66e8b1cfbce1c918607addb000ff"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -3,11 +3,15 @@
  * fixed-panel Gauss-Legendre quadrature). */
 #include "qmpc_f32_geometry.h"
 
+/* phase of the sine at u: reduced before scaling so large u keeps full phase accuracy */
+static qmpc_f32_real sine_phase(const qmpc_f32_gview_t *v, qmpc_f32_real u)
+{
+    return QMPC_F32_G_TWO_PI * (QMPC_F32_FMOD(u, v->lambda) / v->lambda);
+}
+
 static qmpc_f32_real sine_lat(const qmpc_f32_gview_t *v, qmpc_f32_real u)
 {
-    /* reduce before scaling so large u keeps full phase accuracy */
-    qmpc_f32_real ph = QMPC_F32_G_TWO_PI * (QMPC_F32_FMOD(u, v->lambda) / v->lambda);
-    return v->amp * QMPC_F32_SIN(ph);
+    return v->amp * QMPC_F32_SIN(sine_phase(v, u));
 }
 
 void qmpc_f32_sine_point(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_real out[3])
@@ -32,8 +36,7 @@ typedef struct {
 
 static void walk_anchor(const qmpc_f32_gview_t *v, sine_walk_t *w)
 {
-    const qmpc_f32_real u = w->lo + (qmpc_f32_real)w->j * w->h;
-    const qmpc_f32_real ph = QMPC_F32_G_TWO_PI * (QMPC_F32_FMOD(u, v->lambda) / v->lambda);
+    const qmpc_f32_real ph = sine_phase(v, w->lo + (qmpc_f32_real)w->j * w->h);
     w->s = QMPC_F32_SIN(ph);
     w->c = QMPC_F32_COS(ph);
 }
@@ -88,7 +91,7 @@ static qmpc_f32_real sine_f(const qmpc_f32_gview_t *v, const qmpc_f32_real q[3],
 /* half derivative of sine_f: (u - q_a) - (q_l - A sin ph) A k cos ph */
 static qmpc_f32_real sine_df(const qmpc_f32_gview_t *v, const qmpc_f32_real q[3], qmpc_f32_real u)
 {
-    qmpc_f32_real ph = QMPC_F32_G_TWO_PI * (QMPC_F32_FMOD(u, v->lambda) / v->lambda);
+    qmpc_f32_real ph = sine_phase(v, u);
     qmpc_f32_real dl = q[1] - v->amp * QMPC_F32_SIN(ph);
     return (u - q[0]) - dl * v->amp * v->k * QMPC_F32_COS(ph);
 }

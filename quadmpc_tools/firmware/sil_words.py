@@ -10,7 +10,8 @@ FORMAT_VERSION = 5        # 5: the flight memory carries the axis warm starts
 #: N = 5 (QMPC_F32_WARM_MAX_ACTIVE; replay.c derives the same from the header)
 WARM_ACTIVE = 8
 WARM_WORDS = 3 + WARM_ACTIVE
-MEMORY_WORDS = 18 + 3 * WARM_WORDS
+MEMORY_REALS = 18         # p_pred .. d_hat (15), thrust, yaw_ref, initialized(i)
+MEMORY_WORDS = MEMORY_REALS + 3 * WARM_WORDS
 MEMORY_AT = 64            # flight input word of the memory (replay.c)
 STATE_AT = MEMORY_AT + MEMORY_WORDS
 FLIGHT_N_FIXED = STATE_AT + 20   # flight input words before the polyline points (replay.c)
@@ -150,7 +151,7 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
         setattr(mem, name, [f(x) for x in mw[3 * n:3 * n + 3]])
     mem.thrust, mem.yaw_ref, mem.initialized = f(mw[15]), f(mw[16]), i(mw[17])
     for k in range(3):
-        ww = mw[18 + WARM_WORDS * k:18 + WARM_WORDS * (k + 1)]
+        ww = mw[MEMORY_REALS + WARM_WORDS * k:MEMORY_REALS + WARM_WORDS * (k + 1)]
         warm = mem.warm[k]
         warm.tag, warm.phase, warm.n_active = int(ww[0], 16), i(ww[1]), i(ww[2])
         warm.active = [i(x) for x in ww[3:]]
