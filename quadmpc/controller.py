@@ -10,14 +10,13 @@ from __future__ import annotations
 import functools
 import math
 import threading
-from typing import NamedTuple
 
 import numpy as np
 
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
-from .paths import Path
+from .paths import KIND_POLYLINE, Path
 from .status import Error, GuidanceMode, Health, Status, error_name
 from .vehicle import Vehicle
 
@@ -76,25 +75,71 @@ _STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
 _ZERO3 = np.zeros(3)
 
 
-class Command(NamedTuple):         # immutable, cheap to build every control step
-    thrust: float                 # mass-normalised collective thrust, m/s^2
-    body_rates: np.ndarray        # (3,) rad/s, body frame; w3 from the yaw error
-    jerk: np.ndarray              # (3,) first planned jerk per axis
-    acc_cmd: np.ndarray           # (3,) net acceleration the command holds (mid-step)
-    disturbance: np.ndarray       # (3,) disturbance estimate the command compensates, m/s^2
-    yaw_ref: float                # yaw reference of this step, rad
-    target: np.ndarray            # (3,) virtual target point
-    cross_track: float            # m
-    progress: float               # m along the path (monotonic)
-    guidance_mode: GuidanceMode   # END = end of an open path: hover; TARGET = target mode
-    initial: np.ndarray           # (3, 3) the problem of each axis: its (p0, v0, a0) row,
-    axis_target: np.ndarray       # (3,) its shaped target, and its box (limits)
-    axes: tuple[AxisSolution, AxisSolution, AxisSolution]
-    status: Status                # worst of the three axes; INVALID_INPUT: see error
-    error: Error                  # OK, or why the step refused its input (safe command)
-    health: Health                # saturations, relaxed axes, estimator, guidance jumps
-    limits: np.ndarray            # (3, 6) boxes the axes solved with: rows x, y, z of
-                                  # (p_min, p_max, v_max, a_min, a_max, j_max)
+class Command:
+    """What one step commanded, read from the C command struct on access (a step copies the
+    struct once; each field is a view of that copy, built only when asked for: building all
+    seventeen every step cost more than the C step itself). Immutable.
+
+    thrust: mass-normalised collective thrust, m/s^2; body_rates (3,) rad/s, body frame (w3
+    from the yaw error); jerk (3,) first planned jerk per axis; acc_cmd (3,) net
+    acceleration the command holds (mid-step); disturbance (3,) estimate the command
+    compensates, m/s^2; yaw_ref rad; target (3,) virtual target point; cross_track m;
+    progress m along the path (monotonic); guidance_mode (END = end of an open path: hover;
+    TARGET = target mode); initial (3, 3) each axis' (p0, v0, a0) row, axis_target (3,) its
+    shaped target, limits (3, 6) the boxes the axes solved with (rows x, y, z of p_min,
+    p_max, v_max, a_min, a_max, j_max); axes: the three AxisSolution; status: worst of the
+    three axes (INVALID_INPUT: see error); error: OK, or why the step refused its input (safe
+    command); health: saturations, relaxed axes, estimator, guidance jumps."""
+
+    __slots__ = ("_raw", "_lay", "_dtype", "_status", "_xs", "_is")
+    FIELDS = ("thrust", "body_rates", "jerk", "acc_cmd", "disturbance", "yaw_ref", "target",
+              "cross_track", "progress", "guidance_mode", "initial", "axis_target", "axes",
+              "status", "error", "health", "limits")
+
+    def __init__(self, raw: bytes, lay: dict, dtype, status: Status) -> None:
+        self._raw, self._lay, self._dtype, self._status = raw, lay, dtype, status
+        self._xs = self._is = None
+
+    def _x(self) -> np.ndarray:
+        """The struct's reals as float64 (built on first access, then shared by the fields)."""
+        if self._xs is None:
+            self._xs = np.frombuffer(self._raw, dtype=self._dtype,
+                                     count=self._lay["words"]).astype(np.float64)
+            self._xs.flags.writeable = False
+        return self._xs
+
+    def _ints(self) -> list:
+        """mode, error, health, axis statuses x3, axis iterations x3."""
+        if self._is is None:
+            self._is = np.frombuffer(self._raw, dtype=np.int32)[self._lay["int_words"]].tolist()
+        return self._is
+
+    def __repr__(self) -> str:
+        return "Command(" + ", ".join(f"{f}={getattr(self, f)!r}" for f in self.FIELDS) + ")"
+
+    status = property(lambda s: s._status)
+    thrust = property(lambda s: float(s._x()[s._lay["thrust"]]))
+    body_rates = property(lambda s: s._x()[s._lay["body_rates"]])
+    jerk = property(lambda s: s._x()[s._lay["jerk"]])
+    acc_cmd = property(lambda s: s._x()[s._lay["acc_cmd"]])
+    disturbance = property(lambda s: s._x()[s._lay["disturbance"]])
+    yaw_ref = property(lambda s: float(s._x()[s._lay["yaw_ref"]]))
+    target = property(lambda s: s._x()[s._lay["target"]])
+    cross_track = property(lambda s: float(s._x()[s._lay["cross_track"]]))
+    progress = property(lambda s: float(s._x()[s._lay["progress"]]))
+    guidance_mode = property(lambda s: _MODES[s._ints()[0]])
+    error = property(lambda s: _ERRORS[s._ints()[1]])
+    health = property(lambda s: _health(s._ints()[2] & 0xFFFFFFFF))
+    initial = property(lambda s: s._x()[s._lay["initial"]].reshape(3, 3))
+    axis_target = property(lambda s: s._x()[s._lay["axis_target"]])
+    limits = property(lambda s: s._x()[s._lay["limits"]].reshape(3, 6))
+
+    @property
+    def axes(self) -> tuple[AxisSolution, AxisSolution, AxisSolution]:
+        x, w = self._x(), self._ints()
+        return tuple(AxisSolution(_STATUS[w[3 + k]], x[a["jerk"]], x[a["position"]],
+                                  x[a["velocity"]], x[a["acceleration"]], w[6 + k])
+                     for k, a in enumerate(self._lay["axes"]))
 
     def axis_limits(self, k: int) -> AxisLimits:
         """The box axis k (0 x, 1 y, 2 z) solved with, as AxisLimits."""
@@ -225,8 +270,15 @@ class Controller:
         assert self._state_bytes == 18 * ffi.sizeof(self._real), "state struct layout"
         assert ffi.offsetof(f"{t}flight_target_t", "yaw") == self._motion_bytes, "target layout"
         self._layout = self._command_layout()
+        self._bind_views()
         if path is not None:
             self.reset(initial_position)
+
+    def _bind_views(self) -> None:
+        """numpy views of the reused input structs (step() writes the inputs through them)."""
+        buf = self._ffi.buffer
+        self._state_view = np.frombuffer(buf(self._c_state), dtype=self._dtype, count=18)
+        self._target_view = np.frombuffer(buf(self._c_target), dtype=self._dtype, count=9)
 
     # ---- configuration ---------------------------------------------------------------------
     @property
@@ -257,8 +309,10 @@ class Controller:
         c_path = ffi.new(f"{t}path_t *")
         fields = path.c_fields()
         # the C struct points into this array: keep it alive as long as the controller
-        self._points = ffi.new(f"{self._real}[{max(len(fields['points']), 1)}][3]",
-                               [list(map(float, p)) for p in fields["points"]] or [[0, 0, 0]])
+        pts = np.ascontiguousarray(fields["points"], dtype=self._dtype).reshape(-1, 3)
+        self._points = ffi.new(f"{self._real}[{max(len(pts), 1)}][3]")
+        if len(pts):
+            ffi.memmove(self._points, ffi.from_buffer(pts), pts.nbytes)
         for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
                      "count", "closed"):
             setattr(c_path, name, fields[name])
@@ -266,6 +320,12 @@ class Controller:
         c_path.direction = list(map(float, fields["direction"]))
         c_path.points = self._points if fields["count"] else ffi.NULL
         code = getattr(self.instance.lib, f"{t}path_check")(c_path)
+        if code == Error.OK and fields["kind"] == KIND_POLYLINE:
+            # bounded polylines: a step then costs the same on 10 or 10^6 points (the table
+            # lives as long as the controller, like the points)
+            n = fields["count"] + 1
+            self._arc = ffi.new(f"{self._real}[{n}]")
+            code = getattr(self.instance.lib, f"{t}path_prepare")(c_path, self._arc, n)
         if code != Error.OK:
             raise ValueError(f"invalid path for the {self.precision} guidance: {error_name(code)}")
         return c_path
@@ -285,15 +345,18 @@ class Controller:
             new._lock = threading.RLock()
             ffi = self._ffi
             for name in ("_cfg", "_guidance", "_memory", "_c_state", "_c_cmd", "_c_target",
-                         "_c_yaw", "_path", "_points"):
+                         "_c_yaw", "_path", "_points", "_arc"):
                 old = self.__dict__.get(name)
                 if old is None:
                     continue
                 c = ffi.new(ffi.typeof(old))
                 ffi.buffer(c)[:] = ffi.buffer(old)
                 setattr(new, name, c)
+            new._bind_views()
             if new._path is not None and self._path.points != ffi.NULL:
                 new._path.points = new._points
+            if new._path is not None and self._path.arc != ffi.NULL:
+                new._path.arc = new._arc
             memo[id(self)] = new
             return new
 
@@ -376,31 +439,28 @@ class Controller:
             raise ValueError("target is required: this controller has no path")
         if target is None and (target_velocity is not None or target_acceleration is not None):
             raise ValueError("target_velocity / target_acceleration need a target")
-        checks = [("p", p, (3,)), ("v", v, (3,)), ("a", a, (3,)), ("R", R, (3, 3))]
+        arrays = (real_array("p", p, (3,)), real_array("v", v, (3,)), real_array("a", a, (3,)),
+                  real_array("R", R, (3, 3)))
         if target is not None:
-            checks += [("target", target, (3,)),
-                       ("target_velocity", _ZERO3 if target_velocity is None
-                        else target_velocity, (3,)),
-                       ("target_acceleration", _ZERO3 if target_acceleration is None
-                        else target_acceleration, (3,))]
-        arrays = [real_array(name, value, shape) for name, value, shape in checks]
-        packed = np.concatenate([arr.reshape(-1) for arr in arrays])
-        if not np.isfinite(packed).all():
-            bad = next(name for (name, _, _), arr in zip(checks, arrays)
-                       if not np.isfinite(arr).all())
-            raise ValueError(f"{bad} contains NaN or Inf")
+            arrays += (real_array("target", target, (3,)),
+                       real_array("target_velocity", _ZERO3 if target_velocity is None
+                                  else target_velocity, (3,)),
+                       real_array("target_acceleration", _ZERO3 if target_acceleration is None
+                                  else target_acceleration, (3,)))
         yaw_value = None if yaw is None else _number("yaw", yaw)
-        # p, v, a, R are 18 contiguous reals in the flight state struct: one copy fills it
-        packed = packed.astype(self._dtype)
+        # p, v, a, R are the 18 reals of the state struct: written through a view of it (NaN and
+        # Inf are the C step's to refuse: it checks every input and changes nothing then)
+        sv = self._state_view
+        sv[0:3], sv[3:6], sv[6:9], sv[9:18] = arrays[0], arrays[1], arrays[2], arrays[3].ravel()
         ffi = self._ffi
-        ffi.memmove(self._c_state, ffi.from_buffer(packed[:18]), self._state_bytes)
         cmd = self._c_cmd
         if not self.warm_start:
             for w in self._memory.warm:
                 w.tag = 0                  # empty (qmpc_<x>_axis_warm_reset): a cold solve
         if target is not None:
+            tv = self._target_view
+            tv[0:3], tv[3:6], tv[6:9] = arrays[4], arrays[5], arrays[6]
             tgt = self._c_target
-            ffi.memmove(tgt, ffi.from_buffer(packed[18:27]), self._motion_bytes)
             tgt.use_yaw = yaw_value is not None
             tgt.yaw = 0.0 if yaw_value is None else yaw_value
             status = self._step_target_fn(self._memory, self._cfg, self._c_state, tgt, cmd)
@@ -412,6 +472,11 @@ class Controller:
             status = self._step_fn(self._memory, self._guidance, self._path, self._cfg,
                                    self._c_state, yaw_ptr, cmd)
         if cmd.error in _STEP_INPUT:
+            names = ("p", "v", "a", "R", "target", "target_velocity", "target_acceleration")
+            bad = next((name for name, arr in zip(names, arrays)
+                        if not np.isfinite(arr).all()), None)
+            if bad is not None:
+                raise ValueError(f"{bad} contains NaN or Inf")
             what = _STEP_INPUT[Error(cmd.error)]
             raise ValueError(f"{what} refused by the flight step: {error_name(cmd.error)} "
                              f"(beyond the guidance range or not finite in {self.precision})")
@@ -467,19 +532,7 @@ class Controller:
         return lay
 
     def _command(self, cmd, status: Status) -> Command:
-        lay, buf = self._layout, self._ffi.buffer(cmd)
-        x = np.frombuffer(buf, dtype=self._dtype, count=lay["words"]).astype(np.float64)
-        mode, error, health, *w = np.frombuffer(buf, dtype=np.int32)[lay["int_words"]].tolist()
-        axes = tuple(AxisSolution(_STATUS[w[k]], x[a["jerk"]], x[a["position"]],
-                                  x[a["velocity"]], x[a["acceleration"]], w[3 + k])
-                     for k, a in enumerate(lay["axes"]))
-        return Command(float(x[lay["thrust"]]), x[lay["body_rates"]], x[lay["jerk"]],
-                       x[lay["acc_cmd"]], x[lay["disturbance"]], float(x[lay["yaw_ref"]]),
-                       x[lay["target"]], float(x[lay["cross_track"]]),
-                       float(x[lay["progress"]]), _MODES[mode],
-                       x[lay["initial"]].reshape(3, 3), x[lay["axis_target"]], axes, status,
-                       _ERRORS[error], _health(health & 0xFFFFFFFF),
-                       x[lay["limits"]].reshape(3, 6))
+        return Command(self._ffi.buffer(cmd)[:], self._layout, self._dtype, status)
 
 
 def yaw_of(R) -> float:

@@ -48,8 +48,10 @@ MAX_COORD = float(_lib.qmpc_f64_guidance_max_coord)
 MIN_SIZE = float(_lib.qmpc_f64_guidance_min_size)
 MAX_LENGTH = float(_lib.qmpc_f64_guidance_max_length)
 SINE_MAX_SLOPE = float(_lib.qmpc_f64_sine_max_slope)
-#: most waypoints of a Polyline (each guidance update walks the segments about 10 times)
-MAX_POINTS = 100_000
+#: most waypoints of a Polyline. A Controller prepares its polyline (qmpc_<p>_path_prepare),
+#: so a step costs the same on 10 or 10^6 points; the bound keeps the one-time O(count) work
+#: (prepare, guidance init) and the points' memory in check.
+MAX_POINTS = 1_000_000
 #: largest waypoint file read (bytes)
 MAX_CSV_BYTES = 64 * 2**20
 
@@ -218,6 +220,7 @@ def _fields(kind: int, **kw) -> dict:
         "points": np.zeros((0, 3), dtype=np.float64),
         "count": 0,
         "closed": 0,
+        "arc": None,   # the arc-length table: qmpc_<p>_path_prepare fills it (Controller)
     }
     fields.update(kw)
     return fields

@@ -18,6 +18,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import types
 import warnings
 
 import numpy as np
@@ -71,7 +72,8 @@ FILES = {
     "w_whitespace.csv": "x,y,z\n   \n\t\n",
     "w_f32_far.csv": "x,y,z\n0,0,2\n20000,0,2\n",
     "w_f32_long.csv": "x,y,z\n" + "".join(f"{(-1) ** i * 9000},{i},2\n" for i in range(6)),
-    "w_too_many.csv": "x,y,z\n" + "".join(f"{i % 7},{i % 11},2\n" for i in range(100_002)),
+    "w_too_many.csv": "x,y,z\n" + "".join(f"{i % 7},{i % 11},2\n"
+                                           for i in range(qp.MAX_POINTS + 2)),
     "w_only_header.csv": "X,Y,Z\n",
     "w_semicolon.csv": "x;y;z\n0;0;2\n1;1;2\n",
     "w_exp_overflow.csv": "x,y,z\n1e400,0,2\n0,0,2\n",
@@ -184,7 +186,7 @@ CLI_CASES = [
     ("csv-float32-too-long", ["sim", "--path", "waypoints", "--waypoints", "{w_f32_long}"], 2,
      r"--waypoints.*total length.*float32"),
     ("csv-too-many-rows", ["sim", "--path", "waypoints", "--waypoints", "{w_too_many}"], 2,
-     r"more than 100000 waypoints"),
+     rf"more than {qp.MAX_POINTS} waypoints"),
     ("csv-header-only-uppercase", ["sim", "--path", "waypoints", "--waypoints",
                                    "{w_only_header}"], 2, r"fewer than 2"),
     ("csv-semicolons", ["sim", "--path", "waypoints", "--waypoints", "{w_semicolon}"], 2,
@@ -312,8 +314,11 @@ def _inject(monkeypatch, what: str, at: int = 5):
         def ctrl_step(self, *args, **kwargs):
             cmd = real_ctrl_step(self, *args, **kwargs)
             if count["k"] > at:
-                cmd = cmd._replace(status=Status.INVALID_INPUT, error=Error.OVERFLOW,
-                                   cross_track=0.0, target=np.zeros(3))
+                fields = {f: getattr(cmd, f) for f in cmd.FIELDS}
+                fields.update(status=Status.INVALID_INPUT, error=Error.OVERFLOW,
+                              cross_track=0.0, target=np.zeros(3))
+                cmd = types.SimpleNamespace(**fields, thrust_clamped=cmd.thrust_clamped,
+                                            rates_clamped=cmd.rates_clamped)
             return cmd
         monkeypatch.setattr(C, "step", ctrl_step)
 

@@ -82,11 +82,16 @@ typedef enum {
     /* flight-step inputs (continued) */
     QMPC_ERR_MEMORY = 47,               /* flight memory: initialized not 0/1, or NaN/Inf */
     QMPC_ERR_YAW = 48,                  /* yaw override NaN/Inf or |yaw| > 4 pi */
-    QMPC_ERR_TARGET_MOTION = 49         /* target velocity/acceleration NaN/Inf or beyond the
+    QMPC_ERR_TARGET_MOTION = 49,        /* target velocity/acceleration NaN/Inf or beyond the
                                            coordinate range */
+    /* prepared polylines (qmpc_<p>_path_prepare; docs/guidance.md, "Bounded polylines") */
+    QMPC_ERR_PATH_ARC = 50,             /* arc table too short, or an entry the guidance reads
+                                           disagrees with the points (edited since prepare) */
+    QMPC_ERR_PATH_REPEATS = 51          /* more than <p>_POLY_MAX_REPEATS repeated points
+                                           in a row (a window could hold no segment) */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 50
+#define QMPC_ERROR_COUNT 52
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {

@@ -9,6 +9,7 @@
 #define QMPC_P_GEOMETRY_H
 
 #include <float.h>
+#include <limits.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -46,6 +47,12 @@ typedef struct {
     int cw;
     qmpc_p_real amp, lambda, k, slope;
     int nseg;             /* POLYLINE segment count (incl. closing one) */
+    const qmpc_p_real *arc; /* POLYLINE: the prepared arc table, or NULL */
+    int cap;              /* POLYLINE: most segments one search visits (prepared: the window
+                             bound; init and unprepared paths: all of them) */
+    int *fault;           /* POLYLINE prepared: where a segment that disagrees with the table
+                             is reported (the first qmpc_error_t sticks; 0 = none) */
+    int fault_code;       /* what fault points at, unless the caller redirects it */
     qmpc_p_real arc_prefix[QMPC_P_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
                                                         over a quarter wave, once per view */
 } qmpc_p_gview_t;
@@ -152,6 +159,9 @@ qmpc_p_real qmpc_p_poly_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3],
 int qmpc_p_poly_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real L, qmpc_p_real u0, qmpc_p_real *u_exit);
 qmpc_p_real qmpc_p_poly_farthest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real u0);
 qmpc_p_real qmpc_p_poly_seg(const qmpc_p_gview_t *v, int i, const qmpc_p_real **a, const qmpc_p_real **b);
+/* first segment of a search from parameter u, and the arc length at its start: 0, 0 without a
+ * table; with one, the first segment ending at or after u (bisection, O(log count)) */
+int qmpc_p_poly_start(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real *cum);
 
 /* ---- view and dispatch (qmpc_p_path.c) ---------------------------------------------- */
 

@@ -64,6 +64,7 @@ qmpc_error_t qmpc_p_guidance_init(qmpc_p_guidance_t *g, const qmpc_p_path_t *pat
         return rc;
     }
     qmpc_p_make_view(path, &v);
+    v.cap = INT_MAX;        /* the global projection reads (and checks) every segment, once */
     if (v.infinite) {
         u = r_max(qmpc_p_line_along(&v, pos), QMPC_P_G_ZERO);
     } else {
@@ -81,6 +82,9 @@ qmpc_error_t qmpc_p_guidance_init(qmpc_p_guidance_t *g, const qmpc_p_path_t *pat
     ng.segment = seg;
     ng.done = (!v.closed && !v.infinite && u >= v.total) ? 1 : 0;
     ng.magic = QMPC_P_GUIDANCE_MAGIC;
+    if (v.fault_code != 0) {
+        return (qmpc_error_t)v.fault_code;
+    }
     if (!QMPC_P_ISFINITE(ng.s) || !QMPC_P_ISFINITE(ng.progress) || !v_finite(x)) {
         return QMPC_ERR_NUMERIC;
     }
@@ -192,6 +196,9 @@ qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *p
     ng.segment = seg;
     v_copy(pos, ng.last_pos);
 
+    if (v.fault_code != 0) {     /* a prepared polyline's segment disagreed with its table */
+        return (qmpc_error_t)v.fault_code;
+    }
     if (!v_finite(res.vtp) || !v_finite(res.nearest) || !QMPC_P_ISFINITE(res.cross_track) ||
         !QMPC_P_ISFINITE(res.progress) || !QMPC_P_ISFINITE(ng.s)) {
         return QMPC_ERR_NUMERIC;

@@ -1,18 +1,33 @@
 /* quadmpc: POLYLINE paths (parameter = arc length, zero-length segments
- * skipped). */
+ * skipped).
+ *
+ * Every search walks segments forward from qmpc_p_poly_start() and keeps its own running arc
+ * length. Unprepared, the walk starts at segment 0 and the sum is built as it goes; prepared
+ * (v->arc), it starts at the segment holding the search's first parameter, takes the sum from
+ * the table (which qmpc_p_path_prepare() built by the same additions, so every answer is the
+ * unprepared one, bit for bit) and stops after v->cap segments. */
 #include "qmpc_p_geometry.h"
+
+static inline int poly_stop(const qmpc_p_gview_t *v, int start)
+{
+    return (v->nseg - start > v->cap) ? start + v->cap : v->nseg;
+}
 
 void qmpc_p_poly_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3], int *seg)
 {
-    qmpc_p_real cum = QMPC_P_G_ZERO;
-    int i, last = 0;
+    qmpc_p_real cum;
+    int i, stop, last;
     const qmpc_p_real *a;
     const qmpc_p_real *b;
-    const qmpc_p_real *end = v->path->points[0];
+    const qmpc_p_real *end;
     if (v->closed && u >= v->total) {
         u -= v->total;
     }
-    for (i = 0; i < v->nseg; ++i) {
+    i = qmpc_p_poly_start(v, u, &cum);
+    stop = poly_stop(v, i);
+    last = i;
+    end = v->path->points[i];
+    for (; i < stop; ++i) {
         qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
         qmpc_p_real t;
         if (!(len > QMPC_P_G_ZERO)) {
@@ -38,13 +53,14 @@ void qmpc_p_poly_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3
 static void poly_nearest_range(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a,
                                qmpc_p_real b, qmpc_p_real *bu, qmpc_p_real *bd2)
 {
-    qmpc_p_real cum = QMPC_P_G_ZERO;
-    int i, found = 0;
+    qmpc_p_real cum;
+    int i, stop, found = 0;
     const qmpc_p_real *pa;
     const qmpc_p_real *pb;
     *bu = a;
     *bd2 = QMPC_P_G_ZERO;
-    for (i = 0; i < v->nseg; ++i) {
+    i = qmpc_p_poly_start(v, a, &cum);
+    for (stop = poly_stop(v, i); i < stop; ++i) {
         qmpc_p_real len = qmpc_p_poly_seg(v, i, &pa, &pb);
         qmpc_p_real c0, c1, t, d[3], x[3], w[3], d2;
         if (!(len > QMPC_P_G_ZERO)) {
@@ -129,15 +145,19 @@ static qmpc_p_real seg_exit_t(const qmpc_p_real a[3], const qmpc_p_real b[3], qm
  * Walk forward from u0 (inside the sphere). Each segment starts inside, so the
  * first segment whose exit root lies before its end holds the crossing.
  * Closed paths: second pass over [0, u0] of the next lap. 0 = none found.
+ * Prepared, a pass that reaches v->cap segments without the crossing answers the end of the
+ * last segment it read: a point ahead, inside the sphere (the VTP comes nearer than L, never
+ * past what was searched).
  */
 int qmpc_p_poly_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real L,
                      qmpc_p_real u0, qmpc_p_real *u_exit)
 {
-    int pass, i;
+    int pass, i, stop;
     int npass = v->closed ? 2 : 1;
     for (pass = 0; pass < npass; ++pass) {
         qmpc_p_real cum = QMPC_P_G_ZERO;
-        for (i = 0; i < v->nseg; ++i) {
+        i = (pass == 0) ? qmpc_p_poly_start(v, u0, &cum) : 0;
+        for (stop = poly_stop(v, i); i < stop; ++i) {
             const qmpc_p_real *a;
             const qmpc_p_real *b;
             qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
@@ -166,6 +186,10 @@ int qmpc_p_poly_exit(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_rea
                 return 1;
             }
         }
+        if (i == stop && stop < v->nseg) {           /* the window bound, not the path end */
+            *u_exit = (pass == 1) ? v->total + r_min(cum, u0) : r_max(cum, u0);
+            return 1;
+        }
     }
     return 0;
 }
@@ -175,12 +199,13 @@ qmpc_p_real qmpc_p_poly_farthest(const qmpc_p_gview_t *v, const qmpc_p_real p[3]
 {
     qmpc_p_real x[3];
     qmpc_p_real bu = u0, bd2;
-    int seg, pass, i;
+    int seg, pass, i, stop;
     qmpc_p_poly_point(v, u0, x, &seg);
     bd2 = v_dist2(x, p);
     for (pass = 0; pass < 2; ++pass) {
         qmpc_p_real cum = QMPC_P_G_ZERO;
-        for (i = 0; i < v->nseg; ++i) {
+        i = (pass == 0) ? qmpc_p_poly_start(v, u0, &cum) : 0;
+        for (stop = poly_stop(v, i); i < stop; ++i) {
             const qmpc_p_real *a;
             const qmpc_p_real *b;
             qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
@@ -209,14 +234,55 @@ qmpc_p_real qmpc_p_poly_farthest(const qmpc_p_gview_t *v, const qmpc_p_real p[3]
 qmpc_p_real qmpc_p_poly_seg(const qmpc_p_gview_t *v, int i, const qmpc_p_real **a,
                             const qmpc_p_real **b)
 {
-    qmpc_p_real d[3];
+    qmpc_p_real d[3], len, end;
     *a = v->path->points[i];
     *b = poly_seg_end(v->path, i);
-    if (seg_is_zero(*a, *b)) {
+    if (v->arc != NULL && (!v_finite(*a) || !v_finite(*b) || !v_in_range(*a) ||
+                           !v_in_range(*b))) {
+        /* prepared: only the segments a step reads are checked, here */
+        if (*v->fault == 0) {
+            *v->fault = (!v_finite(*a) || !v_finite(*b)) ? QMPC_ERR_PATH_NONFINITE
+                                                         : QMPC_ERR_PATH_RANGE;
+        }
         return QMPC_P_G_ZERO;
     }
-    d[0] = (*b)[0] - (*a)[0];
-    d[1] = (*b)[1] - (*a)[1];
-    d[2] = (*b)[2] - (*a)[2];
-    return v_norm_scaled(d);
+    if (seg_is_zero(*a, *b)) {
+        len = QMPC_P_G_ZERO;
+    } else {
+        d[0] = (*b)[0] - (*a)[0];
+        d[1] = (*b)[1] - (*a)[1];
+        d[2] = (*b)[2] - (*a)[2];
+        len = v_norm_scaled(d);
+    }
+    if (v->arc != NULL) {
+        /* the table holds the sums prepare() formed by these very additions: anything but
+         * equality (NaN fails both tests) is a table that no longer describes the points */
+        end = v->arc[i] + len;
+        if (!(end <= v->arc[i + 1] && end >= v->arc[i + 1])) {
+            if (*v->fault == 0) {
+                *v->fault = QMPC_ERR_PATH_ARC;
+            }
+            return QMPC_P_G_ZERO;
+        }
+    }
+    return len;
+}
+
+int qmpc_p_poly_start(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real *cum)
+{
+    int lo = 0, hi = v->nseg - 1;
+    if (v->arc == NULL) {
+        *cum = QMPC_P_G_ZERO;
+        return 0;
+    }
+    while (lo < hi) {               /* at most log2(count) + 1 rounds, whatever the table */
+        int mid = lo + (hi - lo) / 2;
+        if (v->arc[mid + 1] >= u) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    *cum = v->arc[lo];
+    return lo;
 }

@@ -65,6 +65,8 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_MEMORY: return "MEMORY";
     case QMPC_ERR_YAW: return "YAW";
     case QMPC_ERR_TARGET_MOTION: return "TARGET_MOTION";
+    case QMPC_ERR_PATH_ARC: return "PATH_ARC";
+    case QMPC_ERR_PATH_REPEATS: return "PATH_REPEATS";
     default: return "unknown";
     }
 }

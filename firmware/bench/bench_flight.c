@@ -23,7 +23,8 @@
  *   float64 initial position[3]                                  (qmpc_<p>_guidance_init)
  *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
  * The float32 instances get every field cast to float (as the Python Controller does). Each
- * flight's path is checked once with qmpc_<p>_path_check() and its config once with
+ * flight's path is checked once with qmpc_<p>_path_check() (a polyline is then prepared with
+ * qmpc_<p>_path_prepare(), as the Controller does) and its config once with
  * qmpc_<p>_flight_config_check() (the step trusts a checked config); a flight that fails
  * either is skipped and counted in path_errors / config_errors.
  *
@@ -232,6 +233,7 @@ static void load(const char *path)
             qmpc_##P##_flight_state_t *st = (qmpc_##P##_flight_state_t *)xmalloc(            \
                 sizeof(*st) * (size_t)fl->steps);                                              \
             real(*pts)[3] = (real(*)[3])xmalloc(sizeof(real) * 3 * (size_t)fl->count);         \
+            real *arc = 0;                                                                     \
             real init[3];                                                                      \
             const int passes = o->count_mode ? 1 : (o->warmup > 0 ? o->warmup : 1) + o->reps;  \
             const int pass2 = o->count_mode == 2;                                              \
@@ -280,6 +282,10 @@ static void load(const char *path)
                 }                                                                              \
             }                                                                                  \
             path_ok = qmpc_##P##_path_check(&path) == QMPC_OK;                                 \
+            if (path_ok && path.kind == QMPC_PATH_POLYLINE) {  /* as the Controller does */    \
+                arc = (real *)xmalloc(sizeof(real) * ((size_t)fl->count + 1));                 \
+                path_ok = qmpc_##P##_path_prepare(&path, arc, fl->count + 1) == QMPC_OK;       \
+            }                                                                                  \
             config_ok = qmpc_##P##_flight_config_check(&cfg) == QMPC_OK; /* once per flight */ \
             if (!path_ok || !config_ok) {                                                      \
                 r->path_errors += !path_ok;                                                    \
@@ -287,6 +293,7 @@ static void load(const char *path)
                 base += fl->steps;                                                             \
                 free(st);                                                                      \
                 free(pts);                                                                     \
+                free(arc);                                                                     \
                 continue;                                                                      \
             }                                                                                  \
             for (rep = 0; rep < passes; ++rep) {                                               \
@@ -352,6 +359,7 @@ static void load(const char *path)
             base += fl->steps;                                                                 \
             free(st);                                                                          \
             free(pts);                                                                         \
+            free(arc);                                                                         \
         }                                                                                      \
         r->wall_s = (double)(now_ns() - w0) * 1e-9;                                            \
         g_sink += acc;                                                                         \

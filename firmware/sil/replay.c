@@ -168,6 +168,7 @@ static qmpc_f32_flight_memory_t memory_carried;
 static int flight_have_carried = 0;
 static long flight_chain_mismatches = 0;
 static qmpc_f32_real flight_points[FLIGHT_MAX_POINTS][3];
+static qmpc_f32_real flight_arc[FLIGHT_MAX_POINTS + 1];   /* prepared polylines, as Python */
 
 static void get_guidance(const word_t *w, qmpc_f32_guidance_t *g)
 {
@@ -330,6 +331,11 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
         }
     }
     path.points = count > 0 ? (const qmpc_f32_real(*)[3])flight_points : 0;
+    if (path.kind == QMPC_PATH_POLYLINE) {
+        /* the Controller prepares its polylines; a path prepare refuses stays unprepared and
+         * the step reports it, as the recording did */
+        (void)qmpc_f32_path_prepare(&path, flight_arc, FLIGHT_MAX_POINTS + 1);
+    }
 
     memset(&cfg, 0, sizeof cfg);
     for (k = 0; k < 3; ++k) {

@@ -2,7 +2,9 @@
 /* quadmpc: path descriptions followed by the NLGL guidance (rules: docs/guidance.md).
  *
  * A path is caller-owned plain data; qmpc_f32_path_check() validates it once and the guidance
- * checks it again on every call (it is cheap, and a path may be edited between calls).
+ * checks it again on every call (it is cheap, and a path may be edited between calls). A
+ * POLYLINE is checked point by point, O(count), unless it was prepared: then a step reads
+ * only the segments near the progress and checks those (bounded polylines).
  */
 #ifndef QMPC_F32_PATH_H
 #define QMPC_F32_PATH_H
@@ -61,6 +63,16 @@ extern "C" {
 #define QMPC_F32_SINE_ITERS 48
 #endif
 
+/* Prepared polylines: the most segments one search of a step visits (the window ahead of the
+ * progress, the exit of the sphere, the enclosed-path scan), and the most repeated points in
+ * a row qmpc_f32_path_prepare() accepts (so that a window always holds a segment). */
+#ifndef QMPC_F32_POLY_WINDOW_SEGMENTS
+#define QMPC_F32_POLY_WINDOW_SEGMENTS 256
+#endif
+#ifndef QMPC_F32_POLY_MAX_REPEATS
+#define QMPC_F32_POLY_MAX_REPEATS 16
+#endif
+
 /* The accepted ranges as the library was built (bindings read these, never a copy). */
 extern const double qmpc_f32_guidance_max_coord;   /* m */
 extern const double qmpc_f32_guidance_min_size;    /* m */
@@ -81,10 +93,23 @@ typedef struct {
     const qmpc_f32_real (*points)[3];  /* POLYLINE: caller-owned array of count points */
     int count;                       /* POLYLINE: number of points (>= 2, >= 2 distinct) */
     int closed;                      /* POLYLINE: non-zero = closed (last point joins the first) */
+    const qmpc_f32_real *arc;          /* POLYLINE: NULL, or the caller-owned arc-length table
+                                        qmpc_f32_path_prepare() filled (do not write it) */
 } qmpc_f32_path_t;
 
-/* QMPC_OK, or the qmpc_error_t naming the first bad field. */
+/* QMPC_OK, or the qmpc_error_t naming the first bad field. A prepared polyline: O(1) (the
+ * table's ends); the guidance checks each segment it reads against the table. */
 qmpc_error_t qmpc_f32_path_check(const qmpc_f32_path_t *path);
+
+/* Bounded polylines: checks a POLYLINE point by point (as qmpc_f32_path_check() without a
+ * table), fills arc[0 .. nseg] with the arc length at the start of each segment (nseg = count,
+ * or count - 1 when open) and sets path->arc = arc. From then on a guidance step costs the
+ * same on 10 or 10^6 points: it finds the progress by bisection and visits at most
+ * QMPC_F32_POLY_WINDOW_SEGMENTS segments per search (docs/guidance.md, "Bounded polylines").
+ * arc_count: entries available (>= nseg + 1, else QMPC_ERR_PATH_ARC). Edit points -> prepare
+ * again (a step that reads an edited segment refuses it: QMPC_ERR_PATH_ARC). On an error
+ * nothing is written. O(count), once. */
+qmpc_error_t qmpc_f32_path_prepare(qmpc_f32_path_t *path, qmpc_f32_real *arc, int arc_count);
 
 #ifdef __cplusplus
 }

@@ -10,6 +10,7 @@
 #define QMPC_F32_GEOMETRY_H
 
 #include <float.h>
+#include <limits.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -47,6 +48,12 @@ typedef struct {
     int cw;
     qmpc_f32_real amp, lambda, k, slope;
     int nseg;             /* POLYLINE segment count (incl. closing one) */
+    const qmpc_f32_real *arc; /* POLYLINE: the prepared arc table, or NULL */
+    int cap;              /* POLYLINE: most segments one search visits (prepared: the window
+                             bound; init and unprepared paths: all of them) */
+    int *fault;           /* POLYLINE prepared: where a segment that disagrees with the table
+                             is reported (the first qmpc_error_t sticks; 0 = none) */
+    int fault_code;       /* what fault points at, unless the caller redirects it */
     qmpc_f32_real arc_prefix[QMPC_F32_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
                                                         over a quarter wave, once per view */
 } qmpc_f32_gview_t;
@@ -153,6 +160,9 @@ qmpc_f32_real qmpc_f32_poly_nearest(const qmpc_f32_gview_t *v, const qmpc_f32_re
 int qmpc_f32_poly_exit(const qmpc_f32_gview_t *v, const qmpc_f32_real p[3], qmpc_f32_real L, qmpc_f32_real u0, qmpc_f32_real *u_exit);
 qmpc_f32_real qmpc_f32_poly_farthest(const qmpc_f32_gview_t *v, const qmpc_f32_real p[3], qmpc_f32_real u0);
 qmpc_f32_real qmpc_f32_poly_seg(const qmpc_f32_gview_t *v, int i, const qmpc_f32_real **a, const qmpc_f32_real **b);
+/* first segment of a search from parameter u, and the arc length at its start: 0, 0 without a
+ * table; with one, the first segment ending at or after u (bisection, O(log count)) */
+int qmpc_f32_poly_start(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_real *cum);
 
 /* ---- view and dispatch (qmpc_f32_path.c) ---------------------------------------------- */
 

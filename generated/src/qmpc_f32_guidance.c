@@ -65,6 +65,7 @@ qmpc_error_t qmpc_f32_guidance_init(qmpc_f32_guidance_t *g, const qmpc_f32_path_
         return rc;
     }
     qmpc_f32_make_view(path, &v);
+    v.cap = INT_MAX;        /* the global projection reads (and checks) every segment, once */
     if (v.infinite) {
         u = r_max(qmpc_f32_line_along(&v, pos), QMPC_F32_G_ZERO);
     } else {
@@ -82,6 +83,9 @@ qmpc_error_t qmpc_f32_guidance_init(qmpc_f32_guidance_t *g, const qmpc_f32_path_
     ng.segment = seg;
     ng.done = (!v.closed && !v.infinite && u >= v.total) ? 1 : 0;
     ng.magic = QMPC_F32_GUIDANCE_MAGIC;
+    if (v.fault_code != 0) {
+        return (qmpc_error_t)v.fault_code;
+    }
     if (!QMPC_F32_ISFINITE(ng.s) || !QMPC_F32_ISFINITE(ng.progress) || !v_finite(x)) {
         return QMPC_ERR_NUMERIC;
     }
@@ -193,6 +197,9 @@ qmpc_error_t qmpc_f32_guidance_update(qmpc_f32_guidance_t *g, const qmpc_f32_pat
     ng.segment = seg;
     v_copy(pos, ng.last_pos);
 
+    if (v.fault_code != 0) {     /* a prepared polyline's segment disagreed with its table */
+        return (qmpc_error_t)v.fault_code;
+    }
     if (!v_finite(res.vtp) || !v_finite(res.nearest) || !QMPC_F32_ISFINITE(res.cross_track) ||
         !QMPC_F32_ISFINITE(res.progress) || !QMPC_F32_ISFINITE(ng.s)) {
         return QMPC_ERR_NUMERIC;

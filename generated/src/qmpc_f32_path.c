@@ -61,9 +61,11 @@ static qmpc_error_t check_direction(const qmpc_f32_real d[3], int horizontal)
     return QMPC_OK;
 }
 
-static qmpc_error_t check_polyline(const qmpc_f32_path_t *path)
+/* Every point, then the total: O(count). With arc != NULL also fills arc[0 .. nseg] with the
+ * running sums the guidance's walks form (the same additions in the same order). */
+static qmpc_error_t check_polyline_points(const qmpc_f32_path_t *path, qmpc_f32_real *arc)
 {
-    int i, nseg, nonzero = 0;
+    int i, nseg, nonzero = 0, repeats = 0;
     qmpc_f32_real total = QMPC_F32_G_ZERO;
     if (path->count < 2) {
         return QMPC_ERR_PATH_TOO_FEW_POINTS;
@@ -82,14 +84,24 @@ static qmpc_error_t check_polyline(const qmpc_f32_path_t *path)
         const qmpc_f32_real *a = path->points[i];
         const qmpc_f32_real *b = poly_seg_end(path, i);
         qmpc_f32_real d[3];
+        if (arc != NULL) {
+            arc[i] = total;
+        }
         if (seg_is_zero(a, b)) {
+            if (arc != NULL && ++repeats > QMPC_F32_POLY_MAX_REPEATS) {
+                return QMPC_ERR_PATH_REPEATS;
+            }
             continue;
         }
+        repeats = 0;
         d[0] = b[0] - a[0];
         d[1] = b[1] - a[1];
         d[2] = b[2] - a[2];
         total += v_norm_scaled(d);
         ++nonzero;
+    }
+    if (arc != NULL) {
+        arc[nseg] = total;
     }
     if (nonzero == 0) {
         return QMPC_ERR_PATH_TOO_FEW_POINTS;
@@ -98,6 +110,58 @@ static qmpc_error_t check_polyline(const qmpc_f32_path_t *path)
         return QMPC_ERR_PATH_RANGE;
     }
     return QMPC_OK;
+}
+
+static int poly_nseg(const qmpc_f32_path_t *path)
+{
+    return path->closed ? path->count : path->count - 1;
+}
+
+/* A prepared polyline, O(1): the table's ends. The segments themselves are checked against
+ * the table when a step reads them (qmpc_f32_poly_seg). */
+static qmpc_error_t check_polyline(const qmpc_f32_path_t *path)
+{
+    qmpc_f32_real total;
+    if (path->arc == NULL) {
+        return check_polyline_points(path, NULL);
+    }
+    if (path->count < 2) {
+        return QMPC_ERR_PATH_TOO_FEW_POINTS;
+    }
+    if (path->points == NULL) {
+        return QMPC_ERR_PATH_POINTS_NULL;
+    }
+    total = path->arc[poly_nseg(path)];
+    if (!(path->arc[0] >= QMPC_F32_G_ZERO && path->arc[0] <= QMPC_F32_G_ZERO) ||
+        !(total >= QMPC_F32_G_MIN && total <= QMPC_F32_G_MAX_LENGTH)) {
+        return QMPC_ERR_PATH_ARC;
+    }
+    return QMPC_OK;
+}
+
+qmpc_error_t qmpc_f32_path_prepare(qmpc_f32_path_t *path, qmpc_f32_real *arc, int arc_count)
+{
+    qmpc_error_t rc;
+    const qmpc_f32_real *old;
+    if (path == NULL || arc == NULL) {
+        return QMPC_ERR_NULL;
+    }
+    if (path->kind != QMPC_PATH_POLYLINE) {
+        return QMPC_ERR_PATH_KIND;
+    }
+    if (path->count < 2) {
+        return QMPC_ERR_PATH_TOO_FEW_POINTS;
+    }
+    if (arc_count < poly_nseg(path) + 1) {
+        return QMPC_ERR_PATH_ARC;
+    }
+    /* check into the caller's table, then keep it only if the path passed: on an error the
+     * table's content is unspecified but path->arc is as it was */
+    old = path->arc;
+    path->arc = NULL;
+    rc = check_polyline_points(path, arc);
+    path->arc = (rc == QMPC_OK) ? arc : old;
+    return rc;
 }
 
 qmpc_error_t qmpc_f32_path_check(const qmpc_f32_path_t *path)
@@ -178,6 +242,10 @@ void qmpc_f32_make_view(const qmpc_f32_path_t *p, qmpc_f32_gview_t *v)
     v->k = QMPC_F32_G_ZERO;
     v->slope = QMPC_F32_G_ZERO;
     v->nseg = 0;
+    v->arc = NULL;
+    v->cap = INT_MAX;
+    v->fault_code = 0;
+    v->fault = &v->fault_code;
     switch (p->kind) {
     case QMPC_PATH_LINE: {
         qmpc_f32_real n = v_norm_scaled(p->direction);
@@ -217,7 +285,13 @@ void qmpc_f32_make_view(const qmpc_f32_path_t *p, qmpc_f32_gview_t *v)
         const qmpc_f32_real *a;
         const qmpc_f32_real *b;
         v->closed = p->closed != 0;
-        v->nseg = v->closed ? p->count : p->count - 1;
+        v->nseg = poly_nseg(p);
+        if (p->arc != NULL) {
+            v->total = p->arc[v->nseg];
+            v->cap = QMPC_F32_POLY_WINDOW_SEGMENTS;
+            v->arc = p->arc;
+            break;
+        }
         for (i = 0; i < v->nseg; ++i) {
             v->total += qmpc_f32_poly_seg(v, i, &a, &b);
         }

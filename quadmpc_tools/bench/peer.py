@@ -72,14 +72,15 @@ def agreement(cond, probs, model, res: dict, w_jerk: float) -> dict:
 
 
 def compare(probs, pbin: Path, work: Path, daqp: dict, drop: Path, horizon: int, dt: float,
-            passes: int, log, label: str) -> dict:
-    """Both float64 instances of `drop` against DAQP on `probs` (written to pbin)."""
+            passes: int, log, label: str, opt: str = "-O2") -> dict:
+    """Both float64 instances of `drop` against DAQP on `probs` (written to pbin); `opt`: the
+    level ours and the harness are built at (DAQP's library keeps its own flags)."""
     seq = work / f"seq_{label}.bin"
     seq_info = dq.write_sequences(seq, probs)
     cond = references.Condensed(horizon, dt)
     sel = subsets(probs)
     out = {"problems": len(probs), "horizon": horizon, "dt": dt, "passes": passes,
-           "sequences": seq_info, "instances": {}}
+           "sequences": seq_info, "instances": {}, "opt": opt}
     for tag, cost in TAGS.items():
         inst = packaged(cost)
         w = dict(inst.weights_of("float64"))
@@ -90,7 +91,7 @@ def compare(probs, pbin: Path, work: Path, daqp: dict, drop: Path, horizon: int,
             out.setdefault("forms", {})[form] = dq.write_daqp_data(data[form], model, probs,
                                                                    form)
         # cached across runs (the name hashes everything it is built from)
-        exe = dq.build_harness(drop, f"{cost}_f64", daqp, OBJECT_CACHE / "bench_daqp")
+        exe = dq.build_harness(drop, f"{cost}_f64", daqp, OBJECT_CACHE / "bench_daqp", opt)
         log(f"bench_daqp {label} {tag}: {len(probs):,} problems x {passes} passes")
         t0 = time.perf_counter()
         info, res = dq.run_harness(exe, work, pbin, seq, data, passes, f"{label}_{tag}")
@@ -246,6 +247,10 @@ def run(probs, pbin: Path, work: Path, seed: int, quick: bool, log, horizons=HOR
     inst = packaged("smooth")
     res["bench_set"] = compare(probs, pbin, work, daqp, DROP, inst.horizon, inst.dt,
                                1 if quick else 3, log, "bench")
+    # the opt-in -O3 build (bit-identical answers, docs/firmware.md section 2) against the
+    # same DAQP, which is built at -O3 by its own flags: the comparison at one level
+    res["bench_set_O3"] = compare(probs, pbin, work, daqp, DROP, inst.horizon, inst.dt,
+                                  1 if quick else 3, log, "bench_O3", "-O3")
     res["scaling"] = scaling(work, seed, quick, daqp, log, tuple(horizons), m4f,
                              scaling_problems)
     res["build"] = dq.build_command()
@@ -319,9 +324,34 @@ def markdown(peer: dict) -> str:
                          f"{_f(a.get('max_violation'))} | {_f(a.get('rel_cost_diff_min'))} / "
                          f"{_f(a.get('rel_cost_diff_max'))} | {a.get('n_solver_better', 0)} | "
                          f"{a.get('status_differs_from_cold', a['solver_not_ok_on_ours_solved'])} |")
+    lines += o3_markdown(peer)
     lines += scaling_markdown(peer["scaling"])
     lines += before_after_markdown(peer)
     return "\n".join(lines) + "\n"
+
+
+def o3_markdown(peer: dict) -> list[str]:
+    """The same comparison with ours (and the harness) at -O3, the level DAQP's own flags
+    build it at; -O2 is what the drop ships (docs/firmware.md section 2)."""
+    b3 = peer.get("bench_set_O3")
+    if not b3:
+        return []
+    lines = ["", "### The same at -O3 (ours opt-in, DAQP's own level)", "",
+             f"Harness: `{dq.build_command('-O3')}`; the same {b3['problems']:,} problems, "
+             f"{b3['passes']} timed passes, in a second process after the -O2 one. min-mean µs; "
+             "× = DAQP's faster form over ours.", "",
+             "| instance | subset | ours cold | ours warm | DAQP cold | DAQP warm | cold × | "
+             "warm × |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for tag, e in b3["instances"].items():
+        sm = e["summary"]
+        for sub in ("flight", "random", "all"):
+            oc = sm["ours_cold"][sub]["per_problem_min"]["mean_us"]
+            ow = sm["ours_warm"][sub]["per_problem_min"]["mean_us"]
+            vc, dc = best_daqp(sm, "cold", sub)
+            vw, dw = best_daqp(sm, "warm", sub)
+            lines.append(f"| {tag} | {sub} | {_f(oc)} | {_f(ow)} | {_f(dc)} ({vc}) | "
+                         f"{_f(dw)} ({vw}) | {dc / oc:.2f} | {dw / ow:.2f} |")
+    return lines
 
 
 def _med(entry: dict, sub: str) -> float:

@@ -145,6 +145,16 @@ def peer_targets(res: dict) -> list:
                                 med <= T["flight_median_us"],
                                 BEFORE.get((tag, "median"), "–") if mode == "cold" else
                                 "no warm start"))
+            o3 = peer.get("bench_set_O3", {}).get("instances", {}).get(tag)
+            for mode in ("cold", "warm") if o3 else ():
+                s3 = o3["summary"]
+                ours = s3[f"ours_{mode}"]["flight"]["per_problem_min"]["mean_us"]
+                v, dmin = best_daqp(s3, mode, "flight")
+                out.append(_row(
+                    f"{tag} ≥ {T['speedup']:g}× faster than DAQP {mode}, closed-loop, with ours "
+                    "at the opt-in -O3 (DAQP at its own -O3; not the shipped -O2)",
+                    f"{dmin / ours:.2f}× min-mean ({ours:.3f} vs {dmin:.3f} µs, {v})",
+                    dmin / ours >= T["speedup"], "–"))
             a = s["ours_cold"]["all"]["per_problem_min"]
             out.append(_row(f"{tag} cold p99.9 ≤ {T['p999_us']:g} µs and worst ≤ "
                             f"{T['worst_us']:g} µs on the bench set (per-problem minimum)",

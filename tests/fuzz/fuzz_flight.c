@@ -28,7 +28,10 @@
  *    fuzzed phase / count / ids, another axis' set, or emptied), a yaw override (NULL, finite, +-4 pi
  *    and one ulp beyond, huge, NaN) and the target's v, a, yaw, use_yaw. After the repair one
  *    config field can be set to an invalid edge on purpose, so that every QMPC_ERR_CONFIG_*
- *    code is reached with the fields the check looks at first valid.
+ *    code is reached with the fields the check looks at first valid;
+ *  - (appended after that, zeros = unprepared as before:) whether the first path is prepared
+ *    (qmpc_<p>_path_prepare), and then optionally damaged: one point moved or one arc-table
+ *    entry replaced by raw bits (a caller-owned table that no longer describes the points).
  * Reals come from several encodings (realistic scaled integers, log-uniform magnitudes,
  * special values NaN/Inf/denormal/huge, raw bit patterns). Config sources: hand-assembled from
  * the decoded fields (new fields default to the instance's designed values), or
@@ -45,6 +48,11 @@
  *  G2 every return / error code is QMPC_OK or a known qmpc_error_t (qmpc_error_name !=
  *     "unknown")
  *  G3 init()/update() failing -> *g (and *out for update) byte-identical to before (memcmp)
+ *  B1 path_prepare: a known code; on an error path->arc stays NULL; on a polyline the check
+ *     refuses, the check's code
+ *  B2 a prepared, undamaged polyline (at most 24 points: the window bound never binds):
+ *     update() returns, writes and leaves in *g exactly what the unprepared path gives
+ *     (damaged tables are held to G1-G4 and the flight-step properties like any input)
  *  G4 update() success -> VTP, nearest point, cross-track (>= 0), progress finite, mode in
  *     0..3, progress >= the previous progress (monotonic); jump in NONE/REFUSED/ACCEPTED, and
  *     a REFUSED jump keeps the projection (s, lap) of the previous state
@@ -343,6 +351,9 @@ typedef struct {
     mem_in_t mem[MAX_STEPS];
     yaw_in_t yaw[MAX_STEPS];
     motion_in_t motion[MAX_STEPS];
+    int prep, prep_at;        /* polyline prepared: 0 no, 1 yes, 2 then a point edited, 3 then
+                                 a table entry replaced by raw bits (entry / point prep_at) */
+    uint32_t prep_bits;
     size_t ext_at, used;      /* byte offset of the appended part, bytes read (verbose dump) */
 } case_t;
 
@@ -871,6 +882,13 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
         decode_yaw(&r, &c->yaw[i]);
         decode_motion(&r, &c->motion[i]);
     }
+    /* appended with bounded polylines: zeros = unprepared, as before */
+    c->prep = rd_u8(&r) & 3;
+    if (c->prep != 0) {
+        c->prep_at = rd_u8(&r) % (MAX_POINTS + 1);
+        c->prep_bits = (uint32_t)rd_u8(&r) | (uint32_t)rd_u8(&r) << 8 |
+                       (uint32_t)rd_u8(&r) << 16 | (uint32_t)rd_u8(&r) << 24;
+    }
     c->used = r.i;
 }
 
@@ -974,6 +992,8 @@ static void dump_case(const case_t *c, int upto)
             c->cfg.f_max, c->cfg.omega_max, c->init, c->nulls, c->nsteps, c->cfg.source,
             source[c->cfg.source & 3], c->cfg.repair, c->cfg.odd, c->cfg.share,
             BRK_NAME[c->cfg.brk & 15], c->cfg.brk_sel);
+    fprintf(stderr, "  polyline prepared %d (0 no, 1 yes, 2 + a point edited, 3 + a table entry "
+            "damaged) at %d bits 0x%08lx\n", c->prep, c->prep_at, (unsigned long)c->prep_bits);
     fprintf(stderr, "  new fields:");
     for (k = 0; k < NF_COUNT; ++k) {
         if (c->cfg.nf[k].def) {
@@ -1234,6 +1254,7 @@ typedef struct {
 
 static real ID(_pts)[MAX_POINTS][3];
 static real ID(_pts2)[MAX_POINTS][3];
+static real ID(_arc)[MAX_POINTS + 1];
 static ID(_cfg_t) ID(_ref);               /* flight_config_default of a reference vehicle */
 static int ID(_ref_ready);
 
@@ -2455,12 +2476,12 @@ static void ID(_nulls)(const ID(_cfg_t) *cfg, const TY(_path_t) *path, ID(_gd_t)
 
 static void ID(_run)(const case_t *c)
 {
-    TY(_path_t) path, path2;
+    TY(_path_t) path, path2, plain;
     ID(_cfg_t) cfg;
     ID(_gd_t) g;
     ID(_mem_t) mem, tmem;
     real pos0[3];
-    int rc, i, k, chk, chk2, cfg_moderate, cfg_ok;
+    int rc, i, k, chk, chk2, cfg_moderate, cfg_ok, prep_ok;
     qmpc_error_t cfg_err, rule;
     g_dump_instance = ID(_dump);
     g_step = -1;
@@ -2471,6 +2492,32 @@ static void ID(_run)(const case_t *c)
     ID(_cur_target_step) = 0;
     ID(_make_path)(&c->path, &path, ID(_pts));
     ID(_make_path)(&c->path2, &path2, ID(_pts2));
+    plain = path;
+    prep_ok = 0;
+    if (c->prep != 0) {                      /* B1: prepare refuses by name and writes no arc */
+        const int prc = TY(_path_prepare)(&path, ID(_arc), MAX_POINTS + 1);
+        const int pchk0 = TY(_path_check)(&plain);
+        if (!known_code(prc)) FAIL("[B1] %s: path_prepare returned unknown code %d", WHO, prc);
+        if (prc != 0 && path.arc != NULL)
+            FAIL("[B1] %s: path_prepare failed (%d) but set the table", WHO, prc);
+        if (path.kind == QMPC_PATH_POLYLINE && pchk0 != 0 && prc != pchk0)
+            FAIL("[B1] %s: prepare %d on a path the check refuses with %d", WHO, prc, pchk0);
+        prep_ok = prc == 0;
+        if (prep_ok && c->prep == 2 && path.count > 0) {   /* a point edited after prepare */
+            const int at = c->prep_at % path.count;
+            ID(_pts)[at][c->prep_bits % 3] += (real)((int)(c->prep_bits >> 8 & 0xFF) - 128) / 64;
+        } else if (prep_ok && c->prep == 3) {                /* a table entry damaged */
+            const int at = c->prep_at % (path.count + 1);
+            if (sizeof(real) == 4) {
+                float f;
+                memcpy(&f, &c->prep_bits, 4);
+                ID(_arc)[at] = (real)f;
+            } else {
+                double d = (double)(int32_t)c->prep_bits / 65536.0;
+                ID(_arc)[at] = (real)d;
+            }
+        }
+    }
     chk = TY(_path_check)(&path);
     chk2 = TY(_path_check)(&path2);
     if (!known_code(chk) || !known_code(chk2))
@@ -2552,6 +2599,18 @@ static void ID(_run)(const case_t *c)
         out_before = out;
         urc = TY(_guidance_update)(&gu, pp, st.p, cfg.lookahead, &out);
         if (!known_code(urc)) FAIL("[G2] %s: update returned unknown code %d", WHO, urc);
+        if (prep_ok && c->prep == 1 && pp == &path) {
+            /* B2: at most 24 points never reach the window bound, so the prepared guidance
+             * answers what the unprepared one does, bit for bit */
+            ID(_gd_t) gp = before;
+            TY(_vtp_t) op;
+            int prc;
+            memset(&op, 0xC3, sizeof op);
+            prc = TY(_guidance_update)(&gp, &plain, st.p, cfg.lookahead, &op);
+            if (prc != urc || memcmp(&gp, &gu, sizeof gp) != 0 || memcmp(&op, &out, sizeof op) != 0)
+                FAIL("[B2] %s: prepared update (%d) differs from the unprepared one (%d)", WHO,
+                     urc, prc);
+        }
         if (pchk != 0 && urc != pchk)
             FAIL("[G1] %s: update on an invalid path returned %d, path_check %d", WHO, urc, pchk);
         if (urc != 0) {
