@@ -8,6 +8,8 @@
 #                                       # (and with the Python binding)
 #   make -C firmware icount     # instructions per axis solve and per flight step
 #                                       # (QEMU execution trace); icount-axis / icount-flight
+#   make -C firmware icount-guidance  # instructions per guidance update on a prepared
+#                                       # polyline: an ordinary and the worst (dense) case
 #   make -C firmware loop       # host firmware loop (C only) flying the simulated
 #                                       # quadrotor over pipes, compared with the Python loop
 #   make -C firmware figures    # all of the above measured, one markdown file:
@@ -52,7 +54,8 @@ ifeq ($(TARGET),)
 # Orchestration (no TARGET given)
 # ------------------------------------------------------------------------------------------
 .PHONY: firmware firmware-lib firmware-reports firmware-cmake firmware-f64 cmake-demo sil sil-run \
-        sil-axis sil-flight icount icount-axis icount-flight host loop loop-build figures clean
+        sil-axis sil-flight icount icount-axis icount-flight icount-guidance host loop \
+        loop-build figures clean
 
 firmware: firmware-reports firmware-cmake
 
@@ -159,6 +162,23 @@ icount-flight: sil-flight
 	    --entry qmpc_smooth_f32_flight_step --timeout 1200 \
 	    --report $(SIL_DIR)/flight_report_qemu.txt --json $(SIL_DIR)/icount_flight.json
 
+# Bounded polylines on the target (docs/guidance.md): instructions per qmpc_f32_guidance_update
+# on a prepared zig-zag, 1 cm spacing (an ordinary window) and 0.5 mm (the window bound reached
+# in every search: the worst case of the default build). PARAMS: COUNT SPACING WIGGLE L UPDATES.
+icount-guidance: firmware-lib
+	$(MAKE) -f $(HERE)/Makefile TARGET=arm $(ARM_DIR)/guidance_window.elf
+	@mkdir -p $(SIL_DIR)
+	@set -e; for c in ordinary dense; do \
+	    case $$c in ordinary) p="40000 0.01 0.004 0.25 20";; dense) p="40000 0.0005 0.0002 0.25 20";; esac; \
+	    echo "$$p" > $(SIL_DIR)/guidance_$$c.txt; \
+	    echo "guidance update, $$c ($$p):"; \
+	    $(FWTOOL) icount --qemu $(QEMU) --elf $(ARM_DIR)/guidance_window.elf --nm $(CROSS)nm \
+	        --objdump $(CROSS)objdump --cwd $(SIL_DIR) --inputs guidance_$$c.txt \
+	        --entry qmpc_f32_guidance_update --timeout 600 \
+	        --json $(SIL_DIR)/icount_guidance_$$c.json; \
+	    cat $(SIL_DIR)/icount_outputs.txt; \
+	done
+
 # Every measured figure docs/firmware.md and the README quote, in $(BUILD)/figures.md (and
 # figures.json): fwtool figures over what firmware, sil, icount and firmware-f64 leave in
 # $(BUILD), plus two flag variants of the replay run on the same SIL inputs (the library with
@@ -228,6 +248,10 @@ $(ARM_DIR)/%.o: %.S
 $(ARM_DIR)/replay.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o $(ARM_DIR)/replay.o \
                        $(QMPC_LIB) $(LD_SCRIPT)
 	$(CC) $(LDFLAGS) -Wl,-Map=$(ARM_DIR)/replay.map -o $@ $(filter %.o %.a,$^) $(LDLIBS)
+
+$(ARM_DIR)/guidance_window.elf: $(ARM_DIR)/startup.o $(ARM_DIR)/stack_probe.o \
+                                $(ARM_DIR)/guidance_window.o $(QMPC_LIB) $(LD_SCRIPT)
+	$(CC) $(LDFLAGS) -o $@ $(filter %.o %.a,$^) $(LDLIBS)
 
 # The same replay with the SIL libm (sil_libm.c) instead of newlib's sinf/cosf/atan2f.
 $(ARM_DIR)/sil_libm.o: sil_libm.c

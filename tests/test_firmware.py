@@ -368,6 +368,25 @@ def test_flight_instruction_count_trace(sil, build):
     assert "qmpc_f32_guidance_update" in result["functions"]
 
 
+#: the worst guidance update of the default build on the Cortex-M4F (docs/guidance.md, "Bounded
+#: polylines": about 104k instructions measured; the bound leaves room for compiler drift)
+M4F_WORST_GUIDANCE_UPDATE = 115_000
+
+
+def test_guidance_update_on_a_prepared_polyline_is_bounded_on_the_target(arm_lib, build):
+    """`make icount-guidance`: 40,000 prepared points, an ordinary window (1 cm spacing) and the
+    dense worst case (0.5 mm, the window bound reached in every search), traced on QEMU."""
+    make(build, "icount-guidance", timeout=400)
+    res = {c: json.loads((build / "sil" / f"icount_guidance_{c}.json").read_text())
+           for c in ("ordinary", "dense")}
+    for c, r in res.items():
+        assert r["calls"] == 20 and r["entry"] == "qmpc_f32_guidance_update", c
+    ordinary, dense = res["ordinary"]["instructions"], res["dense"]["instructions"]
+    assert dense["max"] <= M4F_WORST_GUIDANCE_UPDATE
+    assert ordinary["max"] < dense["max"]          # the bound, not the path length, decides
+    assert "qmpc_f32_poly_start" in res["dense"]["functions"]   # the bisection, not a walk
+
+
 def test_flight_step_linked_flash(arm_lib, build):
     out = build / "size_flight.json"
     arm = build / "arm"

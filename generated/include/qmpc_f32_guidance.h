@@ -4,8 +4,9 @@
  * A sphere of radius L around the vehicle meets the path; the first point ahead of the current
  * progress where the path leaves the sphere is the virtual target point (VTP). Rules:
  * docs/guidance.md. No allocation, no I/O, no globals: the progress lives in a caller-owned
- * qmpc_f32_guidance_t. Every loop is bounded by a compile-time constant or by the polyline
- * point count.
+ * qmpc_f32_guidance_t. Every loop is bounded by a compile-time constant, or by the polyline
+ * point count on an unprepared polyline (qmpc_f32_path_prepare: then by
+ * QMPC_F32_POLY_WINDOW_SEGMENTS per search, whatever the count).
  */
 #ifndef QMPC_F32_GUIDANCE_H
 #define QMPC_F32_GUIDANCE_H

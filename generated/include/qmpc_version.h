@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "21d05a16774d923932fe341bcb9d5670275aacc8b0dc243fba41886f7249864e"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "34902efc9aca2b8a2697862cc1c16ff93c15e37edcb94440164bf2a0e8f45b98"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
