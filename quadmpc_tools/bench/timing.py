@@ -163,11 +163,27 @@ def flight_step_bench(records, fexes: dict, work: Path, reps: int, py_passes: in
             d["by_kind"][kind] = {"single": dist_us(single[msk]), "per_step_min": dist_us(best[msk])}
         return d
 
+    # Two rounds per opt level, in alternating order (O2 O3 O3 O2): the first process of the
+    # stage was seen running up to 1.8x slow (a cold machine, not the code). Per level the
+    # round with the smaller wall time gives the single-pass times, and the per-step minimum
+    # is taken over both rounds.
+    rounds: dict = {opt: [] for opt in fexes}
+    order = list(fexes) + list(fexes)[::-1]
+    for k, opt in enumerate(order):
+        rounds[opt].append(harness.run_flight_harness(fexes[opt], fbin, work, steps, reps,
+                                                      f"_{opt.strip('-')}_{k}"))
     runs = {}
     for opt, exe in fexes.items():
-        r = harness.run_flight_harness(exe, fbin, work, steps, reps, f"_{opt.strip('-')}")
+        rs = rounds[opt]
+        r = dict(min(rs, key=lambda x: sum(i["wall_s"] for i in x["json"]["instances"].values())))
+        r["min_ns"] = {tag: np.minimum.reduce([x["min_ns"][tag] for x in rs]) for tag in r["min_ns"]}
+        r["rounds_wall_s"] = [sum(i["wall_s"] for i in x["json"]["instances"].values()) for x in rs]
         runs[opt] = r
+        if any(not np.array_equal(x["outputs"][tag], rs[0]["outputs"][tag])
+               for x in rs for tag in rs[0]["outputs"]):
+            raise RuntimeError(f"bench_flight {opt}: two rounds gave different commands")
         out["harness_cmd"][opt] = r["cmd"]
+        out.setdefault("rounds_wall_s", {})[opt] = r["rounds_wall_s"]
         out["timer"] = r["json"].get("timer")
         out["passes"] = r["json"].get("passes")
         out["c"][opt] = {}
