@@ -13,6 +13,7 @@ from .harness import BASE_CFLAGS, CFLAGS, OPT_LEVELS
 from .instances import FLIGHT_INSTANCES, INSTANCES
 from .instances import LABEL as INSTANCE_LABEL
 from .references import BETTER_REL, COST_FLOOR, FEAS_TOL
+from .scaling_plot import plot_scaling
 from .targets import REPORT_MS_PER_ITERATION
 
 
@@ -361,11 +362,14 @@ def json_clean(obj):
 
 
 def write_outputs(out_dir: Path, res: dict, latency_series: dict) -> tuple[dict, str]:
-    """Write latency.png (if matplotlib is there), bench.md and bench.json into out_dir.
+    """Write latency.png and scaling.png (if matplotlib is there), bench.md and bench.json into
+    out_dir.
     Returns (the JSON-clean result, the markdown)."""
     out_dir = Path(out_dir)
     note = plot_latency(out_dir / "latency.png", latency_series)
     res["plot"] = {"file": None, "note": note} if note else {"file": "latency.png"}
+    note = plot_scaling(out_dir / "scaling.png", (res.get("peer") or {}).get("scaling"))
+    res["scaling_plot"] = {"file": None, "note": note} if note else {"file": "scaling.png"}
     md = markdown(res)
     clean = json_clean(res)
     (out_dir / "bench.md").write_text(md)
