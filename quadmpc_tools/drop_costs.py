@@ -167,6 +167,27 @@ def row(horizon, dt, meta, iters, loop, fw) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
+#: the generator's per-instance algorithm choices (codegen/ctext.py solver_choices), as model.json
+#: records them, and why each is taken
+CHOICES_HEAD = ["N", "dt", "cost", "warm fast path (N <= 10)", "Gram table (4 N <= 48)",
+                "structured scan (N >= 10 and amplification <= 4 N)", "scan amplification",
+                "phase-B test skipped when rounding-safe: f32 / f64", "unroll"]
+
+
+def choices_rows(horizon: int, dt: float, meta: dict) -> list[str]:
+    """One row per cost: the choices of its float32 instance (and float64's rounding test)."""
+    yes = {True: "yes", False: "no"}
+    rows = []
+    for cost in ("report", "smooth"):
+        f32 = meta["instances"][f"qmpc_{cost}_f32"]["solver"]
+        f64 = meta["instances"][f"qmpc_{cost}_f64"]["solver"]
+        rows.append(f"| {horizon} | {dt:g} | {cost} | {yes[f32['warm_fast_path']]} | "
+                    f"{yes[f32['gram_table']]} | {yes[f32['structured_scan']]} | "
+                    f"{f32['scan_amplification']:.0f} | {yes[f32['rounding_safe']]} / "
+                    f"{yes[f64['rounding_safe']]} | {f32['unroll']} |")
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m quadmpc_tools.drop_costs",
                                  description=__doc__.split("\n\n")[0])
@@ -176,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=120, help="SIL records per icount")
     ap.add_argument("--problems", type=int, default=3000, help="random problems per instance")
     ap.add_argument("--no-firmware", action="store_true")
+    ap.add_argument("--choices-only", action="store_true",
+                    help="generate the drops and print only the solver-choice table (seconds)")
     args = ap.parse_args(argv)
     sweep = []
     for item in args.sweep:
@@ -184,6 +207,13 @@ def main(argv: list[str] | None = None) -> int:
     args.out = args.out.resolve()          # make -C firmware runs elsewhere
     args.out.mkdir(parents=True, exist_ok=True)
     inputs = args.out / "inputs"
+    choice_lines = ["| " + " | ".join(CHOICES_HEAD) + " |", "|" + "---|" * len(CHOICES_HEAD)]
+    if args.choices_only:
+        for horizon, dt in sweep:
+            meta = generate(args.out / f"N{horizon}-dt{dt:g}" / "drop", horizon, dt)
+            choice_lines += choices_rows(horizon, dt, meta)
+        print("\n".join(choice_lines))
+        return 0
     if not args.no_firmware:
         # recorded afresh every run: a kept file may be of an older SIL format (the replay
         # refuses it), and recording takes seconds against the traces' minutes
@@ -210,7 +240,10 @@ def main(argv: list[str] | None = None) -> int:
         results[f"{horizon}:{dt:g}"] = {"iterations": iters, "closed_loop": loop, "firmware": fw,
                                         "max_iter": meta["options"]["max_iter"]}
         lines.append(row(horizon, dt, meta, iters, loop, fw))
+        choice_lines += choices_rows(horizon, dt, meta)
         print(lines[-1], flush=True)
+    lines += ["", "Solver choices of the generator (codegen/ctext.py solver_choices):", ""] \
+        + choice_lines
     (args.out / "drop_costs.json").write_text(json.dumps(results, indent=2) + "\n")
     (args.out / "drop_costs.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
