@@ -265,10 +265,10 @@ class Controller:
         self._c_cmd = ffi.new(f"{t}flight_command_t *")
         self._c_target = ffi.new(f"{t}flight_target_t *")
         self._c_yaw = ffi.new(f"{self._real} *")
-        self._state_bytes = ffi.sizeof(f"{t}flight_state_t")
-        self._motion_bytes = 9 * ffi.sizeof(self._real)
-        assert self._state_bytes == 18 * ffi.sizeof(self._real), "state struct layout"
-        assert ffi.offsetof(f"{t}flight_target_t", "yaw") == self._motion_bytes, "target layout"
+        # step() writes p, v, a, R (18 reals) and the target's p, v, a (9) through views
+        real = ffi.sizeof(self._real)
+        assert ffi.sizeof(f"{t}flight_state_t") == 18 * real, "state struct layout"
+        assert ffi.offsetof(f"{t}flight_target_t", "yaw") == 9 * real, "target layout"
         self._layout = self._command_layout()
         self._bind_views()
         if path is not None:

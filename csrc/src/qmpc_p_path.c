@@ -60,17 +60,29 @@ static qmpc_error_t check_direction(const qmpc_p_real d[3], int horizontal)
     return QMPC_OK;
 }
 
+static int poly_nseg(const qmpc_p_path_t *path)
+{
+    return path->closed ? path->count : path->count - 1;
+}
+
+/* What a polyline is checked for first, prepared or not: the count and the points pointer. */
+static qmpc_error_t check_polyline_head(const qmpc_p_path_t *path)
+{
+    if (path->count < 2) {
+        return QMPC_ERR_PATH_TOO_FEW_POINTS;
+    }
+    return (path->points == NULL) ? QMPC_ERR_PATH_POINTS_NULL : QMPC_OK;
+}
+
 /* Every point, then the total: O(count). With arc != NULL also fills arc[0 .. nseg] with the
  * running sums the guidance's walks form (the same additions in the same order). */
 static qmpc_error_t check_polyline_points(const qmpc_p_path_t *path, qmpc_p_real *arc)
 {
     int i, nseg, nonzero = 0, repeats = 0;
     qmpc_p_real total = QMPC_P_G_ZERO;
-    if (path->count < 2) {
-        return QMPC_ERR_PATH_TOO_FEW_POINTS;
-    }
-    if (path->points == NULL) {
-        return QMPC_ERR_PATH_POINTS_NULL;
+    qmpc_error_t rc = check_polyline_head(path);
+    if (rc != QMPC_OK) {
+        return rc;
     }
     for (i = 0; i < path->count; ++i) {
         qmpc_error_t rc = check_point(path->points[i]);
@@ -78,7 +90,7 @@ static qmpc_error_t check_polyline_points(const qmpc_p_path_t *path, qmpc_p_real
             return rc;
         }
     }
-    nseg = path->closed ? path->count : path->count - 1;
+    nseg = poly_nseg(path);
     for (i = 0; i < nseg; ++i) {
         const qmpc_p_real *a = path->points[i];
         const qmpc_p_real *b = poly_seg_end(path, i);
@@ -111,24 +123,17 @@ static qmpc_error_t check_polyline_points(const qmpc_p_path_t *path, qmpc_p_real
     return QMPC_OK;
 }
 
-static int poly_nseg(const qmpc_p_path_t *path)
-{
-    return path->closed ? path->count : path->count - 1;
-}
-
 /* A prepared polyline, O(1): the table's ends. The segments themselves are checked against
  * the table when a step reads them (qmpc_p_poly_seg). */
 static qmpc_error_t check_polyline(const qmpc_p_path_t *path)
 {
     qmpc_p_real total;
+    qmpc_error_t rc;
     if (path->arc == NULL) {
         return check_polyline_points(path, NULL);
     }
-    if (path->count < 2) {
-        return QMPC_ERR_PATH_TOO_FEW_POINTS;
-    }
-    if (path->points == NULL) {
-        return QMPC_ERR_PATH_POINTS_NULL;
+    if ((rc = check_polyline_head(path)) != QMPC_OK) {
+        return rc;
     }
     total = path->arc[poly_nseg(path)];
     if (!(path->arc[0] >= QMPC_P_G_ZERO && path->arc[0] <= QMPC_P_G_ZERO) ||

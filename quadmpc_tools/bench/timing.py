@@ -175,9 +175,10 @@ def flight_step_bench(records, fexes: dict, work: Path, reps: int, py_passes: in
     runs = {}
     for opt, exe in fexes.items():
         rs = rounds[opt]
-        r = dict(min(rs, key=lambda x: sum(i["wall_s"] for i in x["json"]["instances"].values())))
+        walls = [sum(i["wall_s"] for i in x["json"]["instances"].values()) for x in rs]
+        r = dict(rs[int(np.argmin(walls))])
         r["min_ns"] = {tag: np.minimum.reduce([x["min_ns"][tag] for x in rs]) for tag in r["min_ns"]}
-        r["rounds_wall_s"] = [sum(i["wall_s"] for i in x["json"]["instances"].values()) for x in rs]
+        r["rounds_wall_s"] = walls
         runs[opt] = r
         if any(not np.array_equal(x["outputs"][tag], rs[0]["outputs"][tag])
                for x in rs for tag in rs[0]["outputs"]):
