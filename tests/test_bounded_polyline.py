@@ -110,15 +110,17 @@ def test_prepared_answers_are_the_unprepared_ones(precision):
 # ---- instruction counts -----------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def poly_window(tmp_path_factory):
+def guidance_window(tmp_path_factory):
+    """firmware/sil/guidance_window.c built for the host (the program the target traces)."""
     if shutil.which("valgrind") is None or shutil.which("gcc") is None:
         pytest.skip("valgrind and gcc are needed for instruction counts")
-    exe = tmp_path_factory.mktemp("poly") / "poly_window"
+    exe = tmp_path_factory.mktemp("poly") / "guidance_window"
     srcs = sorted(str(p) for p in (ROOT / "generated" / "src").glob("*.c"))
+    sil = ROOT / "firmware" / "sil"
     subprocess.run(["gcc", "-O2", "-std=c99", "-ffp-contract=off", "-I", str(ROOT / "generated/include"),
-                    "-I", str(ROOT / "generated/src"), *srcs,
-                    str(ROOT / "firmware/bench/poly_window.c"), "-lm", "-o", str(exe)],
-                   check=True)
+                    "-I", str(ROOT / "generated/src"), "-I", str(sil), *srcs,
+                    str(sil / "guidance_window.c"), str(sil / "platform_host.c"), "-lm", "-o",
+                    str(exe)], check=True)
     return exe
 
 
@@ -126,11 +128,12 @@ def update_instructions(exe: Path, prec: str, count: int, spacing: float, wiggle
                         L: float, updates: int = 40, prepared: int = 1) -> tuple[int, str]:
     """Instructions per guidance update (inside qmpc_<p>_guidance_update only) and the run's
     checksum line."""
-    out = exe.parent / f"cg.{prec}.{count}.{spacing}.{prepared}"
+    tag = f"{prec}.{count}.{spacing}.{prepared}"
+    out, params = exe.parent / f"cg.{tag}", exe.parent / f"params.{tag}"
+    params.write_text(f"{count} {spacing} {wiggle} {L} {updates} {prepared} {prec}\n")
     run = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
-                          f"--toggle-collect=qmpc_{prec}_guidance_update", str(exe), prec,
-                          str(count), str(spacing), str(wiggle), str(L), str(updates),
-                          str(prepared)], capture_output=True, text=True, check=True)
+                          f"--toggle-collect=qmpc_{prec}_guidance_update", str(exe),
+                          str(params)], capture_output=True, text=True, check=True)
     total = next(int(line.split()[1]) for line in out.read_text().splitlines()
                  if line.startswith(("summary:", "totals:")))
     return total // updates, run.stdout.strip()
@@ -142,22 +145,22 @@ def update_instructions(exe: Path, prec: str, count: int, spacing: float, wiggle
     # 10 points at 1 cm are shorter than the window, so 1,000 points (10 m) stand in
     ("f32", 1000, 0.01, 0.004, 0.25),
 ])
-def test_update_cost_does_not_grow_with_point_count(poly_window, prec, small, spacing, wiggle,
+def test_update_cost_does_not_grow_with_point_count(guidance_window, prec, small, spacing, wiggle,
                                                     L):
     """20 updates from the start: both paths are flown mid-path (no end in sight)."""
-    few, few_line = update_instructions(poly_window, prec, small, spacing, wiggle, L, 20)
-    many, many_line = update_instructions(poly_window, prec, 1_000_000, spacing, wiggle, L, 20)
+    few, few_line = update_instructions(guidance_window, prec, small, spacing, wiggle, L, 20)
+    many, many_line = update_instructions(guidance_window, prec, 1_000_000, spacing, wiggle, L, 20)
     print(f"\n{prec}: {small} points {few:,} instructions per update, 10^6 points {many:,} "
           f"({many / few:.2f}x)")
     assert "error 0" in few_line and "error 0" in many_line
     assert many <= 2 * few
 
 
-def test_dense_worst_case_is_bounded_and_still_advances(poly_window):
+def test_dense_worst_case_is_bounded_and_still_advances(guidance_window):
     """0.5 mm spacing, L = 0.25 m: the exit lies 500 segments ahead, past the bound of 256, so
     every search stops at the bound; progress still advances and the VTP stays within L."""
     for prec in ("f32", "f64"):
-        ir, line = update_instructions(poly_window, prec, 1_000_000, 0.0005, 0.0002, 0.25)
+        ir, line = update_instructions(guidance_window, prec, 1_000_000, 0.0005, 0.0002, 0.25)
         progress = float(re.search(r"progress (\S+)", line).group(1))
         print(f"\n{prec} dense: {ir:,} instructions per update; {line}")
         assert "error 0" in line
