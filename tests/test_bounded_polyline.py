@@ -27,47 +27,12 @@ from quadmpc import paths as qp
 from quadmpc._native import ffi, lib
 from quadmpc.status import Error
 
+from c_guidance import DTYPE, TAG, CGuidance
+
 ROOT = Path(__file__).resolve().parent.parent
-TAG = {"float32": "f32", "float64": "f64"}
-DTYPE = {"float32": np.float32, "float64": np.float64}
 PRECISIONS = tuple(TAG)
 #: the worst update the docs state for the default bound (x86 -O2 instructions, callgrind)
 WORST_UPDATE_INSTRUCTIONS = 120_000
-
-
-class Guidance:
-    """One C guidance over a polyline given as an (n, 3) array, prepared or not."""
-
-    def __init__(self, points, closed: bool, precision: str, prepared: bool):
-        t = f"qmpc_{TAG[precision]}_"
-        self.t, self.precision = t, precision
-        pts = np.ascontiguousarray(points, dtype=DTYPE[precision])
-        self.n = len(pts)
-        self.pts = ffi.new(f"{t}real[{self.n}][3]")
-        ffi.memmove(self.pts, ffi.from_buffer(pts), pts.nbytes)
-        self.path = ffi.new(f"{t}path_t *")
-        self.path.kind = qp.KIND_POLYLINE
-        self.path.points = self.pts
-        self.path.count = self.n
-        self.path.closed = int(closed)
-        self.arc = ffi.new(f"{t}real[{self.n + 1}]")
-        self.prepare_rc = self.fn("path_prepare")(self.path, self.arc, self.n + 1) \
-            if prepared else Error.OK
-        self.g = ffi.new(f"{t}guidance_t *")
-        self.out = ffi.new(f"{t}vtp_t *")
-        self.pos = ffi.new(f"{t}real[3]")
-
-    def fn(self, name):
-        return getattr(lib, self.t + name)
-
-    def init(self, pos) -> int:
-        self.pos[0:3] = [float(x) for x in pos]
-        return self.fn("guidance_init")(self.g, self.path, self.pos)
-
-    def update(self, pos, L: float):
-        self.pos[0:3] = [float(x) for x in pos]
-        rc = self.fn("guidance_update")(self.g, self.path, self.pos, L, self.out)
-        return rc, bytes(ffi.buffer(self.out)), bytes(ffi.buffer(self.g))
 
 
 def random_polyline(rng, precision: str):
@@ -87,8 +52,8 @@ def test_prepared_answers_are_the_unprepared_ones(precision):
     flights = 0
     for case in range(40):
         pts, closed = random_polyline(rng, precision)
-        plain = Guidance(pts, closed, precision, prepared=False)
-        prep = Guidance(pts, closed, precision, prepared=True)
+        plain = CGuidance((pts, closed), precision)
+        prep = CGuidance((pts, closed), precision, prepared=True)
         if plain.fn("path_check")(plain.path) != Error.OK:
             assert prep.prepare_rc == plain.fn("path_check")(plain.path), case
             continue
@@ -98,7 +63,7 @@ def test_prepared_answers_are_the_unprepared_ones(precision):
         assert plain.init(pos) == prep.init(pos) == Error.OK
         assert bytes(ffi.buffer(plain.g)) == bytes(ffi.buffer(prep.g)), case
         for k in range(80):
-            a, b = plain.update(pos, L), prep.update(pos, L)
+            a, b = plain.update_raw(pos, L), prep.update_raw(pos, L)
             assert a == b, (case, k)
             assert a[0] == Error.OK, (case, k, Error(a[0]).name)
             vtp = np.array(list(plain.out.vtp))
@@ -173,16 +138,16 @@ def test_dense_path_vtp_is_ahead_and_inside_the_sphere():
     projection, nearer than L (the unprepared guidance would find the crossing at L)."""
     n, spacing, L = 4000, 0.0005, 0.25
     pts = np.stack([np.arange(n) * spacing, np.zeros(n), np.full(n, 2.0)], axis=1)
-    prep = Guidance(pts, False, "float64", prepared=True)
-    plain = Guidance(pts, False, "float64", prepared=False)
+    prep = CGuidance((pts, False), "float64", prepared=True)
+    plain = CGuidance((pts, False), "float64")
     pos = np.array([0.2, 0.0, 2.0])
     assert prep.init(pos) == plain.init(pos) == Error.OK
-    rc, _, _ = prep.update(pos, L)
+    rc, _, _ = prep.update_raw(pos, L)
     assert rc == Error.OK
     vtp = np.array(list(prep.out.vtp))
     assert 0.0 < vtp[0] - pos[0] < L
     assert vtp[0] - pos[0] >= 0.9 * 256 * spacing - 1e-9     # a whole bound's worth ahead
-    rc, _, _ = plain.update(pos, L)
+    rc, _, _ = plain.update_raw(pos, L)
     assert rc == Error.OK and abs(plain.out.vtp[0] - pos[0] - L) < 1e-9
 
 
@@ -201,12 +166,12 @@ def line_points(n=200, spacing=1.0):
     ("arc_shift", Error.PATH_ARC),        # an entry no longer the sum of the lengths
 ])
 def test_a_table_that_disagrees_is_refused_where_read(precision, corrupt, error):
-    g = Guidance(line_points(), False, precision, prepared=True)
+    g = CGuidance((line_points(), False), precision, prepared=True)
     assert g.prepare_rc == Error.OK
     pos = np.array([0.0, 0.0, 2.0])
     assert g.init(pos) == Error.OK
     for _ in range(5):
-        rc, _, _ = g.update(pos, 2.0)
+        rc, _, _ = g.update_raw(pos, 2.0)
         assert rc == Error.OK
         pos = pos + np.array([0.5, 0.0, 0.0])
     i = 6                                 # a segment inside the next window
@@ -221,11 +186,11 @@ def test_a_table_that_disagrees_is_refused_where_read(precision, corrupt, error)
     else:
         g.arc[i] = g.arc[i] + 0.5
     state = bytes(ffi.buffer(g.g))
-    rc, _, after = g.update(pos, 2.0)
+    rc, _, after = g.update_raw(pos, 2.0)
     assert rc == error, Error(rc).name
     assert after == state                 # refused: the progress is untouched
     # far from the damage the table is not read, and the path still flies
-    far = Guidance(line_points(), False, precision, prepared=True)
+    far = CGuidance((line_points(), False), precision, prepared=True)
     far.pts[150][1] = far.pts[150][1] + 0.25
     assert far.init(np.array([0.0, 0.0, 2.0])) == Error.PATH_ARC   # init reads every segment
 
@@ -234,7 +199,7 @@ def test_a_table_that_disagrees_is_refused_where_read(precision, corrupt, error)
 def test_prepare_refuses_by_name_and_writes_nothing(precision):
     t = f"qmpc_{TAG[precision]}_"
     prepare, check = getattr(lib, t + "path_prepare"), getattr(lib, t + "path_check")
-    g = Guidance(line_points(20), False, precision, prepared=False)
+    g = CGuidance((line_points(20), False), precision)
     arc = ffi.new(f"{t}real[21]")
     assert prepare(g.path, arc, 19) == Error.PATH_ARC        # too short a table
     assert g.path.arc == ffi.NULL
@@ -257,10 +222,10 @@ def test_prepare_refuses_by_name_and_writes_nothing(precision):
     limit = 16
     pts = np.concatenate([line_points(5), np.repeat(line_points(5)[-1:], limit + 1, axis=0),
                           line_points(5) + [10.0, 0, 0]])
-    rep = Guidance(pts, False, precision, prepared=True)
+    rep = CGuidance((pts, False), precision, prepared=True)
     assert rep.prepare_rc == Error.PATH_REPEATS
     assert rep.fn("path_check")(rep.path) == Error.OK          # unprepared: accepted as before
-    ok = Guidance(np.delete(pts, 5, axis=0), False, precision, prepared=True)  # 16 repeats
+    ok = CGuidance((np.delete(pts, 5, axis=0), False), precision, prepared=True)  # 16 repeats
     assert ok.prepare_rc == Error.OK
 
 

@@ -18,51 +18,16 @@ import numpy as np
 import pytest
 
 from quadmpc import paths as qp
-from quadmpc._native import ffi, lib
 from quadmpc.status import Error, GuidanceMode
 
+from c_guidance import CGuidance
+
 PRECISIONS = ("float32", "float64")
-TAG = {"float32": "f32", "float64": "f64"}
 INTERSECT = int(GuidanceMode.INTERSECT)
 
 
 def limits(precision: str) -> dict:
     return qp.guidance_limits(precision)
-
-
-class CGuidance:
-    """One C guidance state over one path, in one precision (plain cffi, no Controller)."""
-
-    def __init__(self, path: qp.Path, precision: str):
-        t = f"qmpc_{TAG[precision]}_"
-        self.t, self.real = t, f"{t}real"
-        f = path.c_fields()
-        self.c_path = ffi.new(f"{t}path_t *")
-        self._pts = ffi.new(f"{self.real}[{max(len(f['points']), 1)}][3]",
-                            [list(map(float, p)) for p in f["points"]] or [[0, 0, 0]])
-        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
-                     "count", "closed"):
-            setattr(self.c_path, name, f[name])
-        self.c_path.origin = list(map(float, f["origin"]))
-        self.c_path.direction = list(map(float, f["direction"]))
-        self.c_path.points = self._pts if f["count"] else ffi.NULL
-        self.g = ffi.new(f"{t}guidance_t *")
-        self.out = ffi.new(f"{t}vtp_t *")
-        self.pos = ffi.new(f"{self.real}[3]")
-
-    def check(self) -> int:
-        return getattr(lib, f"{self.t}path_check")(self.c_path)
-
-    def init(self, pos) -> int:
-        self.pos[0:3] = [float(x) for x in pos]
-        return getattr(lib, f"{self.t}guidance_init")(self.g, self.c_path, self.pos)
-
-    def update(self, pos, L):
-        self.pos[0:3] = [float(x) for x in pos]
-        rc = getattr(lib, f"{self.t}guidance_update")(self.g, self.c_path, self.pos, L,
-                                                       self.out)
-        o = self.out
-        return rc, np.array(list(o.vtp)), float(o.progress), int(o.mode), int(o.jump)
 
 
 def fly_kinematic(path: qp.Path, precision: str, start, L: float, updates: int = 120):

@@ -47,9 +47,10 @@ def plot_scaling(path: Path, scaling: dict | None) -> str | None:
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    series = {tag: _series(scaling, tag) for tag in ("f64", "s64")}
     for ax, tag, what in ((axes[0][0], "f64", "report cost, float64"),
                           (axes[0][1], "s64", "smooth cost, float64")):
-        rows = _series(scaling, tag)
+        rows = series[tag]
         ns = [r["N"] for r in rows]
         for key, label, style in (("ours_cold", "quadmpc cold, random", "o-"),
                                   ("daqp_cold", "DAQP cold, random", "s--"),
@@ -66,7 +67,7 @@ def plot_scaling(path: Path, scaling: dict | None) -> str | None:
         ax.set_title(f"x86, {what}", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    rows = _series(scaling, "f64")
+    rows = series["f64"]
     ns = [r["N"] for r in rows]
     ax = axes[1][0]
     ax.plot(ns, [r["ours_changes"] for r in rows], "o-", color="C0", label="quadmpc")
