@@ -52,8 +52,9 @@ typedef struct {
     int cap;              /* POLYLINE: most segments one search visits (prepared: the window
                              bound; init and unprepared paths: all of them) */
     int *fault;           /* POLYLINE prepared: where a segment that disagrees with the table
-                             is reported (the first qmpc_error_t sticks; 0 = none) */
-    int fault_code;       /* what fault points at, unless the caller redirects it */
+                             is reported (the first qmpc_error_t sticks; 0 = none); points at
+                             fault_code, so searches handed a const view can still report */
+    int fault_code;
     qmpc_f32_real arc_prefix[QMPC_F32_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
                                                         over a quarter wave, once per view */
 } qmpc_f32_gview_t;
