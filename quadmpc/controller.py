@@ -16,7 +16,7 @@ import numpy as np
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
-from .paths import KIND_POLYLINE, Path
+from .paths import KIND_POLYLINE, Path, c_path_struct
 from .status import Error, GuidanceMode, Health, Status, error_name
 from .vehicle import Vehicle
 
@@ -306,19 +306,9 @@ class Controller:
 
     def _c_path(self, path: Path):
         ffi, t = self._ffi, self._types
-        c_path = ffi.new(f"{t}path_t *")
         fields = path.c_fields()
-        # the C struct points into this array: keep it alive as long as the controller
-        pts = np.ascontiguousarray(fields["points"], dtype=self._dtype).reshape(-1, 3)
-        self._points = ffi.new(f"{self._real}[{max(len(pts), 1)}][3]")
-        if len(pts):
-            ffi.memmove(self._points, ffi.from_buffer(pts), pts.nbytes)
-        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
-                     "count", "closed"):
-            setattr(c_path, name, fields[name])
-        c_path.origin = list(map(float, fields["origin"]))
-        c_path.direction = list(map(float, fields["direction"]))
-        c_path.points = self._points if fields["count"] else ffi.NULL
+        # the C struct points into self._points: it lives as long as the controller
+        c_path, self._points = c_path_struct(ffi, t, fields)
         code = getattr(self.instance.lib, f"{t}path_check")(c_path)
         if code == Error.OK and fields["kind"] == KIND_POLYLINE:
             # bounded polylines: a step then costs the same on 10 or 10^6 points (the table

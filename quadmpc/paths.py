@@ -87,6 +87,26 @@ def parse_number(text: str) -> float:
 
 # --------------------------------------------------------------------------- precisions
 
+def c_path_struct(ffi, types: str, fields: dict):
+    """The C path struct (``<types>path_t`` of the binding ``ffi``) holding ``fields`` (a
+    Path's ``c_fields()``, or the same keys), and the points array it points into: keep that
+    alive as long as the struct. Nothing is checked here (``<types>path_check`` does)."""
+    real = f"{types}real"
+    dtype = np.float32 if ffi.sizeof(real) == 4 else np.float64
+    pts = np.ascontiguousarray(fields["points"], dtype=dtype).reshape(-1, 3)
+    points = ffi.new(f"{real}[{max(len(pts), 1)}][3]")
+    if len(pts):
+        ffi.memmove(points, ffi.from_buffer(pts), pts.nbytes)
+    c_path = ffi.new(f"{types}path_t *")
+    for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength", "count",
+                 "closed"):
+        setattr(c_path, name, fields[name])
+    c_path.origin = list(map(float, fields["origin"]))
+    c_path.direction = list(map(float, fields["direction"]))
+    c_path.points = points if fields["count"] else ffi.NULL
+    return c_path, points
+
+
 def guidance_limits(precision: str) -> dict:
     """The sizes the C guidance of ``precision`` accepts (m), read from the binding:
     ``max_coord`` (|coordinate|, radius, amplitude, line and sine lengths, L), ``min_size``

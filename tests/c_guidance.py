@@ -24,21 +24,10 @@ class CGuidance:
             f = path.c_fields()
         else:
             points, closed = path
-            f = {"kind": qp.KIND_POLYLINE, "origin": [0.0] * 3, "direction": [0.0] * 3,
-                 "length": 0.0, "radius": 0.0, "clockwise": 0, "amplitude": 0.0,
-                 "wavelength": 0.0, "points": np.asarray(points, float),
-                 "count": len(points), "closed": int(closed)}
-        pts = np.ascontiguousarray(f["points"], dtype=DTYPE[precision]).reshape(-1, 3)
-        self.pts = ffi.new(f"{t}real[{max(len(pts), 1)}][3]")
-        if len(pts):
-            ffi.memmove(self.pts, ffi.from_buffer(pts), pts.nbytes)
-        self.c_path = self.path = ffi.new(f"{t}path_t *")
-        for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength",
-                     "count", "closed"):
-            setattr(self.c_path, name, f[name])
-        self.c_path.origin = list(map(float, f["origin"]))
-        self.c_path.direction = list(map(float, f["direction"]))
-        self.c_path.points = self.pts if f["count"] else ffi.NULL
+            f = qp._fields(qp.KIND_POLYLINE, points=np.asarray(points, float),
+                           count=len(points), closed=int(closed))
+        self.c_path, self.pts = qp.c_path_struct(ffi, t, f)
+        self.path = self.c_path
         self.arc = ffi.new(f"{t}real[{f['count'] + 1}]")
         self.prepare_rc = (self.fn("path_prepare")(self.c_path, self.arc, f["count"] + 1)
                            if prepared else Error.OK)
