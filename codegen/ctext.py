@@ -10,6 +10,8 @@ import zlib
 
 import numpy as np
 
+from . import exact
+
 #: feasibility / linear-dependence tolerances in the unit-norm d-space, per real type
 TOLERANCES = {"double": (1e-9, 1e-12), "float": (2e-5, 1e-6)}
 
@@ -133,17 +135,16 @@ def solver_choices(model, real: str) -> dict:
     n = model.horizon
     eps = float(np.finfo(np.float32 if real == "float" else np.float64).eps)
     tol_feas = TOLERANCES[real][0]
-    c_norm = np.linalg.norm(model.C_mat, axis=1)
-    ratio_max = float((model.row_norm / c_norm).max())
+    ratio_max = float(model.ratio.max())
     # Rounding in d -> jerk cannot break a jerk-space row by the tolerance when
     # eps * cond(R) * max ||g_r|| / ||c_r|| (with a 1e3 margin) stays below it: then the
     # phase-B test is needed only when the last scan saw a row near its bound.
-    rounding_safe = eps * float(np.linalg.cond(model.R)) * ratio_max * 1e3 < tol_feas
+    rounding_safe = eps * model.condition_R * ratio_max * 1e3 < tol_feas
     # The scan by simulation (w = R^-1 x, then the triple integrator from rest: O(N^2/2 + N)
     # instead of the dense table's O(4 N^2)) adds the rounding of sum |C| |R^-1| relative to
     # |C R^-1| per row; it is used from N = 10 where that amplification stays within a few
     # times the dense scan's own (~N).
-    amp = float(((np.abs(model.C_mat) @ np.abs(model.R_inv)).sum(axis=1) / model.row_norm).max())
+    amp = model.scan_amplification
     structured = n >= 10 and amp <= 4.0 * n
     return {"rounding_safe": bool(rounding_safe), "ratio_max": ratio_max,
             "structured_scan": bool(structured), "scan_amplification": amp,
@@ -175,7 +176,7 @@ def data_header(model, real: str, max_iter: int, sz_w: int, n_param: int) -> str
     w = model.weights
     dt = model.dt
     gram = ("static const qmpc_p_real QMPC_X_GRAM[QMPC_X_M][QMPC_X_M] = "
-            + T(t["g"] @ t["g"].T) + ";") if ch["gram_table"] else ""
+            + T(exact.gram(t["g"])) + ";") if ch["gram_table"] else ""
     return f"""/* Constant data of this instance's solver (private): model.solver_tables() of
  * codegen/model.py, the tolerances and the algorithm choices of codegen/ctext.py. */
 #ifndef QMPC_X_AXIS_DATA_H

@@ -68,7 +68,9 @@ def loop_matrix(K: np.ndarray, dt: float, d: LoopDesign, axis: str,
         p0 = p_pred + bp * (p - p_pred)
         v0 = v_pred + bv * (v - v_pred)
         e = p0 + d.damping_lead_v * v0 + d.damping_lead_a * a0      # p0 - target'
-        return p0, v0, k0 @ (e, v0, a0), k1 @ (e, v0, a0)
+        # written out, not k @ x: a BLAS dot may fuse or reorder (CPU-dependent last bits)
+        return (p0, v0, k0[0] * e + k0[1] * v0 + k0[2] * a0,
+                k1[0] * e + k1[1] * v0 + k1[2] * a0)
 
     if axis == "z":
         n = len(Z_STATES)
@@ -150,8 +152,11 @@ def design_leads(K: np.ndarray, dt: float, d: LoopDesign,
     grid point of smallest radius. Leads scale with the loop's own rate w = |k_p|^(1/3)."""
 
     def worst(tv: float, ta: float) -> float:
-        return max(loop_radius(K, dt, replace(d, damping_lead_v=tv, damping_lead_a=ta),
-                               estimator=False).values())
+        # LAPACK's eigenvalues differ in their last bits between BLAS kernels: compared on
+        # 10 significant digits, the choice of grid point is the same on every CPU
+        r = max(loop_radius(K, dt, replace(d, damping_lead_v=tv, damping_lead_a=ta),
+                            estimator=False).values())
+        return float(f"{r:.10g}")
 
     floor = max(1.0 - d.disturbance_gain * dt, 1.0 - d.pos_blend, 1.0 - d.vel_blend, 0.0)
     goal = floor - margin

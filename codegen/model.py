@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from . import exact
 from .spec import MAX_HORIZON, Weights
 
 # Parameter vector layout shared by every generated map (documented in the C header).
@@ -128,37 +129,65 @@ class AxisModel:
         p0 = np.zeros(N_PARAM)
         W = np.array(self._W(p0))
         C = np.array(self._C(p0))
-        if np.linalg.matrix_rank(W) < n:
-            raise ValueError(
-                f"the cost {self.weights.as_dict()} is singular in jerk at N = {n}, dt = "
-                f"{self.dt:g} s (cond {np.linalg.cond(W):.2g}): the position terms alone cannot "
-                "resolve every jerk in double precision; add a jerk weight (e.g. --w-jerk 1e-6)")
 
         # ------------------------------------------------------------ reformulation
-        Q, R = np.linalg.qr(W)                       # W = Q R, R upper triangular N x N
-        signs = np.sign(np.diag(R))
-        Q, R = Q * signs, (R.T * signs).T            # positive diagonal: unique factor
-        R_inv = np.linalg.solve(R, np.eye(n))
-        G = C @ R_inv                                # constraint rows in d
-        row_norm = np.linalg.norm(G, axis=1)
-        self.Q, self.R, self.R_inv = Q, R, R_inv
-        self.G_hat = G / row_norm[:, None]
-        self.row_norm = row_norm
-        self.C_mat = C
-        self.hessian_jerk = 2.0 * W.T @ W
+        # In exact.py's machine-independent arithmetic, each result rounded once to a double
+        # (numpy's BLAS/LAPACK would make the drop's last digits depend on the CPU).
+        with exact.precision():
+            try:
+                Qm, Rm, R_inv_m = exact.thin_qr(W)         # W = Q R, R upper triangular N x N
+                sv = exact.singular_values(Rm)             # those of W (Q is orthonormal)
+                singular = sv[-1] <= sv[0] * max(W.shape) * np.finfo(float).eps
+            except ValueError:                             # W^T W not positive definite
+                singular, sv = True, None
+            if singular:
+                cond = "inf" if sv is None or sv[-1] == 0 else f"{exact.as_float(sv[0] / sv[-1]):.2g}"
+                raise ValueError(
+                    f"the cost {self.weights.as_dict()} is singular in jerk at N = {n}, dt = "
+                    f"{self.dt:g} s (cond {cond}): the position terms alone cannot "
+                    "resolve every jerk in double precision; add a jerk weight (e.g. --w-jerk 1e-6)")
+            cond_R = sv[0] / sv[-1]
+            self.condition_R = exact.as_float(cond_R)
+            self.condition_H = exact.as_float(cond_R ** 2)    # H = 2 W^T W
+            Cm = exact.to_mp(C)
+            Gm = exact.matmul(Cm, R_inv_m)                 # constraint rows in d
+            row_norm_m = exact.row_norms(Gm)
+            c_norm_m = exact.row_norms(Cm)
+            inv_row_norm_m = exact.apply(row_norm_m, lambda x: 1 / x)
+            inv_c_norm_m = exact.apply(c_norm_m, lambda x: 1 / x)
+            self.inv_row_norm = exact.to_float_array(inv_row_norm_m, (4 * n,))
+            Q = exact.to_float_array(Qm)
+            R_inv = np.triu(exact.to_float_array(R_inv_m))
+            G = exact.to_float_array(Gm)
+            row_norm = exact.to_float_array(row_norm_m, (4 * n,))
+            self.Q, self.R, self.R_inv = Q, np.triu(exact.to_float_array(Rm)), R_inv
+            self._Q_m, self._R_inv_m = Qm, R_inv_m
+            self.G_hat = exact.to_float_array(exact.scale_rows(Gm, inv_row_norm_m))
+            self.row_norm = row_norm
+            self.c_norm = exact.to_float_array(c_norm_m, (4 * n,))
+            self.inv_c_norm = exact.to_float_array(inv_c_norm_m, (4 * n,))
+            self.ratio = exact.to_float_array(exact.scale_rows(row_norm_m, inv_c_norm_m), (4 * n,))
+            self.C_mat = C
+            self.hessian_jerk = exact.to_float_array(exact.apply(exact.matmul(exact.to_mp(W).T,
+                                                                              exact.to_mp(W)),
+                                                                 lambda x: 2 * x))
+            # |C| |R^-1| row sums over ||g_r||: the rounding amplification of a scan by simulation
+            abs_m = lambda m: exact.apply(m, abs)  # noqa: E731
+            amp_m = exact.scale_rows(exact.matmul(abs_m(Cm), abs_m(R_inv_m)), inv_row_norm_m)
+            self.scan_amplification = max(exact.as_float(sum(amp_m[i, j] for j in range(n)))
+                                          for i in range(4 * n))
 
         # d = R u + Q^T c  =>  u = R^{-1} (d - Q^T c)
         c_sym = self._c(self.param)
         e_sym = self._e(self.param)
         qtc = ca.mtimes(ca.DM(Q.T), c_sym)
         offset = ca.mtimes(ca.DM(G), qtc)            # C u + e = G d - G Q^T c + e
-        inv_norm = ca.DM(1.0 / row_norm)
+        inv_norm = ca.DM(self.inv_row_norm)
         self.bounds_lo = (self.row_lo - e_sym + offset) * inv_norm
         self.bounds_hi = (self.row_hi - e_sym + offset) * inv_norm
         # Phase-B rows: the same constraints in jerk space, unit-normalized (well conditioned).
-        c_norm = np.linalg.norm(C, axis=1)
-        self.C_hat = C / c_norm[:, None]
-        inv_c_norm = ca.DM(1.0 / c_norm)
+        self.C_hat = exact.to_float_array(exact.scale_rows(Cm, inv_c_norm_m))
+        inv_c_norm = ca.DM(self.inv_c_norm)
         self.jerk_bounds_lo = (self.row_lo - e_sym) * inv_c_norm
         self.jerk_bounds_hi = (self.row_hi - e_sym) * inv_c_norm
         d_sym = ca.SX.sym("d", n)
@@ -166,10 +195,12 @@ class AxisModel:
         self.d_sym = d_sym
 
         # Slack coefficient of each row in the relaxed problem (jerk rows: 0, never relaxed).
-        rho = np.concatenate([np.full(n, self.slack.position), np.full(n, self.slack.velocity),
-                              np.full(n, self.slack.acceleration), np.full(n, np.inf)])
-        self.slack_coef = 1.0 / (rho * row_norm)
-        self.slack_coef[3 * n:] = 0.0
+        rho = [self.slack.position] * n + [self.slack.velocity] * n + \
+            [self.slack.acceleration] * n
+        with exact.precision():
+            self.slack_coef = np.array(
+                [exact.as_float(1 / (r * row_norm_m[i])) for i, r in enumerate(rho)]
+                + [0.0] * n)
 
     # ------------------------------------------------------------------ solver tables
     def solver_tables(self) -> dict:
@@ -209,7 +240,7 @@ class AxisModel:
         # d-space bounds: lo_r = s_r * L_lo + (alpha v0 + beta a0) + gamma (target - p0)
         lo = affine(self.bounds_lo, PARAM_NAMES)
         hi = affine(self.bounds_hi, PARAM_NAMES)
-        s = 1.0 / self.row_norm
+        s = self.inv_row_norm
         for name in ("v0", "a0", "target"):
             if not np.allclose(lo[name], hi[name], rtol=1e-13, atol=0):
                 raise ValueError("lower and upper bounds differ in their state part")
@@ -225,7 +256,7 @@ class AxisModel:
         # u0 rows (p_1, v_1, a_1, j_0): jerk-space bounds u_0 in [l_lo, l_hi], with
         # l = c * L + (cv v0 + ca a0) (c = 1 / ||C row||)
         jlo = affine(self.jerk_bounds_lo, PARAM_NAMES)
-        c_norm = np.linalg.norm(self.C_mat, axis=1)
+        c_norm = self.c_norm
         u0_rows = [r for r in range(m) if np.array_equal(self.C_hat[r], np.eye(n)[0])]
         # structural zeros: first column with a nonzero entry, per block of 4 scan rows
         g_scan = self.G_hat[order]
@@ -240,10 +271,10 @@ class AxisModel:
             "gamma": lo["target"][order], "slack": self.slack_coef[order],
             # R^-1 of an upper-triangular R is upper triangular: keep the structure exact
             "rinv": np.triu(self.R_inv), "jv": jfd["v0"], "ja": jfd["a0"], "jt": jfd["target"],
-            "u0_rows": u0_rows, "u0_scale": 1.0 / c_norm[u0_rows],
+            "u0_rows": u0_rows, "u0_scale": self.inv_c_norm[u0_rows],
             "u0_v": jlo["v0"][u0_rows], "u0_a": jlo["a0"][u0_rows],
             "u0_kind": kind_of[u0_rows],
-            "c_norm": c_norm, "c_hat": self.C_hat, "ratio": self.row_norm / c_norm,
+            "c_norm": c_norm, "c_hat": self.C_hat, "ratio": self.ratio,
         }
 
     # ------------------------------------------------------------------ generated maps
@@ -279,22 +310,23 @@ class AxisModel:
         u* = -R^-1 Q^T c(param), c affine in the parameters (the flight loop's linear model)."""
         dc = np.array(ca.evalf(ca.jacobian(self._c(self.param), self.param)))
         cols = [PARAM_NAMES.index(name) for name in ("p0", "v0", "a0")]
-        return -self.R_inv @ (self.Q.T @ dc[:, cols])
+        dcm = exact.to_mp(dc[:, cols])
+        K = exact.matmul(self._R_inv_m, exact.matmul(self._Q_m.T, dcm))
+        return -exact.to_float_array(K)
 
     def cost_of(self, jerk: np.ndarray, param: np.ndarray) -> float:
         f = ca.Function("cost", [self.u, self.param], [self.cost])
         return float(f(jerk, param))
 
     def metadata(self) -> dict:
-        cond_jerk = float(np.linalg.cond(self.hessian_jerk))
         return {
-            "condition_d_map": float(np.linalg.cond(self.R)),
+            "condition_d_map": self.condition_R,
             "row_norm_range": [float(self.row_norm.min()), float(self.row_norm.max())],
             "horizon": self.horizon,
             "dt": self.dt,
             "weights": self.weights.as_dict(),
             "slack_penalty": {"position": self.slack.position, "velocity": self.slack.velocity,
                               "acceleration": self.slack.acceleration},
-            "hessian_cond_jerk_coordinates": cond_jerk,
+            "hessian_cond_jerk_coordinates": self.condition_H,
             "hessian_cond_d_coordinates": 1.0,
         }

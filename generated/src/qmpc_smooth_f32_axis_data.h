@@ -20,7 +20,7 @@
 #define QMPC_SMOOTH_F32_W_JERK 0.0001
 #define QMPC_SMOOTH_F32_TOL_FEAS 1.99999995e-05f
 #define QMPC_SMOOTH_F32_TOL_DEP 9.99999997e-07f
-#define QMPC_SMOOTH_F32_WARM_TAG 25898235u
+#define QMPC_SMOOTH_F32_WARM_TAG 4147945453u
 /* 1 if rounding in d -> jerk cannot break a jerk-space row by the tolerance; then phase B
  * can only be needed when the last scan saw a row within TOL_FEAS / RATIO_MAX of its bound. */
 #define QMPC_SMOOTH_F32_ROUNDING_SAFE 0
