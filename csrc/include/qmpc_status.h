@@ -125,6 +125,11 @@ typedef enum {
                                                path came closer: check the path), or the
                                                guidance held a jump (vtp.jump, a glitch?) */
 
+#define QMPC_HEALTH_TRACKING_LOST 0x200u    /* the measured thrust axis R e3 is more than the
+                                               tracking bound from the one the last command
+                                               predicted: the disturbance estimate is held
+                                               and the jerk box backed off */
+
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);
 const char *qmpc_error_name(int error);

@@ -27,6 +27,8 @@ typedef struct {
     qmpc_p_real f_planned;            /* thrust before the clamp */
     qmpc_p_real rate_scale;           /* factor the rate clamp applied to (w1, w2) */
     int d_at_bound;                   /* a disturbance component sits at its bound */
+    qmpc_p_real backoff;              /* jerk-box share of this step (tracking back-off) */
+    int tracking_lost;                /* the measured thrust axis left the predicted one */
 } qmpc_p_flight_plan_t;
 
 int qmpc_p_flight_all_finite(const qmpc_p_real *v, int n);

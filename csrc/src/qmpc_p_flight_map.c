@@ -147,6 +147,9 @@ qmpc_status_t qmpc_p_flight_map(const qmpc_p_flight_config_t *config,
     if (plan->d_at_bound) {
         command->health |= QMPC_HEALTH_DISTURBANCE_SATURATED;
     }
+    if (plan->tracking_lost) {
+        command->health |= QMPC_HEALTH_TRACKING_LOST;
+    }
     plan->f_planned = thrust_and_rates(state, config->g, config->attitude_gain, plan->a0,
                                        command->jerk, plan->d, command->body_rates, plan->zdot,
                                        tm);

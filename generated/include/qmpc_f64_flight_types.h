@@ -105,6 +105,9 @@ typedef struct {
     qmpc_f64_real yaw_ref;           /* rad in (-pi, pi]: yaw reference */
     int32_t initialized;           /* 0 after reset: the next step seeds from the state */
     qmpc_f64_axis_warm_t warm[3];    /* x, y, z solver warm starts (verified, never trusted) */
+    qmpc_f64_real z_pred[3];         /* predicted thrust axis R e3 at this step (unit, world) */
+    qmpc_f64_real backoff;           /* in [0, 1]: the share of the jerk box the plan may use
+                                      (lowered while the rate loop does not follow) */
 } qmpc_f64_flight_memory_t;
 
 /* Target of a step to a given target: position, feed-forward velocity and acceleration

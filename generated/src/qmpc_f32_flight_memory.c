@@ -42,7 +42,9 @@ static void estimate_disturbance(const qmpc_f32_flight_config_t *cfg,
     hi[2] = cfg->g - cfg->f_min;
     for (k = 0; k < 3; ++k) {
         qmpc_f32_real d = QMPC_F32_LIT(0.0);
-        if (mem->initialized) {
+        if (mem->initialized && plan->tracking_lost) {
+            d = mem->d_hat[k];      /* the rotors did not deliver the model's thrust: hold */
+        } else if (mem->initialized) {
             const qmpc_f32_real model = mem->thrust * st->R[k][2] - (k == 2 ? cfg->g : QMPC_F32_LIT(0.0));
             d = mem->d_hat[k] + gain * (st->a[k] - model - mem->d_hat[k]);
         }
@@ -84,10 +86,38 @@ static void initial_state(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_fl
     }
 }
 
+#define QMPC_F32_TRACK_COS QMPC_F32_LIT(0.99144486137381)   /* cos(7.5 deg) */
+#define QMPC_F32_BACKOFF_MIN QMPC_F32_LIT(0.25)
+#define QMPC_F32_BACKOFF_RECOVER QMPC_F32_LIT(1.0)          /* s from the floor to 1 */
+static void tracking(const qmpc_f32_flight_memory_t *mem, const qmpc_f32_flight_state_t *st,
+                     qmpc_f32_flight_plan_t *plan)
+{
+    qmpc_f32_real c = QMPC_F32_LIT(0.0);
+    int k;
+    plan->tracking_lost = 0;
+    plan->backoff = QMPC_F32_LIT(1.0);
+    if (!mem->initialized) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        c += mem->z_pred[k] * st->R[k][2];
+    }
+    if (c < QMPC_F32_TRACK_COS) {
+        plan->tracking_lost = 1;
+        plan->backoff = QMPC_F32_LIT(0.5) * mem->backoff;
+        plan->backoff = plan->backoff < QMPC_F32_BACKOFF_MIN ? QMPC_F32_BACKOFF_MIN : plan->backoff;
+    } else {
+        plan->backoff = mem->backoff + (QMPC_F32_LIT(1.0) - QMPC_F32_BACKOFF_MIN) * QMPC_F32_STEP
+                                       / QMPC_F32_BACKOFF_RECOVER;
+        plan->backoff = plan->backoff > QMPC_F32_LIT(1.0) ? QMPC_F32_LIT(1.0) : plan->backoff;
+    }
+}
+
 void qmpc_f32_flight_begin(const qmpc_f32_flight_config_t *config,
                          const qmpc_f32_flight_memory_t *memory,
                          const qmpc_f32_flight_state_t *state, qmpc_f32_flight_plan_t *plan)
 {
+    tracking(memory, state, plan);
     estimate_disturbance(config, memory, state, plan);
     initial_state(config, memory, state, plan);
 }
@@ -113,14 +143,21 @@ static void predict_state(const qmpc_f32_flight_state_t *st, const qmpc_f32_flig
     const qmpc_f32_real f = cmd->thrust;
     const qmpc_f32_real w1 = cmd->body_rates[0], w2 = cmd->body_rates[1], w3 = cmd->body_rates[2];
     const qmpc_f32_real b2[3] = {w1 * w3, w2 * w3, -(w1 * w1 + w2 * w2)};
+    qmpc_f32_real zn = QMPC_F32_LIT(0.0);
     int k;
     for (k = 0; k < 3; ++k) {
         const qmpc_f32_real z1 = st->R[k][0] * w2 - st->R[k][1] * w1;
         const qmpc_f32_real z2 = st->R[k][0] * b2[0] + st->R[k][1] * b2[1] + st->R[k][2] * b2[2];
+        mem->z_pred[k] = st->R[k][2] + z1 * dt + z2 * dt2;
+        zn += mem->z_pred[k] * mem->z_pred[k];
         const qmpc_f32_real a_start = f * st->R[k][2] + plan->d[k] - (k == 2 ? g : QMPC_F32_LIT(0.0));
         mem->v_pred[k] = plan->v0[k] + a_start * dt + f * z1 * dt2 + f * z2 * dt3;
         mem->p_pred[k] = plan->p0[k] + plan->v0[k] * dt + a_start * dt2 + f * z1 * dt3
                          + f * z2 * dt4;
+    }
+    zn = QMPC_F32_SQRT(zn);
+    for (k = 0; k < 3; ++k) {
+        mem->z_pred[k] /= zn;
     }
 }
 
@@ -146,8 +183,9 @@ int qmpc_f32_flight_commit(const qmpc_f32_flight_config_t *config,
     }
     next->thrust = cmd->thrust;
     next->yaw_ref = plan->yaw_ref;
+    next->backoff = plan->backoff;
     next->initialized = 1;
     predict_state(state, cmd, plan, config->g, next);
     return qmpc_f32_flight_all_finite(next->a_ref, 3) && qmpc_f32_flight_all_finite(next->p_pred, 3)
-        && qmpc_f32_flight_all_finite(next->v_pred, 3);
+        && qmpc_f32_flight_all_finite(next->v_pred, 3) && qmpc_f32_flight_all_finite(next->z_pred, 3);
 }

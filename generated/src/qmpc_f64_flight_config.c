@@ -125,7 +125,9 @@ int qmpc_f64_flight_memory_valid(const qmpc_f64_flight_memory_t *m)
     return m->initialized == 1 && qmpc_f64_flight_all_finite(m->p_pred, 3)
         && qmpc_f64_flight_all_finite(m->v_pred, 3) && qmpc_f64_flight_all_finite(m->a_ref, 3)
         && qmpc_f64_flight_all_finite(m->a_cmd, 3) && qmpc_f64_flight_all_finite(m->d_hat, 3)
-        && QMPC_F64_ISFINITE(m->thrust) && qmpc_f64_flight_yaw_valid(m->yaw_ref);
+        && QMPC_F64_ISFINITE(m->thrust) && qmpc_f64_flight_yaw_valid(m->yaw_ref)
+        && qmpc_f64_flight_all_finite(m->z_pred, 3)
+        && m->backoff >= QMPC_F64_LIT(0.0) && m->backoff <= QMPC_F64_LIT(1.0);
 }
 
 int qmpc_f64_flight_within_range(const qmpc_f64_real v[3])

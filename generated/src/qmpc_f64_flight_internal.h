@@ -28,6 +28,8 @@ typedef struct {
     qmpc_f64_real f_planned;            /* thrust before the clamp */
     qmpc_f64_real rate_scale;           /* factor the rate clamp applied to (w1, w2) */
     int d_at_bound;                   /* a disturbance component sits at its bound */
+    qmpc_f64_real backoff;              /* jerk-box share of this step (tracking back-off) */
+    int tracking_lost;                /* the measured thrust axis left the predicted one */
 } qmpc_f64_flight_plan_t;
 
 int qmpc_f64_flight_all_finite(const qmpc_f64_real *v, int n);

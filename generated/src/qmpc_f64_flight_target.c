@@ -44,14 +44,17 @@ static qmpc_f64_real yaw_reference(const qmpc_f64_flight_config_t *cfg,
     return held;
 }
 
-/* Path mode: the point at most D = cruise (ff_lead_v + damping_lead_v) from p0 toward the
- * VTP. A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
- * at speed cruise: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0 at v = cruise. */
+/* The point at most D = s (ff_lead_v + damping_lead_v) from p0 toward the VTP (path mode) or
+ * the target (target mode). A target that far ahead, moving with the vehicle, is an
+ * equilibrium of the shaped law at speed s: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0
+ * at v = s. s is the cruise speed, lowered so that no axis' share s |d_k| / |d| exceeds its
+ * v_max / (1 + speed_margin): the speed boxes stay slack (an active one makes the plan
+ * alternate its acceleration every step, which a rate loop short of moment authority cannot
+ * follow). */
 static void carrot(const qmpc_f64_flight_config_t *cfg, const qmpc_f64_real p0[3],
                    const qmpc_f64_real vtp[3], qmpc_f64_real out[3])
 {
-    const qmpc_f64_real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
-    qmpc_f64_real d[3], n2 = QMPC_F64_LIT(0.0), n;
+    qmpc_f64_real d[3], n2 = QMPC_F64_LIT(0.0), n, s = cfg->cruise_speed, reach;
     int k;
     for (k = 0; k < 3; ++k) {
         d[k] = vtp[k] - p0[k];
@@ -59,6 +62,13 @@ static void carrot(const qmpc_f64_flight_config_t *cfg, const qmpc_f64_real p0[3
         out[k] = vtp[k];
     }
     n = QMPC_F64_SQRT(n2);
+    for (k = 0; k < 3; ++k) {
+        const qmpc_f64_real cap = cfg->axis[k].v_max / (QMPC_F64_LIT(1.0) + cfg->speed_margin);
+        if (s * QMPC_F64_FABS(d[k]) > cap * n) {
+            s = cap * n / QMPC_F64_FABS(d[k]);
+        }
+    }
+    reach = s * (cfg->ff_lead_v + cfg->damping_lead_v);
     if (!(reach > QMPC_F64_LIT(0.0)) || n <= reach) {
         return;
     }
@@ -154,13 +164,7 @@ void qmpc_f64_flight_shape(const qmpc_f64_flight_config_t *config,
     qmpc_f64_real aim[3];
     int k;
     plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
-    if (path_mode) {
-        carrot(config, plan->p0, vtp, aim);
-    } else {
-        for (k = 0; k < 3; ++k) {
-            aim[k] = vtp[k];
-        }
-    }
+    carrot(config, plan->p0, vtp, aim);
     /* target' = aim + ff_v v_t + ff_a a_t - lead_v (v0 - v_t) - lead_a (a0 - a_t) */
     for (k = 0; k < 3; ++k) {
         plan->target[k] = aim[k] + config->ff_lead_v * v_t[k] + config->ff_lead_a * a_t[k]
@@ -170,4 +174,7 @@ void qmpc_f64_flight_shape(const qmpc_f64_flight_config_t *config,
     speed_bounds(config, plan->p0, path_mode ? vtp : plan->target, command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);
+    for (k = 0; k < 3; ++k) {
+        command->limits[k].j_max *= plan->backoff;
+    }
 }
