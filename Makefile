@@ -12,7 +12,7 @@ help:
 	@echo "make sim            fly the simulated quadrotor on the report's circle ($(OUT)/)"
 	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"
 	@echo "make demo           solve one axis with both costs and plot the plan ($(OUT)/)"
-	@echo "make test           run the whole test suite"
+	@echo "make test           run the whole test suite (JOBS=auto xdist workers; JOBS=0 serial)"
 	@echo "make bench          solver benchmark vs DAQP, scaling N=5..40, targets (bench-out/; BENCH_ARGS=--quick)"
 	@echo "make worst-case     dense search of the solver's worst-case iteration count"
 	@echo "make fuzz           libFuzzer on the axis and flight entry points (600 s each)"
@@ -40,8 +40,12 @@ experiments:
 demo:
 	$(PYTHON) -m quadmpc_tools.demo --out $(OUT)
 
+# JOBS: pytest-xdist workers. auto = one per physical core (2 on the project's machines, more
+# on a bigger one; physical, not logical, because many tests run compilers and make -j of their
+# own); JOBS=N sets the count, JOBS=0 runs the suite serially in this process.
+JOBS ?= auto
 test: check-codegen
-	$(PYTHON) -m pytest tests
+	$(PYTHON) -m pytest tests -n $(JOBS) --durations=20
 
 # BENCH_ARGS: e.g. --quick (docs/benchmark.md)
 bench:

@@ -259,10 +259,12 @@ def generate(out_dir: Path, spec: DropSpec) -> dict:
     return meta
 
 
-def drift(out_dir: Path, spec: DropSpec) -> list[str]:
+def drift(out_dir: Path, spec: DropSpec, files: dict[str, str] | None = None) -> list[str]:
     """Files of out_dir's drop that differ from what the generator writes (missing, extra or
-    changed); empty when the drop is exactly the generator's output."""
-    files, _ = render(spec)
+    changed); empty when the drop is exactly the generator's output. ``files``: spec's
+    render, when the caller already has it (rendering is the expensive part)."""
+    if files is None:
+        files, _ = render(spec)
     out_dir = Path(out_dir)
     present = {str(p.relative_to(out_dir)) for sub in ("include", "src", "cmake")
                if (out_dir / sub).is_dir() for p in (out_dir / sub).rglob("*") if p.is_file()}

@@ -4,12 +4,18 @@
 and step dt with the packaged drop's two costs, binds it through ``quadmpc.load`` (the
 binding is cached by content hash) and returns the instance. Needs CasADi (a test
 dependency); the packaged (5, 0.08) comes from the wheel itself.
+
+build/test-drops/ is shared by every pytest-xdist worker (and kept between runs): each drop is
+written and first bound under a file lock, so a second worker waits for the first and then
+finds the drop and its compiled binding ready instead of rewriting files the first one is
+compiling.
 """
 from __future__ import annotations
 
 import functools
-import json
 from pathlib import Path
+
+from filelock import FileLock
 
 import quadmpc
 
@@ -24,18 +30,28 @@ def sweep_id(horizon: int, dt: float) -> str:
     return f"N{horizon}-dt{dt:g}"
 
 
+def generated(spec, name: str) -> Path:
+    """build/test-drops/<name>: the drop of ``spec``, (re)written when it is not exactly the
+    generator's output, and bound once (its binding compiled into the cache)."""
+    from quadmpc_codegen import emit
+
+    out = DROPS / name
+    DROPS.mkdir(parents=True, exist_ok=True)
+    with FileLock(str(DROPS / f"{name}.lock")):
+        files, _ = emit.render(spec)      # rendered once, for the check and the write
+        if emit.drift(out, spec, files):
+            emit.write(out, files)
+        # bound under the lock too: the C compile of the binding happens in one worker
+        quadmpc.load(out, next(iter(spec.costs)))
+    return out
+
+
 @functools.lru_cache(maxsize=None)
 def _drop_dir(horizon: int, dt: float) -> Path:
-    from quadmpc_codegen import emit
     from quadmpc_codegen.spec import PACKAGED, DropSpec
 
     spec = DropSpec(name=f"sweep_n{horizon}", horizon=horizon, dt=dt, costs=PACKAGED.costs)
-    out = DROPS / sweep_id(horizon, dt)
-    meta = out / "model.json"
-    if not meta.exists() or json.loads(meta.read_text()).get("options") != spec.options() \
-            or emit.drift(out, spec):
-        emit.generate(out, spec)
-    return out
+    return generated(spec, sweep_id(horizon, dt))
 
 
 def sweep_instance(horizon: int, dt: float, cost: str) -> quadmpc.Instance:

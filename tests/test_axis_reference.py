@@ -24,6 +24,10 @@ TOL = {"float64": dict(viol=1e-7, relative=False, cost=1e-6),
        "float32": dict(viol=1e-4, relative=True, cost=1e-3)}
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("instances",)   # the 10,000 CVXOPT reference solves
+
+
 @pytest.fixture(scope="module")
 def report_ref():
     """The packaged report instance's problem; both precisions solve the same weights."""

@@ -54,6 +54,10 @@ needs_valgrind = pytest.mark.skipif(shutil.which("valgrind") is None, reason="va
 needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("quick_run",)   # the quick benchmark run
+
+
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")

@@ -74,6 +74,10 @@ def test_prepared_answers_are_the_unprepared_ones(precision):
 
 # ---- instruction counts -----------------------------------------------------------------
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("guidance_window",)   # the guidance-window harness
+
+
 @pytest.fixture(scope="module")
 def guidance_window(tmp_path_factory):
     """firmware/sil/guidance_window.c built for the host (the program the target traces)."""

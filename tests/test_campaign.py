@@ -37,6 +37,10 @@ def _strip_timing(rows):
     return [{k: v for k, v in r.items() if k not in cp.TIMING_COLUMNS} for r in rows]
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("two_workers",)   # the two-worker campaign
+
+
 @pytest.fixture(scope="module")
 def two_workers(tmp_path_factory):
     out = tmp_path_factory.mktemp("campaign_w2")

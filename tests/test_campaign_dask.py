@@ -28,6 +28,10 @@ def _rows(path):
             for r in csv.DictReader(io.StringIO(path.read_text()))]
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("cluster", "local_run")   # the Dask LocalCluster and the local run
+
+
 @pytest.fixture(scope="module")
 def cluster():
     with dask_backend.connect("local", workers=2) as client:

@@ -58,6 +58,10 @@ def _run(kernel: str, threads: int) -> dict | None:
     return json.loads(proc.stdout.splitlines()[-1])
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("renders",)   # the renders under every OpenBLAS kernel
+
+
 @pytest.fixture(scope="module")
 def renders() -> dict[tuple[str, int], dict | None]:
     pytest.importorskip("threadpoolctl")

@@ -3,7 +3,7 @@
 `quadmpc sim --instance`, and C programs that build two drops into one binary through CMake
 (add_subdirectory, and find_package after an install) and through their qmpc.mk fragments.
 
-Slow (it builds the wheel and installs CasADi): QUADMPC_SKIP_INSTALL_TEST=1 skips it.
+Slow (it installs the wheel and CasADi): QUADMPC_SKIP_INSTALL_TEST=1 skips it.
 """
 from __future__ import annotations
 
@@ -30,17 +30,22 @@ def run(cmd, cwd, env=None, timeout=900):
     return proc
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("user",)   # the user venv with CasADi
+
+
 @pytest.fixture(scope="module")
-def user(tmp_path_factory):
-    """A fresh venv with quadmpc[codegen] installed from this checkout, and a work folder
-    outside the source tree (nothing of the checkout on sys.path)."""
+def user(tmp_path_factory, wheel):
+    """A fresh venv with quadmpc[codegen] installed from this checkout's wheel (conftest.py's,
+    the one tests/test_wheel.py checks: what a user gets from the package index), and a work
+    folder outside the source tree (nothing of the checkout on sys.path)."""
     base = tmp_path_factory.mktemp("user")
     venv = base / "venv"
     run([sys.executable, "-m", "venv", venv], base)
     env = dict(os.environ, QUADMPC_CACHE=str(base / "cache"), PYTHONPATH="")
     env.pop("VIRTUAL_ENV", None)
     env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env['PATH']}"
-    run([venv / "bin" / "pip", "install", "-q", f"{ROOT}[codegen]"], base, env, timeout=1800)
+    run([venv / "bin" / "pip", "install", "-q", f"{wheel}[codegen]"], base, env, timeout=1800)
     work = base / "work"
     work.mkdir()
     return {"env": env, "work": work, "python": venv / "bin" / "python",

@@ -48,6 +48,10 @@ def check(cmd: list[str], timeout: float = 300, **kw) -> subprocess.CompletedPro
     return proc
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("build",)   # the toolchain build and SIL run every test here reads
+
+
 @pytest.fixture(scope="session")
 def toolchain() -> None:
     missing = [t for t in TOOLS if shutil.which(t) is None]

@@ -46,6 +46,10 @@ def _skip_or_fail(message: str):
                 "set CC; QUADMPC_SKIP_FUZZ=1 skips these tests.", pytrace=False)
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("fuzzers",)   # the sanitized libFuzzer builds
+
+
 @pytest.fixture(scope="module")
 def fuzzers(tmp_path_factory) -> dict[str, Path]:
     if os.environ.get("QUADMPC_SKIP_FUZZ") == "1":

@@ -81,6 +81,10 @@ def solve_sequence(mpc, problems, warm, precision, r):
     return worst, it_cold, it_warm
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("flight_sequences", "capped_instance")   # the recorded flights, the capped drop
+
+
 # ------------------------------------------------------------------ recorded closed loops
 @pytest.fixture(scope="module")
 def flight_sequences():
@@ -262,17 +266,13 @@ def test_warm_state_must_match_the_precision():
 def capped_instance():
     """The packaged costs generated with a cap of 3 active-set changes, so that warm attempts
     that do not end in a verified optimum (cap, or infeasible) are common."""
-    from quadmpc_codegen import emit
     from quadmpc_codegen.spec import PACKAGED, DropSpec
 
     import quadmpc
-    from drops import DROPS
+    from drops import generated
 
     spec = DropSpec(name="capped", horizon=5, dt=0.08, costs=PACKAGED.costs, max_iter=3)
-    out = DROPS / "capped-max-iter-3"
-    if not (out / "model.json").exists() or emit.drift(out, spec):
-        emit.generate(out, spec)
-    return quadmpc.load(out, "smooth")
+    return quadmpc.load(generated(spec, "capped-max-iter-3"), "smooth")
 
 
 @pytest.mark.parametrize("precision", PRECISIONS)

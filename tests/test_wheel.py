@@ -4,7 +4,8 @@ the firmware tool work from outside the checkout.
 
 Built as a user would, `pip wheel .` with build isolation (setuptools and cffi from the
 package index), then installed with `pip install --target` into a directory put first on
-PYTHONPATH, so every import in the checks resolves to the wheel's copy (asserted).
+PYTHONPATH, so every import in the checks resolves to the wheel's copy (asserted). The wheel
+is conftest.py's, which tests/test_codegen_tool.py installs too.
 """
 from __future__ import annotations
 
@@ -51,16 +52,8 @@ def expected_members() -> set[str]:
     return want
 
 
-@pytest.fixture(scope="module")
-def wheel(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("wheel")
-    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps",
-                           "-q", "-w", str(out)], capture_output=True, text=True, timeout=900)
-    if proc.returncode != 0 and "No matching distribution" in proc.stderr:
-        pytest.skip("the build requirements cannot be fetched (no package index)")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    (whl,) = out.glob("quadmpc-*.whl")
-    return whl
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("installed",)   # the wheel installed into a folder
 
 
 @pytest.fixture(scope="module")

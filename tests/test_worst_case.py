@@ -23,6 +23,10 @@ INSTRUCTION_BOUND = 250_000      # one worst-case float32 solve, x86-64 -O2 (mea
 needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
 
 
+#: built once per run: with pytest-xdist the tests using them share a worker (conftest.py)
+BUILT_ONCE = ("harness",)   # the harness and its seeded search
+
+
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
     exe = tmp_path_factory.mktemp("wc") / "worst_case"

@@ -2,7 +2,7 @@
 one C process (firmware/bench/bench_daqp.c): cold and warm, side by side, interleaved.
 
 * **Build** (``build_daqp``): the sdist of the installed ``daqp`` version (``pip download
-  --no-binary :all: --no-deps daqp==V``; or the tarball named by ``QUADMPC_DAQP_SDIST``), its
+  --no-binary daqp --no-deps daqp==V``; or the tarball named by ``QUADMPC_DAQP_SDIST``), its
   eleven C files (the ones its ``setup.py`` compiles) with the flags of its wheel: CPython's
   ``-DNDEBUG -g -fwrapv -O3 -Wall -fPIC`` and setup.py's ``-O3 -fassociative-math
   -fno-signed-zeros -fno-trapping-math``, without ``-DPROFILING`` (no timer calls inside
@@ -74,7 +74,9 @@ def _sdist(cache: Path, version: str) -> Path:
     have = sorted(cache.glob(f"daqp-{version}.tar.gz"))
     if have:
         return have[0]
-    _run([sys.executable, "-m", "pip", "download", "--quiet", "--no-binary", ":all:",
+    # --no-binary for daqp only: pip prepares the sdist's metadata in a build environment,
+    # and ":all:" would compile those build requirements (Cython among them) from source too
+    _run([sys.executable, "-m", "pip", "download", "--quiet", "--no-binary", "daqp",
           "--no-deps", f"daqp=={version}", "-d", str(cache)], timeout=600)
     have = sorted(cache.glob(f"daqp-{version}.tar.gz"))
     if not have:

@@ -238,7 +238,7 @@ def run(probs, pbin: Path, work: Path, seed: int, quick: bool, log, horizons=HOR
     skips the QEMU counts, `scaling_problems` overrides the scaling set's size (tests)."""
     work = Path(work) / "peer"
     work.mkdir(parents=True, exist_ok=True)
-    log("DAQP from its PyPI sdist (pip download --no-binary :all: --no-deps daqp)")
+    log("DAQP from its PyPI sdist (pip download --no-binary daqp --no-deps daqp)")
     daqp = dq.build_daqp()
     res: dict = {"daqp": daqp}
     if not daqp["available"]:
