@@ -438,31 +438,38 @@ def _strict(text: str):
     return json.loads(text, parse_constant=no_constant)
 
 
-def test_every_json_the_project_writes_is_strict(tmp_path, monkeypatch):
-    """sim (normal, never captured, partial), experiments, codegen --packaged, campaign, the
-    sample vehicle files: parsed with a parser that refuses NaN/Infinity."""
+#: every command that writes JSON, each its own test (so xdist workers share them): sim (normal,
+#: never captured, partial), experiments, codegen --packaged, campaign
+JSON_RUNS = {
+    "sim": ["sim", "--duration", "0.4"],
+    "never": ["sim", "--duration", "0.4", "--radius", "500"],
+    "exp": ["experiments", "--duration", "1"],
+    "drop": ["codegen", "--packaged"],
+    "camp": ["campaign", "--flights", "2", "--duration", "1", "--workers", "1", "--quiet"],
+    "partial": ["sim", "--duration", "1"],
+}
+
+
+@pytest.mark.parametrize("name", JSON_RUNS)
+def test_every_json_the_project_writes_is_strict(name, tmp_path, monkeypatch):
+    """Each JSON file the command writes parses with a parser that refuses NaN/Infinity."""
+    if name == "partial":
+        _inject(monkeypatch, "leave-range")
+    result = CliRunner().invoke(main, [*JSON_RUNS[name], "--out", str(tmp_path / name)])
+    # 1 is an honest partial result (the injected fault must give one)
+    assert result.exit_code in ((1,) if name == "partial" else (0, 1)), (name, result.output)
+    written = sorted(tmp_path.rglob("*.json"))
+    assert written, f"{name} wrote no JSON"
+    for path in written:
+        _strict(path.read_text())
+    if name == "never":
+        never = _strict((tmp_path / "never" / "summary.json").read_text())
+        assert never["capture_time_s"] is None and never["cross_track_rms_m"] is None
+
+
+def test_sample_vehicle_files_are_strict_json():
     import importlib.resources as ir
 
-    written = []
-    runs = [["sim", "--duration", "0.4", "--out", str(tmp_path / "sim")],
-            ["sim", "--duration", "0.4", "--radius", "500", "--out", str(tmp_path / "never")],
-            ["experiments", "--duration", "1", "--out", str(tmp_path / "exp")],
-            ["codegen", "--packaged", "--out", str(tmp_path / "drop")],
-            ["campaign", "--flights", "2", "--duration", "1", "--workers", "1", "--quiet",
-             "--out", str(tmp_path / "camp")]]
-    for argv in runs:
-        result = CliRunner().invoke(main, argv)
-        assert result.exit_code in (0, 1), (argv, result.output)
-    _inject(monkeypatch, "leave-range")
-    result = CliRunner().invoke(main, ["sim", "--duration", "1", "--out",
-                                       str(tmp_path / "partial")])
-    assert result.exit_code == 1
-    for path in sorted(tmp_path.rglob("*.json")):
-        _strict(path.read_text())
-        written.append(path.relative_to(tmp_path).parts[0])
-    assert {"sim", "never", "exp", "drop", "camp", "partial"} <= set(written), written
-    never = _strict((tmp_path / "never" / "summary.json").read_text())
-    assert never["capture_time_s"] is None and never["cross_track_rms_m"] is None
     data = ir.files("quadmpc_tools") / "data"
     for name in ("vehicle_agile.json", "vehicle_crazyflie.json"):
         _strict((data / name).read_text())
