@@ -21,7 +21,7 @@ PACKAGES = {"quadmpc_codegen": ("codegen", 0), "quadmpc": ("quadmpc", 1),
             "firmware_sim": ("firmware_sim", 2), "quadmpc_tools": ("quadmpc_tools", 3)}
 #: third-party packages the runtime must not load (CLI, progress bars, plots, codegen)
 NOT_IN_RUNTIME = ("click", "tqdm", "matplotlib", "casadi", "dask", "distributed",
-                  "firmware_sim", "quadmpc_tools", "quadmpc_codegen", "scipy")
+                  "firmware_sim", "quadmpc_tools", "quadmpc_codegen", "scipy", "rotorpy")
 
 
 def modules() -> dict[str, Path]:
@@ -134,10 +134,11 @@ def test_import_quadmpc_loads_no_tool_simulator_or_plotting_code():
 
 
 def test_simulator_loads_no_tool_or_plotting_code():
+    """rotorpy is optional: only firmware_sim.rotorpy_plant imports it."""
     mods = loaded_after("import firmware_sim.closed_loop, firmware_sim.campaign, "
                         "firmware_sim.scenarios")
     bad = [m for m in mods if m.split(".")[0] in ("click", "tqdm", "matplotlib",
-                                                   "quadmpc_tools", "casadi")]
+                                                   "quadmpc_tools", "casadi", "rotorpy")]
     assert not bad, bad
 
 

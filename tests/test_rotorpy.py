@@ -1,8 +1,8 @@
 """The flight-grade figures of the closed loop, in an independent simulator: RotorPy.
 
-`quadmpc.Controller` flies a RotorPy multirotor (tests/rotorpy_plant.py: a Hummingbird with a
-20 ms rate loop, and a Crazyflie with its shipped, lightly damped one) at the packaged drop's
-control period. Nobody here wrote that plant: its rigid body, motors, rotor drag and rate loop
+`quadmpc.Controller` flies a RotorPy multirotor (firmware_sim/rotorpy_plant.py: a Hummingbird
+with a 20 ms rate loop, and a Crazyflie with its shipped, lightly damped one) at the packaged
+drop's control period. Nobody here wrote that plant: its rigid body, motors, rotor drag and rate loop
 are RotorPy's. Every measured figure is printed (``pytest -s``) before it is asserted.
 
 Durations are chosen so the file costs about 110 s of CPU (one core) with the rk4 integrator
@@ -20,7 +20,7 @@ from quadmpc.paths import Circle
 
 pytest.importorskip("rotorpy")
 
-from rotorpy_plant import AIRFRAMES, G, RotorPyPlant, fly, vehicle_for
+from firmware_sim.rotorpy_plant import AIRFRAMES, G, RotorPyPlant, fly, vehicle_for
 
 AIRFRAME_NAMES = tuple(AIRFRAMES)
 NOISE = (0.01, 0.02, 0.05)        # m, m/s, m/s^2: the CLI's sensor noise

@@ -5,7 +5,7 @@ first-order motors, rotor drag, induced inflow and translational lift, written b
 never saw this project. It is driven here through its "cmd_ctbr" abstraction (collective
 thrust + body rates), which is what our flight step outputs.
 
-Conventions (checked by tests/test_rotorpy.py, and by the prototype adapter before):
+Conventions (checked by tests/test_rotorpy.py):
 
 * world frame z up (RotorPy's weight is (0, 0, -m g)); ``x``, ``v`` are world-frame;
 * ``q`` is a unit quaternion, scalar LAST [i, j, k, w] (scipy order), and
@@ -106,17 +106,24 @@ class RotorPyPlant:
                   a heavier payload: s < 1); an attribute, so a schedule may change it.
                   Applied to the collective command only: the rate loop (moments) is
                   RotorPy's own and keeps its authority, as a flight controller's would.
+    mass_scale    the true mass over the mass the commands are converted with (a payload the
+                  controller is not told about); the inertia is left as shipped
+    wind          constant wind, world frame, m/s (RotorPy's drag acts on v - wind)
     noise         None, or (pos m, vel m/s, acc m/s^2) white-noise standard deviations of
                   the measurement; R is given exact. ``seed`` seeds it.
     aero          RotorPy's aerodynamics (rotor drag, inflow, translational lift, frame drag)
+    abstraction   RotorPy's control abstraction: "cmd_ctbr" (collective thrust + body rates,
+                  what ``step`` sends) or "cmd_motor_speeds" (what RotorPy's own SE3Control
+                  outputs natively; sent with ``step_control``)
     integrator    "rk4" (default, see the module docstring) or "rotorpy" (Multirotor.step,
                   with ``integrator_kwargs`` for scipy's solve_ivp; None = RotorPy's RK45)
     """
 
     def __init__(self, airframe: str = "hummingbird", p0=(0.0, 0.0, 2.0), yaw0: float = 0.0,
-                 rate_tau: float | None = None, thrust_scale: float = 1.0, noise=None,
+                 rate_tau: float | None = None, thrust_scale: float = 1.0,
+                 mass_scale: float = 1.0, wind=(0.0, 0.0, 0.0), noise=None,
                  seed: int = 0, aero: bool = True, integrator: str = "rk4",
-                 integrator_kwargs: dict | None = None):
+                 integrator_kwargs: dict | None = None, abstraction: str = "cmd_ctbr"):
         if integrator not in ("rk4", "rotorpy"):
             raise ValueError(f"integrator must be 'rk4' or 'rotorpy', got {integrator!r}")
         spec = AIRFRAMES[airframe]
@@ -126,25 +133,33 @@ class RotorPyPlant:
             params["k_w"] = 1.0 / tau
         # the rk4 path does not add RotorPy's motor noise (both airframes ship it as 0)
         assert params.get("motor_noise_std", 0.0) == 0.0
-        self.airframe, self.params, self.mass = airframe, params, params["mass"]
+        # self.mass converts mass-normalised commands to newtons: the mass the controller
+        # believes; params["mass"] is what RotorPy flies
+        self.airframe, self.mass = airframe, params["mass"]
+        params["mass"] *= float(mass_scale)
+        self.params = params
         self.vehicle = spec.vehicle
-        self.f_max_physical = physical_f_max(params)
+        self.f_max_physical = physical_f_max(spec.params)
         self.thrust_scale = float(thrust_scale)
-        hover = math.sqrt(self.mass * G / (params["num_rotors"] * params["k_eta"]))
+        hover = math.sqrt(params["mass"] * G / (params["num_rotors"] * params["k_eta"]))
         self.state = {"x": np.array(p0, float), "v": np.zeros(3),
                       "q": Rotation.from_euler("z", yaw0).as_quat(),
-                      "w": np.zeros(3), "wind": np.zeros(3),
+                      "w": np.zeros(3), "wind": np.array(wind, float),
                       "rotor_speeds": np.full(params["num_rotors"], hover)}
         self.multirotor = Multirotor(params, initial_state=copy.deepcopy(self.state),
-                                     control_abstraction="cmd_ctbr", aero=aero,
+                                     control_abstraction=abstraction, aero=aero,
                                      integrator_kwargs=integrator_kwargs)
-        self.control = {"cmd_thrust": self.mass * G, "cmd_w": np.zeros(3)}
+        self.control = ({"cmd_thrust": params["mass"] * G, "cmd_w": np.zeros(3)}
+                        if abstraction == "cmd_ctbr"
+                        else {"cmd_motor_speeds": self.state["rotor_speeds"].copy()})
         self.integrator = integrator
         self.rk4_substeps = max(1, math.ceil(INNER_DT / (RK4_STEP_PER_TAU_M * params["tau_m"])
                                              - 1e-9))
         self.noise = None if noise is None else tuple(float(s) for s in noise)
         self.rng = np.random.default_rng(seed)
         self.t = 0.0
+        # integration steps taken, and those whose rotor-speed command RotorPy clipped
+        self.physics_steps = self.clipped_steps = 0
 
     # ---- truth -----------------------------------------------------------------------------
     @property
@@ -182,21 +197,33 @@ class RotorPyPlant:
     # ---- dynamics ----------------------------------------------------------------------------
     def step(self, thrust: float, rates, duration: float) -> None:
         """Hold (thrust m/s^2, body rates rad/s) for ``duration`` s in INNER_DT steps."""
-        self.control = {"cmd_thrust": self.thrust_scale * float(thrust) * self.mass,
-                        "cmd_w": np.array(rates, float)}
+        self.step_control(self.ctbr(thrust, rates), duration)
+
+    def ctbr(self, thrust: float, rates) -> dict:
+        """RotorPy's cmd_ctbr control dict of (thrust m/s^2, body rates rad/s)."""
+        return {"cmd_thrust": self.thrust_scale * float(thrust) * self.mass,
+                "cmd_w": np.array(rates, float)}
+
+    def step_control(self, control: dict, duration: float) -> None:
+        """Hold a RotorPy control dict of the plant's abstraction for ``duration`` s."""
+        self.control = control
         n = max(1, round(duration / INNER_DT))
         h = duration / n
         for _ in range(n):
+            cmd = self.multirotor.get_cmd_motor_speeds(self.state, self.control)
+            clipped = np.clip(cmd, self.multirotor.rotor_speed_min,
+                              self.multirotor.rotor_speed_max)
+            self.physics_steps += 1
+            self.clipped_steps += bool(np.any(clipped != cmd))
             if self.integrator == "rk4":
-                self._rk4(h)
+                self._rk4(h, clipped)
             else:
                 self.state = self.multirotor.step(self.state, self.control, h)
         self.t += duration
 
-    def _rk4(self, h: float) -> None:
+    def _rk4(self, h: float, cmd: np.ndarray) -> None:
+        """One integration step with the (clipped) rotor-speed command held."""
         mr = self.multirotor
-        cmd = np.clip(mr.get_cmd_motor_speeds(self.state, self.control),
-                      mr.rotor_speed_min, mr.rotor_speed_max)
         s = Multirotor._pack_state(self.state)
         h /= self.rk4_substeps
         for _ in range(self.rk4_substeps):    # the motor command is held, as in step()
