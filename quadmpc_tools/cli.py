@@ -41,6 +41,15 @@ def bench(args):
     raise SystemExit(bench_main(list(args), prog="quadmpc bench"))
 
 
+@main.command(context_settings={"ignore_unknown_options": True, "help_option_names": []})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def peers(args):
+    """quadmpc and RotorPy's SE3Control side by side (`quadmpc peers --help`)."""
+    from .flight_peers.run import main as peers_main
+
+    raise SystemExit(peers_main(list(args), prog="quadmpc peers"))
+
+
 main.add_command(sim)
 main.add_command(experiments)
 main.add_command(campaign)
