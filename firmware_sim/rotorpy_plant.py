@@ -3,7 +3,8 @@
 RotorPy (https://github.com/spencerfolk/rotorpy) is a rigid-body quadrotor simulator with
 first-order motors, rotor drag, induced inflow and translational lift, written by people who
 never saw this project. It is driven here through its "cmd_ctbr" abstraction (collective
-thrust + body rates), which is what our flight step outputs.
+thrust + body rates), which is what our flight step outputs, or through rotor speeds, what
+RotorPy's own SE3Control outputs (quadmpc_tools.flight_peers flies both on it).
 
 Conventions (checked by tests/test_rotorpy.py):
 

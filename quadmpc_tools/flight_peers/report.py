@@ -106,8 +106,9 @@ def figure(doc: dict, traces: dict, path) -> bool:
                                   rotation=90, ha="center", va="top", color="red", fontsize=8)
         bars.set_yscale("log")
         bars.set_xticks(x, [r["task"] for r in results], rotation=35, ha="right", fontsize=8)
-        bars.set_ylabel("m (hover: err rms; track: cross-track rms; step: final err)")
-        bars.set_title(doc["airframes"][airframe]["label"])
+        bars.set_ylabel("m")
+        bars.set_title(f"{doc['airframes'][airframe]['label']}: hover error rms, "
+                       "tracking cross-track rms, step final error", fontsize=10)
         bars.grid(alpha=0.3, axis="y")
         bars.legend(fontsize=8)
         for (pilot, task), (t, e) in sorted(traces.get(airframe, {}).items()):
