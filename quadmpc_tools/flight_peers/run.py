@@ -64,6 +64,7 @@ def run(out: Path, quick: bool = False, jobs: int | None = None, only=None,
     todo = jobs_for(quick, only)
     workers = max(1, min(jobs or os.cpu_count() or 1, len(todo)))
     with RunOutput(out, expected=OUTPUTS) as staged:
+        stamped = stamp(command)        # before flying: the code the flights run is this one
         wall = time.perf_counter()
         if workers == 1:
             done = [_case(j) for j in todo]
@@ -84,7 +85,7 @@ def run(out: Path, quick: bool = False, jobs: int | None = None, only=None,
                 for p in PILOTS:
                     if found[(p, a, t.name)]["trace"] is not None:
                         traces.setdefault(a, {})[(p, t.name)] = found[(p, a, t.name)]["trace"]
-        doc = {"stamp": stamp(command),
+        doc = {"stamp": stamped,
                "run": {"wall_s": wall, "cpu_s": sum(d["figures"]["cpu_s"] for d in done),
                        "jobs": workers, "quick": quick},
                "periods": {p: next(d["figures"].get("period_s") for d in done
