@@ -13,6 +13,8 @@ from firmware_sim.closed_loop import COLUMNS, fly_path
 from firmware_sim.scenarios import (moving_target, moving_target_state, report_path,
                                     report_vehicle)
 from quadmpc.controller import Controller
+from quadmpc.paths import Circle, Line, Polyline, Sine
+from quadmpc.status import GuidanceMode, Health
 from quadmpc_tools.cli import main
 
 BOUNDS = {"line": 0.6, "circle": 0.6, "sine": 1.2}
@@ -124,3 +126,40 @@ def test_cli_rejects_bad_arguments(tmp_path):
     assert res.exit_code != 0 and "lookahead" in res.output
     res = runner.invoke(main, ["sim", "--thrust-scale", "0", "--out", str(tmp_path)])
     assert res.exit_code != 0 and "thrust_scale" in res.output
+
+
+RECOVERY_L = 2.0
+RECOVERY = {   # path, start 3 L off it (outside the circle; right of the others)
+    "line": (Line((0, 0, 2), (1, 0, 0), 200.0), (5.0, -3 * RECOVERY_L, 2.0)),
+    "circle": (Circle((0, 0, 2), 10.0), (10.0 + 3 * RECOVERY_L, 0.0, 2.0)),
+    "polyline": (Polyline([[0, 0, 2], [40, 0, 2], [40, 40, 2], [80, 40, 2]]),
+                 (5.0, -3 * RECOVERY_L, 2.0)),
+    "sine": (Sine((0, 0, 2), (1, 0, 0), 3.0, 40.0, 200.0),
+             (30.0, -3.0 - 3 * RECOVERY_L, 2.0)),          # below a trough
+}
+
+
+@pytest.mark.parametrize("kind", sorted(RECOVERY))
+def test_recovery_from_3L_off_the_path(kind):
+    """Started 3 L from the path: guidance mode RECOVERING (health RECOVERING) while beyond
+    L, progress rising on every step from the first (no freeze), captured (INTERSECT) and
+    never RECOVERING again, no relaxed axis."""
+    path, start = RECOVERY[kind]
+    flight = fly_path(path, report_vehicle(), start, L=RECOVERY_L, duration=12.0)
+    modes = np.array(flight.modes)
+    progress = np.array(flight.progress)
+    health = flight.rows[:, COLUMNS.index("health")].astype(int)
+    recovering = int(GuidanceMode.RECOVERING)
+    assert flight.rows[0, COLUMNS.index("cross_track")] >= 3 * RECOVERY_L - 1e-6
+    assert modes[0] == recovering
+    captured = int(np.flatnonzero(modes != recovering)[0])
+    print(f"\n  {kind}: captured (cross-track <= L) after {captured * flight.dt:.2f} s")
+    assert captured * flight.dt < 4.0
+    assert np.all(modes[captured:] == int(GuidanceMode.INTERSECT))
+    assert np.all(np.diff(progress[1:captured + 1]) > 0), "progress froze while recovering"
+    assert np.all(np.diff(progress) >= 0)
+    assert np.array_equal((health & int(Health.RECOVERING)) != 0, modes == recovering)
+    s = flight.summary
+    assert s["solver_status_counts"]["INFEASIBLE"] <= 5, s["solver_status_counts"]
+    assert s["thrust_limit_violations"] == s["rate_limit_violations"] == 0
+    assert s["capture_time_s"] is not None and s["capture_time_s"] < 6.0

@@ -40,9 +40,9 @@ SAN_ENV = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:halt_on_error=1",
                UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1")
 
 # guidance modes and error codes: read from the binding (never a copy)
-INTERSECT, NO_INTERSECTION, END, ENCLOSED = (int(GuidanceMode.INTERSECT),
-                                             int(GuidanceMode.NO_INTERSECTION),
-                                             int(GuidanceMode.END), int(GuidanceMode.ENCLOSED))
+INTERSECT, RECOVERING, END, ENCLOSED = (int(GuidanceMode.INTERSECT),
+                                        int(GuidanceMode.RECOVERING),
+                                        int(GuidanceMode.END), int(GuidanceMode.ENCLOSED))
 WINDOW_FACTOR = 3.0
 JUMP_NONE, JUMP_REFUSED, JUMP_ACCEPTED = 0, 1, 2     # qmpc_<p>_vtp_t.jump
 
@@ -322,7 +322,17 @@ def o_update(op: OPath, st: dict, pos, L: float):
     if done:
         mode, vtp = END, op.point(op.U)
     elif cross > L:
-        mode, vtp = NO_INTERSECTION, nearest
+        # off-path recovery (rule 4): the path point cross - L ahead of the nearest point
+        ahead = cross - L
+        if op.closed:
+            ue = u + min(ahead, 0.5 * op.U)
+            ue = ue - op.U if ue >= op.U else ue
+        elif op.infinite:
+            ue = u + ahead
+        else:
+            ue = min(u + ahead, op.U)
+        mode, vtp = RECOVERING, op.point(ue)
+        ue = None
     else:
         if op.closed:
             u1 = u + op.U
@@ -608,7 +618,7 @@ KINDS = ["line", "circle", "sine", "poly"]
 @pytest.mark.parametrize("kind", KINDS)
 def test_geometry_matches_oracle(drivers, kind):
     rng = np.random.default_rng(1000 + KINDS.index(kind))
-    n_modes = {INTERSECT: 0, NO_INTERSECTION: 0, END: 0, ENCLOSED: 0}
+    n_modes = {INTERSECT: 0, RECOVERING: 0, END: 0, ENCLOSED: 0}
     for ipath in range(5):
         spec = random_spec(kind, rng)
         py = make_py(spec)
@@ -635,12 +645,12 @@ def test_geometry_matches_oracle(drivers, kind):
                 assert np.linalg.norm(cu["vtp"] - pos) == pytest.approx(L, abs=1e-7), where
                 assert o["ue"] >= o["u"] - 1e-12, where  # VTP ahead of progress
                 assert cu["cross"] <= L + 1e-12
-            elif cu["mode"] == NO_INTERSECTION:
+            elif cu["mode"] == RECOVERING:
                 assert cu["cross"] > L
-                np.testing.assert_array_equal(cu["vtp"], cu["nearest"])
+                np.testing.assert_allclose(o["vtp"], cu["vtp"], atol=1e-6, err_msg=where)
             assert cu["progress"] >= ci["progress"]
     assert n_modes[INTERSECT] > 20
-    assert n_modes[NO_INTERSECTION] > 3
+    assert n_modes[RECOVERING] > 3
 
 
 # =========================================================================== sequences
@@ -693,7 +703,7 @@ def test_progress_never_moves_back_when_flying_backwards(drivers):
     assert prog[25] == pytest.approx(50.0)
     assert prog[-1] == pytest.approx(50.0)  # flew back 50 m: progress held
     last = parse_update(out[-1])
-    assert last["mode"] == NO_INTERSECTION and last["cross"] == pytest.approx(math.hypot(50, 1))
+    assert last["mode"] == RECOVERING and last["cross"] == pytest.approx(math.hypot(50, 1))
 
 
 @pytest.mark.parametrize("clockwise", [False, True])
@@ -744,18 +754,70 @@ def test_circle_enclosed_when_L_exceeds_circle(drivers):
     np.testing.assert_allclose(c["vtp"], far, atol=1e-9)
 
 
-def test_no_intersection_heads_for_nearest(drivers):
+def test_recovery_heads_back_and_forward(drivers):
+    """Beyond L (rule 4) the VTP is the path point cross_track - L ahead of the nearest point:
+    the vehicle heads back to the path and along it, never straight at the nearest point."""
     spec = dict(kind="line", start=[0, 0, 0], direction=[0, 1, 0], length=100.0)
     out = run_driver(drivers["f64"], [path_cmd(make_py(spec).c_fields()), init_cmd([30, 40, 2]),
                                       update_cmd([30, 40, 2], 10.0), update_cmd([8, 41, 0], 10.0)])
     c = parse_update(out[1])
-    assert c["mode"] == NO_INTERSECTION
-    np.testing.assert_allclose(c["vtp"], [0, 40, 0], atol=1e-12)
+    d = math.hypot(30, 2)
+    assert c["mode"] == RECOVERING
     np.testing.assert_allclose(c["nearest"], [0, 40, 0], atol=1e-12)
-    assert c["cross"] == pytest.approx(math.hypot(30, 2))
+    np.testing.assert_allclose(c["vtp"], [0, 40 + d - 10.0, 0], atol=1e-12)
+    assert c["cross"] == pytest.approx(d)
     c2 = parse_update(out[2])
     assert c2["mode"] == INTERSECT
     np.testing.assert_allclose(c2["vtp"], [0, 41 + 6, 0], atol=1e-12)
+
+
+RECOVERY_PATHS = {
+    "line": dict(kind="line", start=[0, 0, 2], direction=[1, 0, 0], length=200.0),
+    "circle": dict(kind="circle", center=[0, 0, 2], radius=20.0),
+    "poly": dict(kind="poly", points=[[0, 0, 2], [40, 0, 2], [40, 40, 2], [80, 40, 2]],
+                 closed=False),
+    "sine": dict(kind="sine", start=[0, 0, 2], direction=[1, 0, 0], amplitude=3.0,
+                 wavelength=40.0, length=200.0),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(RECOVERY_PATHS))
+def test_recovery_from_3L_progresses_and_captures(drivers, kind):
+    """A kinematic vehicle 3 L off the path that moves a fixed step toward the VTP every call:
+    RECOVERING while beyond L, progress rising on every call from the first, then captured
+    (INTERSECT) and never RECOVERING again; every call matches the oracle."""
+    spec, L, step = RECOVERY_PATHS[kind], 2.0, 0.25
+    py, op = make_py(spec), OPath(spec)
+    start = op.point(5.0)
+    normal = np.array([0.0, -1.0, 0.0]) if kind != "circle" else np.array([1.0, 0.0, 0.0])
+    pos = start + 3.0 * L * normal
+    st = o_init(op, pos)
+    lines = [path_cmd(py.c_fields()), init_cmd(pos)]
+    seq, prog, modes = [pos], [st["progress"]], []
+    for _ in range(120):
+        st, o = o_update(op, st, pos, L)
+        prog.append(o["progress"])
+        modes.append(o["mode"])
+        d = o["vtp"] - pos
+        pos = pos + step * d / max(np.linalg.norm(d), 1e-12)
+        seq.append(pos)
+    out = run_driver(drivers["f64"], lines + [update_cmd(p, L) for p in seq[:-1]])
+    prev = parse_init(out[0])
+    prev["gprogress"] = prev["progress"]
+    cp = [prev["progress"]]
+    for k, (p, line) in enumerate(zip(seq[:-1], out[1:])):
+        cu = parse_update(line)
+        _, o = o_update(op, state_from_c(prev, seq[k - 1] if k else seq[0]), p, L)
+        assert_matches_oracle(cu, o, L, f"{kind} call {k}")
+        cp.append(cu["progress"])
+        prev = cu
+    modes = np.array(modes)
+    assert modes[0] == RECOVERING
+    captured = int(np.flatnonzero(modes == INTERSECT)[0])
+    assert np.all(modes[:captured] == RECOVERING) and not np.any(modes[captured:] == RECOVERING)
+    assert captured * step < 3.0 * L * 1.6, captured          # heads back, not only forward
+    assert np.all(np.diff(cp[1:captured + 1]) > 0), np.diff(cp[:captured + 1])
+    assert np.all(np.diff(cp) >= 0)
 
 
 @pytest.mark.parametrize("spec,end", [
@@ -912,7 +974,7 @@ def test_fuzz_never_nan(drivers):
                 n_ok += 1
                 vals = np.array(list(map(float, t[4:14])))
                 assert np.all(np.isfinite(vals)), line
-                assert int(t[3]) in (INTERSECT, NO_INTERSECTION, END, ENCLOSED)
+                assert int(t[3]) in (INTERSECT, RECOVERING, END, ENCLOSED)
         assert n_ok > 50
 
 

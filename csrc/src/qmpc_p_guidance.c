@@ -19,6 +19,33 @@ static qmpc_p_real snap_end(const qmpc_p_gview_t *v, qmpc_p_real u)
     return u;
 }
 
+/* Off-path recovery (rule 4): the path point `ahead` past the nearest point u, clipped at the
+ * end of an open path; on a closed path at most half a lap ahead. Beyond L the vehicle heads
+ * for it: back toward the path and forward along it (the approach angle atan(d / (d - L)) to
+ * the path tends to 45 degrees far away and to 90 degrees at d = L, where the INTERSECT VTP
+ * is the nearest point itself: the VTP is continuous across the boundary). */
+static void recovery_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real ahead,
+                           qmpc_p_real out[3])
+{
+    qmpc_p_real t;
+    int seg;
+    if (!(ahead > QMPC_P_G_ZERO)) {
+        ahead = QMPC_P_G_ZERO;
+    }
+    if (v->closed) {
+        t = u + r_min(ahead, QMPC_P_G_HALF * v->total);
+        if (t >= v->total) {
+            t -= v->total;
+        }
+        t = r_clamp(t, QMPC_P_G_ZERO, v->total);
+    } else if (v->infinite) {
+        t = u + r_min(ahead, QMPC_P_G_MAX);
+    } else {
+        t = r_min(u + ahead, v->total);
+    }
+    qmpc_p_path_point(v, t, out, &seg);
+}
+
 static qmpc_error_t check_position(const qmpc_p_real pos[3])
 {
     if (!v_finite(pos) || !v_in_range(pos)) {
@@ -170,8 +197,8 @@ qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *p
         res.mode = QMPC_GUIDANCE_END;
         qmpc_p_path_end_point(&v, res.vtp);
     } else if (res.cross_track > L) {
-        res.mode = QMPC_GUIDANCE_NO_INTERSECTION;
-        v_copy(res.nearest, res.vtp);
+        res.mode = QMPC_GUIDANCE_RECOVERING;
+        recovery_point(&v, u, res.cross_track - L, res.vtp);
     } else if (qmpc_p_path_exit(&v, pos, L, u, &ue)) {
         res.mode = QMPC_GUIDANCE_INTERSECT;
         qmpc_p_path_point(&v, ue, res.vtp, &vseg);

@@ -157,6 +157,9 @@ qmpc_status_t qmpc_x_flight_step(qmpc_p_flight_memory_t *memory, qmpc_p_guidance
         || command->vtp.jump != QMPC_P_GUIDANCE_JUMP_NONE) {     /* or a jump the guidance held */
         command->health |= QMPC_HEALTH_PROGRESS_JUMP;
     }
+    if (command->vtp.mode == QMPC_GUIDANCE_RECOVERING) {     /* beyond L: heading back */
+        command->health |= QMPC_HEALTH_RECOVERING;
+    }
     *guidance = next_guidance;
     *memory = next_memory;
     return status;

@@ -2,7 +2,9 @@
 /* quadmpc: NLGL guidance (Park, Deyst & How 2007) over a qmpc_f32_path_t.
  *
  * A sphere of radius L around the vehicle meets the path; the first point ahead of the current
- * progress where the path leaves the sphere is the virtual target point (VTP). Rules:
+ * progress where the path leaves the sphere is the virtual target point (VTP). Farther than L
+ * from the path (mode RECOVERING) the VTP is the path point cross_track - L ahead of the
+ * nearest point: back toward the path and forward along it. Rules:
  * docs/guidance.md. No allocation, no I/O, no globals: the progress lives in a caller-owned
  * qmpc_f32_guidance_t. Every loop is bounded by a compile-time constant, or by the polyline
  * point count on an unprepared polyline (qmpc_f32_path_prepare: then by

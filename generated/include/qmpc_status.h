@@ -97,7 +97,9 @@ typedef enum {
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {
     QMPC_GUIDANCE_INTERSECT = 0,        /* first outward crossing of the sphere ahead */
-    QMPC_GUIDANCE_NO_INTERSECTION = 1,  /* nearest point farther than L: VTP = nearest point */
+    QMPC_GUIDANCE_RECOVERING = 1,       /* nearest point farther than L (off the path): VTP =
+                                           the path point cross_track - L ahead of the nearest
+                                           point (docs/guidance.md, rule 4) */
     QMPC_GUIDANCE_END = 2,              /* open path: end reached, or the crossing would lie past
                                            it: VTP = end point (hover) */
     QMPC_GUIDANCE_ENCLOSED = 3,         /* a closed path inside the sphere for a whole lap: VTP =
@@ -125,6 +127,9 @@ typedef enum {
                                                vehicle moved plus L (another branch of the
                                                path came closer: check the path), or the
                                                guidance held a jump (vtp.jump, a glitch?) */
+#define QMPC_HEALTH_RECOVERING 0x80u        /* guidance mode RECOVERING: the vehicle is farther
+                                               than L from the path and heads back and forward;
+                                               the first step without it is the re-capture */
 
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);

@@ -158,6 +158,9 @@ qmpc_status_t qmpc_smooth_f32_flight_step(qmpc_f32_flight_memory_t *memory, qmpc
         || command->vtp.jump != QMPC_F32_GUIDANCE_JUMP_NONE) {     /* or a jump the guidance held */
         command->health |= QMPC_HEALTH_PROGRESS_JUMP;
     }
+    if (command->vtp.mode == QMPC_GUIDANCE_RECOVERING) {     /* beyond L: heading back */
+        command->health |= QMPC_HEALTH_RECOVERING;
+    }
     *guidance = next_guidance;
     *memory = next_memory;
     return status;

@@ -76,7 +76,7 @@ const char *qmpc_guidance_mode_name(int mode)
 {
     switch (mode) {
     case QMPC_GUIDANCE_INTERSECT: return "intersect";
-    case QMPC_GUIDANCE_NO_INTERSECTION: return "no_intersection";
+    case QMPC_GUIDANCE_RECOVERING: return "recovering";
     case QMPC_GUIDANCE_END: return "end";
     case QMPC_GUIDANCE_ENCLOSED: return "enclosed";
     case QMPC_GUIDANCE_TARGET: return "target";

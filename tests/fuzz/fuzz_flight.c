@@ -1116,7 +1116,8 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 
 #define HEALTH_KNOWN                                                                         \
     (QMPC_HEALTH_THRUST_SATURATED | QMPC_HEALTH_RATES_SATURATED | QMPC_HEALTH_AXIS_INFEASIBLE \
-     | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP)
+     | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP \
+     | QMPC_HEALTH_RECOVERING)
 
 /* -DQMPC_FUZZ_STATS: outcome counters printed at exit (is the harness doing real work?) */
 #ifdef QMPC_FUZZ_STATS
@@ -2017,6 +2018,10 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
              (double)cfg->omega_max);
     if (!path_mode && (cmd->health & QMPC_HEALTH_PROGRESS_JUMP) != 0)
         FAIL("[H1] %s: PROGRESS_JUMP in the target step", who);
+    if (((cmd->health & QMPC_HEALTH_RECOVERING) != 0)
+        != (path_mode && cmd->vtp.mode == QMPC_GUIDANCE_RECOVERING))
+        FAIL("[H1] %s: RECOVERING flag 0x%x with guidance mode %d", who, (unsigned)cmd->health,
+             cmd->vtp.mode);
     /* L1: the boxes this step solved with */
     for (k = 0; k < 3; ++k) d_zero = d_zero && pl->d[k] == 0;
     for (k = 0; k < 3; ++k) {
