@@ -23,7 +23,7 @@ from .vehicle import Vehicle
 # fast code -> enum lookups (an enum call costs more than the rest of a field's conversion)
 _STATUS = tuple(Status(code) for code in range(len(Status)))
 _MODES = tuple(GuidanceMode(code) for code in range(len(GuidanceMode)))
-_ERRORS = tuple(Error(code) for code in range(len(Error)))
+_ERRORS = {int(e): e for e in Error}
 _HEALTH: dict[int, Health] = {}
 
 

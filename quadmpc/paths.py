@@ -101,6 +101,7 @@ def c_path_struct(ffi, types: str, fields: dict):
     for name in ("kind", "length", "radius", "clockwise", "amplitude", "wavelength", "count",
                  "closed"):
         setattr(c_path, name, fields[name])
+    c_path.corner_tolerance = float(fields.get("corner_tolerance", 0.0))
     c_path.origin = list(map(float, fields["origin"]))
     c_path.direction = list(map(float, fields["direction"]))
     c_path.points = points if fields["count"] else ffi.NULL
@@ -241,6 +242,7 @@ def _fields(kind: int, **kw) -> dict:
         "count": 0,
         "closed": 0,
         "arc": None,   # the arc-length table: qmpc_<p>_path_prepare fills it (Controller)
+        "corner_tolerance": 0.0,   # POLYLINE: m (0 = the C default, 0.1 m)
     }
     fields.update(kw)
     return fields
@@ -428,13 +430,23 @@ class Polyline(Path):
     """Waypoints joined by straight (3-D) segments; ``closed`` joins the last to the first.
 
     Consecutive duplicate points are kept (the C guidance skips zero-length
-    segments); at least two distinct points are required.
+    segments); at least two distinct points are required. ``corner_tolerance`` (m, >= 0):
+    the guidance passes within it of every corner, shortening its sphere and slowing as
+    needed (docs/guidance.md, "Speed planning"); 0 means the C default, 0.1 m.
     """
 
     kind = KIND_POLYLINE
     dropped_duplicates = 0
 
-    def __init__(self, points, closed: bool = False):
+    def __init__(self, points, closed: bool = False, corner_tolerance: float = 0.1):
+        try:
+            tol = float(corner_tolerance)
+        except (TypeError, ValueError):
+            raise ValueError(f"corner_tolerance must be a real number, got {corner_tolerance!r}") from None
+        if not (math.isfinite(tol) and 0.0 <= tol <= MAX_COORD):
+            raise ValueError(f"corner_tolerance must be finite and in [0, {MAX_COORD:g}] m, "
+                             f"got {corner_tolerance!r}")
+        self.corner_tolerance = tol
         try:
             pts = np.array(points, dtype=np.float64)
         except (TypeError, ValueError):
@@ -484,7 +496,7 @@ class Polyline(Path):
 
     def c_fields(self) -> dict:
         return _fields(KIND_POLYLINE, points=self.points.copy(), count=int(len(self.points)),
-                       closed=int(self.closed))
+                       closed=int(self.closed), corner_tolerance=self.corner_tolerance)
 
 
 class Parametric(Polyline):

@@ -17,7 +17,8 @@ Status = enum.IntEnum("Status", {_name(lib.qmpc_status_name, c).upper(): c
 Status.__doc__ = "Outcome of a solve or flight step (qmpc_status_t)."
 
 Error = enum.IntEnum("Error", {_name(lib.qmpc_error_name, c): c
-                               for c in range(lib.QMPC_ERROR_COUNT)})
+                               for c in range(lib.QMPC_ERROR_COUNT)
+                               if _name(lib.qmpc_error_name, c) != "unknown"})   # unassigned
 Error.__doc__ = "Why an input was refused (qmpc_error_t); OK when it was not."
 
 GuidanceMode = enum.IntEnum("GuidanceMode", {_name(lib.qmpc_guidance_mode_name, c).upper(): c

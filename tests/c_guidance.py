@@ -21,7 +21,7 @@ class CGuidance:
         t = f"qmpc_{TAG[precision]}_"
         self.t, self.precision = t, precision
         if isinstance(path, qp.Path):
-            f = path.c_fields()
+            f = dict(path.c_fields(), corner_tolerance=0.0)   # plain NLGL: the sizes' rules
         else:
             points, closed = path
             f = qp._fields(qp.KIND_POLYLINE, points=np.asarray(points, float),

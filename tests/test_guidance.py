@@ -600,14 +600,14 @@ def test_path_check_codes(drivers):
 
 
 def test_error_names_distinct(drivers):
-    n = len(Error)
-    codes = list(range(n)) + [-1, n]
-    out = run_driver(drivers["f64"], [f"name {c}" for c in codes])
+    codes = [int(e) for e in Error]
+    n = len(codes)
+    out = run_driver(drivers["f64"], [f"name {c}" for c in codes + [-1, max(codes) + 1]])
     names = [line.split()[2] for line in out]
     assert len(set(names[:n])) == n
     assert names[-1] == names[-2] == "unknown"
-    for code in range(n):
-        assert names[code] == Error(code).name
+    for code, name in zip(codes, names):
+        assert name == Error(code).name
 
 
 # =========================================================================== geometry vs oracle

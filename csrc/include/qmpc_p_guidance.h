@@ -54,7 +54,26 @@ typedef struct {
     qmpc_p_real progress;      /* arc length from the path start (monotonic, counts laps) */
     int mode;                  /* qmpc_guidance_mode_t */
     int jump;                  /* QMPC_P_GUIDANCE_JUMP_*: a progress jump this call */
+    qmpc_p_real lookahead;     /* sphere radius this call used (m): L, shortened near a
+                                  polyline corner that needs it (docs/guidance.md) */
 } qmpc_p_vtp_t;
+
+/* Speed planning along the path (docs/guidance.md, "Speed planning"); every field > 0. */
+typedef struct {
+    qmpc_p_real cruise;        /* m/s: the most the path is flown at */
+    qmpc_p_real lead;          /* s: the carrot's reach per m/s (the speed a sphere of radius
+                                  L can pull is L / lead) */
+    qmpc_p_real a_lat;         /* m/s^2: lateral acceleration allowed in a curve */
+    qmpc_p_real a_brake;       /* m/s^2: deceleration planned ahead of a curve */
+    qmpc_p_real j_max;         /* m/s^3: jerk that builds a_brake (adds cruise a_brake / j_max
+                                  to every braking distance) */
+} qmpc_p_speed_plan_t;
+
+/* Polyline corners: at most this many segments are read per scan (bounded, like the window
+ * of a prepared path); a scan cut short brakes as if the path stopped where it was cut. */
+#ifndef QMPC_P_CORNER_SCAN_SEGMENTS
+#define QMPC_P_CORNER_SCAN_SEGMENTS 256
+#endif
 
 /* progress = projection of pos on the whole path (global nearest point). */
 qmpc_error_t qmpc_p_guidance_init(qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
@@ -62,6 +81,15 @@ qmpc_error_t qmpc_p_guidance_init(qmpc_p_guidance_t *g, const qmpc_p_path_t *pat
 /* On an error *g and *out are left untouched. */
 qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
                                     const qmpc_p_real pos[3], qmpc_p_real L, qmpc_p_vtp_t *out);
+
+/* The speed to fly at the guidance's progress (m/s, in (0, plan->cruise]): cruise, limited
+ * by the lookahead (L / lead), the curvature ahead (circle radius, sine peak curvature,
+ * polyline corners and sampled curves: v^2 / r <= a_lat, braking at a_brake toward each) and
+ * the corner tolerance. Call after qmpc_p_guidance_update with the same path and L. Errors:
+ * as update, QMPC_ERR_SPEED_PLAN for a plan field NaN/Inf or not > 0; *speed untouched. */
+qmpc_error_t qmpc_p_guidance_speed(const qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
+                                   qmpc_p_real L, const qmpc_p_speed_plan_t *plan,
+                                   qmpc_p_real *speed);
 
 #ifdef __cplusplus
 }

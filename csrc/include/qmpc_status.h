@@ -87,11 +87,15 @@ typedef enum {
     /* prepared polylines (qmpc_<p>_path_prepare; docs/guidance.md, "Bounded polylines") */
     QMPC_ERR_PATH_ARC = 50,             /* arc table too short, or an entry the guidance reads
                                            disagrees with the points (edited since prepare) */
-    QMPC_ERR_PATH_REPEATS = 51          /* more than <p>_POLY_MAX_REPEATS repeated points
+    QMPC_ERR_PATH_REPEATS = 51,         /* more than <p>_POLY_MAX_REPEATS repeated points
                                            in a row (a window could hold no segment) */
+    /* speed planning (docs/guidance.md, "Speed planning") */
+    QMPC_ERR_PATH_CORNER_TOLERANCE = 54, /* POLYLINE corner_tolerance NaN/Inf, < 0 or above
+                                           the coordinate range */
+    QMPC_ERR_SPEED_PLAN = 55            /* speed-plan limits NaN/Inf or not > 0 */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 52
+#define QMPC_ERROR_COUNT 56
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {
@@ -129,6 +133,9 @@ typedef enum {
 #define QMPC_HEALTH_RECOVERING 0x80u        /* guidance mode RECOVERING: the vehicle is farther
                                                than L from the path and heads back and forward;
                                                the first step without it is the re-capture */
+#define QMPC_HEALTH_SPEED_LIMITED 0x100u    /* path mode flew below cruise_speed: the curvature
+                                               ahead, a corner's tolerance or the lookahead
+                                               limits the speed (docs/guidance.md) */
 
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);

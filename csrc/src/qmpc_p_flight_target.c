@@ -43,13 +43,13 @@ static qmpc_p_real yaw_reference(const qmpc_p_flight_config_t *cfg,
     return held;
 }
 
-/* Path mode: the point at most D = cruise (ff_lead_v + damping_lead_v) from p0 toward the
- * VTP. A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
+/* Path mode: the point at most D = speed (ff_lead_v + damping_lead_v) from p0 toward the
+ * VTP (speed: the guidance's speed plan, at most cruise_speed). A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
  * at speed cruise: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0 at v = cruise. */
-static void carrot(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0[3],
-                   const qmpc_p_real vtp[3], qmpc_p_real out[3])
+static void carrot(const qmpc_p_flight_config_t *cfg, qmpc_p_real speed,
+                   const qmpc_p_real p0[3], const qmpc_p_real vtp[3], qmpc_p_real out[3])
 {
-    const qmpc_p_real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
+    const qmpc_p_real reach = speed * (cfg->ff_lead_v + cfg->damping_lead_v);
     qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
     int k;
     for (k = 0; k < 3; ++k) {
@@ -67,9 +67,10 @@ static void carrot(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0[3],
 }
 
 /* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
- * (1 + speed_margin) cruise |d_k|, at least speed_floor v_max, at most v_max. */
-static void speed_bounds(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0[3],
-                         const qmpc_p_real toward[3], qmpc_p_axis_limits_t lim[3])
+ * (1 + speed_margin) speed |d_k|, at least speed_floor v_max, at most v_max. */
+static void speed_bounds(const qmpc_p_flight_config_t *cfg, qmpc_p_real speed,
+                         const qmpc_p_real p0[3], const qmpc_p_real toward[3],
+                         qmpc_p_axis_limits_t lim[3])
 {
     qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
     int k;
@@ -79,13 +80,13 @@ static void speed_bounds(const qmpc_p_flight_config_t *cfg, const qmpc_p_real p0
         n2 += d[k] * d[k];
     }
     n = QMPC_P_SQRT(n2);
-    if (!(cfg->cruise_speed > QMPC_P_LIT(0.0)) || n < QMPC_P_LIT(1e-6)) {
+    if (!(speed > QMPC_P_LIT(0.0)) || n < QMPC_P_LIT(1e-6)) {
         return;
     }
     for (k = 0; k < 3; ++k) {
         const qmpc_p_real vmax = cfg->axis[k].v_max;
         const qmpc_p_real floor_v = cfg->speed_floor * vmax;
-        qmpc_p_real v = (QMPC_P_LIT(1.0) + cfg->speed_margin) * cfg->cruise_speed
+        qmpc_p_real v = (QMPC_P_LIT(1.0) + cfg->speed_margin) * speed
                         * (QMPC_P_FABS(d[k]) / n);
         v = v < floor_v ? floor_v : v;
         lim[k].v_max = v > vmax ? vmax : v;
@@ -154,7 +155,7 @@ void qmpc_p_flight_shape(const qmpc_p_flight_config_t *config,
     int k;
     plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
     if (path_mode) {
-        carrot(config, plan->p0, vtp, aim);
+        carrot(config, plan->speed, plan->p0, vtp, aim);
     } else {
         for (k = 0; k < 3; ++k) {
             aim[k] = vtp[k];
@@ -166,7 +167,26 @@ void qmpc_p_flight_shape(const qmpc_p_flight_config_t *config,
                           - config->damping_lead_v * (plan->v0[k] - v_t[k])
                           - config->damping_lead_a * (plan->a0[k] - a_t[k]);
     }
-    speed_bounds(config, plan->p0, path_mode ? vtp : plan->target, command->limits);
+    speed_bounds(config, plan->speed, plan->p0, path_mode ? vtp : plan->target,
+                 command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);
+}
+
+void qmpc_p_flight_speed_plan(const qmpc_p_flight_config_t *config, qmpc_p_speed_plan_t *plan)
+{
+    qmpc_p_real a_h = config->axis[0].a_max, j = config->axis[0].j_max;
+    const qmpc_p_real lead = config->ff_lead_v + config->damping_lead_v;
+    int k;
+    for (k = 0; k < 2; ++k) {
+        a_h = config->axis[k].a_max < a_h ? config->axis[k].a_max : a_h;
+        a_h = -config->axis[k].a_min < a_h ? -config->axis[k].a_min : a_h;
+        j = config->axis[k].j_max < j ? config->axis[k].j_max : j;
+    }
+    a_h = a_h > QMPC_P_LIT(1e-6) ? a_h : QMPC_P_LIT(1e-6);   /* a checked box holds 0 */
+    plan->cruise = config->cruise_speed;
+    plan->lead = lead > QMPC_P_LIT(QMPC_P_DT) ? lead : QMPC_P_LIT(QMPC_P_DT);
+    plan->a_lat = QMPC_P_LIT(QMPC_P_SPEED_LATERAL_SHARE) * a_h;
+    plan->a_brake = QMPC_P_LIT(QMPC_P_SPEED_BRAKE_SHARE) * a_h;
+    plan->j_max = j;
 }

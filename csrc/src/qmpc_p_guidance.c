@@ -46,6 +46,134 @@ static void recovery_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real a
     qmpc_p_path_point(v, t, out, &seg);
 }
 
+/* ---- polyline corners (docs/guidance.md, "Speed planning") ---------------------------- */
+
+/* What a scan of the corners near the progress found. */
+typedef struct {
+    qmpc_p_real lookahead;     /* largest sphere radius <= L every corner near u allows */
+    qmpc_p_real speed;         /* the braking profile's speed at u (plan given), else 0 */
+} corner_scan_t;
+
+/* Speed allowed at distance x ahead of a point flown at most at v_at: braking at a_brake
+ * after the jerk ramp (cruise a_brake / j_max of distance). */
+static qmpc_p_real brake_to(const qmpc_p_speed_plan_t *sp, qmpc_p_real v_at, qmpc_p_real x)
+{
+    const qmpc_p_real ramp = sp->cruise * sp->a_brake / sp->j_max;
+    const qmpc_p_real room = r_max(x - ramp, QMPC_P_G_ZERO);
+    return QMPC_P_SQRT(v_at * v_at + QMPC_P_LIT(2.0) * sp->a_brake * room);
+}
+
+/* One corner between unit directions e1, e2 (segment lengths l1, l2) at distance x along
+ * the path from u (negative: behind). With sin(theta/2) = sqrt((1 - c)/2), c = e1.e2:
+ *   the cut of a sphere of radius l past the corner (the chord of its two crossings) is
+ *   l sin(theta/2) (long legs) and l^2 / 2r on a sampled curve of radius
+ *   r = min(l1, l2) / (2 tan(theta/2)), so the sphere allowed is
+ *   ell = min(tol / sin(theta/2), sqrt(2 tol r)), clamped to [MIN_SIZE, L];
+ *   approaching, the sphere is max(ell, |x| - ell/2): it never reaches past the corner
+ *   before the vehicle is within 1.5 ell of it, and it grows back after;
+ *   the speed at the corner: ell / lead (what that sphere pulls) and v^2 / r_turn <= a_lat,
+ *   r_turn = max(min(l1/2, l2/2, ell) / tan(theta/2), tol): the arc the sphere flies. */
+static void corner(const qmpc_p_real e1[3], const qmpc_p_real e2[3], qmpc_p_real l1,
+                   qmpc_p_real l2, qmpc_p_real x, qmpc_p_real L, qmpc_p_real tol,
+                   const qmpc_p_speed_plan_t *sp, corner_scan_t *out)
+{
+    const qmpc_p_real c = r_clamp(v_dot(e1, e2), -QMPC_P_G_ONE, QMPC_P_G_ONE);
+    const qmpc_p_real half_sin = QMPC_P_SQRT(QMPC_P_G_HALF * (QMPC_P_G_ONE - c));
+    qmpc_p_real cot, t, ell, reach;
+    if (!(half_sin > QMPC_P_LIT(1e-6))) {
+        return;                                   /* straight on: no corner */
+    }
+    cot = QMPC_P_SQRT((QMPC_P_G_ONE + c) / (QMPC_P_G_ONE - c));   /* 1 / tan(theta/2) */
+    t = QMPC_P_G_HALF * r_min(l1, l2);
+    ell = L;                                      /* tolerance 0: plain NLGL corners */
+    if (tol > QMPC_P_G_ZERO) {
+        ell = r_min(tol / half_sin, QMPC_P_SQRT(QMPC_P_LIT(2.0) * tol * t * cot));
+        ell = r_clamp(ell, QMPC_P_G_MIN, L);
+        reach = r_max(ell, r_min(L, QMPC_P_FABS(x) - QMPC_P_G_HALF * ell));
+        out->lookahead = r_min(out->lookahead, reach);
+    }
+    if (sp != NULL) {
+        const qmpc_p_real r_turn = r_max(cot * r_min(t, ell), r_max(tol, QMPC_P_G_MIN));
+        const qmpc_p_real v_c = r_min(ell / sp->lead, QMPC_P_SQRT(sp->a_lat * r_turn));
+        if (x >= QMPC_P_G_ZERO) {
+            out->speed = r_min(out->speed, brake_to(sp, v_c, x));
+        } else if (-x <= ell) {
+            out->speed = r_min(out->speed, v_c);  /* still turning */
+        }
+    }
+}
+
+/* The corners within [u - 1.5 L, u + ahead] of a polyline. Bounded: the segments before the
+ * scan's start (an unprepared path walks from segment 0: count), then at most
+ * QMPC_P_CORNER_SCAN_SEGMENTS segments. */
+static void poly_corners(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real L,
+                         qmpc_p_real ahead, const qmpc_p_speed_plan_t *sp, corner_scan_t *out)
+{
+    const qmpc_p_real tol = v->path->corner_tolerance;
+    qmpc_p_real back = QMPC_P_LIT(1.5) * L, a0, cum, rel, prev_len = QMPC_P_G_ZERO;
+    qmpc_p_real prev_dir[3] = {QMPC_P_G_ZERO, QMPC_P_G_ZERO, QMPC_P_G_ZERO};
+    int i, n, have_prev = 0, wrapped = 0, limit;
+    a0 = u - back;
+    if (a0 < QMPC_P_G_ZERO) {
+        if (v->closed) {
+            a0 += v->total;
+        } else {
+            back = u;
+            a0 = QMPC_P_G_ZERO;
+        }
+    }
+    i = qmpc_p_poly_start(v, a0, &cum);
+    for (; i < v->nseg; ++i) {                    /* unprepared: to the scan's start */
+        const qmpc_p_real *a;
+        const qmpc_p_real *b;
+        const qmpc_p_real len = qmpc_p_poly_seg(v, i, &a, &b);
+        if (cum + len >= a0) {
+            break;
+        }
+        cum += len;
+    }
+    if (i >= v->nseg) {
+        return;
+    }
+    rel = cum - a0;                               /* arc of segment i's start from a0 */
+    limit = QMPC_P_CORNER_SCAN_SEGMENTS;
+    for (n = 0; n < limit; ++n) {
+        const qmpc_p_real *a;
+        const qmpc_p_real *b;
+        qmpc_p_real len, dir[3];
+        if (i >= v->nseg) {
+            if (!v->closed || wrapped) {
+                return;                           /* the path's end: nothing beyond */
+            }
+            i = 0;
+            wrapped = 1;
+        }
+        len = qmpc_p_poly_seg(v, i, &a, &b);
+        ++i;
+        if (!(len > QMPC_P_G_ZERO)) {
+            continue;
+        }
+        if (rel - back > ahead) {
+            return;
+        }
+        dir[0] = (b[0] - a[0]) / len;
+        dir[1] = (b[1] - a[1]) / len;
+        dir[2] = (b[2] - a[2]) / len;
+        if (have_prev) {
+            corner(prev_dir, dir, prev_len, len, rel - back, L, tol, sp, out);
+        }
+        v_copy(dir, prev_dir);
+        prev_len = len;
+        have_prev = 1;
+        rel += len;
+    }
+    if (sp != NULL) {        /* cut short: brake as if the tightest corner waited there */
+        out->speed = r_min(out->speed, brake_to(sp, QMPC_P_SQRT(sp->a_lat * r_max(tol,
+                                                                       QMPC_P_G_MIN)),
+                                                rel - back));
+    }
+}
+
 static qmpc_error_t check_position(const qmpc_p_real pos[3])
 {
     if (!v_finite(pos) || !v_in_range(pos)) {
@@ -192,14 +320,25 @@ qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *p
         ng.done = 1;
     }
 
-    /* 2. virtual target point */
+    /* 2. virtual target point; near a polyline corner the sphere shrinks so that its cut
+     * stays within the corner tolerance, and never below what reaches the nearest point */
+    res.lookahead = L;
+    if (v.kind == QMPC_PATH_POLYLINE && path->corner_tolerance > QMPC_P_G_ZERO && !ng.done
+        && res.cross_track <= L) {
+        corner_scan_t cs;
+        cs.lookahead = L;
+        cs.speed = QMPC_P_G_ZERO;
+        poly_corners(&v, u, L, QMPC_P_LIT(1.5) * L, NULL, &cs);
+        res.lookahead = r_min(L, r_max(cs.lookahead, res.cross_track + QMPC_P_G_HALF
+                                                                       * cs.lookahead));
+    }
     if (ng.done) {
         res.mode = QMPC_GUIDANCE_END;
         qmpc_p_path_end_point(&v, res.vtp);
     } else if (res.cross_track > L) {
         res.mode = QMPC_GUIDANCE_RECOVERING;
         recovery_point(&v, u, res.cross_track - L, res.vtp);
-    } else if (qmpc_p_path_exit(&v, pos, L, u, &ue)) {
+    } else if (qmpc_p_path_exit(&v, pos, res.lookahead, u, &ue)) {
         res.mode = QMPC_GUIDANCE_INTERSECT;
         qmpc_p_path_point(&v, ue, res.vtp, &vseg);
     } else if (v.closed) {
@@ -227,10 +366,76 @@ qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *p
         return (qmpc_error_t)v.fault_code;
     }
     if (!v_finite(res.vtp) || !v_finite(res.nearest) || !QMPC_P_ISFINITE(res.cross_track) ||
-        !QMPC_P_ISFINITE(res.progress) || !QMPC_P_ISFINITE(ng.s)) {
+        !QMPC_P_ISFINITE(res.progress) || !QMPC_P_ISFINITE(ng.s) ||
+        !QMPC_P_ISFINITE(res.lookahead)) {
         return QMPC_ERR_NUMERIC;
     }
     *g = ng;
     *out = res;
+    return QMPC_OK;
+}
+
+static int positive_finite(qmpc_p_real x)
+{
+    return QMPC_P_ISFINITE(x) && x > QMPC_P_G_ZERO;
+}
+
+qmpc_error_t qmpc_p_guidance_speed(const qmpc_p_guidance_t *g, const qmpc_p_path_t *path,
+                                   qmpc_p_real L, const qmpc_p_speed_plan_t *plan,
+                                   qmpc_p_real *speed)
+{
+    qmpc_p_gview_t v;
+    corner_scan_t cs;
+    qmpc_error_t rc;
+    if (g == NULL || path == NULL || plan == NULL || speed == NULL) {
+        return QMPC_ERR_NULL;
+    }
+    if ((rc = qmpc_p_path_check(path)) != QMPC_OK) {
+        return rc;
+    }
+    if (!QMPC_P_ISFINITE(L) || !(L >= QMPC_P_G_MIN) || L > QMPC_P_G_MAX) {
+        return QMPC_ERR_LOOKAHEAD;
+    }
+    if (!(positive_finite(plan->cruise) && positive_finite(plan->lead)
+          && positive_finite(plan->a_lat) && positive_finite(plan->a_brake)
+          && positive_finite(plan->j_max))) {
+        return QMPC_ERR_SPEED_PLAN;
+    }
+    qmpc_p_make_view(path, &v);
+    if (!state_ok(g, &v)) {
+        return QMPC_ERR_GUIDANCE_STATE;
+    }
+    cs.lookahead = L;
+    cs.speed = plan->cruise;
+    switch (v.kind) {
+    case QMPC_PATH_CIRCLE:               /* flown at radius r (less the NLGL offset L^2 / 2r) */
+        cs.speed = r_min(cs.speed, QMPC_P_SQRT(plan->a_lat * v.r));
+        break;
+    case QMPC_PATH_SINE:                 /* the peaks' curvature |A| k^2, everywhere */
+        if (v.amp != QMPC_P_G_ZERO) {
+            cs.speed = r_min(cs.speed, QMPC_P_SQRT(plan->a_lat / (v.slope * v.k)));
+        }
+        break;
+    case QMPC_PATH_POLYLINE:
+        if (!g->done) {
+            /* far enough ahead to brake from cruise to a stop, and the sphere's reach */
+            const qmpc_p_real ahead = QMPC_P_LIT(1.5) * L + plan->cruise * plan->a_brake
+                                      / plan->j_max + plan->cruise * plan->cruise
+                                      / (QMPC_P_LIT(2.0) * plan->a_brake);
+            poly_corners(&v, g->s, L, r_min(ahead, QMPC_P_G_MAX_LENGTH), plan, &cs);
+        }
+        break;
+    default:
+        break;
+    }
+    /* the carrot pulls at most lookahead / lead (docs/flight.md, "Target shaping") */
+    cs.speed = r_min(cs.speed, cs.lookahead / plan->lead);
+    if (v.fault_code != 0) {
+        return (qmpc_error_t)v.fault_code;
+    }
+    if (!(QMPC_P_ISFINITE(cs.speed) && cs.speed > QMPC_P_G_ZERO)) {
+        return QMPC_ERR_NUMERIC;
+    }
+    *speed = cs.speed;
     return QMPC_OK;
 }

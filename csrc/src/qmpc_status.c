@@ -67,6 +67,8 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_TARGET_MOTION: return "TARGET_MOTION";
     case QMPC_ERR_PATH_ARC: return "PATH_ARC";
     case QMPC_ERR_PATH_REPEATS: return "PATH_REPEATS";
+    case QMPC_ERR_PATH_CORNER_TOLERANCE: return "PATH_CORNER_TOLERANCE";
+    case QMPC_ERR_SPEED_PLAN: return "SPEED_PLAN";
     default: return "unknown";
     }
 }

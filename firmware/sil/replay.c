@@ -23,7 +23,7 @@
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
  *                (2 + 4N words) from qmpc_report_f32_axis_solve()
- *   flight  in:  (135 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
+ *   flight  in:  (136 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
  *                smooth float32 instance (the flight default). W = 3 + QMPC_F32_WARM_MAX_ACTIVE
  *                (11) words per axis warm start, M = 18 + 3 W (51) memory words
  *             0      chain(i): 0 = start from the guidance state and memory in this record,
@@ -42,7 +42,8 @@
  *                    {tag(i) phase(i) n_active(i) active[QMPC_F32_WARM_MAX_ACTIVE](i)}
  *           64+M..   vehicle state (18): p[3] v[3] a[3] R[3][3] (row-major)
  *           82+M..   yaw override (2): use(i) yaw (use 0: NULL, the config's yaw mode)
- *           84+M..   POLYLINE points, count x (x y z)
+ *           84+M     path corner_tolerance
+ *           85+M..   POLYLINE points, count x (x y z)
  *           out: (58 + 3 (2 + 4N) + 10 + M words)
  *             0..2   status(i) (return value) error(i) chain_ok(i)
  *             3..16  thrust body_rates[3] jerk[3] acc_cmd[3] disturbance[3] yaw_ref
@@ -78,7 +79,7 @@
 #define MEMORY_WORDS (18 + 3 * WARM_WORDS)
 #define MEMORY_AT 64           /* flight input word of the memory */
 #define STATE_AT (MEMORY_AT + MEMORY_WORDS)
-#define FLIGHT_N_FIXED (STATE_AT + 20)   /* flight input words before the polyline points */
+#define FLIGHT_N_FIXED (STATE_AT + 21)   /* flight input words before the polyline points */
 #define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
 
 typedef union {
@@ -325,6 +326,7 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     path.wavelength = in[12].f;
     path.count = count;
     path.closed = (int)(int32_t)in[14].u;
+    path.corner_tolerance = in[STATE_AT + 20].f;
     for (i = 0; i < count; ++i) {
         for (k = 0; k < 3; ++k) {
             flight_points[i][k] = in[FLIGHT_N_FIXED + 3 * i + k].f;

@@ -23,6 +23,16 @@
 extern "C" {
 #endif
 
+/* Speed planning along a path (docs/guidance.md, "Speed planning"): the fractions of the
+ * horizontal acceleration box (the smaller x/y bound) a curve's lateral acceleration v^2 / r
+ * and the braking ahead of it may use. */
+#ifndef QMPC_F32_SPEED_LATERAL_SHARE
+#define QMPC_F32_SPEED_LATERAL_SHARE 0.5
+#endif
+#ifndef QMPC_F32_SPEED_BRAKE_SHARE
+#define QMPC_F32_SPEED_BRAKE_SHARE 0.5
+#endif
+
 /* config->yaw_mode */
 typedef enum {
     QMPC_F32_YAW_HOLD = 0,   /* hold the yaw measured at the first step after a memory reset */
@@ -132,6 +142,9 @@ typedef struct {
     qmpc_status_t status;          /* worst axis status (INVALID_INPUT > MAX_ITER > INFEASIBLE) */
     qmpc_error_t error;            /* QMPC_OK, or why the input was refused */
     uint32_t health;               /* QMPC_HEALTH_* flags */
+    qmpc_f32_real speed_limit;       /* m/s: the speed the carrot and the speed bounds used
+                                      (path mode: the guidance's speed plan; else
+                                      cruise_speed) */
 } qmpc_f32_flight_command_t;
 
 /* QMPC_OK, or the QMPC_ERR_CONFIG_* naming the first bad field (or QMPC_ERR_LOOKAHEAD).

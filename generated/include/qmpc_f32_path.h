@@ -95,6 +95,9 @@ typedef struct {
     int closed;                      /* POLYLINE: non-zero = closed (last point joins the first) */
     const qmpc_f32_real *arc;          /* POLYLINE: NULL, or the caller-owned arc-length table
                                         qmpc_f32_path_prepare() filled (do not write it) */
+    qmpc_f32_real corner_tolerance;    /* POLYLINE: m, >= 0: pass within it of each corner,
+                                        shrinking the sphere and slowing as needed; 0 = plain
+                                        NLGL corners (quadmpc.paths.Polyline: 0.1) */
 } qmpc_f32_path_t;
 
 /* QMPC_OK, or the qmpc_error_t naming the first bad field. A prepared polyline: O(1) (the

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "444f313213e5db2ec49464445ba2fe86c71cfd23d221765958fa4ba56678e18d"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "1be4172df5df8cdb15d3924a25402f77015d06af2b61a752eaf8f81a15d4b0dd"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -24,6 +24,7 @@ typedef struct {
     qmpc_f32_real d[3];                 /* disturbance estimate of this step */
     qmpc_f32_real target[3];            /* shaped MPC target per axis */
     qmpc_f32_real yaw_ref;              /* yaw reference of this step */
+    qmpc_f32_real speed;                /* m/s: the carrot's and the speed bounds' speed */
     qmpc_f32_real zdot[3];              /* planned thrust-axis rate, world (before clamps) */
     qmpc_f32_real f_planned;            /* thrust before the clamp */
     qmpc_f32_real rate_scale;           /* factor the rate clamp applied to (w1, w2) */
@@ -43,6 +44,11 @@ int qmpc_f32_flight_within_range(const qmpc_f32_real v[3]);
 
 /* A yaw input is finite and within +-4 pi (wrapping stays exact). */
 int qmpc_f32_flight_yaw_valid(qmpc_f32_real yaw);
+
+/* Path mode: the guidance's speed-plan limits from the configured boxes (a_lat, a_brake:
+ * the shares of the smaller horizontal bound; j_max: the smaller horizontal one; lead:
+ * ff_lead_v + damping_lead_v, at least dt). Only with cruise_speed > 0. */
+void qmpc_f32_flight_speed_plan(const qmpc_f32_flight_config_t *config, qmpc_f32_speed_plan_t *plan);
 
 /* Hover thrust g, zero rates, jerk and acc_cmd; status INVALID_INPUT with the given error. */
 void qmpc_f32_flight_refuse(const qmpc_f32_flight_config_t *config, qmpc_error_t error,

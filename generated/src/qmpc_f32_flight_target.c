@@ -44,13 +44,13 @@ static qmpc_f32_real yaw_reference(const qmpc_f32_flight_config_t *cfg,
     return held;
 }
 
-/* Path mode: the point at most D = cruise (ff_lead_v + damping_lead_v) from p0 toward the
- * VTP. A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
+/* Path mode: the point at most D = speed (ff_lead_v + damping_lead_v) from p0 toward the
+ * VTP (speed: the guidance's speed plan, at most cruise_speed). A target that far ahead, moving with the vehicle, is an equilibrium of the shaped law
  * at speed cruise: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0 at v = cruise. */
-static void carrot(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3],
-                   const qmpc_f32_real vtp[3], qmpc_f32_real out[3])
+static void carrot(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
+                   const qmpc_f32_real p0[3], const qmpc_f32_real vtp[3], qmpc_f32_real out[3])
 {
-    const qmpc_f32_real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
+    const qmpc_f32_real reach = speed * (cfg->ff_lead_v + cfg->damping_lead_v);
     qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n;
     int k;
     for (k = 0; k < 3; ++k) {
@@ -68,9 +68,10 @@ static void carrot(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3
 }
 
 /* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
- * (1 + speed_margin) cruise |d_k|, at least speed_floor v_max, at most v_max. */
-static void speed_bounds(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3],
-                         const qmpc_f32_real toward[3], qmpc_f32_axis_limits_t lim[3])
+ * (1 + speed_margin) speed |d_k|, at least speed_floor v_max, at most v_max. */
+static void speed_bounds(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
+                         const qmpc_f32_real p0[3], const qmpc_f32_real toward[3],
+                         qmpc_f32_axis_limits_t lim[3])
 {
     qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n;
     int k;
@@ -80,13 +81,13 @@ static void speed_bounds(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_rea
         n2 += d[k] * d[k];
     }
     n = QMPC_F32_SQRT(n2);
-    if (!(cfg->cruise_speed > QMPC_F32_LIT(0.0)) || n < QMPC_F32_LIT(1e-6)) {
+    if (!(speed > QMPC_F32_LIT(0.0)) || n < QMPC_F32_LIT(1e-6)) {
         return;
     }
     for (k = 0; k < 3; ++k) {
         const qmpc_f32_real vmax = cfg->axis[k].v_max;
         const qmpc_f32_real floor_v = cfg->speed_floor * vmax;
-        qmpc_f32_real v = (QMPC_F32_LIT(1.0) + cfg->speed_margin) * cfg->cruise_speed
+        qmpc_f32_real v = (QMPC_F32_LIT(1.0) + cfg->speed_margin) * speed
                         * (QMPC_F32_FABS(d[k]) / n);
         v = v < floor_v ? floor_v : v;
         lim[k].v_max = v > vmax ? vmax : v;
@@ -155,7 +156,7 @@ void qmpc_f32_flight_shape(const qmpc_f32_flight_config_t *config,
     int k;
     plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
     if (path_mode) {
-        carrot(config, plan->p0, vtp, aim);
+        carrot(config, plan->speed, plan->p0, vtp, aim);
     } else {
         for (k = 0; k < 3; ++k) {
             aim[k] = vtp[k];
@@ -167,7 +168,26 @@ void qmpc_f32_flight_shape(const qmpc_f32_flight_config_t *config,
                           - config->damping_lead_v * (plan->v0[k] - v_t[k])
                           - config->damping_lead_a * (plan->a0[k] - a_t[k]);
     }
-    speed_bounds(config, plan->p0, path_mode ? vtp : plan->target, command->limits);
+    speed_bounds(config, plan->speed, plan->p0, path_mode ? vtp : plan->target,
+                 command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);
+}
+
+void qmpc_f32_flight_speed_plan(const qmpc_f32_flight_config_t *config, qmpc_f32_speed_plan_t *plan)
+{
+    qmpc_f32_real a_h = config->axis[0].a_max, j = config->axis[0].j_max;
+    const qmpc_f32_real lead = config->ff_lead_v + config->damping_lead_v;
+    int k;
+    for (k = 0; k < 2; ++k) {
+        a_h = config->axis[k].a_max < a_h ? config->axis[k].a_max : a_h;
+        a_h = -config->axis[k].a_min < a_h ? -config->axis[k].a_min : a_h;
+        j = config->axis[k].j_max < j ? config->axis[k].j_max : j;
+    }
+    a_h = a_h > QMPC_F32_LIT(1e-6) ? a_h : QMPC_F32_LIT(1e-6);   /* a checked box holds 0 */
+    plan->cruise = config->cruise_speed;
+    plan->lead = lead > QMPC_F32_LIT(QMPC_F32_DT) ? lead : QMPC_F32_LIT(QMPC_F32_DT);
+    plan->a_lat = QMPC_F32_LIT(QMPC_F32_SPEED_LATERAL_SHARE) * a_h;
+    plan->a_brake = QMPC_F32_LIT(QMPC_F32_SPEED_BRAKE_SHARE) * a_h;
+    plan->j_max = j;
 }

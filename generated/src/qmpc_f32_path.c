@@ -219,6 +219,9 @@ qmpc_error_t qmpc_f32_path_check(const qmpc_f32_path_t *path)
         }
         return QMPC_OK;
     case QMPC_PATH_POLYLINE:
+        if (!(path->corner_tolerance >= QMPC_F32_G_ZERO && path->corner_tolerance <= QMPC_F32_G_MAX)) {
+            return QMPC_ERR_PATH_CORNER_TOLERANCE;          /* NaN fails both */
+        }
         return check_polyline(path);
     default:
         return QMPC_ERR_PATH_KIND;

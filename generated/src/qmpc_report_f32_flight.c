@@ -143,6 +143,17 @@ qmpc_status_t qmpc_report_f32_flight_step(qmpc_f32_flight_memory_t *memory, qmpc
         qmpc_f32_flight_refuse(config, error, command);
         return QMPC_INVALID_INPUT;
     }
+    plan.speed = config->cruise_speed;
+    if (config->cruise_speed > QMPC_F32_LIT(0.0)) {  /* the speed the path allows here */
+        qmpc_f32_speed_plan_t sp;
+        qmpc_f32_flight_speed_plan(config, &sp);
+        error = qmpc_f32_guidance_speed(&next_guidance, path, config->lookahead, &sp,
+                                      &plan.speed);
+        if (error != QMPC_OK) {
+            qmpc_f32_flight_refuse(config, error, command);
+            return QMPC_INVALID_INPUT;
+        }
+    }
     status = plan_and_map(config, memory, state, zero3, zero3, yaw, 1, &plan, command,
                           &next_memory);
     if (status == QMPC_INVALID_INPUT) {
@@ -161,6 +172,10 @@ qmpc_status_t qmpc_report_f32_flight_step(qmpc_f32_flight_memory_t *memory, qmpc
     if (command->vtp.mode == QMPC_GUIDANCE_RECOVERING) {     /* beyond L: heading back */
         command->health |= QMPC_HEALTH_RECOVERING;
     }
+    if (plan.speed < config->cruise_speed) {                 /* the path's speed plan */
+        command->health |= QMPC_HEALTH_SPEED_LIMITED;
+    }
+    command->speed_limit = plan.speed;
     *guidance = next_guidance;
     *memory = next_memory;
     return status;
@@ -211,9 +226,12 @@ qmpc_status_t qmpc_report_f32_flight_step_to_target(qmpc_f32_flight_memory_t *me
     command->vtp.cross_track = QMPC_F32_SQRT(d2);   /* distance to the target */
     command->vtp.progress = QMPC_F32_LIT(0.0);
     command->vtp.mode = QMPC_GUIDANCE_TARGET;
+    command->vtp.lookahead = config->lookahead;
+    plan.speed = config->cruise_speed;
     status = plan_and_map(config, memory, state, target->v, target->a,
                           target->use_yaw ? &target->yaw : 0, 0, &plan, command, &next_memory);
     if (status != QMPC_INVALID_INPUT) {
+        command->speed_limit = plan.speed;
         *memory = next_memory;
     }
     return status;

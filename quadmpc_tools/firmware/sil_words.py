@@ -14,7 +14,7 @@ MEMORY_REALS = 18         # p_pred .. d_hat (15), thrust, yaw_ref, initialized(i
 MEMORY_WORDS = MEMORY_REALS + 3 * WARM_WORDS
 MEMORY_AT = 64            # flight input word of the memory (replay.c)
 STATE_AT = MEMORY_AT + MEMORY_WORDS
-FLIGHT_N_FIXED = STATE_AT + 20   # flight input words before the polyline points (replay.c)
+FLIGHT_N_FIXED = STATE_AT + 21   # flight input words before the polyline points (replay.c)
 LIMIT_FIELDS = ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
 #: scalar config fields after the three boxes, in replay.c's order (yaw_mode is an integer)
 CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor",
@@ -91,7 +91,8 @@ def flight_input_words(chain: int, path, cfg, guidance, memory, st, yaw) -> list
     path_w, points_w = path_words(path)
     yaw_w = [ibits(0), bits(0.0)] if yaw is None else [ibits(1), bits(yaw)]
     return [ibits(chain), *path_w, *config_words(cfg), *guidance_words(guidance),
-            *memory_words(memory), *state_words(st), *yaw_w, *points_w]
+            *memory_words(memory), *state_words(st), *yaw_w, bits(path.corner_tolerance),
+            *points_w]
 
 
 def output_words(status: int, cmd, guidance, memory, chain_ok: int) -> list[str]:
@@ -130,6 +131,7 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
     path.clockwise = i(w[10])
     path.amplitude, path.wavelength = f(w[11]), f(w[12])
     path.count, path.closed = count, i(w[14])
+    path.corner_tolerance = f(w[STATE_AT + 20])
     pts = w[FLIGHT_N_FIXED:]
     points = ffi.new(f"{types}real[{max(count, 1)}][3]",
                      [[f(pts[3 * j + k]) for k in range(3)] for j in range(count)] or None)
