@@ -89,12 +89,15 @@ class Command:
     shaped target, limits (3, 6) the boxes the axes solved with (rows x, y, z of p_min,
     p_max, v_max, a_min, a_max, j_max); axes: the three AxisSolution; status: worst of the
     three axes (INVALID_INPUT: see error); error: OK, or why the step refused its input (safe
-    command); health: saturations, relaxed axes, estimator, guidance jumps."""
+    command); health: saturations, relaxed axes, estimator, guidance jumps, off-path
+    recovery, speed limited; speed_limit m/s the speed the step flew toward (path mode: the
+    guidance's speed plan, docs/guidance.md "Speed planning"; else cruise_speed); lookahead m
+    the sphere radius the guidance used (L, shortened near a polyline corner)."""
 
     __slots__ = ("_raw", "_lay", "_dtype", "_status", "_xs", "_is")
     FIELDS = ("thrust", "body_rates", "jerk", "acc_cmd", "disturbance", "yaw_ref", "target",
               "cross_track", "progress", "guidance_mode", "initial", "axis_target", "axes",
-              "status", "error", "health", "limits")
+              "status", "error", "health", "limits", "speed_limit", "lookahead")
 
     def __init__(self, raw: bytes, lay: dict, dtype, status: Status) -> None:
         self._raw, self._lay, self._dtype, self._status = raw, lay, dtype, status
@@ -133,6 +136,8 @@ class Command:
     initial = property(lambda s: s._x()[s._lay["initial"]].reshape(3, 3))
     axis_target = property(lambda s: s._x()[s._lay["axis_target"]])
     limits = property(lambda s: s._x()[s._lay["limits"]].reshape(3, 6))
+    speed_limit = property(lambda s: float(s._x()[s._lay["speed_limit"]]))
+    lookahead = property(lambda s: float(s._x()[s._lay["lookahead"]]))
 
     @property
     def axes(self) -> tuple[AxisSolution, AxisSolution, AxisSolution]:
@@ -504,7 +509,9 @@ class Controller:
                "cross_track": at("cross_track", 1, f"{t}vtp_t", vtp).start,
                "progress": at("progress", 1, f"{t}vtp_t", vtp).start,
                "initial": at("initial", 9), "axis_target": at("axis_target", 3),
-               "limits": at("limits", 18), "words": ffi.sizeof(ctype) // size}
+               "limits": at("limits", 18), "words": ffi.sizeof(ctype) // size,
+               "speed_limit": at("speed_limit").start,
+               "lookahead": at("lookahead", 1, f"{t}vtp_t", vtp).start}
         lay["axes"] = [{f: at(f, n, f"{t}axis_result_t", axis0 + k * axis_size)
                         for f in ("jerk", "position", "velocity", "acceleration")}
                        for k in range(3)]

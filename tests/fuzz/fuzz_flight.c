@@ -259,6 +259,7 @@ static double rd_unit(rd_t *r) { return (double)(uint16_t)rd_bytes(r, 2) / 65535
 typedef struct {
     int kind, clockwise, count, closed, null_points;
     double origin[3], direction[3], length, radius, amplitude, wavelength;
+    double corner_tolerance;
     double points[MAX_POINTS][3];
 } path_in_t;
 
@@ -404,6 +405,7 @@ static void decode_path(rd_t *r, path_in_t *p, int repair)
         p->closed = (int)(int8_t)rd_u8(r);
         p->null_points = (c & 0x40) != 0 && (c & 0x80) == 0 && (c % 7 == 0);
     }
+    p->corner_tolerance = rd_real(r, 1.0);       /* edges: NaN, inf, negative -> error 54 */
     for (i = 0; i < MAX_POINTS && i < p->count; ++i) {
         const uint8_t how = rd_u8(r);
         for (k = 0; k < 3; ++k) {
@@ -442,6 +444,7 @@ static void decode_path(rd_t *r, path_in_t *p, int repair)
         if (p->count < 2) {
             p->count = 2;
         }
+        p->corner_tolerance = isfinite(p->corner_tolerance) ? fabs(p->corner_tolerance) : 0.1;
         p->null_points = 0;
         for (i = 0; i < p->count; ++i) {
             for (k = 0; k < 3; ++k) {
@@ -1117,7 +1120,7 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 #define HEALTH_KNOWN                                                                         \
     (QMPC_HEALTH_THRUST_SATURATED | QMPC_HEALTH_RATES_SATURATED | QMPC_HEALTH_AXIS_INFEASIBLE \
      | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP \
-     | QMPC_HEALTH_RECOVERING)
+     | QMPC_HEALTH_RECOVERING | QMPC_HEALTH_SPEED_LIMITED)
 
 /* -DQMPC_FUZZ_STATS: outcome counters printed at exit (is the harness doing real work?) */
 #ifdef QMPC_FUZZ_STATS
@@ -1338,6 +1341,7 @@ static void ID(_make_path)(const path_in_t *in, TY(_path_t) *p, real (*pts)[3])
     /* never let the C read past the array: count beyond MAX_POINTS is capped */
     p->count = in->count > MAX_POINTS ? MAX_POINTS : in->count;
     p->closed = in->closed;
+    p->corner_tolerance = (real)in->corner_tolerance;
 }
 
 static int ID(_same_guidance)(const ID(_gd_t) *a, const ID(_gd_t) *b)
@@ -2022,6 +2026,17 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         != (path_mode && cmd->vtp.mode == QMPC_GUIDANCE_RECOVERING))
         FAIL("[H1] %s: RECOVERING flag 0x%x with guidance mode %d", who, (unsigned)cmd->health,
              cmd->vtp.mode);
+    /* the speed plan: in (0, cruise] in path mode and flagged when below cruise; cruise in
+     * target mode */
+    if (path_mode && cfg->cruise_speed > 0
+        && !(isfinite((double)cmd->speed_limit) && cmd->speed_limit > 0
+             && cmd->speed_limit <= cfg->cruise_speed))
+        FAIL("[H1] %s: speed_limit %g outside (0, cruise %g]", who, (double)cmd->speed_limit,
+             (double)cfg->cruise_speed);
+    if (((cmd->health & QMPC_HEALTH_SPEED_LIMITED) != 0)
+        != (path_mode && cmd->speed_limit < cfg->cruise_speed))
+        FAIL("[H1] %s: SPEED_LIMITED flag 0x%x with speed_limit %g, cruise %g", who,
+             (unsigned)cmd->health, (double)cmd->speed_limit, (double)cfg->cruise_speed);
     /* L1: the boxes this step solved with */
     for (k = 0; k < 3; ++k) d_zero = d_zero && pl->d[k] == 0;
     for (k = 0; k < 3; ++k) {
