@@ -432,6 +432,14 @@ _PATHS = [
     ("polyline-too-short", lambda: qp.Polyline([(0, 0, 0), (1e-4, 0, 0)]), "length"),
     ("polyline-None", lambda: qp.Polyline(None), "points"),
     ("polyline-closed-str", lambda: qp.Polyline([(0, 0, 0), (1, 0, 0)], closed="yes"), "closed"),
+    ("polyline-tolerance-nan",
+     lambda: qp.Polyline([(0, 0, 0), (1, 0, 0)], corner_tolerance=NAN), "corner_tolerance"),
+    ("polyline-tolerance-inf",
+     lambda: qp.Polyline([(0, 0, 0), (1, 0, 0)], corner_tolerance=INF), "corner_tolerance"),
+    ("polyline-tolerance-negative",
+     lambda: qp.Polyline([(0, 0, 0), (1, 0, 0)], corner_tolerance=-0.1), "corner_tolerance"),
+    ("polyline-tolerance-text",
+     lambda: qp.Polyline([(0, 0, 0), (1, 0, 0)], corner_tolerance="x"), "corner_tolerance"),
     ("point_at-nan", lambda: qp.Circle((0, 0, 0), 5).point_at(NAN), "progress"),
 ]
 

@@ -252,3 +252,92 @@ def test_yaw_hold_yawed_start():
     log = fly(ctrl, plant, 3.0)
     check("hummingbird circle, start yaw 0.6 rad: max |yaw - initial yaw|, deg",
           float(np.degrees(np.abs(wrap(log["yaw"] - 0.6)).max())), "<=", 2.0)
+
+
+# ---- path mode at the edge: speed planning, corners, off-path recovery ----------------------
+def spec_vehicle() -> "Vehicle":
+    """The Hummingbird with airframe-spec limits: f_max the thrust at 90 % rotor speed
+    (0.81 x physical), omega_max 20 rad/s, v_max_xy 4.7 m/s (the figure-eight's cruise 4 m/s
+    fits), v_max_z 2 m/s."""
+    from quadmpc import Vehicle
+    from rotorpy_plant import physical_f_max
+    return Vehicle(f_min=5.0, f_max=0.81 * physical_f_max(AIRFRAMES["hummingbird"].params),
+                   omega_max=20.0, g=G, v_max_xy=4.7, v_max_z=2.0)
+
+
+def _eight(corner_tolerance: float, n: int = 400):
+    """x = 3 sin t, y = 0.725 sin 2t at 2 m, sampled: tightest radius 4 (0.725)^2 / 3 = 0.70 m
+    (a peak speed of 6 m/s along it would need 51 m/s^2 of lateral acceleration there)."""
+    from quadmpc.paths import Polyline
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    pts = np.c_[3.0 * np.sin(t), 0.725 * np.sin(2 * t), np.full(n, 2.0)]
+    return Polyline(pts, closed=True, corner_tolerance=corner_tolerance)
+
+
+@pytest.mark.parametrize("v0", [0.0, 4.0])
+def test_figure_eight_path_mode_speed_planned(v0):
+    """Path mode on the sampled figure-eight, cruise 4 m/s, L = 2.5 m, corner tolerance 0.5 m,
+    airframe-spec limits; started on the path at rest or handed over at 4 m/s along it: a
+    lap and more in 12 s, cross-track rms <= 0.3 m and max <= 0.8 m, never RECOVERING
+    (progress never freezes), speed planned (SPEED_LIMITED in the loops)."""
+    from quadmpc.status import Health
+    path = _eight(0.5)
+    ctrl = Controller(spec_vehicle(), path, L=2.5, cruise_speed=4.0,
+                      initial_position=path.points[0])
+    plant = RotorPyPlant("hummingbird", p0=path.points[0])
+    tangent = path.points[1] - path.points[-1]
+    plant.state["v"] = v0 * tangent / np.linalg.norm(tangent)
+    progress = []
+    log = fly(ctrl, plant, 12.0, on_step=lambda t, cmd, p: progress.append(cmd.progress))
+    ct, health = log["cross_track"], log["health"]
+    speed = np.linalg.norm(log["v"][:, :2], axis=1)
+    show("laps, mean / max speed m/s", (round(progress[-1] / path.length, 3),
+                                        round(float(speed.mean()), 3),
+                                        round(float(speed.max()), 3)))
+    check(f"figure-eight from {v0:g} m/s: laps", progress[-1] / path.length, ">=", 1.0)
+    check(f"figure-eight from {v0:g} m/s: cross-track rms, m", rms(ct), "<=", 0.3)
+    check(f"figure-eight from {v0:g} m/s: cross-track max, m", float(ct.max()), "<=", 0.8)
+    assert not np.any(health & int(Health.RECOVERING))
+    assert np.all(np.diff(progress) >= 0)
+    assert np.any(health & int(Health.SPEED_LIMITED))
+
+
+def test_polyline_corners_passed_within_tolerance():
+    """A 90-degree and then a 150-degree corner (4 m legs), L = 2 m, default corner
+    tolerance 0.1 m, float64 (float32 cannot shrink the sphere below 0.25 m: about 0.18 /
+    0.24 m there, docs/guidance.md): each waypoint passed within 0.1 m."""
+    from quadmpc.paths import Polyline
+    th = math.radians(150.0)
+    a, b, c = np.array([0.0, 0, 2]), np.array([4.0, 0, 2]), np.array([4.0, 4, 2])
+    d = c + 4.0 * np.array([math.cos(math.pi / 2 + th), math.sin(math.pi / 2 + th), 0.0])
+    path = Polyline([a, b, c, d])
+    ctrl = Controller(spec_vehicle(), path, L=2.0, precision="float64", initial_position=a)
+    plant = RotorPyPlant("hummingbird", p0=a)
+    log = fly(ctrl, plant, 14.0)
+    for name, corner in (("90", b), ("150", c)):
+        miss = float(np.min(np.linalg.norm(log["p"] - corner, axis=1)))
+        check(f"polyline {name}-degree corner: closest pass, m", miss, "<=", 0.1)
+    check("polyline corners: along the last leg after 14 s (of 4 m), m",
+          4.0 - float(np.linalg.norm(log["p"][-1] - d)), ">=", 0.3)
+
+
+def test_off_path_capture_from_3L():
+    """Started 3 L (6 m) outside a circle of radius 10 m: RECOVERING while beyond L, progress
+    rising on every step from the first, captured (within L, then under 0.5 m) and never
+    RECOVERING again."""
+    from quadmpc.paths import Circle
+    from quadmpc.status import Health
+    L = 2.0
+    path, start = Circle((0.0, 0.0, 2.0), 10.0), (16.0, 0.0, 2.0)
+    ctrl = Controller(spec_vehicle(), path, L=L, initial_position=start)
+    plant = RotorPyPlant("hummingbird", p0=start)
+    progress = []
+    log = fly(ctrl, plant, 8.0, on_step=lambda t, cmd, p: progress.append(cmd.progress))
+    rec = (log["health"] & int(Health.RECOVERING)) != 0
+    assert rec[0] and log["cross_track"][0] >= 3 * L - 1e-6
+    captured = int(np.flatnonzero(~rec)[0])
+    check("off path 3 L: steps to re-capture (within L), s", float(log["t"][captured]), "<=", 4.0)
+    assert not rec[captured:].any()
+    assert np.all(np.diff(progress[:captured + 1]) > 0), "progress froze while recovering"
+    check("off path 3 L: time to cross-track < 0.5 m, s",
+          float(log["t"][after_capture(log)]), "<=", 6.0)

@@ -69,8 +69,8 @@ static void carrot(const qmpc_p_flight_config_t *cfg, qmpc_p_real speed,
 /* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
  * (1 + speed_margin) speed |d_k|, at least speed_floor v_max, at most v_max. */
 static void speed_bounds(const qmpc_p_flight_config_t *cfg, qmpc_p_real speed,
-                         const qmpc_p_real p0[3], const qmpc_p_real toward[3],
-                         qmpc_p_axis_limits_t lim[3])
+                         const qmpc_p_real p0[3], const qmpc_p_real v0[3],
+                         const qmpc_p_real toward[3], qmpc_p_axis_limits_t lim[3])
 {
     qmpc_p_real d[3], n2 = QMPC_P_LIT(0.0), n;
     int k;
@@ -89,6 +89,9 @@ static void speed_bounds(const qmpc_p_flight_config_t *cfg, qmpc_p_real speed,
         qmpc_p_real v = (QMPC_P_LIT(1.0) + cfg->speed_margin) * speed
                         * (QMPC_P_FABS(d[k]) / n);
         v = v < floor_v ? floor_v : v;
+        /* never below the speed the plan starts at: a bound the vehicle is already beyond
+         * makes every plan relaxed; the carrot (reach speed * lead) does the slowing */
+        v = v < QMPC_P_FABS(v0[k]) ? QMPC_P_FABS(v0[k]) : v;
         lim[k].v_max = v > vmax ? vmax : v;
     }
 }
@@ -167,7 +170,7 @@ void qmpc_p_flight_shape(const qmpc_p_flight_config_t *config,
                           - config->damping_lead_v * (plan->v0[k] - v_t[k])
                           - config->damping_lead_a * (plan->a0[k] - a_t[k]);
     }
-    speed_bounds(config, plan->speed, plan->p0, path_mode ? vtp : plan->target,
+    speed_bounds(config, plan->speed, plan->p0, plan->v0, path_mode ? vtp : plan->target,
                  command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);

@@ -70,8 +70,8 @@ static void carrot(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real speed,
 /* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
  * (1 + speed_margin) speed |d_k|, at least speed_floor v_max, at most v_max. */
 static void speed_bounds(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real speed,
-                         const qmpc_f64_real p0[3], const qmpc_f64_real toward[3],
-                         qmpc_f64_axis_limits_t lim[3])
+                         const qmpc_f64_real p0[3], const qmpc_f64_real v0[3],
+                         const qmpc_f64_real toward[3], qmpc_f64_axis_limits_t lim[3])
 {
     qmpc_f64_real d[3], n2 = QMPC_F64_LIT(0.0), n;
     int k;
@@ -90,6 +90,9 @@ static void speed_bounds(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real spee
         qmpc_f64_real v = (QMPC_F64_LIT(1.0) + cfg->speed_margin) * speed
                         * (QMPC_F64_FABS(d[k]) / n);
         v = v < floor_v ? floor_v : v;
+        /* never below the speed the plan starts at: a bound the vehicle is already beyond
+         * makes every plan relaxed; the carrot (reach speed * lead) does the slowing */
+        v = v < QMPC_F64_FABS(v0[k]) ? QMPC_F64_FABS(v0[k]) : v;
         lim[k].v_max = v > vmax ? vmax : v;
     }
 }
@@ -168,7 +171,7 @@ void qmpc_f64_flight_shape(const qmpc_f64_flight_config_t *config,
                           - config->damping_lead_v * (plan->v0[k] - v_t[k])
                           - config->damping_lead_a * (plan->a0[k] - a_t[k]);
     }
-    speed_bounds(config, plan->speed, plan->p0, path_mode ? vtp : plan->target,
+    speed_bounds(config, plan->speed, plan->p0, plan->v0, path_mode ? vtp : plan->target,
                  command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);
