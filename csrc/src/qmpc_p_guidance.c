@@ -431,7 +431,9 @@ qmpc_error_t qmpc_p_guidance_speed(const qmpc_p_guidance_t *g, const qmpc_p_path
     /* the carrot pulls at most lookahead / lead (docs/flight.md, "Target shaping") */
     cs.speed = r_min(cs.speed, cs.lookahead / plan->lead);
     if (v.fault_code != 0) {
-        return (qmpc_error_t)v.fault_code;
+        /* a prepared segment ahead of the update's window disagrees with its table: crawl
+         * (the update refuses it when its window reaches it) */
+        cs.speed = r_min(cs.speed, QMPC_P_SQRT(plan->a_lat * QMPC_P_G_MIN));
     }
     if (!(QMPC_P_ISFINITE(cs.speed) && cs.speed > QMPC_P_G_ZERO)) {
         return QMPC_ERR_NUMERIC;

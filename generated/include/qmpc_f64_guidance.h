@@ -87,7 +87,9 @@ qmpc_error_t qmpc_f64_guidance_update(qmpc_f64_guidance_t *g, const qmpc_f64_pat
  * by the lookahead (L / lead), the curvature ahead (circle radius, sine peak curvature,
  * polyline corners and sampled curves: v^2 / r <= a_lat, braking at a_brake toward each) and
  * the corner tolerance. Call after qmpc_f64_guidance_update with the same path and L. Errors:
- * as update, QMPC_ERR_SPEED_PLAN for a plan field NaN/Inf or not > 0; *speed untouched. */
+ * as update, QMPC_ERR_SPEED_PLAN for a plan field NaN/Inf or not > 0; *speed untouched. A
+ * prepared polyline segment the scan reads that disagrees with its table gives the crawl
+ * speed sqrt(a_lat min_size), not an error (the update refuses it once it reads it). */
 qmpc_error_t qmpc_f64_guidance_speed(const qmpc_f64_guidance_t *g, const qmpc_f64_path_t *path,
                                    qmpc_f64_real L, const qmpc_f64_speed_plan_t *plan,
                                    qmpc_f64_real *speed);

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "54b0e991493b12259fd436a61c85cae9d89b1deb928605633eb84f68d9dba9ee"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "d7e3433e5806b04669ba332aa955d4afc5eaef6922abe6270377a82cdacfe86c"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
