@@ -186,9 +186,12 @@ void qmpc_p_flight_speed_plan(const qmpc_p_flight_config_t *config, qmpc_p_speed
         a_h = -config->axis[k].a_min < a_h ? -config->axis[k].a_min : a_h;
         j = config->axis[k].j_max < j ? config->axis[k].j_max : j;
     }
-    a_h = a_h > QMPC_P_LIT(1e-6) ? a_h : QMPC_P_LIT(1e-6);   /* a checked box holds 0 */
+    /* clamped so that any checked config gives a plan the guidance accepts (a box holding
+     * only 0, leads of 1e30 s) */
+    a_h = clampr(a_h, QMPC_P_LIT(1e-6), QMPC_P_LIT(1e12));
+    j = clampr(j, QMPC_P_LIT(1e-6), QMPC_P_LIT(1e15));
     plan->cruise = config->cruise_speed;
-    plan->lead = lead > QMPC_P_LIT(QMPC_P_DT) ? lead : QMPC_P_LIT(QMPC_P_DT);
+    plan->lead = clampr(lead, QMPC_P_LIT(QMPC_P_DT), QMPC_P_LIT(1e3));
     plan->a_lat = QMPC_P_LIT(QMPC_P_SPEED_LATERAL_SHARE) * a_h;
     plan->a_brake = QMPC_P_LIT(QMPC_P_SPEED_BRAKE_SHARE) * a_h;
     plan->j_max = j;

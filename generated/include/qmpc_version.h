@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "d7e3433e5806b04669ba332aa955d4afc5eaef6922abe6270377a82cdacfe86c"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "068fdcb5102dbc8608607c0097003b2637e16186f190ee68fe37b4adc79a5c37"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -47,7 +47,8 @@ int qmpc_f32_flight_yaw_valid(qmpc_f32_real yaw);
 
 /* Path mode: the guidance's speed-plan limits from the configured boxes (a_lat, a_brake:
  * the shares of the smaller horizontal bound; j_max: the smaller horizontal one; lead:
- * ff_lead_v + damping_lead_v, at least dt). Only with cruise_speed > 0. */
+ * ff_lead_v + damping_lead_v in [dt, 1e3] s; a_h, j_max clamped to finite positive). Only
+ * with cruise_speed > 0. */
 void qmpc_f32_flight_speed_plan(const qmpc_f32_flight_config_t *config, qmpc_f32_speed_plan_t *plan);
 
 /* Hover thrust g, zero rates, jerk and acc_cmd; status INVALID_INPUT with the given error. */

@@ -187,9 +187,12 @@ void qmpc_f32_flight_speed_plan(const qmpc_f32_flight_config_t *config, qmpc_f32
         a_h = -config->axis[k].a_min < a_h ? -config->axis[k].a_min : a_h;
         j = config->axis[k].j_max < j ? config->axis[k].j_max : j;
     }
-    a_h = a_h > QMPC_F32_LIT(1e-6) ? a_h : QMPC_F32_LIT(1e-6);   /* a checked box holds 0 */
+    /* clamped so that any checked config gives a plan the guidance accepts (a box holding
+     * only 0, leads of 1e30 s) */
+    a_h = clampr(a_h, QMPC_F32_LIT(1e-6), QMPC_F32_LIT(1e12));
+    j = clampr(j, QMPC_F32_LIT(1e-6), QMPC_F32_LIT(1e15));
     plan->cruise = config->cruise_speed;
-    plan->lead = lead > QMPC_F32_LIT(QMPC_F32_DT) ? lead : QMPC_F32_LIT(QMPC_F32_DT);
+    plan->lead = clampr(lead, QMPC_F32_LIT(QMPC_F32_DT), QMPC_F32_LIT(1e3));
     plan->a_lat = QMPC_F32_LIT(QMPC_F32_SPEED_LATERAL_SHARE) * a_h;
     plan->a_brake = QMPC_F32_LIT(QMPC_F32_SPEED_BRAKE_SHARE) * a_h;
     plan->j_max = j;
