@@ -1830,10 +1830,11 @@ static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_s
 
 /* The documented shaped MPC target (path mode: aim = the carrot toward the VTP). */
 static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real vtp[3],
-                       const real v_t[3], const real a_t[3], int path_mode, real target[3])
+                       const real v_t[3], const real a_t[3], int path_mode, real speed,
+                       real target[3])
 {
     real aim[3], d[3], n2 = RL(0.0), n;
-    const real reach = cfg->cruise_speed * (cfg->ff_lead_v + cfg->damping_lead_v);
+    const real reach = speed * (cfg->ff_lead_v + cfg->damping_lead_v);   /* the speed plan's */
     int k;
     for (k = 0; k < 3; ++k) {
         aim[k] = vtp[k];
@@ -2057,7 +2058,8 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
                  (double)l->v_max, (double)c->v_max);
     }
     /* F4: the plans are direct solves of the documented problem */
-    ID(_shape)(cfg, pl, cmd->vtp.vtp, v_t, a_t, path_mode, target);
+    ID(_shape)(cfg, pl, cmd->vtp.vtp, v_t, a_t, path_mode,
+               path_mode ? cmd->speed_limit : cfg->cruise_speed, target);
     for (k = 0; k < 3; ++k) {
         TY(_axis_result_t) direct;
         const TY(_axis_result_t) *ax = &cmd->axis[k];
