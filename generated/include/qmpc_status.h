@@ -88,16 +88,22 @@ typedef enum {
     /* prepared polylines (qmpc_<p>_path_prepare; docs/guidance.md, "Bounded polylines") */
     QMPC_ERR_PATH_ARC = 50,             /* arc table too short, or an entry the guidance reads
                                            disagrees with the points (edited since prepare) */
-    QMPC_ERR_PATH_REPEATS = 51          /* more than <p>_POLY_MAX_REPEATS repeated points
+    QMPC_ERR_PATH_REPEATS = 51,         /* more than <p>_POLY_MAX_REPEATS repeated points
                                            in a row (a window could hold no segment) */
+    /* speed planning (docs/guidance.md, "Speed planning") */
+    QMPC_ERR_PATH_CORNER_TOLERANCE = 54, /* POLYLINE corner_tolerance NaN/Inf, < 0 or above
+                                           the coordinate range */
+    QMPC_ERR_SPEED_PLAN = 55            /* speed-plan limits NaN/Inf or not > 0 */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 52
+#define QMPC_ERROR_COUNT 56
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {
     QMPC_GUIDANCE_INTERSECT = 0,        /* first outward crossing of the sphere ahead */
-    QMPC_GUIDANCE_NO_INTERSECTION = 1,  /* nearest point farther than L: VTP = nearest point */
+    QMPC_GUIDANCE_RECOVERING = 1,       /* nearest point farther than L (off the path): VTP =
+                                           the path point cross_track - L ahead of the nearest
+                                           point (docs/guidance.md, rule 4) */
     QMPC_GUIDANCE_END = 2,              /* open path: end reached, or the crossing would lie past
                                            it: VTP = end point (hover) */
     QMPC_GUIDANCE_ENCLOSED = 3,         /* a closed path inside the sphere for a whole lap: VTP =
@@ -125,6 +131,12 @@ typedef enum {
                                                vehicle moved plus L (another branch of the
                                                path came closer: check the path), or the
                                                guidance held a jump (vtp.jump, a glitch?) */
+#define QMPC_HEALTH_RECOVERING 0x80u        /* guidance mode RECOVERING: the vehicle is farther
+                                               than L from the path and heads back and forward;
+                                               the first step without it is the re-capture */
+#define QMPC_HEALTH_SPEED_LIMITED 0x100u    /* path mode flew below cruise_speed: the curvature
+                                               ahead, a corner's tolerance or the lookahead
+                                               limits the speed (docs/guidance.md) */
 
 #define QMPC_HEALTH_TRACKING_LOST 0x200u    /* the measured thrust axis R e3 is more than the
                                                tracking bound from the one the last command

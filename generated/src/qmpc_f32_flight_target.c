@@ -47,14 +47,15 @@ static qmpc_f32_real yaw_reference(const qmpc_f32_flight_config_t *cfg,
 /* The point at most D = s (ff_lead_v + damping_lead_v) from p0 toward the VTP (path mode) or
  * the target (target mode). A target that far ahead, moving with the vehicle, is an
  * equilibrium of the shaped law at speed s: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0
- * at v = s. s is the cruise speed, lowered so that no axis' share s |d_k| / |d| exceeds its
+ * at v = s. s is `speed` (path mode: the guidance's speed plan, at most cruise_speed; target
+ * mode: cruise_speed), lowered so that no axis' share s |d_k| / |d| exceeds its
  * v_max / (1 + speed_margin): the speed boxes stay slack (an active one makes the plan
  * alternate its acceleration every step, which a rate loop short of moment authority cannot
  * follow). */
-static void carrot(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3],
-                   const qmpc_f32_real vtp[3], qmpc_f32_real out[3])
+static void carrot(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
+                   const qmpc_f32_real p0[3], const qmpc_f32_real vtp[3], qmpc_f32_real out[3])
 {
-    qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n, s = cfg->cruise_speed, reach;
+    qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n, s = speed, reach;
     int k;
     for (k = 0; k < 3; ++k) {
         d[k] = vtp[k] - p0[k];
@@ -78,8 +79,9 @@ static void carrot(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3
 }
 
 /* The configured boxes with direction-aware |v| bounds toward `toward` (d = unit vector):
- * (1 + speed_margin) cruise |d_k|, at least speed_floor v_max, at most v_max. */
-static void speed_bounds(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_real p0[3],
+ * (1 + speed_margin) speed |d_k|, at least speed_floor v_max, at most v_max. */
+static void speed_bounds(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
+                         const qmpc_f32_real p0[3], const qmpc_f32_real v0[3],
                          const qmpc_f32_real toward[3], qmpc_f32_axis_limits_t lim[3])
 {
     qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n;
@@ -90,15 +92,18 @@ static void speed_bounds(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_rea
         n2 += d[k] * d[k];
     }
     n = QMPC_F32_SQRT(n2);
-    if (!(cfg->cruise_speed > QMPC_F32_LIT(0.0)) || n < QMPC_F32_LIT(1e-6)) {
+    if (!(speed > QMPC_F32_LIT(0.0)) || n < QMPC_F32_LIT(1e-6)) {
         return;
     }
     for (k = 0; k < 3; ++k) {
         const qmpc_f32_real vmax = cfg->axis[k].v_max;
         const qmpc_f32_real floor_v = cfg->speed_floor * vmax;
-        qmpc_f32_real v = (QMPC_F32_LIT(1.0) + cfg->speed_margin) * cfg->cruise_speed
+        qmpc_f32_real v = (QMPC_F32_LIT(1.0) + cfg->speed_margin) * speed
                         * (QMPC_F32_FABS(d[k]) / n);
         v = v < floor_v ? floor_v : v;
+        /* never below the speed the plan starts at: a bound the vehicle is already beyond
+         * makes every plan relaxed; the carrot (reach speed * lead) does the slowing */
+        v = v < QMPC_F32_FABS(v0[k]) ? QMPC_F32_FABS(v0[k]) : v;
         lim[k].v_max = v > vmax ? vmax : v;
     }
 }
@@ -164,17 +169,39 @@ void qmpc_f32_flight_shape(const qmpc_f32_flight_config_t *config,
     qmpc_f32_real aim[3];
     int k;
     plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
-    carrot(config, plan->p0, vtp, aim);
+    carrot(config, plan->speed, plan->p0, vtp, aim);
     /* target' = aim + ff_v v_t + ff_a a_t - lead_v (v0 - v_t) - lead_a (a0 - a_t) */
     for (k = 0; k < 3; ++k) {
         plan->target[k] = aim[k] + config->ff_lead_v * v_t[k] + config->ff_lead_a * a_t[k]
                           - config->damping_lead_v * (plan->v0[k] - v_t[k])
                           - config->damping_lead_a * (plan->a0[k] - a_t[k]);
     }
-    speed_bounds(config, plan->p0, path_mode ? vtp : plan->target, command->limits);
+    speed_bounds(config, plan->speed, plan->p0, plan->v0, path_mode ? vtp : plan->target,
+                 command->limits);
     feedforward_speed(config, v_t, command->limits);
     disturbance_boxes(config, plan->d, command->limits);
     for (k = 0; k < 3; ++k) {
         command->limits[k].j_max *= plan->backoff;
     }
+}
+
+void qmpc_f32_flight_speed_plan(const qmpc_f32_flight_config_t *config, qmpc_f32_speed_plan_t *plan)
+{
+    qmpc_f32_real a_h = config->axis[0].a_max, j = config->axis[0].j_max;
+    const qmpc_f32_real lead = config->ff_lead_v + config->damping_lead_v;
+    int k;
+    for (k = 0; k < 2; ++k) {
+        a_h = config->axis[k].a_max < a_h ? config->axis[k].a_max : a_h;
+        a_h = -config->axis[k].a_min < a_h ? -config->axis[k].a_min : a_h;
+        j = config->axis[k].j_max < j ? config->axis[k].j_max : j;
+    }
+    /* clamped so that any checked config gives a plan the guidance accepts (a box holding
+     * only 0, leads of 1e30 s) */
+    a_h = clampr(a_h, QMPC_F32_LIT(1e-6), QMPC_F32_LIT(1e12));
+    j = clampr(j, QMPC_F32_LIT(1e-6), QMPC_F32_LIT(1e15));
+    plan->cruise = config->cruise_speed;
+    plan->lead = clampr(lead, QMPC_F32_LIT(QMPC_F32_DT), QMPC_F32_LIT(1e3));
+    plan->a_lat = QMPC_F32_LIT(QMPC_F32_SPEED_LATERAL_SHARE) * a_h;
+    plan->a_brake = QMPC_F32_LIT(QMPC_F32_SPEED_BRAKE_SHARE) * a_h;
+    plan->j_max = j;
 }

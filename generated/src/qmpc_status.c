@@ -68,6 +68,8 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_TARGET_MOTION: return "TARGET_MOTION";
     case QMPC_ERR_PATH_ARC: return "PATH_ARC";
     case QMPC_ERR_PATH_REPEATS: return "PATH_REPEATS";
+    case QMPC_ERR_PATH_CORNER_TOLERANCE: return "PATH_CORNER_TOLERANCE";
+    case QMPC_ERR_SPEED_PLAN: return "SPEED_PLAN";
     default: return "unknown";
     }
 }
@@ -76,7 +78,7 @@ const char *qmpc_guidance_mode_name(int mode)
 {
     switch (mode) {
     case QMPC_GUIDANCE_INTERSECT: return "intersect";
-    case QMPC_GUIDANCE_NO_INTERSECTION: return "no_intersection";
+    case QMPC_GUIDANCE_RECOVERING: return "recovering";
     case QMPC_GUIDANCE_END: return "end";
     case QMPC_GUIDANCE_ENCLOSED: return "enclosed";
     case QMPC_GUIDANCE_TARGET: return "target";
