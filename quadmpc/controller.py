@@ -41,7 +41,8 @@ YAW_MODES = {"hold": 0, "path": 1}
 #: instance's default (C flight_config_default, docs/flight.md)
 OPTIONS = ("attitude_gain", "cruise_speed", "speed_floor", "speed_margin", "rate_lead",
            "pos_blend", "vel_blend", "acc_blend", "disturbance_gain", "damping_lead_v",
-           "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_gain", "yaw_min_distance")
+           "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_gain", "yaw_min_distance",
+           "yaw_rate_max", "yaw_accel_max")
 
 #: which argument a configuration error is about, and the rule it broke
 _CONFIG_ARGUMENT = {
@@ -66,6 +67,9 @@ _CONFIG_ARGUMENT = {
                                     "finite"),
     Error.CONFIG_YAW_GAIN: ("yaw_gain", ("yaw_gain",), "finite and >= 0"),
     Error.CONFIG_YAW_DISTANCE: ("yaw_min_distance", ("yaw_min_distance",), "finite and >= 0"),
+    Error.CONFIG_YAW_RATE_MAX: ("yaw_rate_max", ("yaw_rate_max", "omega_max"),
+                                "finite, > 0 and <= omega_max"),
+    Error.CONFIG_YAW_ACCEL_MAX: ("yaw_accel_max", ("yaw_accel_max",), "finite and > 0"),
 }
 #: errors of a step that are the caller's input, raised as ValueError naming it
 _STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
@@ -73,6 +77,8 @@ _STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
                Error.MEMORY: "the flight memory", Error.YAW: "yaw",
                Error.TARGET_MOTION: "target_velocity / target_acceleration"}
 _ZERO3 = np.zeros(3)
+#: the flight memory's yaw-limit fields (reference rate, requested yaw, last w3)
+_YAW_MEMORY = ("yaw_rate_ref", "yaw_goal", "yaw_rate_cmd")
 
 
 class Command:
@@ -203,6 +209,9 @@ class Controller:
     ff_lead_v/_a       s, s^2: target feed-forward leads (k_v/k_p, k_a/k_p of the cost)
     yaw_mode           "hold" (the yaw at the first step after a reset) or "path" (face
                        along the path / toward the target); yaw_gain 1/s; yaw_min_distance m
+    yaw_rate_max       rad/s in (0, omega_max], yaw_accel_max rad/s^2 > 0: the yaw limits
+                       (default: the vehicle's); the yaw reference moves toward the requested
+                       yaw within them and w3 stays within them
     warm_start         True (default): each axis solve starts from the active set the last
                        step's ended with (carried in the flight memory); False: every step
                        solves cold. The answer is the same QP's optimum either way.
@@ -382,6 +391,7 @@ class Controller:
         out = {name: np.array(list(getattr(m, name)), float)
                for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")}
         out.update(thrust=float(m.thrust), yaw_ref=float(m.yaw_ref),
+                   **{name: float(getattr(m, name)) for name in _YAW_MEMORY},
                    initialized=bool(m.initialized),
                    warm=tuple(bytes(self._ffi.buffer(self._ffi.addressof(m.warm, k))) for k in range(3)))
         return out
@@ -390,6 +400,8 @@ class Controller:
     def load_memory(self, memory: dict) -> None:
         """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
         next step checks it (ValueError naming "the flight memory" if not finite).
+        ``"yaw_rate_ref"``, ``"yaw_goal"``, ``"yaw_rate_cmd"`` (optional; missing: a settled
+        yaw, the request yaw_ref and both rates 0).
         ``"warm"`` (optional; missing: emptied, the next step solves cold): the three axis
         warm starts as the C structs' bytes (``AxisWarmStart.to_bytes``). Any content of the
         right size is accepted: the solver verifies it, never trusts it."""
@@ -406,6 +418,9 @@ class Controller:
             setattr(m, name, [float(x) for x in real_array(name, memory[name], (3,))])
         m.thrust = _number("thrust", memory["thrust"])
         m.yaw_ref = _number("yaw_ref", memory["yaw_ref"])
+        settled = {"yaw_rate_ref": 0.0, "yaw_goal": m.yaw_ref, "yaw_rate_cmd": 0.0}
+        for name in _YAW_MEMORY:
+            setattr(m, name, _number(name, memory.get(name, settled[name])))
         m.initialized = int(bool(memory["initialized"]))
         for k in range(3):
             buf = self._ffi.buffer(self._ffi.addressof(m.warm, k))

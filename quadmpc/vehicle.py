@@ -28,7 +28,7 @@ from typing import Any
 
 from quadmpc.limits import AxisLimits
 
-__all__ = ["Vehicle", "JERK_RATE_GAIN", "SAFETY_MARGIN"]
+__all__ = ["Vehicle", "JERK_RATE_GAIN", "SAFETY_MARGIN", "YAW_RATE_DEFAULT", "YAW_ACCEL_DEFAULT"]
 
 from ._native import lib as _lib
 from .status import Error
@@ -42,6 +42,13 @@ JERK_RATE_GAIN: float = float(_lib.qmpc_f64_vehicle_jerk_rate_gain)
 
 #: relative shrink applied to the derived bounds (float64) to absorb rounding error.
 SAFETY_MARGIN: float = float(_lib.qmpc_f64_vehicle_margin)
+
+#: default yaw limits, rad/s and rad/s^2 (45 deg/s, 60 deg/s^2: PX4's auto-mode yaw limits,
+#: MPC_YAWRAUTO_MAX / MPC_YAWRAUTO_ACC), read from the C library. Yaw authority (rotor drag
+#: torque) is far weaker than roll/pitch authority, so yaw gets limits of its own; a vehicle
+#: whose omega_max is lower takes omega_max as its yaw-rate limit.
+YAW_RATE_DEFAULT: float = float(_lib.qmpc_f64_vehicle_yaw_rate_default)
+YAW_ACCEL_DEFAULT: float = float(_lib.qmpc_f64_vehicle_yaw_accel_default)
 
 #: what a refusal of the C derivation means, for the vehicle's fields ({v}) and precision ({p})
 _NO_ROOM = {
@@ -66,6 +73,10 @@ _NO_ROOM = {
         "Vehicle limits leave no room in {p}: a derived bound is empty or not finite "
         "(f_min {v.f_min}, f_max {v.f_max}, omega_max {v.omega_max}, horizontal_share "
         "{v.horizontal_share}); move them into {p}'s range",
+    Error.CONFIG_YAW_RATE_MAX: "Vehicle.yaw_rate_max ({v.yaw_rate_max}) is not a positive finite "
+                               "number <= omega_max ({v.omega_max}) in {p}",
+    Error.CONFIG_YAW_ACCEL_MAX: "Vehicle.yaw_accel_max ({v.yaw_accel_max}) is not a positive "
+                                "finite number in {p}",
 }
 
 _INF = math.inf
@@ -110,6 +121,13 @@ class Vehicle:
                      axes: 2 a_h^2 = s (F^2 - g^2).  The rest, (1 - s)(F^2 - g^2),
                      raises the climb limit: (a_max_z + g)^2 = g^2 + (1 - s)(F^2 - g^2).
                      s -> 1 trades climb for lateral agility, s -> 0 the reverse.
+    yaw_rate_max     limit on the yaw-rate command |w3| and on the rate the yaw reference
+                     moves at [rad/s], 0 < yaw_rate_max <= omega_max; None (default): the
+                     smaller of YAW_RATE_DEFAULT (45 deg/s) and omega_max.
+    yaw_accel_max    limit on how fast w3 and the reference's rate change [rad/s^2], > 0;
+                     default YAW_ACCEL_DEFAULT (60 deg/s^2).  Yaw authority is weak (rotor
+                     drag torque), so yaw gets limits of its own and never takes roll/pitch
+                     authority (docs/flight.md, "Yaw limits").
     """
 
     # The defaults are the report's simulated airframe (firmware_sim.scenarios "report"), so
@@ -125,10 +143,16 @@ class Vehicle:
     p_min: tuple[float, float, float] = (-_INF, -_INF, -_INF)
     p_max: tuple[float, float, float] = (_INF, _INF, _INF)
     horizontal_share: float = 0.5
+    yaw_rate_max: float | None = None
+    yaw_accel_max: float = YAW_ACCEL_DEFAULT
 
     # ------------------------------------------------------------------ checks
     def __post_init__(self) -> None:
-        for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z", "horizontal_share"):
+        if self.yaw_rate_max is None:
+            omega = _finite("omega_max", self.omega_max)
+            object.__setattr__(self, "yaw_rate_max", min(YAW_RATE_DEFAULT, omega))
+        for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z", "horizontal_share",
+                     "yaw_rate_max", "yaw_accel_max"):
             object.__setattr__(self, name, _finite(name, getattr(self, name)))
         object.__setattr__(self, "p_min", _triple("p_min", self.p_min))
         object.__setattr__(self, "p_max", _triple("p_max", self.p_max))
@@ -173,6 +197,17 @@ class Vehicle:
                 f"{self.horizontal_share}: 0 leaves no horizontal acceleration, 1 leaves "
                 "no climb acceleration"
             )
+        if not 0.0 < self.yaw_rate_max <= self.omega_max:
+            raise ValueError(
+                f"Vehicle.yaw_rate_max must be > 0 and <= omega_max ({self.omega_max}), got "
+                f"{self.yaw_rate_max}: yaw authority is the weaker one, so yaw never gets more "
+                "rate than roll and pitch"
+            )
+        if self.yaw_accel_max <= 0:
+            raise ValueError(
+                f"Vehicle.yaw_accel_max must be > 0, got {self.yaw_accel_max}: with no yaw "
+                "acceleration the yaw rate could never change"
+            )
         for i, axis in enumerate("xyz"):
             lo, hi = self.p_min[i], self.p_max[i]
             if lo == _INF or hi == -_INF:
@@ -192,7 +227,7 @@ class Vehicle:
         """This vehicle as a <types>vehicle_t of a binding (types: e.g. "qmpc_f32_")."""
         v = ffi.new(f"{types}vehicle_t *")
         for name in ("f_min", "f_max", "omega_max", "g", "v_max_xy", "v_max_z",
-                     "horizontal_share"):
+                     "horizontal_share", "yaw_rate_max", "yaw_accel_max"):
             setattr(v, name, getattr(self, name))
         v.p_min, v.p_max = list(self.p_min), list(self.p_max)
         return v
@@ -243,6 +278,8 @@ class Vehicle:
             f"  accel z    : {a_min_z:.4f} <= a <= {a_max_z:.4f} m/s^2",
             f"  jerk x,y,z : |j| <= {j_max:.4f} m/s^3  (= omega_max * f_min / {JERK_RATE_GAIN:.4f})",
             f"  vel        : |v_xy| <= {self.v_max_xy:g}, |v_z| <= {self.v_max_z:g} m/s",
+            f"  yaw        : |w3| <= {self.yaw_rate_max:g} rad/s, changing by at most "
+            f"{self.yaw_accel_max:g} rad/s^2",
             f"  pos min    : {self.p_min}",
             f"  pos max    : {self.p_max}",
             f"  max tilt at the acceleration box corner: {tilt:.1f} deg",
@@ -289,7 +326,8 @@ class Vehicle:
     #: fields a vehicle *file* must give: together they decide whether the vehicle can fly
     #: the packaged horizon, and a file describes one airframe, so a partial file is refused
     #: instead of silently filled in from another airframe's numbers (the defaults). Optional in a file: g (9.81),
-    #: horizontal_share (0.5), p_min / p_max (unbounded), and the metadata keys below.
+    #: horizontal_share (0.5), p_min / p_max (unbounded), yaw_rate_max / yaw_accel_max (the
+    #: defaults above), and the metadata keys below.
     FILE_REQUIRED = ("f_min", "f_max", "omega_max", "v_max_xy", "v_max_z")
     #: metadata keys a vehicle file may carry (strings, not limits; ignored)
     FILE_METADATA = ("name", "description")
@@ -338,7 +376,8 @@ class Vehicle:
                     raise ValueError(
                         f"missing field(s) {', '.join(missing)}: a vehicle file gives every "
                         f"limit that decides whether it flies ({', '.join(cls.FILE_REQUIRED)}"
-                        f"; optional: g, horizontal_share, p_min, p_max)")
+                        f"; optional: g, horizontal_share, p_min, p_max, yaw_rate_max, "
+                        f"yaw_accel_max)")
             return cls.from_dict(data)
         except ValueError as exc:
             raise ValueError(f"{name}: {exc}") from None

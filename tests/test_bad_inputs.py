@@ -551,6 +551,59 @@ def test_controller_bad_flight_option(option, value, rule):
     assert exc.match(rule)
 
 
+_YAW_RATE_RULE = r"finite, > 0 and <= omega_max"
+_YAW_ACCEL_RULE = r"finite and > 0"
+BAD_YAW_LIMITS = [("yaw_rate_max", NAN, _YAW_RATE_RULE), ("yaw_rate_max", INF, _YAW_RATE_RULE),
+                  ("yaw_rate_max", -INF, _YAW_RATE_RULE), ("yaw_rate_max", 0.0, _YAW_RATE_RULE),
+                  ("yaw_rate_max", -1.0, _YAW_RATE_RULE), ("yaw_rate_max", 25.0, _YAW_RATE_RULE),
+                  ("yaw_accel_max", NAN, _YAW_ACCEL_RULE), ("yaw_accel_max", INF, _YAW_ACCEL_RULE),
+                  ("yaw_accel_max", 0.0, _YAW_ACCEL_RULE), ("yaw_accel_max", -1.0, _YAW_ACCEL_RULE)]
+YAW_IDS = [f"{o}-{v}" for o, v, _ in BAD_YAW_LIMITS]
+
+
+@pytest.mark.parametrize("option, value, rule", BAD_YAW_LIMITS, ids=YAW_IDS)
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_controller_bad_yaw_limit(option, value, rule, precision):
+    """The yaw limits as Controller options (omega_max 20: 25 is above it): a named config
+    error naming the option, its value and the rule."""
+    assert _vehicle().omega_max == 20.0
+    with pytest.raises(ValueError, match=option) as exc:
+        Controller(_vehicle(), CIRCLE, initial_position=START, precision=precision,
+                   **{option: value})
+    assert exc.match(rule)
+
+
+@pytest.mark.parametrize("option, value, rule", BAD_YAW_LIMITS, ids=YAW_IDS)
+def test_vehicle_bad_yaw_limit(option, value, rule):
+    with pytest.raises(ValueError, match=option):
+        Vehicle(f_min=5.0, f_max=20.0, omega_max=20.0, v_max_xy=3.0, v_max_z=2.0,
+                **{option: value})
+
+
+@pytest.mark.parametrize("option, value, code", [
+    (o, v, "CONFIG_YAW_RATE_MAX" if o == "yaw_rate_max" else "CONFIG_YAW_ACCEL_MAX")
+    for o, v, _ in BAD_YAW_LIMITS], ids=YAW_IDS)
+@pytest.mark.parametrize("prefix", ["qmpc_smooth_f32", "qmpc_report_f64"])
+def test_c_bad_yaw_limit_is_a_named_error_and_leaves_the_config(option, value, code, prefix):
+    """C: flight_config_default on a vehicle with a bad yaw limit returns the named error and
+    leaves the config untouched; flight_config_check on a config with it, the same code."""
+    from quadmpc._native import ffi, lib
+    from quadmpc.status import Error
+
+    types = prefix.replace("qmpc_smooth_", "qmpc_").replace("qmpc_report_", "qmpc_")
+    veh = _vehicle().c_struct(ffi, types + "_")
+    setattr(veh, option, value)
+    cfg = ffi.new(f"{types}_flight_config_t *")
+    ffi.memmove(cfg, b"\x5a" * ffi.sizeof(cfg[0]), ffi.sizeof(cfg[0]))
+    before = bytes(ffi.buffer(cfg))
+    err = getattr(lib, f"{prefix}_flight_config_default")(veh, cfg)
+    assert Error(err).name == code and bytes(ffi.buffer(cfg)) == before
+    setattr(veh, option, getattr(_vehicle(), option))
+    assert getattr(lib, f"{prefix}_flight_config_default")(veh, cfg) == 0
+    setattr(cfg, option, value)
+    assert Error(getattr(lib, f"{types}_flight_config_check")(cfg)).name == code
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"yaw_mode": "north"}, "yaw_mode"), ({"yaw_mode": 1}, "yaw_mode"),
     ({"vel_blend": "half"}, "vel_blend"), ({"yaw_gain": True}, "yaw_gain"),

@@ -278,7 +278,7 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
                                                   Error.STATE, Error.YAW, Error.MEMORY,
                                                   Error.CONFIG_GRAVITY}
     assert {as_int(r[26]) for r in out} >= {0, 2}                    # intersect, end (hover)
-    # the memory after the step (last 18 + 3 warm-start words) is carried: initialized after
+    # the memory after the step (last 21 + 3 warm-start words) is carried: initialized after
     # a success, and the warm starts hold this instance's sets (tag != 0) after most steps
     from quadmpc_tools.firmware.sil_words import WARM_WORDS
     init = -1 - 3 * WARM_WORDS

@@ -315,22 +315,27 @@ def test_a_yaw_override_flies_the_same_path_at_any_yaw(yaw):
     assert err.max() < 1.0 and d_ct < 0.01
 
 
-def test_yaw_step_at_hover_within_omega_max():
-    """A 180-degree override step at hover: within 5 degrees in 2 s, |w3| <= omega_max, and
-    the position does not move (1 cm)."""
+def test_yaw_step_at_hover_within_the_yaw_limits():
+    """A 180-degree override step at hover is turned, not stepped: within 5 degrees by the
+    time a rate-limited turn takes (pi / yaw_rate_max plus the ramps at yaw_accel_max, + 1 s),
+    |w3| <= yaw_rate_max, |dw3| <= yaw_accel_max dt per step, and the position does not move
+    (1 cm)."""
     vehicle = sc.report_vehicle()
     ctrl = Controller(vehicle, None)
     plant = Quadrotor(sc.plant_params(vehicle), p0=tuple(TARGET))
     step = ctrl.step
     ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=math.pi - 1e-6 if kw.get("target")
                                               is not None else None, **kw)
-    flight = fly(ctrl, plant, 6.0, target_fn=lambda t: TARGET)
+    flight = fly(ctrl, plant, 8.0, target_fn=lambda t: TARGET)
     t, err = col(flight, "t"), yaw_error(flight, math.pi - 1e-6)
     settle = t[np.flatnonzero(err > 5.0)[-1] + 1]
-    print(f"yaw step: within 5 deg after {settle:.2f} s, |w3| max "
-          f"{np.abs(col(flight, 'wz')).max():.2f}")
-    assert settle <= 2.0
-    assert np.abs(col(flight, "wz")).max() <= vehicle.omega_max * (1 + 1e-6)
+    w3 = col(flight, "wz")
+    turn = math.pi / vehicle.yaw_rate_max + vehicle.yaw_rate_max / vehicle.yaw_accel_max
+    print(f"yaw step: within 5 deg after {settle:.2f} s (turn {turn:.2f} s), |w3| max "
+          f"{np.abs(w3).max():.3f}, |dw3| max {np.abs(np.diff(w3)).max():.4f}")
+    assert settle <= turn + 1.0
+    assert np.abs(w3).max() <= vehicle.yaw_rate_max * (1 + 1e-6)
+    assert np.abs(np.diff(w3)).max() <= vehicle.yaw_accel_max * ctrl.dt * (1 + 1e-6)
     pos = flight.rows[:, [COLUMNS.index(c) for c in "xyz"]]
     assert np.max(np.linalg.norm(pos - TARGET, axis=1)) < 0.01
 
@@ -396,10 +401,12 @@ def test_an_infeasible_start_raises_axis_infeasible():
     assert "AXIS_INFEASIBLE" in flags(flight)
 
 
-def test_a_fast_yaw_step_raises_rates_saturated():
-    ctrl = Controller(sc.report_vehicle(), None, yaw_gain=30.0)
+def test_a_fast_yaw_step_raises_yaw_limited():
+    vehicle = sc.report_vehicle()
+    ctrl = Controller(vehicle, None, yaw_gain=30.0)
     cmd = ctrl.step(TARGET, np.zeros(3), np.zeros(3), np.eye(3), target=TARGET, yaw=3.0)
-    assert cmd.health & Health.RATES_SATURATED and abs(cmd.body_rates[2]) == pytest.approx(20.0)
+    assert cmd.health & Health.YAW_LIMITED and not cmd.health & Health.RATES_SATURATED
+    assert abs(cmd.body_rates[2]) <= vehicle.yaw_accel_max * ctrl.dt * (1 + 1e-6)
 
 
 def test_a_guidance_jump_to_another_branch_raises_progress_jump():
@@ -510,4 +517,4 @@ def test_a_held_yaw_loaded_beyond_pi_comes_out_wrapped(precision):
     cmd = ctrl.step((0.0, 0.0, 2.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), np.eye(3), target=TARGET)
     assert -np.pi < cmd.yaw_ref <= np.pi
     assert cmd.yaw_ref == pytest.approx(-np.pi + 0.25, abs=1e-5)
-    assert ctrl.memory["yaw_ref"] == cmd.yaw_ref
+    assert -np.pi < ctrl.memory["yaw_ref"] <= np.pi

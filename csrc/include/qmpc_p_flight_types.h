@@ -49,7 +49,7 @@ typedef struct {
     /* Actuator limits the command is kept inside (0 < f_min < f_max, omega_max > 0). The axis
      * boxes keep the plan inside them; the clamps catch what the measured state adds. */
     qmpc_p_real f_min, f_max;      /* mass-normalised thrust, m/s^2 */
-    qmpc_p_real omega_max;         /* rad/s, on ||(w1, w2)|| and on |w3| */
+    qmpc_p_real omega_max;         /* rad/s, on ||(w1, w2)|| */
     /* Rate lead, s in [0, 1]: the held (w1, w2) move toward the next planned step's rates by
      * rate_lead / dt (a first-order rate loop of about that time constant). 0 = off. */
     qmpc_p_real rate_lead;
@@ -74,8 +74,16 @@ typedef struct {
     qmpc_p_real ff_lead_v, ff_lead_a;
     int32_t yaw_mode;              /* qmpc_p_yaw_mode_t */
     qmpc_p_real yaw_gain;          /* 1/s (>= 0): yaw-rate command = yaw_gain * yaw error */
-    qmpc_p_real yaw_min_distance;  /* m (>= 0): YAW_PATH keeps the last yaw reference while the
+    qmpc_p_real yaw_min_distance;  /* m (>= 0): YAW_PATH keeps the last requested yaw while the
                                       horizontal distance to the VTP/target is below this */
+    /* Yaw limits of their own (docs/flight.md, "Yaw limits"): the yaw reference moves toward
+     * the requested yaw (override, path or held) the short way round at no more than these,
+     * and the yaw-rate command w3, its kinematic term included, is cut to them last, after
+     * (w1, w2) are final: roll and pitch are never scaled for yaw. */
+    qmpc_p_real yaw_rate_max;      /* rad/s, 0 < yaw_rate_max <= omega_max: |w3| and the
+                                      reference's rate */
+    qmpc_p_real yaw_accel_max;     /* rad/s^2 (> 0): how fast w3 and the reference's rate may
+                                      change, |dw3| <= yaw_accel_max dt per step */
 } qmpc_p_flight_config_t;
 
 typedef struct {
@@ -101,7 +109,12 @@ typedef struct {
     qmpc_p_real a_cmd[3];          /* m/s^2: net acceleration the last command held */
     qmpc_p_real thrust;            /* m/s^2: last commanded thrust (after the clamp) */
     qmpc_p_real d_hat[3];          /* m/s^2: disturbance estimate (bounded) */
-    qmpc_p_real yaw_ref;           /* rad in (-pi, pi]: yaw reference */
+    qmpc_p_real yaw_ref;           /* rad in (-pi, pi]: the shaped yaw reference the next step
+                                      tracks */
+    qmpc_p_real yaw_rate_ref;      /* rad/s: the rate it moved at to get there */
+    qmpc_p_real yaw_goal;          /* rad in (-pi, pi]: the requested yaw the reference moves
+                                      toward (YAW_HOLD holds it) */
+    qmpc_p_real yaw_rate_cmd;      /* rad/s: the last command's w3 (where its slew starts) */
     int32_t initialized;           /* 0 after reset: the next step seeds from the state */
     qmpc_p_axis_warm_t warm[3];    /* x, y, z solver warm starts (verified, never trusted) */
 } qmpc_p_flight_memory_t;
@@ -118,11 +131,11 @@ typedef struct {
 
 typedef struct {
     qmpc_p_real thrust;            /* mass-normalised collective thrust, m/s^2 */
-    qmpc_p_real body_rates[3];     /* w1, w2, w3, body frame, rad/s (w3 from the yaw error) */
+    qmpc_p_real body_rates[3];     /* w1, w2, w3, body frame, rad/s (w3: the yaw rate) */
     qmpc_p_real jerk[3];           /* first planned jerk of each axis */
     qmpc_p_real acc_cmd[3];        /* net acceleration the command holds (mid-step of the plan) */
     qmpc_p_real disturbance[3];    /* disturbance estimate this command compensates, m/s^2 */
-    qmpc_p_real yaw_ref;           /* yaw reference of this step, rad */
+    qmpc_p_real yaw_ref;           /* the shaped yaw reference this step tracked, rad */
     qmpc_p_vtp_t vtp;              /* guidance output (target, cross-track, progress, mode) */
     qmpc_p_real initial[3][3];     /* the problems each axis solved: its (p0, v0, a0), */
     qmpc_p_real axis_target[3];    /* its shaped MPC target */

@@ -22,6 +22,20 @@ static int fraction(qmpc_p_real x)
     return x >= QMPC_P_LIT(0.0) && x <= QMPC_P_LIT(1.0);   /* false for NaN */
 }
 
+qmpc_error_t qmpc_p_flight_yaw_limits_check(qmpc_p_real yaw_rate_max, qmpc_p_real yaw_accel_max,
+                                            qmpc_p_real omega_max)
+{
+    /* yaw never gets more rate than roll/pitch: yaw authority is the weaker one */
+    if (!(QMPC_P_ISFINITE(yaw_rate_max) && yaw_rate_max > QMPC_P_LIT(0.0)
+          && yaw_rate_max <= omega_max)) {
+        return QMPC_ERR_CONFIG_YAW_RATE_MAX;
+    }
+    if (!(QMPC_P_ISFINITE(yaw_accel_max) && yaw_accel_max > QMPC_P_LIT(0.0))) {
+        return QMPC_ERR_CONFIG_YAW_ACCEL_MAX;
+    }
+    return QMPC_OK;
+}
+
 qmpc_error_t qmpc_p_flight_config_check(const qmpc_p_flight_config_t *c)
 {
     const qmpc_p_real max_coord = QMPC_P_LIT(QMPC_P_GUIDANCE_MAX_COORD);
@@ -99,7 +113,7 @@ qmpc_error_t qmpc_p_flight_config_check(const qmpc_p_flight_config_t *c)
     if (!finite_nonneg(c->yaw_min_distance)) {
         return QMPC_ERR_CONFIG_YAW_DISTANCE;
     }
-    return QMPC_OK;
+    return qmpc_p_flight_yaw_limits_check(c->yaw_rate_max, c->yaw_accel_max, c->omega_max);
 }
 
 void qmpc_p_flight_memory_reset(qmpc_p_flight_memory_t *memory)
@@ -124,7 +138,9 @@ int qmpc_p_flight_memory_valid(const qmpc_p_flight_memory_t *m)
     return m->initialized == 1 && qmpc_p_flight_all_finite(m->p_pred, 3)
         && qmpc_p_flight_all_finite(m->v_pred, 3) && qmpc_p_flight_all_finite(m->a_ref, 3)
         && qmpc_p_flight_all_finite(m->a_cmd, 3) && qmpc_p_flight_all_finite(m->d_hat, 3)
-        && QMPC_P_ISFINITE(m->thrust) && qmpc_p_flight_yaw_valid(m->yaw_ref);
+        && QMPC_P_ISFINITE(m->thrust) && qmpc_p_flight_yaw_valid(m->yaw_ref)
+        && QMPC_P_ISFINITE(m->yaw_rate_ref) && qmpc_p_flight_yaw_valid(m->yaw_goal)
+        && QMPC_P_ISFINITE(m->yaw_rate_cmd);
 }
 
 int qmpc_p_flight_within_range(const qmpc_p_real v[3])

@@ -1,5 +1,5 @@
-/* quadmpc: from the three axis plans to the actuator command: thrust, body rates, yaw rate,
- * clamps and health flags (docs/flight.md, "Thrust and rates"). */
+/* quadmpc: from the three axis plans to the actuator command: thrust, body rates, clamps, the
+ * yaw rate within its own limits and health flags (docs/flight.md, "Thrust and rates"). */
 #include "qmpc_p_flight_internal.h"
 
 #define QMPC_P_HALF_DT QMPC_P_LIT(0.5 * QMPC_P_DT)
@@ -72,20 +72,45 @@ static qmpc_p_real thrust_and_rates(const qmpc_p_flight_state_t *st, qmpc_p_real
     return f;
 }
 
-/* Yaw-rate command psi_dot = yaw_gain wrap(yaw_ref - psi). ZYX kinematics, psi_dot =
+/* Yaw-error feedback, rad/s: yaw_gain e while that can be braked within the acceleration
+ * limit A (|e| <= A / k^2), beyond it sqrt(2 A |e| - A^2 / k^2), the rate from which braking at
+ * A stops at the reference (continuous with its slope at the joint). A large error (w3 cut
+ * during an aggressive roll/pitch manoeuvre, a disturbance) is then closed without overshoot
+ * under the slew limit; near the reference the law is linear, the pole 1 - yaw_gain dt. */
+static qmpc_p_real yaw_feedback(qmpc_p_real k, qmpc_p_real accel, qmpc_p_real e)
+{
+    const qmpc_p_real k2 = k * k;
+    const qmpc_p_real mag = QMPC_P_FABS(e);
+    qmpc_p_real knee, s;
+    if (!(k2 > QMPC_P_LIT(0.0))) {
+        return k * e;                          /* k = 0, or k^2 underflows: linear */
+    }
+    knee = accel / k2;                         /* may be +inf: linear */
+    if (mag <= knee) {
+        return k * e;
+    }
+    s = QMPC_P_SQRT(QMPC_P_LIT(2.0) * accel * mag - accel * knee);
+    return e < QMPC_P_LIT(0.0) ? -s : s;
+}
+
+/* Yaw-rate command. psi_dot = w_ref + feedback(wrap(yaw_ref - psi)) (w_ref: the rate the
+ * shaped reference moves at over this step, as feed-forward). ZYX kinematics, psi_dot =
  * (sin(phi) w2 + cos(phi) w3) / cos(theta), solved for w3 with the roll/pitch rates fixed:
  *     w3 = (cos^2(theta) psi_dot - R21 w2) / R22,  cos^2(theta) = R00^2 + R10^2,
  * evaluated at the mid-step attitude R (I + [w]x dt/2) (w = (w1, w2, 0)): roll and pitch
  * change during the step, and the start-of-step attitude let the heading drift by ~4 degrees
  * during an aggressive capture at a non-zero yaw. The error itself is the measured one. */
 static qmpc_p_real yaw_rate(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight_state_t *st,
-                            qmpc_p_real yaw_ref, qmpc_p_real w1, qmpc_p_real w2)
+                            const qmpc_p_flight_plan_t *plan, qmpc_p_real w1, qmpc_p_real w2)
 {
     const qmpc_p_real h = QMPC_P_HALF_DT;
+    const qmpc_p_real yaw_ref = plan->yaw_ref;
     const qmpc_p_real c2 = st->R[0][0] * st->R[0][0] + st->R[1][0] * st->R[1][0];
     const qmpc_p_real psi = c2 > QMPC_P_LIT(0.0) ? QMPC_P_ATAN2(st->R[1][0], st->R[0][0])
                                                  : yaw_ref;   /* body x vertical */
-    const qmpc_p_real psi_dot = cfg->yaw_gain * wrap_angle(yaw_ref - psi);
+    const qmpc_p_real accel = plan->yaw_step_lim / QMPC_P_LIT(QMPC_P_DT);
+    const qmpc_p_real psi_dot = plan->yaw_rate_ref
+                                + yaw_feedback(cfg->yaw_gain, accel, wrap_angle(yaw_ref - psi));
     const qmpc_p_real m00 = st->R[0][0] - h * w2 * st->R[0][2];
     const qmpc_p_real m10 = st->R[1][0] - h * w2 * st->R[1][2];
     const qmpc_p_real m21 = st->R[2][1] + h * w1 * st->R[2][2];
@@ -120,13 +145,24 @@ static qmpc_p_real clamp_command(const qmpc_p_flight_config_t *cfg, qmpc_p_fligh
     return scale;
 }
 
-static void clamp_yaw_rate(const qmpc_p_flight_config_t *cfg, qmpc_p_flight_command_t *cmd)
+/* Yaw within its own limits, last, once (w1, w2) are final (roll and pitch keep priority and
+ * are never scaled for yaw): w3 moves from the last command by at most yaw_accel_max dt (the
+ * weak yaw authority is asked for no torque step it cannot give, which on a mixer without
+ * priorities would clip the rotors roll and pitch need) and stays within +-yaw_rate_max. The
+ * cut costs heading during an aggressive manoeuvre, never the path; the feedback closes it. */
+static void clamp_yaw_rate(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight_plan_t *plan,
+                           qmpc_p_flight_command_t *cmd)
 {
-    if (QMPC_P_FABS(cmd->body_rates[2]) > cfg->omega_max) {
-        cmd->health |= QMPC_HEALTH_RATES_SATURATED;
-        cmd->body_rates[2] = cmd->body_rates[2] > QMPC_P_LIT(0.0) ? cfg->omega_max
-                                                                  : -cfg->omega_max;
+    const qmpc_p_real want = cmd->body_rates[2];
+    const qmpc_p_real lo = plan->yaw_rate_prev - plan->yaw_step_lim;
+    const qmpc_p_real hi = plan->yaw_rate_prev + plan->yaw_step_lim;
+    qmpc_p_real w = want < lo ? lo : (want > hi ? hi : want);
+    w = w < -cfg->yaw_rate_max ? -cfg->yaw_rate_max : (w > cfg->yaw_rate_max ? cfg->yaw_rate_max
+                                                                               : w);
+    if (w != want || plan->yaw_shaped) {
+        cmd->health |= QMPC_HEALTH_YAW_LIMITED;
     }
+    cmd->body_rates[2] = w;                    /* NaN stays NaN: refused as an overflow */
 }
 
 qmpc_status_t qmpc_p_flight_map(const qmpc_p_flight_config_t *config,
@@ -167,9 +203,9 @@ qmpc_status_t qmpc_p_flight_map(const qmpc_p_flight_config_t *config,
     }
 #endif
     plan->rate_scale = clamp_command(config, command);
-    command->body_rates[2] = yaw_rate(config, state, plan->yaw_ref, command->body_rates[0],
+    command->body_rates[2] = yaw_rate(config, state, plan, command->body_rates[0],
                                       command->body_rates[1]);
-    clamp_yaw_rate(config, command);
+    clamp_yaw_rate(config, plan, command);
     command->yaw_ref = plan->yaw_ref;
     for (k = 0; k < 3; ++k) {                  /* what the (clamped) thrust holds */
         command->acc_cmd[k] = plan->a0[k] + command->jerk[k] * QMPC_P_HALF_DT

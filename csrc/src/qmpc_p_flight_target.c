@@ -10,28 +10,34 @@ static qmpc_p_real clampr(qmpc_p_real x, qmpc_p_real lo, qmpc_p_real hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
-static qmpc_p_real wrap_pi(qmpc_p_real x)      /* |x| <= 4 pi (checked inputs) */
+static qmpc_p_real wrap_pi(qmpc_p_real x)      /* |x| <= 5 pi (checked inputs, steps) */
 {
     const qmpc_p_real two_pi = QMPC_P_LIT(2.0) * QMPC_P_PI;
     x = QMPC_P_FMOD(x, two_pi);
     return x > QMPC_P_PI ? x - two_pi : (x <= -QMPC_P_PI ? x + two_pi : x);
 }
 
-/* Override > mode. HOLD: the stored reference (the measured yaw on the first step after a
- * reset). PATH: the horizontal direction from p0 to the VTP or target, the last reference
- * while that is shorter than yaw_min_distance. */
-static qmpc_p_real yaw_reference(const qmpc_p_flight_config_t *cfg,
-                                 const qmpc_p_flight_memory_t *mem,
-                                 const qmpc_p_flight_state_t *st, const qmpc_p_real p0[3],
-                                 const qmpc_p_real toward[3], const qmpc_p_real *yaw)
+/* The measured yaw; 0 with the body x axis vertical (no heading). */
+static qmpc_p_real measured_yaw(const qmpc_p_flight_state_t *st)
 {
-    qmpc_p_real held = wrap_pi(mem->yaw_ref);   /* a loaded memory may hold up to 4 pi */
+    const int level = st->R[0][0] == QMPC_P_LIT(0.0) && st->R[1][0] == QMPC_P_LIT(0.0);
+    return level ? QMPC_P_LIT(0.0) : QMPC_P_ATAN2(st->R[1][0], st->R[0][0]);
+}
+
+/* The requested yaw. Override > mode. HOLD: the stored request (the measured yaw on the
+ * first step after a reset). PATH: the horizontal direction from p0 to the VTP or target, the
+ * last request while that is shorter than yaw_min_distance. */
+static qmpc_p_real yaw_request(const qmpc_p_flight_config_t *cfg,
+                               const qmpc_p_flight_memory_t *mem,
+                               const qmpc_p_flight_state_t *st, const qmpc_p_real p0[3],
+                               const qmpc_p_real toward[3], const qmpc_p_real *yaw)
+{
+    qmpc_p_real held = wrap_pi(mem->yaw_goal);  /* a loaded memory may hold up to 4 pi */
     if (yaw != 0) {
         return wrap_pi(*yaw);
     }
     if (!mem->initialized) {
-        const int level = st->R[0][0] == QMPC_P_LIT(0.0) && st->R[1][0] == QMPC_P_LIT(0.0);
-        held = level ? QMPC_P_LIT(0.0) : QMPC_P_ATAN2(st->R[1][0], st->R[0][0]);
+        held = measured_yaw(st);
     }
     if (cfg->yaw_mode == QMPC_P_YAW_PATH) {
         const qmpc_p_real dx = toward[0] - p0[0], dy = toward[1] - p0[1];
@@ -41,6 +47,51 @@ static qmpc_p_real yaw_reference(const qmpc_p_flight_config_t *cfg,
         }
     }
     return held;
+}
+
+/* The yaw reference this step tracks and the one of the next step. Its rate w, |w| <=
+ * yaw_rate_max, changes by at most a = yaw_accel_max dt per step. A request that moves by at
+ * most yaw_rate_max dt per step (path yaw, a swept override) is followed with its rate r as
+ * feed-forward; a larger move is a jump, r = 0, turned to. Relative to the request the
+ * reference closes e = wrap(goal - ref) (the short way round): in this step when |e| / dt <= a,
+ * farther away at the fastest rate from which braking by a per step still stops in time,
+ *     n a with n (n + 1) / 2 a dt = |e|:  w_brake = sqrt(a^2 / 4 + 2 a |e| / dt) - a / 2
+ * (written without the cancellation), below |e| / dt exactly when |e| / dt > a: no overshoot.
+ * After a reset the reference starts at the measured yaw, at rest, so a request far from the
+ * attitude is turned to, never stepped to. The rate limit is capped at 4 pi / dt (more is no
+ * limit: |e| <= pi), so every product here stays finite. */
+static void shape_yaw(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight_memory_t *mem,
+                      const qmpc_p_flight_state_t *st, qmpc_p_flight_plan_t *plan)
+{
+    const qmpc_p_real dt = QMPC_P_LIT(QMPC_P_DT);
+    const qmpc_p_real cap = QMPC_P_LIT(4.0) * QMPC_P_PI / dt;
+    const qmpc_p_real w_max = cfg->yaw_rate_max < cap ? cfg->yaw_rate_max : cap;
+    const qmpc_p_real a_dt = cfg->yaw_accel_max * dt;
+    const qmpc_p_real a = a_dt < w_max ? a_dt : w_max;
+    const qmpc_p_real ref = mem->initialized ? wrap_pi(mem->yaw_ref) : measured_yaw(st);
+    const qmpc_p_real w_in = mem->initialized ? mem->yaw_rate_ref : QMPC_P_LIT(0.0);
+    const qmpc_p_real moved = mem->initialized ? wrap_pi(plan->yaw_goal - wrap_pi(mem->yaw_goal))
+                                               : QMPC_P_LIT(0.0);
+    const qmpc_p_real r = QMPC_P_FABS(moved) <= w_max * dt ? moved / dt : QMPC_P_LIT(0.0);
+    const qmpc_p_real e = wrap_pi(plan->yaw_goal - ref);
+    const qmpc_p_real land = QMPC_P_FABS(e) / dt;
+    qmpc_p_real rel = land, want, w;
+    int shaped = 0;
+    if (!(land <= a)) {
+        const qmpc_p_real y = QMPC_P_LIT(2.0) * a * land;
+        const qmpc_p_real den = QMPC_P_SQRT(QMPC_P_LIT(0.25) * a * a + y) + QMPC_P_LIT(0.5) * a;
+        rel = den > QMPC_P_LIT(0.0) ? y / den : QMPC_P_LIT(0.0);   /* 0: a underflows */
+        shaped = 1;
+    }
+    want = r + (e < QMPC_P_LIT(0.0) ? -rel : rel);
+    w = clampr(want, w_in - a, w_in + a);
+    w = clampr(w, -w_max, w_max);              /* also cuts a loaded rate beyond the limit */
+    plan->yaw_ref = ref;
+    plan->yaw_rate_ref = w;
+    plan->yaw_next = wrap_pi(ref + w * dt);
+    plan->yaw_rate_prev = mem->initialized ? mem->yaw_rate_cmd : QMPC_P_LIT(0.0);
+    plan->yaw_step_lim = a;
+    plan->yaw_shaped = shaped || w != want;
 }
 
 /* Path mode: the point at most D = cruise (ff_lead_v + damping_lead_v) from p0 toward the
@@ -152,7 +203,8 @@ void qmpc_p_flight_shape(const qmpc_p_flight_config_t *config,
     const qmpc_p_real *vtp = command->vtp.vtp;
     qmpc_p_real aim[3];
     int k;
-    plan->yaw_ref = yaw_reference(config, memory, state, plan->p0, vtp, yaw);
+    plan->yaw_goal = yaw_request(config, memory, state, plan->p0, vtp, yaw);
+    shape_yaw(config, memory, state, plan);
     if (path_mode) {
         carrot(config, plan->p0, vtp, aim);
     } else {

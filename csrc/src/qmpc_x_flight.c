@@ -21,6 +21,10 @@ qmpc_error_t qmpc_x_flight_config_default(const qmpc_p_vehicle_t *vehicle,
         return QMPC_ERR_NULL;
     }
     error = qmpc_p_vehicle_limits(vehicle, axis);
+    if (error == QMPC_OK) {                    /* the config check's rules: config untouched */
+        error = qmpc_p_flight_yaw_limits_check(vehicle->yaw_rate_max, vehicle->yaw_accel_max,
+                                               vehicle->omega_max);
+    }
     if (error != QMPC_OK) {
         return error;
     }
@@ -48,6 +52,8 @@ qmpc_error_t qmpc_x_flight_config_default(const qmpc_p_vehicle_t *vehicle,
     config->yaw_mode = QMPC_X_DEFAULT_YAW_MODE;
     config->yaw_gain = QMPC_P_LIT(QMPC_X_DEFAULT_YAW_GAIN);
     config->yaw_min_distance = QMPC_P_LIT(QMPC_X_DEFAULT_YAW_MIN_DISTANCE);
+    config->yaw_rate_max = vehicle->yaw_rate_max;
+    config->yaw_accel_max = vehicle->yaw_accel_max;
     return QMPC_OK;
 }
 

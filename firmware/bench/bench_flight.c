@@ -14,11 +14,11 @@
  *
  * FLIGHTS.bin is written by quadmpc_tools/bench/formats.py write_flights (little-endian): the
  * inputs of every flight-step call of recorded closed-loop flights (docs/benchmark.md):
- *   8 bytes magic "QMPCFLT4", uint32 flight count F, uint32 0; then per flight:
+ *   8 bytes magic "QMPCFLT5", uint32 flight count F, uint32 0; then per flight:
  *   int32 kind, clockwise, count, closed, steps, 0
  *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
  *   float64 points[count][3]                                     (polyline vertices)
- *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 21
+ *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 23
  *           scalars of the config in CONFIG_SCALARS order (yaw_mode as a float64)
  *   float64 initial position[3]                                  (qmpc_<p>_guidance_init)
  *   float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
@@ -76,7 +76,7 @@
 #if QMPC_F64_N != QMPC_F32_N
 #error "both precisions must share the horizon"
 #endif
-#define NSCALAR 21
+#define NSCALAR 23
 #define NCFG (18 + NSCALAR)   /* axis-limit values + scalars of the flight config */
 
 /* The scalars of qmpc_<p>_flight_config_t in file order (formats.py FLIGHT_CONFIG_FIELDS). */
@@ -85,7 +85,7 @@
     X(5, speed_margin) X(6, f_min) X(7, f_max) X(8, omega_max) X(9, rate_lead)                 \
     X(10, pos_blend) X(11, vel_blend) X(12, acc_blend) X(13, disturbance_gain)                 \
     X(14, damping_lead_v) X(15, damping_lead_a) X(16, ff_lead_v) X(17, ff_lead_a)              \
-    X(19, yaw_gain) X(20, yaw_min_distance)
+    X(19, yaw_gain) X(20, yaw_min_distance) X(21, yaw_rate_max) X(22, yaw_accel_max)
 #define YAW_MODE_INDEX 18
 
 typedef struct {
@@ -172,7 +172,7 @@ static void load(const char *path)
         perror(path);
         exit(2);
     }
-    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT4", 8) != 0
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT5", 8) != 0
         || fread(hdr, sizeof(uint32_t), 2, f) != 2) {
         fprintf(stderr, "bench_flight: %s is not a quadmpc flight file\n", path);
         exit(2);

@@ -21,7 +21,8 @@
  *                                                  3 sine, 4 polyline)
  *   point <x> <y> <z>                             polyline points, <count> lines after path
  *   vehicle <f_min> <f_max> <omega_max> <g> <v_max_xy> <v_max_z> <horizontal_share>
- *           <p_min[3]> <p_max[3]>            the airframe: the whole config comes from
+ *           <p_min[3]> <p_max[3]> <yaw_rate_max> <yaw_accel_max>
+ *                                             the airframe: the whole config comes from
  *                                             qmpc_smooth_f32_flight_config_default() (boxes
  *                                             derived on board, the cost's designed leads)
  *   set <field> <value>                           change one config field afterwards, e.g.
@@ -71,7 +72,7 @@ static const struct {
     CONFIG_FIELD(pos_blend), CONFIG_FIELD(vel_blend), CONFIG_FIELD(acc_blend),
     CONFIG_FIELD(disturbance_gain), CONFIG_FIELD(damping_lead_v), CONFIG_FIELD(damping_lead_a),
     CONFIG_FIELD(ff_lead_v), CONFIG_FIELD(ff_lead_a), CONFIG_FIELD(yaw_gain),
-    CONFIG_FIELD(yaw_min_distance),
+    CONFIG_FIELD(yaw_min_distance), CONFIG_FIELD(yaw_rate_max), CONFIG_FIELD(yaw_accel_max),
 };
 
 /* "set <field> <value>": 0 on success. */
@@ -251,7 +252,7 @@ int main(int argc, char **argv)
             points[k][1] = v[1];
             points[k][2] = v[2];
             points_due -= 1;
-        } else if (strcmp(cmd, "vehicle") == 0 && n == 13) {
+        } else if (strcmp(cmd, "vehicle") == 0 && n == 15) {
             qmpc_f32_vehicle_t veh;
             qmpc_error_t code;
             veh.f_min = v[0];
@@ -265,6 +266,8 @@ int main(int argc, char **argv)
                 veh.p_min[i] = v[7 + i];
                 veh.p_max[i] = v[10 + i];
             }
+            veh.yaw_rate_max = v[13];
+            veh.yaw_accel_max = v[14];
             code = qmpc_smooth_f32_flight_config_default(&veh, &cfg);
             if (code != QMPC_OK) {
                 fprintf(stderr, "firmware_loop: line %ld: vehicle refused: %s\n", lineno,

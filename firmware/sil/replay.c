@@ -23,26 +23,27 @@
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
  *                (2 + 4N words) from qmpc_report_f32_axis_solve()
- *   flight  in:  (135 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
+ *   flight  in:  (140 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
  *                smooth float32 instance (the flight default). W = 3 + QMPC_F32_WARM_MAX_ACTIVE
- *                (11) words per axis warm start, M = 18 + 3 W (51) memory words
+ *                (11) words per axis warm start, M = 21 + 3 W (54) memory words
  *             0      chain(i): 0 = start from the guidance state and memory in this record,
  *                    1 = continue from what the previous flight record left (firmware)
  *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
  *                    amplitude wavelength count(i) closed(i)
- *            15..53  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
+ *            15..55  config: axis[x,y,z] {p_min p_max v_max a_min a_max j_max} g lookahead
  *                    attitude_gain cruise_speed speed_floor speed_margin f_min f_max
  *                    omega_max rate_lead pos_blend vel_blend acc_blend disturbance_gain
  *                    damping_lead_v damping_lead_a ff_lead_v ff_lead_a yaw_mode(i)
- *                    yaw_gain yaw_min_distance
- *            54..63  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
+ *                    yaw_gain yaw_min_distance yaw_rate_max yaw_accel_max
+ *            56..65  guidance state before the step: s progress last_pos[3] lap(i) magic(i)
  *                    kind(i) segment(i) done(i)
- *            64..    flight memory before the step (M words): p_pred[3] v_pred[3] a_ref[3]
- *                    a_cmd[3] d_hat[3] thrust yaw_ref initialized(i), then warm[x,y,z]
+ *            66..    flight memory before the step (M words): p_pred[3] v_pred[3] a_ref[3]
+ *                    a_cmd[3] d_hat[3] thrust yaw_ref yaw_rate_ref yaw_goal yaw_rate_cmd
+ *                    initialized(i), then warm[x,y,z]
  *                    {tag(i) phase(i) n_active(i) active[QMPC_F32_WARM_MAX_ACTIVE](i)}
- *           64+M..   vehicle state (18): p[3] v[3] a[3] R[3][3] (row-major)
- *           82+M..   yaw override (2): use(i) yaw (use 0: NULL, the config's yaw mode)
- *           84+M..   POLYLINE points, count x (x y z)
+ *           66+M..   vehicle state (18): p[3] v[3] a[3] R[3][3] (row-major)
+ *           84+M..   yaw override (2): use(i) yaw (use 0: NULL, the config's yaw mode)
+ *           86+M..   POLYLINE points, count x (x y z)
  *           out: (58 + 3 (2 + 4N) + 10 + M words)
  *             0..2   status(i) (return value) error(i) chain_ok(i)
  *             3..16  thrust body_rates[3] jerk[3] acc_cmd[3] disturbance[3] yaw_ref
@@ -73,10 +74,10 @@
 
 #define MAX_WORDS 512          /* per record, inputs and outputs */
 #define MAX_LINE 8192
-/* the flight memory: 18 words, then per axis the warm start tag phase n_active active[] */
+/* the flight memory: 21 words, then per axis the warm start tag phase n_active active[] */
 #define WARM_WORDS (3 + QMPC_F32_WARM_MAX_ACTIVE)
-#define MEMORY_WORDS (18 + 3 * WARM_WORDS)
-#define MEMORY_AT 64           /* flight input word of the memory */
+#define MEMORY_WORDS (21 + 3 * WARM_WORDS)
+#define MEMORY_AT 66           /* flight input word of the memory */
 #define STATE_AT (MEMORY_AT + MEMORY_WORDS)
 #define FLIGHT_N_FIXED (STATE_AT + 20)   /* flight input words before the polyline points */
 #define FLIGHT_MAX_POINTS ((MAX_WORDS - FLIGHT_N_FIXED) / 3)
@@ -227,9 +228,12 @@ static void get_memory(const word_t *w, qmpc_f32_flight_memory_t *m)
     }
     m->thrust = w[15].f;
     m->yaw_ref = w[16].f;
-    m->initialized = (int32_t)w[17].u;
+    m->yaw_rate_ref = w[17].f;
+    m->yaw_goal = w[18].f;
+    m->yaw_rate_cmd = w[19].f;
+    m->initialized = (int32_t)w[20].u;
     for (k = 0; k < 3; ++k) {
-        const word_t *ww = &w[18 + WARM_WORDS * k];
+        const word_t *ww = &w[21 + WARM_WORDS * k];
         int i;
         m->warm[k].tag = (unsigned int)ww[0].u;
         m->warm[k].phase = (signed char)(int32_t)ww[1].u;
@@ -250,6 +254,9 @@ static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
     for (k = 0; k < 3; ++k) put_float(out, n, m->d_hat[k]);
     put_float(out, n, m->thrust);
     put_float(out, n, m->yaw_ref);
+    put_float(out, n, m->yaw_rate_ref);
+    put_float(out, n, m->yaw_goal);
+    put_float(out, n, m->yaw_rate_cmd);
     put_int(out, n, (int)m->initialized);
     for (k = 0; k < 3; ++k) {
         int i;
@@ -368,8 +375,10 @@ static int replay_flight(const word_t *in, int n_in, word_t *out, int *n_out,
     cfg.yaw_mode = (int32_t)in[51].u;
     cfg.yaw_gain = in[52].f;
     cfg.yaw_min_distance = in[53].f;
+    cfg.yaw_rate_max = in[54].f;
+    cfg.yaw_accel_max = in[55].f;
 
-    get_guidance(&in[54], &recorded);
+    get_guidance(&in[56], &recorded);
     get_memory(&in[MEMORY_AT], &recorded_memory);
     for (k = 0; k < 3; ++k) {
         st.p[k] = in[STATE_AT + k].f;

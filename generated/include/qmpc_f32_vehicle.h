@@ -26,12 +26,23 @@ typedef struct {
     qmpc_f32_real p_min[3], p_max[3];   /* position box per axis, m (+-INF: unbounded) */
     qmpc_f32_real horizontal_share;     /* in (0, 1): the share of the thrust budget above
                                          hover given to the horizontal axes */
+    /* Yaw limits (copied into the flight config; docs/flight.md, "Yaw limits"). Yaw authority
+     * (rotor drag torque) is much weaker than roll/pitch authority, so yaw gets limits of its
+     * own: the defaults below are PX4's auto-mode ones, a conservative start for an airframe
+     * whose yaw authority is not measured. */
+    qmpc_f32_real yaw_rate_max;         /* rad/s, 0 < yaw_rate_max <= omega_max (default: the
+                                         smaller of qmpc_f32_vehicle_yaw_rate_default and
+                                         omega_max) */
+    qmpc_f32_real yaw_accel_max;        /* rad/s^2, > 0 (default qmpc_f32_vehicle_yaw_accel_default) */
 } qmpc_f32_vehicle_t;
 
 /* sup of |j x t| / |t|^2 * f_min / j_max over the unit jerk cube, t_z >= f_min */
 extern const double qmpc_f32_vehicle_jerk_rate_gain;
 /* relative shrink of every derived bound (rounding of this precision) */
 extern const double qmpc_f32_vehicle_margin;
+/* default yaw limits: 45 deg/s (PX4 MPC_YAWRAUTO_MAX) and 60 deg/s^2 (MPC_YAWRAUTO_ACC), rad */
+extern const double qmpc_f32_vehicle_yaw_rate_default;
+extern const double qmpc_f32_vehicle_yaw_accel_default;
 
 /* limits[0..2] = x, y, z boxes; QMPC_OK, or the QMPC_ERR_VEHICLE_* naming the bad field
  * (limits untouched). */

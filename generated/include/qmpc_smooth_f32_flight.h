@@ -18,11 +18,12 @@
 extern "C" {
 #endif
 
-/* A configuration that flies: the vehicle's boxes (qmpc_f32_vehicle_limits), g and actuator
- * limits, cruise at 0.9 v_max_xy, and this cost's defaults, with its damping and
+/* A configuration that flies: the vehicle's boxes (qmpc_f32_vehicle_limits), g, actuator and
+ * yaw limits, cruise at 0.9 v_max_xy, and this cost's defaults, with its damping and
  * feed-forward leads designed at codegen (docs/flight.md). Returns QMPC_OK, or the
- * QMPC_ERR_VEHICLE_* naming the bad vehicle field (config untouched). Change fields
- * afterwards as needed, then qmpc_f32_flight_config_check(). */
+ * QMPC_ERR_VEHICLE_* naming the bad vehicle field, or QMPC_ERR_CONFIG_YAW_RATE_MAX /
+ * _YAW_ACCEL_MAX for a vehicle yaw limit the config check would refuse (config untouched).
+ * Change fields afterwards as needed, then qmpc_f32_flight_config_check(). */
 qmpc_error_t qmpc_smooth_f32_flight_config_default(const qmpc_f32_vehicle_t *vehicle,
                                           qmpc_f32_flight_config_t *config);
 

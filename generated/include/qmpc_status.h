@@ -88,11 +88,15 @@ typedef enum {
     /* prepared polylines (qmpc_<p>_path_prepare; docs/guidance.md, "Bounded polylines") */
     QMPC_ERR_PATH_ARC = 50,             /* arc table too short, or an entry the guidance reads
                                            disagrees with the points (edited since prepare) */
-    QMPC_ERR_PATH_REPEATS = 51          /* more than <p>_POLY_MAX_REPEATS repeated points
+    QMPC_ERR_PATH_REPEATS = 51,         /* more than <p>_POLY_MAX_REPEATS repeated points
                                            in a row (a window could hold no segment) */
+    /* flight configuration, yaw limits (qmpc_<p>_flight_config_check; also returned by
+     * qmpc_<x>_flight_config_default for the vehicle's yaw limits) */
+    QMPC_ERR_CONFIG_YAW_RATE_MAX = 52,  /* yaw_rate_max not finite, > 0 and <= omega_max */
+    QMPC_ERR_CONFIG_YAW_ACCEL_MAX = 53  /* yaw_accel_max not finite and > 0 */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 52
+#define QMPC_ERROR_COUNT 54
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {
@@ -116,7 +120,7 @@ typedef enum {
 
 /* Health flags of a flight command (bit set = the condition held on this step). */
 #define QMPC_HEALTH_THRUST_SATURATED 0x1u   /* thrust clamped into [f_min, f_max] */
-#define QMPC_HEALTH_RATES_SATURATED 0x2u    /* ||(w1, w2)|| or |w3| cut to omega_max */
+#define QMPC_HEALTH_RATES_SATURATED 0x2u    /* ||(w1, w2)|| cut to omega_max */
 #define QMPC_HEALTH_AXIS_INFEASIBLE 0x4u    /* an axis flew its relaxed (INFEASIBLE) plan */
 #define QMPC_HEALTH_AXIS_MAX_ITER 0x8u      /* an axis hit the iteration cap */
 #define QMPC_HEALTH_DISTURBANCE_SATURATED 0x10u /* a disturbance component sits at its bound:
@@ -125,6 +129,10 @@ typedef enum {
                                                vehicle moved plus L (another branch of the
                                                path came closer: check the path), or the
                                                guidance held a jump (vtp.jump, a glitch?) */
+#define QMPC_HEALTH_YAW_LIMITED 0x40u       /* yaw within its own limits: w3 was cut to
+                                               yaw_rate_max or by the yaw_accel_max slew, or
+                                               the reference could not reach the requested yaw
+                                               in this step (it moves at its limits) */
 
 /* Static strings: "solved", ...; "OK", "PATH_KIND", ...; "intersect", ...; "unknown". */
 const char *qmpc_status_name(int status);

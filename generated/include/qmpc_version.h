@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "6446a5a5beca8df322a6cd27b5eedb0e3bfffc779f48939acbfdd1149b6a6f3f"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "f3fc50d87d2e787a473462852c068ae58e8008feca753a6a66b52715efc4b6fe"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -23,6 +23,20 @@ static int fraction(qmpc_f32_real x)
     return x >= QMPC_F32_LIT(0.0) && x <= QMPC_F32_LIT(1.0);   /* false for NaN */
 }
 
+qmpc_error_t qmpc_f32_flight_yaw_limits_check(qmpc_f32_real yaw_rate_max, qmpc_f32_real yaw_accel_max,
+                                            qmpc_f32_real omega_max)
+{
+    /* yaw never gets more rate than roll/pitch: yaw authority is the weaker one */
+    if (!(QMPC_F32_ISFINITE(yaw_rate_max) && yaw_rate_max > QMPC_F32_LIT(0.0)
+          && yaw_rate_max <= omega_max)) {
+        return QMPC_ERR_CONFIG_YAW_RATE_MAX;
+    }
+    if (!(QMPC_F32_ISFINITE(yaw_accel_max) && yaw_accel_max > QMPC_F32_LIT(0.0))) {
+        return QMPC_ERR_CONFIG_YAW_ACCEL_MAX;
+    }
+    return QMPC_OK;
+}
+
 qmpc_error_t qmpc_f32_flight_config_check(const qmpc_f32_flight_config_t *c)
 {
     const qmpc_f32_real max_coord = QMPC_F32_LIT(QMPC_F32_GUIDANCE_MAX_COORD);
@@ -100,7 +114,7 @@ qmpc_error_t qmpc_f32_flight_config_check(const qmpc_f32_flight_config_t *c)
     if (!finite_nonneg(c->yaw_min_distance)) {
         return QMPC_ERR_CONFIG_YAW_DISTANCE;
     }
-    return QMPC_OK;
+    return qmpc_f32_flight_yaw_limits_check(c->yaw_rate_max, c->yaw_accel_max, c->omega_max);
 }
 
 void qmpc_f32_flight_memory_reset(qmpc_f32_flight_memory_t *memory)
@@ -125,7 +139,9 @@ int qmpc_f32_flight_memory_valid(const qmpc_f32_flight_memory_t *m)
     return m->initialized == 1 && qmpc_f32_flight_all_finite(m->p_pred, 3)
         && qmpc_f32_flight_all_finite(m->v_pred, 3) && qmpc_f32_flight_all_finite(m->a_ref, 3)
         && qmpc_f32_flight_all_finite(m->a_cmd, 3) && qmpc_f32_flight_all_finite(m->d_hat, 3)
-        && QMPC_F32_ISFINITE(m->thrust) && qmpc_f32_flight_yaw_valid(m->yaw_ref);
+        && QMPC_F32_ISFINITE(m->thrust) && qmpc_f32_flight_yaw_valid(m->yaw_ref)
+        && QMPC_F32_ISFINITE(m->yaw_rate_ref) && qmpc_f32_flight_yaw_valid(m->yaw_goal)
+        && QMPC_F32_ISFINITE(m->yaw_rate_cmd);
 }
 
 int qmpc_f32_flight_within_range(const qmpc_f32_real v[3])

@@ -4,11 +4,13 @@
  * One step, in order (docs/flight.md):
  *   qmpc_f32_flight_begin    1. disturbance estimate, 2. the plan's initial state (memory.c)
  *   guidance               on p0 (per-cost step file)
- *   qmpc_f32_flight_shape    3. yaw reference, 4. carrot + shaped MPC target, 5. per-axis
- *                          boxes: direction-aware speed, feed-forward speed, d-shifted
- *                          acceleration (target.c)
+ *   qmpc_f32_flight_shape    3. yaw reference (moved toward the requested yaw within the yaw
+ *                          limits), 4. carrot + shaped MPC target, 5. per-axis boxes:
+ *                          direction-aware speed, feed-forward speed, d-shifted acceleration
+ *                          (target.c)
  *   three axis solves      (per-cost step file)
- *   qmpc_f32_flight_map      6. thrust and rates, 7. yaw rate, 8. clamps, health (map.c)
+ *   qmpc_f32_flight_map      6. thrust and rates, 7. clamps, 8. yaw rate within its limits,
+ *                          health (map.c)
  *   qmpc_f32_flight_commit   9. next memory: plan state with back-calculation, prediction
  *                          from the actuation the vehicle gets (memory.c)
  */
@@ -28,6 +30,13 @@ typedef struct {
     qmpc_f32_real f_planned;            /* thrust before the clamp */
     qmpc_f32_real rate_scale;           /* factor the rate clamp applied to (w1, w2) */
     int d_at_bound;                   /* a disturbance component sits at its bound */
+    /* yaw (stage 3, target.c; used by the map and the commit) */
+    qmpc_f32_real yaw_goal;             /* the requested yaw, wrapped */
+    qmpc_f32_real yaw_next;             /* the reference of the next step */
+    qmpc_f32_real yaw_rate_ref;         /* the rate the reference moves at over this step */
+    qmpc_f32_real yaw_rate_prev;        /* the last command's w3 (0 after a reset) */
+    qmpc_f32_real yaw_step_lim;         /* the most w3 may change in one step */
+    int yaw_shaped;                   /* a yaw limit kept the reference off the request */
 } qmpc_f32_flight_plan_t;
 
 int qmpc_f32_flight_all_finite(const qmpc_f32_real *v, int n);
@@ -43,6 +52,10 @@ int qmpc_f32_flight_within_range(const qmpc_f32_real v[3]);
 
 /* A yaw input is finite and within +-4 pi (wrapping stays exact). */
 int qmpc_f32_flight_yaw_valid(qmpc_f32_real yaw);
+
+/* The yaw-limit rules of the config check (QMPC_ERR_CONFIG_YAW_RATE_MAX / _ACCEL_MAX). */
+qmpc_error_t qmpc_f32_flight_yaw_limits_check(qmpc_f32_real yaw_rate_max, qmpc_f32_real yaw_accel_max,
+                                            qmpc_f32_real omega_max);
 
 /* Hover thrust g, zero rates, jerk and acc_cmd; status INVALID_INPUT with the given error. */
 void qmpc_f32_flight_refuse(const qmpc_f32_flight_config_t *config, qmpc_error_t error,

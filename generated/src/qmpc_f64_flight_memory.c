@@ -145,7 +145,10 @@ int qmpc_f64_flight_commit(const qmpc_f64_flight_config_t *config,
         next->d_hat[k] = plan->d[k];
     }
     next->thrust = cmd->thrust;
-    next->yaw_ref = plan->yaw_ref;
+    next->yaw_ref = plan->yaw_next;
+    next->yaw_rate_ref = plan->yaw_rate_ref;
+    next->yaw_goal = plan->yaw_goal;
+    next->yaw_rate_cmd = cmd->body_rates[2];
     next->initialized = 1;
     predict_state(state, cmd, plan, config->g, next);
     return qmpc_f64_flight_all_finite(next->a_ref, 3) && qmpc_f64_flight_all_finite(next->p_pred, 3)

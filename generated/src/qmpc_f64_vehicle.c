@@ -15,6 +15,10 @@ const double qmpc_f64_vehicle_jerk_rate_gain = JERK_RATE_GAIN;
 /* 1e-9 in double (the Python Vehicle's figure), 1e-6 in float (~8 ulp) */
 #define MARGIN (sizeof(qmpc_f64_real) == sizeof(float) ? 1e-6 : 1e-9)
 const double qmpc_f64_vehicle_margin = MARGIN;
+/* 45 deg/s and 60 deg/s^2: PX4's MPC_YAWRAUTO_MAX and MPC_YAWRAUTO_ACC, which limit the yaw
+ * setpoint "to avoid large control output and mixer saturation" */
+const double qmpc_f64_vehicle_yaw_rate_default = 0.78539816339744831;
+const double qmpc_f64_vehicle_yaw_accel_default = 1.0471975511965976;
 
 static int positive(qmpc_f64_real x)
 {

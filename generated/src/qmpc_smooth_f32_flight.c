@@ -22,6 +22,10 @@ qmpc_error_t qmpc_smooth_f32_flight_config_default(const qmpc_f32_vehicle_t *veh
         return QMPC_ERR_NULL;
     }
     error = qmpc_f32_vehicle_limits(vehicle, axis);
+    if (error == QMPC_OK) {                    /* the config check's rules: config untouched */
+        error = qmpc_f32_flight_yaw_limits_check(vehicle->yaw_rate_max, vehicle->yaw_accel_max,
+                                               vehicle->omega_max);
+    }
     if (error != QMPC_OK) {
         return error;
     }
@@ -49,6 +53,8 @@ qmpc_error_t qmpc_smooth_f32_flight_config_default(const qmpc_f32_vehicle_t *veh
     config->yaw_mode = QMPC_SMOOTH_F32_DEFAULT_YAW_MODE;
     config->yaw_gain = QMPC_F32_LIT(QMPC_SMOOTH_F32_DEFAULT_YAW_GAIN);
     config->yaw_min_distance = QMPC_F32_LIT(QMPC_SMOOTH_F32_DEFAULT_YAW_MIN_DISTANCE);
+    config->yaw_rate_max = vehicle->yaw_rate_max;
+    config->yaw_accel_max = vehicle->yaw_accel_max;
     return QMPC_OK;
 }
 

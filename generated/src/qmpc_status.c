@@ -68,6 +68,8 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_TARGET_MOTION: return "TARGET_MOTION";
     case QMPC_ERR_PATH_ARC: return "PATH_ARC";
     case QMPC_ERR_PATH_REPEATS: return "PATH_REPEATS";
+    case QMPC_ERR_CONFIG_YAW_RATE_MAX: return "CONFIG_YAW_RATE_MAX";
+    case QMPC_ERR_CONFIG_YAW_ACCEL_MAX: return "CONFIG_YAW_ACCEL_MAX";
     default: return "unknown";
     }
 }

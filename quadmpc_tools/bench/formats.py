@@ -23,11 +23,11 @@ single-shot latencies of the first timed pass [ns], then M float64 per-problem m
 Flights (``write_flights``; read by bench_flight.c): the inputs of every flight-step call of
 recorded closed-loop flights::
 
-    8 bytes magic b"QMPCFLT4", uint32 flight count F, uint32 0; then per flight:
+    8 bytes magic b"QMPCFLT5", uint32 flight count F, uint32 0; then per flight:
     int32   kind, clockwise, count, closed, steps, 0
     float64 origin[3], direction[3], length, radius, amplitude, wavelength
     float64 points[count][3]                                   (polyline vertices)
-    float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 21
+    float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 23
             scalars FLIGHT_CONFIG_FIELDS (the SIL record's order; yaw_mode as a float64)
     float64 initial position[3]                                (guidance_init)
     float64 state[steps][18]: p[3], v[3], a[3], R[3][3] row-major (what the controller saw)
@@ -50,7 +50,7 @@ PROBLEM_FIELDS = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min"
                   "j_max")
 _PROBLEMS_HEADER = struct.Struct("<8sII")
 
-FLIGHTS_MAGIC = b"QMPCFLT4"
+FLIGHTS_MAGIC = b"QMPCFLT5"
 #: scalar fields of qmpc_<p>_flight_config_t in the order bench_flight.c reads them
 FLIGHT_CONFIG_FIELDS = CONFIG_FIELDS
 #: one record of bench_flight.c --outputs: the command of one step (iterations: sum over the

@@ -78,7 +78,8 @@ def setup_lines(path, vehicle, start, L: float) -> list[str]:
     lines.append("vehicle " + " ".join(map(h, (vehicle.f_min, vehicle.f_max, vehicle.omega_max,
                                                  vehicle.g, vehicle.v_max_xy, vehicle.v_max_z,
                                                  vehicle.horizontal_share, *vehicle.p_min,
-                                                 *vehicle.p_max))))
+                                                 *vehicle.p_max, vehicle.yaw_rate_max,
+                                                 vehicle.yaw_accel_max))))
     lines.append(f"set lookahead {h(L)}")
     lines.append("init " + " ".join(map(h, start)))
     return lines

@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import struct
 
-FORMAT_VERSION = 5        # 5: the flight memory carries the axis warm starts
+FORMAT_VERSION = 6        # 6: yaw limits in the config, the yaw shaping state in the memory
 #: one axis warm start: tag(i) phase(i) n_active(i) active[N + 3](i), for the packaged drop's
 #: N = 5 (QMPC_F32_WARM_MAX_ACTIVE; replay.c derives the same from the header)
 WARM_ACTIVE = 8
 WARM_WORDS = 3 + WARM_ACTIVE
-MEMORY_REALS = 18         # p_pred .. d_hat (15), thrust, yaw_ref, initialized(i)
+MEMORY_REALS = 21         # p_pred .. d_hat (15), thrust, yaw_ref, yaw_rate_ref, yaw_goal,
+                          # yaw_rate_cmd, initialized(i)
 MEMORY_WORDS = MEMORY_REALS + 3 * WARM_WORDS
-MEMORY_AT = 64            # flight input word of the memory (replay.c)
+MEMORY_AT = 66            # flight input word of the memory (replay.c)
 STATE_AT = MEMORY_AT + MEMORY_WORDS
 FLIGHT_N_FIXED = STATE_AT + 20   # flight input words before the polyline points (replay.c)
 LIMIT_FIELDS = ("p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
@@ -21,11 +22,12 @@ CONFIG_FIELDS = ("g", "lookahead", "attitude_gain", "cruise_speed", "speed_floor
                  "speed_margin", "f_min", "f_max", "omega_max", "rate_lead", "pos_blend",
                  "vel_blend", "acc_blend", "disturbance_gain", "damping_lead_v",
                  "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_mode", "yaw_gain",
-                 "yaw_min_distance")
+                 "yaw_min_distance", "yaw_rate_max", "yaw_accel_max")
 CONFIG_INTS = {"yaw_mode"}
-#: flight memory: vector fields (3 words each), then thrust, yaw_ref, initialized(i), then
+#: flight memory: vector fields (3 words each), then thrust, the YAW_MEMORY, initialized(i), then
 #: warm[x, y, z] (WARM_WORDS each)
 MEMORY_VECTORS = ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")
+YAW_MEMORY = ("yaw_ref", "yaw_rate_ref", "yaw_goal", "yaw_rate_cmd")
 
 
 def bits(x: float) -> str:
@@ -65,7 +67,7 @@ def config_words(cfg) -> list[str]:
 
 def memory_words(m) -> list[str]:
     w = [bits(getattr(m, f)[k]) for f in MEMORY_VECTORS for k in range(3)]
-    w += [bits(m.thrust), bits(m.yaw_ref), ibits(m.initialized)]
+    w += [bits(m.thrust), *(bits(getattr(m, f)) for f in YAW_MEMORY), ibits(m.initialized)]
     for warm in m.warm:
         if len(warm.active) != WARM_ACTIVE:
             raise ValueError(f"SIL records are for N = {WARM_ACTIVE - 3} "
@@ -141,7 +143,7 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
     for n, name in enumerate(CONFIG_FIELDS):
         setattr(cfg, name, (i if name in CONFIG_INTS else f)(w[33 + n]))
     g = ffi.new(f"{types}guidance_t *")
-    gw = w[54:64]
+    gw = w[56:66]
     g.s, g.progress = f(gw[0]), f(gw[1])
     g.last_pos = [f(x) for x in gw[2:5]]
     g.lap, g.magic, g.kind, g.segment, g.done = (i(x) for x in gw[5:10])
@@ -149,7 +151,10 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
     mw = w[MEMORY_AT:STATE_AT]
     for n, name in enumerate(MEMORY_VECTORS):
         setattr(mem, name, [f(x) for x in mw[3 * n:3 * n + 3]])
-    mem.thrust, mem.yaw_ref, mem.initialized = f(mw[15]), f(mw[16]), i(mw[17])
+    mem.thrust = f(mw[15])
+    for n, name in enumerate(YAW_MEMORY):
+        setattr(mem, name, f(mw[16 + n]))
+    mem.initialized = i(mw[16 + len(YAW_MEMORY)])
     for k in range(3):
         ww = mw[MEMORY_REALS + WARM_WORDS * k:MEMORY_REALS + WARM_WORDS * (k + 1)]
         warm = mem.warm[k]

@@ -31,7 +31,9 @@
  *    code is reached with the fields the check looks at first valid;
  *  - (appended after that, zeros = unprepared as before:) whether the first path is prepared
  *    (qmpc_<p>_path_prepare), and then optionally damaged: one point moved or one arc-table
- *    entry replaced by raw bits (a caller-owned table that no longer describes the points).
+ *    entry replaced by raw bits (a caller-owned table that no longer describes the points);
+ *  - (appended after that, zeros = the instance default:) the yaw limits yaw_rate_max and
+ *    yaw_accel_max, decoded as the config fields above; they go to the vehicle too.
  * Reals come from several encodings (realistic scaled integers, log-uniform magnitudes,
  * special values NaN/Inf/denormal/huge, raw bit patterns). Config sources: hand-assembled from
  * the decoded fields (new fields default to the instance's designed values), or
@@ -64,12 +66,15 @@
  *     RATE_LIMIT (finite, > 0), RATE_LEAD, POS_BLEND, VEL_BLEND, ACC_BLEND (in [0, 1]),
  *     DISTURBANCE_GAIN (in [0, 1/dt] in the instance's precision), DAMPING_LEAD (both finite,
  *     >= 0), FEEDFORWARD_LEAD (both finite), YAW_MODE (0 or 1), YAW_GAIN, YAW_DISTANCE
- *     (finite, >= 0); "finite, >= 0" where no range is given; QMPC_OK if none fails
+ *     (finite, >= 0), YAW_RATE_MAX (finite, 0 < yaw_rate_max <= omega_max), YAW_ACCEL_MAX
+ *     (finite, > 0); "finite, >= 0" where no range is given; QMPC_OK if none fails
  *  V1 flight_config_default(vehicle): the first failing vehicle rule (GRAVITY, THRUST
- *     0 < f_min < g < f_max, RATE, SPEED, SHARE in (0, 1), POSITION_BOX) is the error, else the
- *     result is OK or NO_DESCENT / NO_CLIMB / NO_ROOM; on error *config byte-identical
+ *     0 < f_min < g < f_max, RATE, SPEED, SHARE in (0, 1), POSITION_BOX) is the error, else
+ *     NO_DESCENT / NO_CLIMB / NO_ROOM, else the config check's yaw-limit rule on the vehicle's
+ *     yaw limits (YAW_RATE_MAX, YAW_ACCEL_MAX) or OK; on error *config byte-identical
  *  V2 flight_config_default success -> the config passes flight_config_check, its boxes are
- *     qmpc_<p>_vehicle_limits(vehicle) and g, f_min, f_max, omega_max the vehicle's
+ *     qmpc_<p>_vehicle_limits(vehicle) and g, f_min, f_max, omega_max, yaw_rate_max,
+ *     yaw_accel_max the vehicle's
  *  R1 flight_memory_reset -> every field +0, initialized 0, warm starts empty; reset(NULL)
  *     does not crash
  *  F0 a config the check refused: the step is outside its contract, but still returns a
@@ -104,27 +109,31 @@
  *     qmpc_<x>_axis_solve()'s (the same QP: against the cold plan only the solver's
  *     tolerances hold, not bit identity, so the bit-exact oracle is the warm solve)
  *  M3 success -> thrust in [f_min, f_max]; ||(w1, w2)|| <= omega_max (+ rounding); |w3| <=
- *     omega_max; |yaw_ref| <= pi (+ rounding) (F6: the actuator clamps)
+ *     yaw_rate_max; |w3 - w3_prev| <= min(yaw_accel_max dt, yaw_rate_max) (+ rounding; w3_prev
+ *     the memory's yaw_rate_cmd, 0 after a reset; when |w3_prev| <= yaw_rate_max); |yaw_ref|
+ *     <= pi (+ rounding) (F6: the actuator clamps)
  *  M2 success -> every memory field finite, initialized == 1; with the estimator on
  *     (disturbance_gain dt > 0; off, d stays 0: D1) d_hat within the bounds |d_x|, |d_y| <=
  *     min(-a_min, a_max) of the axis box (when that box contains 0; else the bound is empty),
  *     g - f_max <= d_z <= g - f_min (tiny relative tolerance); memory.thrust ==
- *     command.thrust, memory.yaw_ref == command.yaw_ref, command.disturbance == memory.d_hat
+ *     command.thrust, memory.yaw_rate_cmd == w3, command.disturbance == memory.d_hat
  *  D1 success -> command.disturbance bit-identical to the documented estimator:
  *     0 if disturbance_gain dt is not > 0, else clamp(d + k dt (a - f_prev R e3 - g_vec - d))
  *     (d = f_prev = 0 after a reset)
  *  H1 success -> health has only known bits; AXIS_INFEASIBLE / AXIS_MAX_ITER exactly when an
  *     axis has that status; DISTURBANCE_SATURATED exactly when the estimate reached a bound;
- *     THRUST_SATURATED -> thrust at f_min or f_max; RATES_SATURATED -> |w3| == omega_max or
- *     ||(w1, w2)|| at omega_max; PROGRESS_JUMP exactly when the progress advanced by more than
+ *     THRUST_SATURATED -> thrust at f_min or f_max; RATES_SATURATED -> ||(w1, w2)|| at
+ *     omega_max; PROGRESS_JUMP exactly when the progress advanced by more than
  *     |p0 - last_pos| + L or the guidance reported a jump (vtp.jump) (never in the target step)
  *  L1 success -> command.limits: p_min, p_max, j_max those of the config; 0 <= v_max <= the
  *     config's; a_min, a_max the config's when the disturbance estimate is 0; v_max the
  *     config's when cruise_speed is 0 and the target does not move
- *  Y1 success -> yaw_ref == the override (mod 2 pi); else YAW_HOLD (or YAW_PATH while the
- *     horizontal distance p0 -> VTP/target is below yaw_min_distance or at most 1 mm): the memory's
- *     yaw_ref (bit-identical), or after a reset the measured yaw atan2(R10, R00) (0 if both
- *     are 0); YAW_PATH beyond that distance: atan2 of the horizontal direction p0 -> VTP
+ *  Y1 success -> the request left in memory.yaw_goal == the override (mod 2 pi); else YAW_HOLD
+ *     (or YAW_PATH while the horizontal distance p0 -> VTP/target is below yaw_min_distance or
+ *     at most 1 mm): the memory's yaw_goal (bit-identical), or after a reset the measured yaw
+ *     atan2(R10, R00) (0 if both are 0); YAW_PATH beyond that distance: atan2 of the
+ *     horizontal direction p0 -> VTP. command.yaw_ref (the shaped reference) is the memory's
+ *     yaw_ref wrapped (bit-identical), or after a reset the measured yaw
  *  M5 determinism: the same (memory, guidance, inputs) stepped again from copies into a
  *     command prefilled with other bytes (0x00 instead of 0xFF) gives the same status and a
  *     bit-identical command, memory and guidance, compared field by field (struct padding is
@@ -265,20 +274,22 @@ typedef struct {
 /* The config fields added with the flight memory, decoded one way for all of them. */
 enum {
     NF_SPEED_MARGIN, NF_RATE_LEAD, NF_POS_BLEND, NF_VEL_BLEND, NF_ACC_BLEND, NF_DIST_GAIN,
-    NF_DAMP_V, NF_DAMP_A, NF_FF_V, NF_FF_A, NF_YAW_GAIN, NF_YAW_DIST, NF_COUNT
+    NF_DAMP_V, NF_DAMP_A, NF_FF_V, NF_FF_A, NF_YAW_GAIN, NF_YAW_DIST,
+    NF_YAW_RATE, NF_YAW_ACCEL,   /* decoded last (appended to the input layout) */
+    NF_COUNT
 };
-typedef enum { K_FRACTION, K_NONNEG, K_ANY, K_GAIN } kind_t;
+typedef enum { K_FRACTION, K_NONNEG, K_ANY, K_GAIN, K_POS } kind_t;
 static const char *const NF_NAME[NF_COUNT] = {
     "speed_margin", "rate_lead", "pos_blend", "vel_blend", "acc_blend", "disturbance_gain",
     "damping_lead_v", "damping_lead_a", "ff_lead_v", "ff_lead_a", "yaw_gain",
-    "yaw_min_distance",
+    "yaw_min_distance", "yaw_rate_max", "yaw_accel_max",
 };
 static const kind_t NF_KIND[NF_COUNT] = {
     K_NONNEG, K_FRACTION, K_FRACTION, K_FRACTION, K_FRACTION, K_GAIN,
-    K_NONNEG, K_NONNEG, K_ANY, K_ANY, K_NONNEG, K_NONNEG,
+    K_NONNEG, K_NONNEG, K_ANY, K_ANY, K_NONNEG, K_NONNEG, K_POS, K_POS,
 };
 static const double NF_SCALE[NF_COUNT] = {
-    0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.1, 0.5, 0.1, 6.0, 4.0,
+    0.5, 1.0, 1.0, 1.0, 1.0, 1.0, 0.5, 0.1, 0.5, 0.1, 6.0, 4.0, 2.0, 5.0,
 };
 
 typedef struct {
@@ -559,6 +570,16 @@ static double edge_valid(kind_t kind, double scale, unsigned sel)
         case 7: return (double)FLT_MAX;
         default: return DBL_MAX;             /* float: +Inf, invalid */
         }
+    case K_POS:
+        switch (sel % 7) {
+        case 0: return 4.9406564584124654e-324;   /* float: 0, invalid */
+        case 1: return 1.4e-45;
+        case 2: return 1e-30;
+        case 3: return scale;
+        case 4: return scale * 1e3;
+        case 5: return (double)FLT_MAX;
+        default: return 1e30;
+        }
     case K_GAIN:
         switch (sel % 8) {
         case 0: return 0.0;
@@ -605,6 +626,8 @@ static double edge_invalid(kind_t kind, unsigned sel)
                               : 13.0;
     case K_NONNEG:
         return sel % 8 == 5 ? -1.0 : sel % 8 == 6 ? -(double)FLT_MAX : -1e300;
+    case K_POS:
+        return sel % 8 == 5 ? 0.0 : sel % 8 == 6 ? -0.0 : -1.0;
     default:
         return sel % 8 == 5 ? 1e39 : sel % 8 == 6 ? -1e39 : -1e300;  /* float: +-Inf */
     }
@@ -619,7 +642,7 @@ static void decode_field(rd_t *r, kind_t kind, double scale, field_in_t *f)
     case 3:                                  /* realistic, valid */
         switch (kind) {
         case K_FRACTION: f->v = rd_unit(r); break;
-        case K_NONNEG: f->v = rd_unit(r) * scale; break;
+        case K_NONNEG: case K_POS: f->v = (rd_unit(r) + 1e-3) * scale; break;
         case K_GAIN: f->v = rd_unit(r) / QMPC_F64_DT; break;
         default: f->v = rd_realistic(r, scale); break;
         }
@@ -873,7 +896,7 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
         c->cfg.brk_sel = c->cfg.brk != 0 ? rd_u8(&r) : 0;
     }
     decode_share(&r, &c->cfg);
-    for (k = 0; k < NF_COUNT; ++k) {
+    for (k = 0; k < NF_YAW_RATE; ++k) {
         decode_field(&r, NF_KIND[k], NF_SCALE[k], &c->cfg.nf[k]);
     }
     decode_yaw_mode(&r, &c->cfg);
@@ -889,6 +912,9 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
         c->prep_bits = (uint32_t)rd_u8(&r) | (uint32_t)rd_u8(&r) << 8 |
                        (uint32_t)rd_u8(&r) << 16 | (uint32_t)rd_u8(&r) << 24;
     }
+    for (k = NF_YAW_RATE; k < NF_COUNT; ++k) {  /* appended with the yaw limits */
+        decode_field(&r, NF_KIND[k], NF_SCALE[k], &c->cfg.nf[k]);
+    }
     c->used = r.i;
 }
 
@@ -897,13 +923,14 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
 static const char *const BRK_NAME[16] = {
     "none", "attitude_gain", "cruise_speed", "speed_floor", "speed_margin", "thrust limits",
     "omega_max", "rate_lead", "pos_blend", "vel_blend", "acc_blend", "disturbance_gain",
-    "damping_lead", "ff_lead", "yaw_mode", "yaw_gain / yaw_min_distance",
+    "damping_lead", "ff_lead", "yaw_mode", "yaw_gain / yaw_min_distance / yaw limits",
 };
 
 /* The vehicle flight_config_default() gets: the decoded g, thrust and rate limits, the x and z
  * speed bounds and the position boxes; the repair flag makes it a valid one. */
 typedef struct {
     double g, f_min, f_max, omega_max, v_xy, v_z, p_min[3], p_max[3], share;
+    double yaw_rate, yaw_accel;   /* < 0: the default (min(the default, omega_max)) */
 } vehicle_in_t;
 
 static void make_vehicle(const config_in_t *c, vehicle_in_t *v)
@@ -920,6 +947,8 @@ static void make_vehicle(const config_in_t *c, vehicle_in_t *v)
         v->p_max[k] = c->lim[k][1];
     }
     v->share = c->share;
+    v->yaw_rate = c->nf[NF_YAW_RATE].def ? -1.0 : c->nf[NF_YAW_RATE].v;
+    v->yaw_accel = c->nf[NF_YAW_ACCEL].def ? -1.0 : c->nf[NF_YAW_ACCEL].v;
     if (c->repair) {
         v->g = isfinite(v->g) && v->g > 0 ? clampd(v->g, 0.1, 1e3) : 9.81;
         if (!(isfinite(v->f_min) && v->f_min > 0 && v->f_min < 0.95 * v->g)) {
@@ -936,6 +965,9 @@ static void make_vehicle(const config_in_t *c, vehicle_in_t *v)
             v->share = 0.5;
         }
         v->share = clampd(v->share, 1e-3, 1.0 - 1e-3);
+        if (!(isfinite(v->yaw_rate) && v->yaw_rate > 0.0)) v->yaw_rate = -1.0;
+        if (!(isfinite(v->yaw_accel) && v->yaw_accel > 0.0)) v->yaw_accel = -1.0;
+        if (v->yaw_rate > v->omega_max) v->yaw_rate = v->omega_max;
     }
 }
 
@@ -1116,7 +1148,8 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 
 #define HEALTH_KNOWN                                                                         \
     (QMPC_HEALTH_THRUST_SATURATED | QMPC_HEALTH_RATES_SATURATED | QMPC_HEALTH_AXIS_INFEASIBLE \
-     | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP)
+     | QMPC_HEALTH_AXIS_MAX_ITER | QMPC_HEALTH_DISTURBANCE_SATURATED | QMPC_HEALTH_PROGRESS_JUMP \
+     | QMPC_HEALTH_YAW_LIMITED)
 
 /* -DQMPC_FUZZ_STATS: outcome counters printed at exit (is the harness doing real work?) */
 #ifdef QMPC_FUZZ_STATS
@@ -1373,6 +1406,9 @@ static int ID(_same_memory)(const ID(_mem_t) *a, const ID(_mem_t) *b)
            && memcmp(&a->thrust, &b->thrust, sizeof a->thrust) == 0
            && memcmp(a->d_hat, b->d_hat, sizeof a->d_hat) == 0
            && memcmp(&a->yaw_ref, &b->yaw_ref, sizeof a->yaw_ref) == 0
+           && memcmp(&a->yaw_rate_ref, &b->yaw_rate_ref, sizeof a->yaw_rate_ref) == 0
+           && memcmp(&a->yaw_goal, &b->yaw_goal, sizeof a->yaw_goal) == 0
+           && memcmp(&a->yaw_rate_cmd, &b->yaw_rate_cmd, sizeof a->yaw_rate_cmd) == 0
            && a->initialized == b->initialized && ID(_same_warm)(&a->warm[0], &b->warm[0])
            && ID(_same_warm)(&a->warm[1], &b->warm[1])
            && ID(_same_warm)(&a->warm[2], &b->warm[2]);
@@ -1456,11 +1492,12 @@ static int ID(_mem_finite)(const ID(_mem_t) *m)
 }
 
 /* the documented memory contract: initialized 0 (rest ignored), or 1 and every field finite
- * with |yaw_ref| <= 4 pi */
+ * with |yaw_ref|, |yaw_goal| <= 4 pi */
 static int ID(_mem_valid)(const ID(_mem_t) *m)
 {
     if (m->initialized == 0) return 1;
-    return m->initialized == 1 && ID(_mem_finite)(m) && ID(_yaw_valid)(m->yaw_ref);
+    return m->initialized == 1 && ID(_mem_finite)(m) && ID(_yaw_valid)(m->yaw_ref)
+           && isfinite(m->yaw_rate_ref) && ID(_yaw_valid)(m->yaw_goal) && isfinite(m->yaw_rate_cmd);
 }
 
 static int ID(_mem_moderate)(const ID(_mem_t) *m)
@@ -1516,6 +1553,8 @@ static real *ID(_nf)(ID(_cfg_t) *c, int k)
     case NF_FF_V: return &c->ff_lead_v;
     case NF_FF_A: return &c->ff_lead_a;
     case NF_YAW_GAIN: return &c->yaw_gain;
+    case NF_YAW_RATE: return &c->yaw_rate_max;
+    case NF_YAW_ACCEL: return &c->yaw_accel_max;
     default: return &c->yaw_min_distance;
     }
 }
@@ -1526,8 +1565,18 @@ static int ID(_nf_valid)(kind_t kind, real x)
     case K_FRACTION: return ID(_frac)(x);
     case K_NONNEG: return ID(_fnn)(x);
     case K_GAIN: return x >= RL(0.0) && x <= ID(_gain_max)();
+    case K_POS: return isfinite(x) && x > RL(0.0);
     default: return isfinite(x);
     }
+}
+
+/* the yaw-limit rules (C1, and V1 on the vehicle's yaw limits) */
+static qmpc_error_t ID(_yaw_rule)(real rate, real accel, real omega_max)
+{
+    if (!(isfinite(rate) && rate > RL(0.0) && rate <= omega_max))
+        return QMPC_ERR_CONFIG_YAW_RATE_MAX;
+    if (!(isfinite(accel) && accel > RL(0.0))) return QMPC_ERR_CONFIG_YAW_ACCEL_MAX;
+    return QMPC_OK;
 }
 
 /* C1: the contract of flight_config_check, rule by rule in its order */
@@ -1569,7 +1618,7 @@ static qmpc_error_t ID(_config_rule)(const ID(_cfg_t) *c)
     if (c->yaw_mode != 0 && c->yaw_mode != 1) return QMPC_ERR_CONFIG_YAW_MODE;
     if (!ID(_fnn)(c->yaw_gain)) return QMPC_ERR_CONFIG_YAW_GAIN;
     if (!ID(_fnn)(c->yaw_min_distance)) return QMPC_ERR_CONFIG_YAW_DISTANCE;
-    return QMPC_OK;
+    return ID(_yaw_rule)(c->yaw_rate_max, c->yaw_accel_max, c->omega_max);
 }
 
 /* V1: the vehicle rules flight_config_default checks first, in order (QMPC_OK: all hold) */
@@ -1611,6 +1660,8 @@ static void ID(_init_ref)(void)
         v.p_max[k] = (real)INFINITY;
     }
     v.horizontal_share = RL(0.5);
+    v.yaw_rate_max = RL(0.78539816339744831);
+    v.yaw_accel_max = RL(1.0471975511965976);
     if (FN(_flight_config_default)(&v, &ID(_ref)) != QMPC_OK
         || TY(_flight_config_check)(&ID(_ref)) != QMPC_OK)
         FAIL("[V2] %s: flight_config_default refused the reference vehicle", WHO);
@@ -1652,8 +1703,15 @@ static void ID(_break_field)(ID(_cfg_t) *cfg, int brk, int sel)
         break;
     case 14: cfg->yaw_mode = bad_mode[u % 6]; break;
     case 15:
-        if (u % 2) cfg->yaw_min_distance = (real)edge_invalid(K_NONNEG, u / 2);
-        else cfg->yaw_gain = (real)edge_invalid(K_NONNEG, u / 2);
+        switch (u % 4) {
+        case 0: cfg->yaw_gain = (real)edge_invalid(K_NONNEG, u / 4); break;
+        case 1: cfg->yaw_min_distance = (real)edge_invalid(K_NONNEG, u / 4); break;
+        case 2:                              /* just above omega_max, or not positive finite */
+            cfg->yaw_rate_max = u / 4 % 2 ? cfg->omega_max * RL(1.5)
+                                          : (real)edge_invalid(K_POS, u / 8);
+            break;
+        default: cfg->yaw_accel_max = (real)edge_invalid(K_POS, u / 4); break;
+        }
         break;
     default: break;
     }
@@ -1683,10 +1741,17 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
             veh.p_max[k] = (real)vi.p_max[k];
         }
         veh.horizontal_share = (real)vi.share;
+        veh.yaw_rate_max = vi.yaw_rate >= 0.0 ? (real)vi.yaw_rate
+                           : ((real)vi.omega_max < RL(0.78539816339744831) ? (real)vi.omega_max
+                                                                           : RL(0.78539816339744831));
+        veh.yaw_accel_max = vi.yaw_accel >= 0.0 ? (real)vi.yaw_accel : RL(1.0471975511965976);
         memset(&dc, 0x5A, sizeof dc);
         before = dc;
         err = FN(_flight_config_default)(&veh, &dc);
         rule = ID(_vehicle_rule)(&veh);
+        if (rule == QMPC_OK && err != QMPC_ERR_VEHICLE_NO_DESCENT
+            && err != QMPC_ERR_VEHICLE_NO_CLIMB && err != QMPC_ERR_VEHICLE_NO_ROOM)
+            rule = ID(_yaw_rule)(veh.yaw_rate_max, veh.yaw_accel_max, veh.omega_max);
         if (!known_code((int)err))
             FAIL("[V1] %s: flight_config_default returned unknown code %d", WHO, (int)err);
         if (rule != QMPC_OK && err != rule)
@@ -1715,8 +1780,11 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
             if (memcmp(&dc.g, &veh.g, sizeof dc.g) != 0
                 || memcmp(&dc.f_min, &veh.f_min, sizeof dc.g) != 0
                 || memcmp(&dc.f_max, &veh.f_max, sizeof dc.g) != 0
-                || memcmp(&dc.omega_max, &veh.omega_max, sizeof dc.g) != 0)
-                FAIL("[V2] %s: flight_config_default did not copy g / thrust / rate limits", WHO);
+                || memcmp(&dc.omega_max, &veh.omega_max, sizeof dc.g) != 0
+                || memcmp(&dc.yaw_rate_max, &veh.yaw_rate_max, sizeof dc.g) != 0
+                || memcmp(&dc.yaw_accel_max, &veh.yaw_accel_max, sizeof dc.g) != 0)
+                FAIL("[V2] %s: flight_config_default did not copy g / thrust / rate / yaw limits",
+                     WHO);
             from_default = 1;
             STAT(g_stat_default[1]);
             *cfg = dc;
@@ -1770,6 +1838,9 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
             if (!ID(_nf_valid)(NF_KIND[k], *ID(_nf)(cfg, k))) *ID(_nf)(cfg, k) = *ID(_nf)(&base, k);
         }
         if (cfg->yaw_mode != 0 && cfg->yaw_mode != 1) cfg->yaw_mode = base.yaw_mode;
+        if (isfinite(cfg->omega_max) && cfg->omega_max > RL(0.0)
+            && !(cfg->yaw_rate_max <= cfg->omega_max))
+            cfg->yaw_rate_max = cfg->omega_max;
     }
     ID(_break_field)(cfg, ci->brk, ci->brk_sel);
 }
@@ -1950,10 +2021,21 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         FAIL("[M3] %s: ||(w1, w2)|| above omega_max\n"
              "    rates (%.9g, %.9g), omega_max %.9g", who, (double)cmd->body_rates[0],
              (double)cmd->body_rates[1], (double)cfg->omega_max);
-    if (!(fabs((double)cmd->body_rates[2]) <= (double)cfg->omega_max))
-        FAIL("[M3] %s: |w3| above omega_max\n"
-             "    w3 %.9g, omega_max %.9g", who, (double)cmd->body_rates[2],
-             (double)cfg->omega_max);
+    if (!(fabs((double)cmd->body_rates[2]) <= (double)cfg->yaw_rate_max))
+        FAIL("[M3] %s: |w3| above yaw_rate_max\n"
+             "    w3 %.9g, yaw_rate_max %.9g", who, (double)cmd->body_rates[2],
+             (double)cfg->yaw_rate_max);
+    {
+        const real prev = m_in->initialized ? m_in->yaw_rate_cmd : RL(0.0);
+        const real a_dt = cfg->yaw_accel_max * RL(MC(_DT));
+        const double a = (double)(a_dt < cfg->yaw_rate_max ? a_dt : cfg->yaw_rate_max);
+        if (fabs((double)prev) <= (double)cfg->yaw_rate_max
+            && !(fabs((double)cmd->body_rates[2] - (double)prev)
+                 <= a * (1.0 + 8.0 * EPS_R) + 8.0 * EPS_R * fabs((double)prev) + 4.0 * TINY_R))
+            FAIL("[M3] %s: w3 changed by more than yaw_accel_max dt\n"
+                 "    w3 %.9g, previous %.9g, limit %.9g", who, (double)cmd->body_rates[2],
+                 (double)prev, a);
+    }
     if (!(fabs((double)cmd->yaw_ref) <= PI_D * (1.0 + 4.0 * EPS_R))
        )
         FAIL("[M3] %s: yaw_ref outside [-pi, pi]\n"
@@ -1966,9 +2048,9 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
     if (memcmp(&m_out->thrust, &cmd->thrust, sizeof(real)) != 0)
         FAIL("[M2] %s: memory.thrust %.9g != command.thrust %.9g", who, (double)m_out->thrust,
              (double)cmd->thrust);
-    if (memcmp(&m_out->yaw_ref, &cmd->yaw_ref, sizeof(real)) != 0)
-        FAIL("[M2] %s: memory.yaw_ref %.9g != command.yaw_ref %.9g", who, (double)m_out->yaw_ref,
-             (double)cmd->yaw_ref);
+    if (memcmp(&m_out->yaw_rate_cmd, &cmd->body_rates[2], sizeof(real)) != 0)
+        FAIL("[M2] %s: memory.yaw_rate_cmd %.9g != command w3 %.9g", who,
+             (double)m_out->yaw_rate_cmd, (double)cmd->body_rates[2]);
     if (memcmp(m_out->d_hat, cmd->disturbance, sizeof m_out->d_hat) != 0)
         FAIL("[M2] %s: command.disturbance != memory.d_hat", who);
     if (cfg->disturbance_gain * RL(MC(_DT)) > RL(0.0)) {   /* else disabled: d stays 0 (D1) */
@@ -2009,7 +2091,6 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         FAIL("[H1] %s: THRUST_SATURATED with thrust %.9g inside (f_min, f_max)", who,
              (double)cmd->thrust);
     if ((cmd->health & QMPC_HEALTH_RATES_SATURATED) != 0
-        && fabs((double)cmd->body_rates[2]) != (double)cfg->omega_max
         && !(hypot((double)cmd->body_rates[0], (double)cmd->body_rates[1])
              >= (double)cfg->omega_max * (1.0 - 8.0 * EPS_R) - 4.0 * TINY_R))
         FAIL("[H1] %s: RATES_SATURATED with rates (%.9g, %.9g, %.9g) inside omega_max %.9g", who,
@@ -2085,6 +2166,9 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
     /* Y1: the yaw reference */
     {
         const double tol = 16.0 * EPS_R * 4.0 * PI_D;
+        const real held_start = (st->R[0][0] == 0 && st->R[1][0] == 0)
+                                    ? RL(0.0) : (real)atan2((double)st->R[1][0],
+                                                            (double)st->R[0][0]);
         double want;
         int held = 1;
         if (yaw != NULL) {
@@ -2094,7 +2178,7 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
             const real held_uninit = (st->R[0][0] == 0 && st->R[1][0] == 0)
                                          ? RL(0.0) : (real)atan2((double)st->R[1][0],
                                                                  (double)st->R[0][0]);
-            want = m_in->initialized ? (double)ID(_wrap)(m_in->yaw_ref) : (double)held_uninit;
+            want = m_in->initialized ? (double)ID(_wrap)(m_in->yaw_goal) : (double)held_uninit;
             if (cfg->yaw_mode == 1) {
                 const real dx = cmd->vtp.vtp[0] - pl->p0[0], dy = cmd->vtp.vtp[1] - pl->p0[1];
                 const real dist = (real)sqrt((double)(dx * dx + dy * dy));
@@ -2105,14 +2189,25 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
             }
         }
         if (held && m_in->initialized) {
+            const real w = ID(_wrap)(m_in->yaw_goal);
+            if (memcmp(&m_out->yaw_goal, &w, sizeof(real)) != 0)
+                FAIL("[Y1] %s: yaw_goal is not the held memory.yaw_goal (wrapped)\n"
+                     "    %.17g, held %.17g", who, (double)m_out->yaw_goal,
+                     (double)m_in->yaw_goal);
+        } else if (!(fabs(remainder((double)m_out->yaw_goal - want, 2.0 * PI_D)) <= tol)) {
+            FAIL("[Y1] %s: yaw_goal differs from the documented request\n"
+                 "    %.17g, expected %.17g (mod 2 pi; %s)", who, (double)m_out->yaw_goal, want,
+                 yaw != NULL ? "override" : held ? "held" : "toward the VTP/target");
+        }
+        if (m_in->initialized) {
             const real w = ID(_wrap)(m_in->yaw_ref);
             if (memcmp(&cmd->yaw_ref, &w, sizeof(real)) != 0)
-                FAIL("[Y1] %s: yaw_ref is not the held memory.yaw_ref (wrapped)\n"
-                     "    %.17g, held %.17g", who, (double)cmd->yaw_ref, (double)m_in->yaw_ref);
-        } else if (!(fabs(remainder((double)cmd->yaw_ref - want, 2.0 * PI_D)) <= tol)) {
-            FAIL("[Y1] %s: yaw_ref differs from the documented reference\n"
-                 "    %.17g, expected %.17g (mod 2 pi; %s)", who, (double)cmd->yaw_ref, want,
-                 yaw != NULL ? "override" : held ? "held" : "toward the VTP/target");
+                FAIL("[Y1] %s: yaw_ref is not memory.yaw_ref (wrapped)\n"
+                     "    %.17g, memory %.17g", who, (double)cmd->yaw_ref, (double)m_in->yaw_ref);
+        } else if (!(fabs(remainder((double)cmd->yaw_ref - (double)held_start, 2.0 * PI_D))
+                     <= tol)) {
+            FAIL("[Y1] %s: yaw_ref after a reset is not the measured yaw\n"
+                 "    %.17g, measured %.17g", who, (double)cmd->yaw_ref, (double)held_start);
         }
     }
 }

@@ -49,8 +49,9 @@ OUTPUT_FIELDS: dict[str, list[tuple[str, bool]]] = {
                + [(f"guidance.{n}", fl) for n, fl in _GUIDANCE_FIELDS]
                + [(f"memory.{n}[{i}]", True) for n in sil_words.MEMORY_VECTORS
                   for i in range(3)]
-               + [("memory.thrust", True), ("memory.yaw_ref", True),
-                  ("memory.initialized", False)]
+               + [("memory.thrust", True)]
+               + [(f"memory.{n}", True) for n in sil_words.YAW_MEMORY]
+               + [("memory.initialized", False)]
                + [(f"memory.warm_{ax}.{n}", False) for ax in "xyz"
                   for n in ("tag", "phase", "n_active",
                             *(f"active[{i}]" for i in range(sil_words.WARM_ACTIVE)))]),
