@@ -252,3 +252,94 @@ def test_yaw_hold_yawed_start():
     log = fly(ctrl, plant, 3.0)
     check("hummingbird circle, start yaw 0.6 rad: max |yaw - initial yaw|, deg",
           float(np.degrees(np.abs(wrap(log["yaw"] - 0.6)).max())), "<=", 2.0)
+
+
+# ---- yaw limits (docs/flight.md, "Yaw limits") ----------------------------------------------
+def spec_vehicle():
+    """The Hummingbird with airframe-spec limits: f_max the thrust at 90 % rotor speed
+    (0.81 of the physical f_max, 81 m/s^2), omega_max 20 rad/s, the default yaw limits."""
+    from quadmpc import Vehicle
+    from rotorpy_plant import physical_f_max
+
+    f_max = 0.81 * physical_f_max(AIRFRAMES["hummingbird"].params)
+    return Vehicle(f_min=5.0, f_max=f_max, omega_max=20.0, g=G, v_max_xy=3.0, v_max_z=2.0)
+
+
+YAW_CIRCLE = Circle((0.0, 0.0, 2.0), 30.0)
+YAW_CIRCLE_START = (25.0, 0.0, 2.0)
+YAW_SETTLED_S = 10.0             # the capture and the turn to the request are over by then
+
+
+def _yaw_limits_hold(log, vehicle, dt, name):
+    w3 = log["rates"][:, 2]
+    dw3 = np.abs(np.diff(np.concatenate([[0.0], w3])))
+    check(f"{name}: max |w3|, rad/s", float(np.abs(w3).max()), "<=",
+          vehicle.yaw_rate_max * (1 + 1e-6))
+    check(f"{name}: max |dw3| per step, rad/s", float(dw3.max()), "<=",
+          vehicle.yaw_accel_max * dt * (1 + 1e-6))
+
+
+def _yaw_circle(yaw, mode="hold", duration=24.0):
+    vehicle = spec_vehicle()
+    ctrl = Controller(vehicle, YAW_CIRCLE, initial_position=YAW_CIRCLE_START, yaw_mode=mode)
+    if yaw is not None:
+        step = ctrl.step
+        ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=yaw, **kw)
+    goals = []
+    log = fly(ctrl, RotorPyPlant("hummingbird", p0=YAW_CIRCLE_START), duration,
+              on_step=lambda t, cmd, plant: goals.append(ctrl.memory["yaw_goal"]))
+    log["goal"] = np.array(goals)
+    cap = after_capture(log)
+    late = log["t"] >= YAW_SETTLED_S
+    log["ct_rms"] = rms(log["cross_track"][cap:])
+    log["ct_max"] = float(log["cross_track"][cap:].max())
+    log["yaw_err_deg"] = float(np.degrees(np.abs(wrap(log["yaw"][late] - log["goal"][late]))).max())
+    show(f"yaw {yaw} ({mode}): capture s, ct rms / max after capture m, settled yaw error deg, "
+         "YAW_LIMITED share", (float(log["t"][cap]), round(log["ct_rms"], 4),
+                               round(log["ct_max"], 4), round(log["yaw_err_deg"], 3),
+                               round(float(np.mean(log["health"] & 0x40 > 0)), 3)))
+    return vehicle, ctrl, log
+
+
+@pytest.fixture(scope="module")
+def yaw0_circle():
+    return _yaw_circle(0.0)[2]
+
+
+@pytest.mark.parametrize("yaw, mode", [(0.6, "hold"), (math.pi, "hold"), (None, "path")],
+                         ids=["yaw-0.6", "yaw-pi", "path-yaw"])
+def test_yaw_limits_held_and_path_yaw_on_the_circle(yaw, mode, yaw0_circle):
+    """Hummingbird with airframe-spec limits on the r = 30 m circle, a held yaw of 0.6 and pi
+    and path yaw (which flew away with w3 bounded by omega_max only): w3 within yaw_rate_max
+    and its slew at every step, the yaw within 5 degrees of the request once settled, and
+    cross-track rms after capture <= 1.2x the yaw-0 flight's, max <= 0.6 m."""
+    vehicle, ctrl, log = _yaw_circle(yaw, mode)
+    name = f"hummingbird circle r 30, {mode} yaw {yaw}"
+    _yaw_limits_hold(log, vehicle, ctrl.dt, name)
+    check(f"{name}: yaw error once settled (t >= {YAW_SETTLED_S:g} s), deg", log["yaw_err_deg"],
+          "<=", 5.0)
+    check(f"{name}: cross-track rms / yaw-0 flight's", log["ct_rms"] / yaw0_circle["ct_rms"],
+          "<=", 1.2)
+    check(f"{name}: cross-track max after capture, m", log["ct_max"], "<=", 0.6)
+
+
+def test_yaw_limits_5m_target_step():
+    """A 5 m diagonal, descending target step from rest, the Hummingbird with airframe-spec
+    limits, held yaw pi from yaw 0 (the kinematic w3 term reached ~2 rad/s there with w3
+    bounded by omega_max only): w3 within its limits, within 0.1 m of the target by 6 s, no
+    divergence."""
+    vehicle = spec_vehicle()
+    start = np.array([0.0, 0.0, 7.0])
+    target = start + 5.0 * np.array([1.0, 1.0, -0.5]) / 1.5
+    ctrl = Controller(vehicle, None)
+    step = ctrl.step
+    ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=math.pi, **kw)
+    log = fly(ctrl, RotorPyPlant("hummingbird", p0=tuple(start)), 8.0, target=target)
+    _yaw_limits_hold(log, vehicle, ctrl.dt, "hummingbird 5 m step, yaw pi")
+    err = np.linalg.norm(log["p"] - target, axis=1)
+    out = np.flatnonzero(err > 0.1)
+    settle = float(log["t"][out[-1]] + ctrl.dt) if out.size else 0.0
+    show("max distance from the target beyond the step, m", float(err.max() - 5.0))
+    check("hummingbird 5 m step, yaw pi: within 0.1 m of the target by, s", settle, "<=", 6.0)
+    check("hummingbird 5 m step, yaw pi: final yaw error, deg",
+          float(np.degrees(abs(wrap(log["yaw"][-1] - math.pi)))), "<=", 5.0)
