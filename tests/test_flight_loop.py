@@ -275,13 +275,16 @@ def yaw_error(flight, reference):
 
 
 def test_yaw_hold_keeps_the_first_heading_on_the_circle():
-    """'hold': the yaw at the first step after reset (before: 18 degrees of drift per lap)."""
+    """'hold': the yaw at the first step after reset. During the aggressive capture the
+    kinematic part of w3 is slewed at yaw_accel_max, so the heading gives way a little (5
+    degrees at most); once captured it is held within 1 degree."""
     path, start = sc.report_path("circle")
     flight = fly_path(path, sc.report_vehicle(), start, duration=40.0,
                       noise=sc.estimate_noise(1))
     err = yaw_error(flight, 0.0)
-    print(f"yaw hold: max error {err.max():.3f} deg")
-    assert err.max() < 1.0 and np.all(col(flight, "yaw_ref") == 0.0)
+    late = col(flight, "t") >= flight.summary["capture_time_s"] + 2.0
+    print(f"yaw hold: max error {err.max():.3f} deg, after capture {err[late].max():.3f} deg")
+    assert err.max() < 5.0 and err[late].max() < 1.0 and np.all(col(flight, "yaw_ref") == 0.0)
 
 
 def test_yaw_path_faces_along_the_path():
@@ -298,7 +301,8 @@ def test_yaw_path_faces_along_the_path():
 @pytest.mark.parametrize("yaw", [math.pi / 2, math.pi, -2.5])
 def test_a_yaw_override_flies_the_same_path_at_any_yaw(yaw):
     """The thrust/rate map uses the full attitude: flying the circle at another constant yaw
-    gives the same cross-track (to 1 cm rms) and holds that yaw."""
+    gives the same cross-track (to 1 cm rms) and holds that yaw once turned to it (a turn
+    of pi takes pi / yaw_rate_max plus the ramps, 4.75 s)."""
     path, start = sc.report_path("circle")
     vehicle = sc.report_vehicle()
 
@@ -309,7 +313,7 @@ def test_a_yaw_override_flies_the_same_path_at_any_yaw(yaw):
         return fly(ctrl, Quadrotor(sc.plant_params(vehicle), p0=start), 30.0)
 
     base, turned = flight(0.0), flight(yaw)
-    err = yaw_error(turned, yaw)[col(turned, "t") >= 5.0]
+    err = yaw_error(turned, yaw)[col(turned, "t") >= 8.0]
     d_ct = abs(base.summary["cross_track_rms_m"] - turned.summary["cross_track_rms_m"])
     print(f"yaw {yaw:.2f}: held to {err.max():.3f} deg, cross-track rms differs {d_ct:.4f} m")
     assert err.max() < 1.0 and d_ct < 0.01
@@ -346,8 +350,8 @@ def test_yaw_path_faces_the_target_in_target_mode():
     vehicle = sc.report_vehicle()
     ctrl = Controller(vehicle, None, yaw_mode="path")
     plant = Quadrotor(sc.plant_params(vehicle), p0=(0.0, 0.0, 2.0))
-    flight = fly(ctrl, plant, 3.0, target_fn=lambda t: np.array([10.0, 10.0, 2.0]))
-    err = yaw_error(flight, math.pi / 4)[col(flight, "t") >= 2.0]
+    flight = fly(ctrl, plant, 4.0, target_fn=lambda t: np.array([10.0, 10.0, 2.0]))
+    err = yaw_error(flight, math.pi / 4)[col(flight, "t") >= 3.0]   # a 45 degree turn: 1.7 s
     assert err.max() < 2.0
 
 
