@@ -319,10 +319,10 @@ def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
             assert q == h, name
 
 
-@pytest.mark.parametrize("word", [55, 76], ids=["guidance-progress", "memory-d_hat-x"])
+@pytest.mark.parametrize("word", [57, 78], ids=["guidance-progress", "memory-d_hat-x"])
 def test_flight_replay_checks_the_carried_state(sil, build, tmp_path, word):
-    """A recorded guidance progress (input word 55) or flight-memory disturbance estimate
-    (word 76) 1 ulp off the carried one is reported (chain_ok = 0) on that record only."""
+    """A recorded guidance progress (input word 57) or flight-memory disturbance estimate
+    (word 78) 1 ulp off the carried one is reported (chain_ok = 0) on that record only."""
     rows = (sil / "flight_inputs.txt").read_text().splitlines(keepends=True)
     idx = [i for i, line in enumerate(rows) if line.startswith("flight ")]
     target = idx[10]
