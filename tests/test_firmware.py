@@ -282,7 +282,7 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
                                                   Error.STATE, Error.YAW, Error.MEMORY,
                                                   Error.CONFIG_GRAVITY}
     assert {as_int(r[26]) for r in out} >= {0, 2}                    # intersect, end (hover)
-    # the memory after the step (last 18 + 3 warm-start words) is carried: initialized after
+    # the memory after the step (last 21 + 3 warm-start words) is carried: initialized after
     # a success, and the warm starts hold this instance's sets (tag != 0) after most steps
     from quadmpc_tools.firmware.sil_words import WARM_WORDS
     init = -1 - 3 * WARM_WORDS
@@ -323,10 +323,10 @@ def test_flight_sil_platform_libms_differ_only_where_trigonometry_is_used(sil):
             assert q == h, name
 
 
-@pytest.mark.parametrize("word", [55, 76], ids=["guidance-progress", "memory-d_hat-x"])
+@pytest.mark.parametrize("word", [57, 78], ids=["guidance-progress", "memory-d_hat-x"])
 def test_flight_replay_checks_the_carried_state(sil, build, tmp_path, word):
-    """A recorded guidance progress (input word 55) or flight-memory disturbance estimate
-    (word 76) 1 ulp off the carried one is reported (chain_ok = 0) on that record only."""
+    """A recorded guidance progress (input word 57) or flight-memory disturbance estimate
+    (word 78) 1 ulp off the carried one is reported (chain_ok = 0) on that record only."""
     rows = (sil / "flight_inputs.txt").read_text().splitlines(keepends=True)
     idx = [i for i, line in enumerate(rows) if line.startswith("flight ")]
     target = idx[10]

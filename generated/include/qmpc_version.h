@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "22ca09661c224c25c625ee4ee3776fe326064c2afcd3880958d57fde4106bdd5"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "140a747e0535c06f6cc232ed52c8036ae482a56595bf029f4fd1e1e2a94d1bc5"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
