@@ -394,10 +394,10 @@ class Controller:
         """Copy of the carried state (C flight_memory_t) as plain numbers."""
         m = self._memory
         out = {name: np.array(list(getattr(m, name)), float)
-               for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")}
+               for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat", "z_pred")}
         out.update(thrust=float(m.thrust), yaw_ref=float(m.yaw_ref),
                    **{name: float(getattr(m, name)) for name in _YAW_MEMORY},
-                   initialized=bool(m.initialized),
+                   backoff=float(m.backoff), initialized=bool(m.initialized),
                    warm=tuple(bytes(self._ffi.buffer(self._ffi.addressof(m.warm, k))) for k in range(3)))
         return out
 
@@ -406,7 +406,9 @@ class Controller:
         """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
         next step checks it (ValueError naming "the flight memory" if not finite).
         ``"yaw_rate_ref"``, ``"yaw_goal"``, ``"yaw_rate_cmd"`` (optional; missing: a settled
-        yaw, the request yaw_ref and both rates 0).
+        yaw, the request yaw_ref and both rates 0). ``"z_pred"``, ``"backoff"`` (optional;
+        missing: no thrust-axis prediction, so the next step does not check tracking, and the
+        full jerk box).
         ``"warm"`` (optional; missing: emptied, the next step solves cold): the three axis
         warm starts as the C structs' bytes (``AxisWarmStart.to_bytes``). Any content of the
         right size is accepted: the solver verifies it, never trusts it."""
@@ -426,6 +428,9 @@ class Controller:
         settled = {"yaw_rate_ref": 0.0, "yaw_goal": m.yaw_ref, "yaw_rate_cmd": 0.0}
         for name in _YAW_MEMORY:
             setattr(m, name, _number(name, memory.get(name, settled[name])))
+        m.z_pred = [float(x) for x in real_array("z_pred", memory.get("z_pred", (0.0, 0.0, 0.0)),
+                                                  (3,))]
+        m.backoff = _number("backoff", memory.get("backoff", 1.0))
         m.initialized = int(bool(memory["initialized"]))
         for k in range(3):
             buf = self._ffi.buffer(self._ffi.addressof(m.warm, k))

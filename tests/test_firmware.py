@@ -282,10 +282,11 @@ def test_flight_sil_host_bit_exact_with_python_binding(sil):
                                                   Error.STATE, Error.YAW, Error.MEMORY,
                                                   Error.CONFIG_GRAVITY}
     assert {as_int(r[26]) for r in out} >= {0, 2}                    # intersect, end (hover)
-    # the memory after the step (last 21 + 3 warm-start words) is carried: initialized after
-    # a success, and the warm starts hold this instance's sets (tag != 0) after most steps
-    from quadmpc_tools.firmware.sil_words import WARM_WORDS
-    init = -1 - 3 * WARM_WORDS
+    # the memory after the step (its last words: initialized, 3 warm starts, the tracking
+    # state) is carried: initialized after a success, and the warm starts hold this
+    # instance's sets (tag != 0) after most steps
+    from quadmpc_tools.firmware.sil_words import TRACK_WORDS, WARM_WORDS
+    init = -1 - 3 * WARM_WORDS - TRACK_WORDS
     assert all(as_int(r[init]) == 1 for r in out if as_int(r[1]) != 3)
     tags = [r[init + 1 + WARM_WORDS * k] for r in out if as_int(r[1]) != 3 for k in range(3)]
     assert sum(t != "00000000" for t in tags) > 0.9 * len(tags)

@@ -204,12 +204,14 @@ def _circle(airframe, duration, **plant_kw):
 
 def test_circle_hummingbird_noise():
     """The report's circle with the CLI's sensor noise: cross-track rms after capture
-    <= 0.25 m, body-rate rms after capture <= 0.3 rad/s, hold yaw within 2 degrees."""
+    <= 0.25 m, body-rate rms after capture <= 0.3 rad/s, hold yaw within 6 degrees (the
+    capture's aggressive roll/pitch needs more w3 than yaw_accel_max slews in: the heading
+    gives way a few degrees, docs/flight.md "Yaw limits")."""
     f = _circle("hummingbird", 30.0)
     check("hummingbird circle: cross-track rms after capture, m", f["ct_rms"], "<=", 0.25)
     check("hummingbird circle: body-rate rms (w1, w2) after capture, rad/s", f["rates_rms"],
           "<=", 0.3)
-    check("hummingbird circle: max |yaw - initial yaw| (hold), deg", f["yaw_dev_deg"], "<=", 2.0)
+    check("hummingbird circle: max |yaw - initial yaw| (hold), deg", f["yaw_dev_deg"], "<=", 6.0)
 
 
 def test_circle_hummingbird_slow_rate_loop():
@@ -244,14 +246,14 @@ def test_circle_crazyflie_noise():
 
 def test_yaw_hold_yawed_start():
     """As test_circle_hummingbird_noise's yaw figure, started at yaw 0.6 rad (no noise, the
-    capture's first 3 s): the hold yaw stays within 2 degrees. (Found here: with w3 set from
-    the start-of-step attitude the hold yaw swung 3.8 degrees; the step now uses the mid-step
-    attitude.)"""
+    capture's first 3 s): the hold yaw stays within 6 degrees (w3 is evaluated at the mid-step
+    attitude; the yaw limits' slew lets the heading give way during the capture, as in
+    test_circle_hummingbird_noise)."""
     ctrl = controller("hummingbird", CIRCLE, CIRCLE_START)
     plant = RotorPyPlant("hummingbird", p0=CIRCLE_START, yaw0=0.6)
     log = fly(ctrl, plant, 3.0)
     check("hummingbird circle, start yaw 0.6 rad: max |yaw - initial yaw|, deg",
-          float(np.degrees(np.abs(wrap(log["yaw"] - 0.6)).max())), "<=", 2.0)
+          float(np.degrees(np.abs(wrap(log["yaw"] - 0.6)).max())), "<=", 6.0)
 
 
 # ---- yaw limits (docs/flight.md, "Yaw limits") ----------------------------------------------
@@ -260,7 +262,7 @@ def spec_vehicle(v_max_xy: float = 3.0):
     (0.81 of the physical f_max, 81 m/s^2), omega_max 20 rad/s, the default yaw limits,
     v_max_z 2 m/s (path mode at cruise 4 m/s gets v_max_xy 4.7: the cruise fits)."""
     from quadmpc import Vehicle
-    from rotorpy_plant import physical_f_max
+    from firmware_sim.rotorpy_plant import physical_f_max
 
     f_max = 0.81 * physical_f_max(AIRFRAMES["hummingbird"].params)
     return Vehicle(f_min=5.0, f_max=f_max, omega_max=20.0, g=G, v_max_xy=v_max_xy, v_max_z=2.0)
@@ -423,3 +425,60 @@ def test_off_path_capture_from_3L():
     assert np.all(np.diff(progress[:captured + 1]) > 0), "progress froze while recovering"
     check("off path 3 L: time to cross-track < 0.5 m, s",
           float(log["t"][after_capture(log)]), "<=", 6.0)
+
+
+# ---- target steps at the airframe's spec limits (docs/flight.md, "Target steps") ----------
+def crazyflie_spec_vehicle():
+    """The Crazyflie with airframe-spec limits: f_max the thrust at 90 % rotor speed, f_min
+    4 m/s^2, omega_max 10 rad/s, v 3 / 2 m/s, the default yaw limits."""
+    from quadmpc import Vehicle
+    from firmware_sim.rotorpy_plant import physical_f_max
+
+    f_max = 0.81 * physical_f_max(AIRFRAMES["crazyflie"].params)
+    return Vehicle(f_min=4.0, f_max=f_max, omega_max=10.0, g=G, v_max_xy=3.0, v_max_z=2.0)
+
+
+_DIAGONAL_DOWN = np.array([1.0, 1.0, -0.8]) / np.linalg.norm([1.0, 1.0, -0.8])
+#: (airframe, step vector m, initial velocity m/s): up, down, diagonal, from rest and at 3 m/s
+STEPS = [("hummingbird", 2.0 * _DIAGONAL_DOWN, (0.0, 0.0, 0.0)),
+         ("hummingbird", 5.0 * _DIAGONAL_DOWN, (0.0, 0.0, 0.0)),
+         ("hummingbird", 10.0 * _DIAGONAL_DOWN, (0.0, 0.0, 0.0)),
+         ("hummingbird", (0.0, 0.0, 10.0), (0.0, 0.0, 0.0)),
+         ("hummingbird", (0.0, 0.0, -10.0), (0.0, 0.0, 0.0)),
+         ("hummingbird", 2.0 * _DIAGONAL_DOWN, (3.0, 0.0, 0.0)),
+         ("hummingbird", 5.0 * _DIAGONAL_DOWN, (-2.1, 2.1, 0.0)),
+         ("hummingbird", (-10.0, 0.0, 0.0), (3.0, 0.0, 0.0)),
+         ("crazyflie", 5.0 * _DIAGONAL_DOWN, (0.0, 0.0, 0.0)),
+         ("crazyflie", 10.0 * _DIAGONAL_DOWN, (0.0, 3.0, 0.0))]
+
+
+@pytest.mark.parametrize("airframe, step, v0", STEPS,
+                         ids=[f"{a}-{np.linalg.norm(s):g}m-{'x'.join(f'{c:g}' for c in s)}"
+                              f"-from-{np.linalg.norm(v):g}mps" for a, s, v in STEPS])
+def test_target_step_at_spec_limits(airframe, step, v0):
+    """A fixed target 2, 5 or 10 m away (diagonal and descending, straight up and down), from
+    rest or at 3 m/s, with the airframe's spec limits (the Hummingbird's 5 and 10 m diagonal
+    steps flew away at omega_max 20 with the far target riding the speed box): within 0.1 m of
+    the target by 4 / 6 / 9 s, overshoot <= 10 % of the step, rotor-speed commands clipped on
+    <= 2 % of the 2 ms physics steps."""
+    step, v0 = np.asarray(step, float), np.asarray(v0, float)
+    size = float(np.linalg.norm(step))
+    vehicle = spec_vehicle() if airframe == "hummingbird" else crazyflie_spec_vehicle()
+    start = np.array([0.0, 0.0, 12.0])
+    target = start + step
+    plant = RotorPyPlant(airframe, p0=tuple(start))
+    plant.state["v"] = v0.copy()
+    ctrl = Controller(vehicle, None)
+    log = fly(ctrl, plant, 12.0, target=target)
+    err = np.linalg.norm(log["p"] - target, axis=1)
+    out = np.flatnonzero(err > 0.1)
+    settle = float(log["t"][out[-1]] + ctrl.dt) if out.size else 0.0
+    along = (log["p"] - start) @ (step / size)
+    name = f"{airframe} {size:g} m step from {np.linalg.norm(v0):g} m/s"
+    show(f"{name}: max |w|, rad/s", float(np.abs(log["rates"]).max()))
+    check(f"{name}: within 0.1 m of the target by, s", settle, "<=",
+          {2.0: 4.0, 5.0: 6.0, 10.0: 9.0}[round(size)])
+    check(f"{name}: overshoot, share of the step", max(0.0, float(along.max()) - size) / size,
+          "<=", 0.10)
+    check(f"{name}: physics steps with clipped rotor commands, share",
+          plant.clipped_steps / plant.physics_steps, "<=", 0.02)

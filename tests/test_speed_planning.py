@@ -154,19 +154,21 @@ def test_polyline_corner_passed_within_tolerance(theta):
 
 def test_lookahead_limits_the_speed_and_says_so():
     """A line flown with L below cruise x lead: speed ~ L / lead, SPEED_LIMITED on every step;
-    L above it: cruise, no flag."""
+    L above it: cruise (at most 0.9 of the axis v_max: the carrot keeps the speed box slack),
+    flagged only when that share cuts it."""
     veh = report_vehicle()
+    cruise = 0.9 * veh.v_max_xy
     for L, limited in ((1.0, True), (5.0, False)):
         fl = fly_path(qp.Line((0, 0, 2), (1, 0, 0), 300.0), veh, (0.0, 0.0, 2.0), L=L,
                       duration=25.0, precision="float64",
-                      controller_options={"cruise_speed": 3.0})
+                      controller_options={"cruise_speed": cruise})
         health = fl.rows[:, COLUMNS.index("health")].astype(int)
         flag = (health & int(Health.SPEED_LIMITED)) != 0
         v = np.linalg.norm(fl.rows[-50:, 4:7], axis=1).mean()
-        print(f"\n  line, cruise 3 m/s, L {L}: speed {v:.3f} m/s (L / lead {L / LEAD:.3f}), "
+        print(f"\n  line, cruise {cruise:g} m/s, L {L}: speed {v:.3f} m/s (L / lead {L / LEAD:.3f}), "
               f"limited on {flag.mean():.2f} of the steps")
         assert flag.all() == limited and flag.any() == limited
-        assert v == pytest.approx(min(3.0, L / LEAD), rel=0.05)
+        assert v == pytest.approx(min(cruise, L / LEAD), rel=0.05)
 
 
 def figure_eight(corner_tolerance: float = 0.3, n: int = 400):

@@ -91,7 +91,7 @@ static void initial_state(const qmpc_p_flight_config_t *cfg, const qmpc_p_flight
 static void tracking(const qmpc_p_flight_memory_t *mem, const qmpc_p_flight_state_t *st,
                      qmpc_p_flight_plan_t *plan)
 {
-    qmpc_p_real c = QMPC_P_LIT(0.0);
+    qmpc_p_real c = QMPC_P_LIT(0.0), n2 = QMPC_P_LIT(0.0);
     int k;
     plan->tracking_lost = 0;
     plan->backoff = QMPC_P_LIT(1.0);
@@ -100,8 +100,11 @@ static void tracking(const qmpc_p_flight_memory_t *mem, const qmpc_p_flight_stat
     }
     for (k = 0; k < 3; ++k) {
         c += mem->z_pred[k] * st->R[k][2];
+        n2 += mem->z_pred[k] * mem->z_pred[k];
     }
-    if (c < QMPC_P_TRACK_COS) {
+    /* z_pred = 0: no prediction (a loaded memory without one); a step writes a unit vector.
+     * c is compared against |z_pred| cos(bound), so a loaded z_pred need not be unit. */
+    if (n2 > QMPC_P_LIT(0.0) && c < QMPC_P_TRACK_COS * QMPC_P_SQRT(n2)) {
         plan->tracking_lost = 1;
         plan->backoff = QMPC_P_LIT(0.5) * mem->backoff;
         plan->backoff = plan->backoff < QMPC_P_BACKOFF_MIN ? QMPC_P_BACKOFF_MIN : plan->backoff;

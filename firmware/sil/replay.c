@@ -23,9 +23,9 @@
  *   axis    in:  p0 v0 a0 target p_min p_max v_max a_min a_max j_max          (10 words)
  *           out: status(i) iterations(i) jerk[N] position[N] velocity[N] acceleration[N]
  *                (2 + 4N words) from qmpc_report_f32_axis_solve()
- *   flight  in:  (141 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
+ *   flight  in:  (145 + 3 count words, for N = 5) for qmpc_smooth_f32_flight_step(), the
  *                smooth float32 instance (the flight default). W = 3 + QMPC_F32_WARM_MAX_ACTIVE
- *                (11) words per axis warm start, M = 21 + 3 W (54) memory words
+ *                (11) words per axis warm start, M = 25 + 3 W (58) memory words
  *             0      chain(i): 0 = start from the guidance state and memory in this record,
  *                    1 = continue from what the previous flight record left (firmware)
  *             1..14  path: kind(i) origin[3] direction[3] length radius clockwise(i)
@@ -40,7 +40,8 @@
  *            66..    flight memory before the step (M words): p_pred[3] v_pred[3] a_ref[3]
  *                    a_cmd[3] d_hat[3] thrust yaw_ref yaw_rate_ref yaw_goal yaw_rate_cmd
  *                    initialized(i), then warm[x,y,z]
- *                    {tag(i) phase(i) n_active(i) active[QMPC_F32_WARM_MAX_ACTIVE](i)}
+ *                    {tag(i) phase(i) n_active(i) active[QMPC_F32_WARM_MAX_ACTIVE](i)},
+ *                    then z_pred[3] backoff
  *           66+M..   vehicle state (18): p[3] v[3] a[3] R[3][3] (row-major)
  *           84+M..   yaw override (2): use(i) yaw (use 0: NULL, the config's yaw mode)
  *           86+M     path corner_tolerance
@@ -77,7 +78,7 @@
 #define MAX_LINE 8192
 /* the flight memory: 21 words, then per axis the warm start tag phase n_active active[] */
 #define WARM_WORDS (3 + QMPC_F32_WARM_MAX_ACTIVE)
-#define MEMORY_WORDS (21 + 3 * WARM_WORDS)
+#define MEMORY_WORDS (25 + 3 * WARM_WORDS)   /* 21 reals, warm starts, z_pred[3] backoff */
 #define MEMORY_AT 66           /* flight input word of the memory */
 #define STATE_AT (MEMORY_AT + MEMORY_WORDS)
 #define FLIGHT_N_FIXED (STATE_AT + 21)   /* flight input words before the polyline points */
@@ -243,6 +244,10 @@ static void get_memory(const word_t *w, qmpc_f32_flight_memory_t *m)
             m->warm[k].active[i] = (short)(int32_t)ww[3 + i].u;
         }
     }
+    for (k = 0; k < 3; ++k) {
+        m->z_pred[k] = w[21 + 3 * WARM_WORDS + k].f;
+    }
+    m->backoff = w[24 + 3 * WARM_WORDS].f;
 }
 
 static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
@@ -266,6 +271,8 @@ static void put_memory(word_t *out, int *n, const qmpc_f32_flight_memory_t *m)
         put_int(out, n, m->warm[k].n_active);
         for (i = 0; i < QMPC_F32_WARM_MAX_ACTIVE; ++i) put_int(out, n, m->warm[k].active[i]);
     }
+    for (k = 0; k < 3; ++k) put_float(out, n, m->z_pred[k]);
+    put_float(out, n, m->backoff);
 }
 
 static int memory_equal(const qmpc_f32_flight_memory_t *a, const qmpc_f32_flight_memory_t *b)

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "140a747e0535c06f6cc232ed52c8036ae482a56595bf029f4fd1e1e2a94d1bc5"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "c79a6604af9735ac9d3bcb194ef6f7d748b2247366e88af218e23ea2b4e002c9"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

@@ -99,14 +99,15 @@ static void shape_yaw(const qmpc_f32_flight_config_t *cfg, const qmpc_f32_flight
  * the target (target mode). A target that far ahead, moving with the vehicle, is an
  * equilibrium of the shaped law at speed s: j = k_p (-D + (ff_lead_v + damping_lead_v) v) = 0
  * at v = s. s is `speed` (path mode: the guidance's speed plan, at most cruise_speed; target
- * mode: cruise_speed), lowered so that no axis' share s |d_k| / |d| exceeds its
- * v_max / (1 + speed_margin): the speed boxes stay slack (an active one makes the plan
- * alternate its acceleration every step, which a rate loop short of moment authority cannot
- * follow). */
-static void carrot(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
+ * mode: cruise_speed), lowered so that no axis' share s |d_k| / |d| exceeds
+ * QMPC_F32_CARROT_AXIS_SHARE of its v_max: the speed boxes stay slack (an active one makes the
+ * plan alternate its acceleration every step, which a rate loop short of moment authority
+ * cannot follow). *speed gets s (the step reports it as its speed limit). */
+#define QMPC_F32_CARROT_AXIS_SHARE QMPC_F32_LIT(0.9)   /* the default cruise share of v_max_xy */
+static void carrot(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real *speed,
                    const qmpc_f32_real p0[3], const qmpc_f32_real vtp[3], qmpc_f32_real out[3])
 {
-    qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n, s = speed, reach;
+    qmpc_f32_real d[3], n2 = QMPC_F32_LIT(0.0), n, s = *speed, reach;
     int k;
     for (k = 0; k < 3; ++k) {
         d[k] = vtp[k] - p0[k];
@@ -115,11 +116,12 @@ static void carrot(const qmpc_f32_flight_config_t *cfg, qmpc_f32_real speed,
     }
     n = QMPC_F32_SQRT(n2);
     for (k = 0; k < 3; ++k) {
-        const qmpc_f32_real cap = cfg->axis[k].v_max / (QMPC_F32_LIT(1.0) + cfg->speed_margin);
+        const qmpc_f32_real cap = QMPC_F32_CARROT_AXIS_SHARE * cfg->axis[k].v_max;
         if (s * QMPC_F32_FABS(d[k]) > cap * n) {
             s = cap * n / QMPC_F32_FABS(d[k]);
         }
     }
+    *speed = s;
     reach = s * (cfg->ff_lead_v + cfg->damping_lead_v);
     if (!(reach > QMPC_F32_LIT(0.0)) || n <= reach) {
         return;
@@ -221,7 +223,7 @@ void qmpc_f32_flight_shape(const qmpc_f32_flight_config_t *config,
     int k;
     plan->yaw_goal = yaw_request(config, memory, state, plan->p0, vtp, yaw);
     shape_yaw(config, memory, state, plan);
-    carrot(config, plan->speed, plan->p0, vtp, aim);
+    carrot(config, &plan->speed, plan->p0, vtp, aim);
     /* target' = aim + ff_v v_t + ff_a a_t - lead_v (v0 - v_t) - lead_a (a0 - a_t) */
     for (k = 0; k < 3; ++k) {
         plan->target[k] = aim[k] + config->ff_lead_v * v_t[k] + config->ff_lead_a * a_t[k]

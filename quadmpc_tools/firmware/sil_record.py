@@ -394,8 +394,9 @@ def main(argv: list[str] | None = None) -> int:
         inst = packaged(FLIGHT_COST)
         header = (f"# quadmpc replay inputs v{FORMAT_VERSION}: {inst.prefix(FLIGHT_PRECISION)}"
                   f"flight_step records from quadmpc.Controller closed loops, {len(recs)} "
-                  "records\n# flight chain path[14] config[39] guidance[10] "
-                  f"memory[18 + 3 x {WARM_WORDS} warm] state[18] yaw[2] points[3 count] "
+                  "records\n# flight chain path[14] config[41] guidance[10] "
+                  f"memory[21 + 3 x {WARM_WORDS} warm + 4 tracking] state[18] yaw[2] "
+                  "corner_tolerance points[3 count] "
                   "(firmware/sil/replay.c)\n")
         lines, notes = [], None
         for r in recs:

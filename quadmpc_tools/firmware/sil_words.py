@@ -5,14 +5,15 @@ from __future__ import annotations
 
 import struct
 
-FORMAT_VERSION = 6        # 6: yaw limits in the config, the yaw shaping state in the memory
+FORMAT_VERSION = 7        # 7: the tracking state (z_pred, backoff) at the memory's end
 #: one axis warm start: tag(i) phase(i) n_active(i) active[N + 3](i), for the packaged drop's
 #: N = 5 (QMPC_F32_WARM_MAX_ACTIVE; replay.c derives the same from the header)
 WARM_ACTIVE = 8
 WARM_WORDS = 3 + WARM_ACTIVE
 MEMORY_REALS = 21         # p_pred .. d_hat (15), thrust, yaw_ref, yaw_rate_ref, yaw_goal,
                           # yaw_rate_cmd, initialized(i)
-MEMORY_WORDS = MEMORY_REALS + 3 * WARM_WORDS
+TRACK_WORDS = 4           # after the warm starts: z_pred[3] backoff
+MEMORY_WORDS = MEMORY_REALS + 3 * WARM_WORDS + TRACK_WORDS
 MEMORY_AT = 66            # flight input word of the memory (replay.c)
 STATE_AT = MEMORY_AT + MEMORY_WORDS
 FLIGHT_N_FIXED = STATE_AT + 21   # flight input words before the polyline points (replay.c)
@@ -74,7 +75,7 @@ def memory_words(m) -> list[str]:
                              f"(warm start of {len(warm.active)} ids)")
         w += [ibits(warm.tag), ibits(warm.phase), ibits(warm.n_active),
               *(ibits(x) for x in warm.active)]
-    return w
+    return w + [*(bits(m.z_pred[k]) for k in range(3)), bits(m.backoff)]
 
 
 def guidance_words(g) -> list[str]:
@@ -162,6 +163,9 @@ def read_flight_inputs(ffi, types: str, w: list[str]) -> dict:
         warm = mem.warm[k]
         warm.tag, warm.phase, warm.n_active = int(ww[0], 16), i(ww[1]), i(ww[2])
         warm.active = [i(x) for x in ww[3:]]
+    tw = mw[MEMORY_REALS + 3 * WARM_WORDS:]
+    mem.z_pred = [f(x) for x in tw[0:3]]
+    mem.backoff = f(tw[3])
     st = ffi.new(f"{types}flight_state_t *")
     s0 = STATE_AT
     st.p = [f(x) for x in w[s0:s0 + 3]]

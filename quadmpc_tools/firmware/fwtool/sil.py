@@ -54,7 +54,9 @@ OUTPUT_FIELDS: dict[str, list[tuple[str, bool]]] = {
                + [("memory.initialized", False)]
                + [(f"memory.warm_{ax}.{n}", False) for ax in "xyz"
                   for n in ("tag", "phase", "n_active",
-                            *(f"active[{i}]" for i in range(sil_words.WARM_ACTIVE)))]),
+                            *(f"active[{i}]" for i in range(sil_words.WARM_ACTIVE)))]
+               + [(f"memory.z_pred[{i}]", True) for i in range(3)]
+               + [("memory.backoff", True)]),
 }
 
 
