@@ -33,7 +33,12 @@
  *    (qmpc_<p>_path_prepare), and then optionally damaged: one point moved or one arc-table
  *    entry replaced by raw bits (a caller-owned table that no longer describes the points);
  *  - (appended after that, zeros = the instance default:) the yaw limits yaw_rate_max and
- *    yaw_accel_max, decoded as the config fields above; they go to the vehicle too.
+ *    yaw_accel_max, decoded as the config fields above; they go to the vehicle too;
+ *  - (appended after that, one byte per step, zero = the older meaning:) the memory fields of
+ *    the tracking back-off: a fuzzed memory's z_pred (zero: the step's measured R e3; R e3
+ *    tilted by 0..20 deg; raw reals; special values) and backoff (1, [0, 1], 0.25, 0, edges
+ *    and values just outside [0, 1], NaN, any real); a corrupted memory's one replaced field
+ *    (zero: the old field; else z_pred[k] or backoff instead).
  * Reals come from several encodings (realistic scaled integers, log-uniform magnitudes,
  * special values NaN/Inf/denormal/huge, raw bit patterns). Config sources: hand-assembled from
  * the decoded fields (new fields default to the instance's designed values), or
@@ -75,7 +80,7 @@
  *  V2 flight_config_default success -> the config passes flight_config_check, its boxes are
  *     qmpc_<p>_vehicle_limits(vehicle) and g, f_min, f_max, omega_max, yaw_rate_max,
  *     yaw_accel_max the vehicle's
- *  R1 flight_memory_reset -> every field +0, initialized 0, warm starts empty; reset(NULL)
+ *  R1 flight_memory_reset -> every field +0 (z_pred, backoff too), initialized 0, warm starts empty; reset(NULL)
  *     does not crash
  *  F0 a config the check refused: the step is outside its contract, but still returns a
  *     status in range, writes a finite command, and on success a finite memory with
@@ -88,21 +93,23 @@
  *     acc_cmd, disturbance, yaw_ref and health
  *  M4 (checked config) the error names the input, in the step's order. Path step: NaN/Inf
  *     state -> STATE; else a bad memory (initialized not 0/1, or initialized and a field
- *     NaN/Inf or |yaw_ref| > 4 pi) -> MEMORY; else a bad yaw override (NaN/Inf, |yaw| > 4 pi)
+ *     NaN/Inf (z_pred included), |yaw_ref| > 4 pi or backoff outside [0, 1]) -> MEMORY; else a bad yaw override (NaN/Inf, |yaw| > 4 pi)
  *     -> YAW; else a guidance error of update() at the plan's initial position p0 -> that code;
  *     anything else refused -> OVERFLOW only. Target step: STATE, MEMORY, state p beyond the
  *     coordinate range -> POSITION, target p -> TARGET, target v / a NaN/Inf or beyond the
  *     range -> TARGET_MOTION, use_yaw and a bad yaw -> YAW, p0 beyond the range -> POSITION,
  *     else OVERFLOW only
  *  F4 success -> every command field finite (thrust, rates, jerk, acc_cmd, disturbance,
- *     yaw_ref, VTP, initial, axis_target, the three plans); |jerk_k| <= j_max_k; jerk_k ==
+ *     yaw_ref, VTP, initial, axis_target, the three plans); |jerk_k| <= backoff j_max_k; jerk_k ==
  *     plan_k.jerk[0]; axis statuses SOLVED/INFEASIBLE/MAX_ITER and status == the worst; path
  *     step: guidance state and VTP equal to a direct update() at p0; command->initial[k] ==
  *     the documented initial state (p0, v0, a0) (after a reset the measurement, else the
  *     memory's prediction blended toward it, a corrected for the held thrust) and
  *     command->axis_target[k] == the documented shaped target aim + ff_lead_v v_t + ff_lead_a
  *     a_t - damping_lead_v (v0 - v_t) - damping_lead_a (a0 - a_t) (aim = the carrot toward the
- *     VTP / the target), bit for bit; plans bit-identical to direct
+ *     VTP / the target, reach s (ff_lead_v + damping_lead_v) with s = command.speed_limit /
+ *     cruise_speed lowered until no axis' share s |d_k| / |d| exceeds v_max / (1 +
+ *     speed_margin)), bit for bit; plans bit-identical to direct
  *     qmpc_<x>_axis_solve_warm() calls on that problem with command->limits from a copy of
  *     the memory's warm start (emptied if not initialized), which then equals
  *     memory.warm[k] after the step; their status never worse than a direct cold
@@ -118,16 +125,34 @@
  *     g - f_max <= d_z <= g - f_min (tiny relative tolerance); memory.thrust ==
  *     command.thrust, memory.yaw_rate_cmd == w3, command.disturbance == memory.d_hat
  *  D1 success -> command.disturbance bit-identical to the documented estimator:
- *     0 if disturbance_gain dt is not > 0, else clamp(d + k dt (a - f_prev R e3 - g_vec - d))
- *     (d = f_prev = 0 after a reset)
+ *     0 if disturbance_gain dt is not > 0, else clamp(d + k dt (a - f_prev R e3 - g_vec - d)),
+ *     or clamp(d) while tracking is lost (K1) (d = f_prev = 0 after a reset)
  *  H1 success -> health has only known bits; AXIS_INFEASIBLE / AXIS_MAX_ITER exactly when an
  *     axis has that status; DISTURBANCE_SATURATED exactly when the estimate reached a bound;
  *     THRUST_SATURATED -> thrust at f_min or f_max; RATES_SATURATED -> ||(w1, w2)|| at
  *     omega_max; PROGRESS_JUMP exactly when the progress advanced by more than
- *     |p0 - last_pos| + L or the guidance reported a jump (vtp.jump) (never in the target step)
- *  L1 success -> command.limits: p_min, p_max, j_max those of the config; 0 <= v_max <= the
- *     config's; a_min, a_max the config's when the disturbance estimate is 0; v_max the
- *     config's when cruise_speed is 0 and the target does not move
+ *     |p0 - last_pos| + L or the guidance reported a jump (vtp.jump) (never in the target step);
+ *     RECOVERING exactly when the path step's guidance mode is RECOVERING; path step with
+ *     cruise_speed > 0: command.speed_limit in (0, cruise_speed]; SPEED_LIMITED exactly when
+ *     the path step's speed_limit is below cruise_speed; target step: speed_limit ==
+ *     cruise_speed; TRACKING_LOST (K1)
+ *  L1 success -> command.limits: p_min, p_max those of the config, j_max = backoff x the
+ *     config's (bit for bit; K1's backoff); 0 <= v_max <= the config's; a_min, a_max the
+ *     config's when the disturbance estimate is 0; v_max the config's when cruise_speed is 0
+ *     and the target does not move
+ *  L2 success -> command.limits[k].v_max (within rounding) the documented direction-aware
+ *     bound: toward the VTP (path step) / the shaped target (target step), with the step's
+ *     speed s (path: command.speed_limit, the speed plan's; target: cruise_speed),
+ *     min(v_max, max((1 + speed_margin) s |d_k| / |d|, speed_floor v_max, |v0_k|)), v_max when
+ *     s is 0 or |d| < 1e-6; in the target step at least min((1 + margin) |v_t_k|, v_max)
+ *  K1 success -> tracking back-off (docs/flight.md "Tracking failure"): with an initialized
+ *     memory, lost = memory.z_pred . R e3 < cos(7.5 deg) (within rounding of it either verdict
+ *     is taken); TRACKING_LOST exactly when lost; memory.backoff bit for bit max(0.25, b / 2)
+ *     when lost, else min(1, b + 0.75 dt) (b the memory's; 1 after a reset, never lost); while
+ *     lost the disturbance estimate is held (D1: d = memory.d_hat, clamped)
+ *  K2 success -> memory.z_pred finite and (where its norm is representable) the documented
+ *     prediction normalize(R e3 + R (w x e3) dt + R (w x (w x e3)) dt^2 / 2) of the held
+ *     rates w, within rounding
  *  Y1 success -> the request left in memory.yaw_goal == the override (mod 2 pi); else YAW_HOLD
  *     (or YAW_PATH while the horizontal distance p0 -> VTP/target is below yaw_min_distance or
  *     at most 1 mm): the memory's yaw_goal (bit-identical), or after a reset the measured yaw
@@ -321,6 +346,9 @@ typedef struct {
 /* memory field index: 0-2 p_pred, 3-5 v_pred, 6-8 a_ref, 9-11 a_cmd, 12 thrust, 13-15 d_hat,
  * 16 yaw_ref, 17 initialized */
 #define MEM_NREAL 17
+/* the fields added with the tracking back-off (decoded from the end of the input): 0-2 z_pred,
+ * 3 backoff */
+#define MEM_NNEW 4
 enum { MEM_CARRY, MEM_RESET, MEM_FUZZ, MEM_CORRUPT, MEM_WARM };
 static const char *const MEM_MODE_NAME[] = {"carried", "reset", "fuzzed", "carried+corrupt",
                                             "carried+warm corrupt"};
@@ -340,6 +368,11 @@ typedef struct {
     int warm_mode;            /* MEM_WARM */
     int warm_axes;            /* bit k: axis k's warm start is replaced */
     uint8_t warm_raw[3][WARM_RAW_BYTES];
+    /* appended with the tracking back-off (a zero byte: the meaning older inputs had) */
+    double fnew[MEM_NNEW];    /* MEM_FUZZ: z_pred, backoff (zero byte: R e3 of the step, 1) */
+    int new_field;            /* MEM_CORRUPT: 0 the old field above, 1..MEM_NNEW: that new
+                                 field replaced by new_value instead */
+    double new_value;
 } mem_in_t;
 
 typedef struct {
@@ -806,6 +839,74 @@ static void decode_memory(rd_t *r, mem_in_t *m, const double p[3])
     }
 }
 
+/* backoff: valid edges and just outside [0, 1] */
+static double backoff_value(rd_t *r, unsigned sel)
+{
+    switch (sel % 8) {
+    case 0: return 1.0;
+    case 1: return rd_unit(r);
+    case 2: return 0.25;
+    case 3: return 0.0;
+    case 4: return 0.5 * rd_unit(r);
+    case 5: {
+        static const double bad[] = {NAN, INFINITY, -INFINITY, 1.0 + DBL_EPSILON,
+                                     1.0 + FLT_EPSILON, -1e-9, -4.9406564584124654e-324, -0.0,
+                                     4.9406564584124654e-324, 1.0 - DBL_EPSILON / 2};
+        return bad[rd_u8(r) % 10];   /* the last three: valid (-0, denormal, 1 - eps) */
+    }
+    case 6: return rd_real(r, 1.0);
+    default: return nextafter(1.0, 0.0);
+    }
+}
+
+/* The memory fields added with the tracking back-off (z_pred, backoff), from the end of the
+ * input: a zero byte keeps the older meaning (fuzzed memory: a predicted axis that is the
+ * measured one, full box; corrupted memory: the old field). */
+static void decode_memory_new(rd_t *r, mem_in_t *m, const double R[3][3])
+{
+    const uint8_t s = rd_u8(r);
+    int k;
+    for (k = 0; k < 3; ++k) m->fnew[k] = R[k][2];
+    m->fnew[3] = 1.0;
+    m->new_field = 0;
+    m->new_value = 0.0;
+    if (s == 0) return;
+    if (m->mode == MEM_FUZZ) {
+        switch (s % 4) {
+        case 1: {                             /* R e3 tilted by 0..20 deg toward R e1 */
+            const double t = tan(rd_unit(r) * 20.0 * PI_D / 180.0);
+            double n = 0.0;
+            for (k = 0; k < 3; ++k) {
+                m->fnew[k] = R[k][2] + t * R[k][0];
+                n += m->fnew[k] * m->fnew[k];
+            }
+            n = sqrt(n);
+            if (n > 0 && isfinite(n)) {
+                for (k = 0; k < 3; ++k) m->fnew[k] /= n;
+            }
+            break;
+        }
+        case 2:
+            for (k = 0; k < 3; ++k) m->fnew[k] = rd_real(r, 1.0);
+            break;
+        case 3:
+            for (k = 0; k < 3; ++k) m->fnew[k] = fold(SPECIALS[rd_u8(r) % NSPECIAL]);
+            break;
+        default: break;                       /* the measured axis */
+        }
+        m->fnew[3] = fold(backoff_value(r, s >> 2));
+    } else if (m->mode == MEM_CORRUPT) {
+        m->new_field = 1 + (s - 1) % MEM_NNEW;
+        if (m->new_field == MEM_NNEW) {
+            m->new_value = fold(backoff_value(r, s >> 2));
+        } else if (s & 0x80) {
+            m->new_value = fold(SPECIALS[rd_u8(r) % NSPECIAL]);
+        } else {
+            m->new_value = rd_real(r, 1.0);
+        }
+    }
+}
+
 static void decode_share(rd_t *r, config_in_t *c)
 {
     const uint8_t s = rd_u8(r);
@@ -917,6 +1018,9 @@ static void decode_case(const uint8_t *data, size_t size, case_t *c)
     }
     for (k = NF_YAW_RATE; k < NF_COUNT; ++k) {  /* appended with the yaw limits */
         decode_field(&r, NF_KIND[k], NF_SCALE[k], &c->cfg.nf[k]);
+    }
+    for (i = 0; i < c->nsteps; ++i) {        /* appended with the tracking back-off */
+        decode_memory_new(&r, &c->mem[i], c->st[i].R);
     }
     c->used = r.i;
 }
@@ -1070,11 +1174,19 @@ static void dump_case(const case_t *c, int upto)
         } else if (m->mode == MEM_WARM) {
             fprintf(stderr, ": axes mask %d := %s", m->warm_axes, WARM_MODE_NAME[m->warm_mode]);
         } else if (m->mode == MEM_CORRUPT) {
-            if (m->field == MEM_NREAL) {
+            if (m->new_field != 0) {
+                fprintf(stderr, ": %s := %.17g", m->new_field == MEM_NNEW ? "backoff" : "z_pred[k]",
+                        m->new_value);
+                if (m->new_field < MEM_NNEW) fprintf(stderr, " (k = %d)", m->new_field - 1);
+            } else if (m->field == MEM_NREAL) {
                 fprintf(stderr, ": initialized := %d", (int)m->init_value);
             } else {
                 fprintf(stderr, ": field %d := %.17g", m->field, m->value);
             }
+        }
+        if (m->mode == MEM_FUZZ) {
+            fprintf(stderr, "; z_pred (%.17g, %.17g, %.17g) backoff %.17g", m->fnew[0], m->fnew[1],
+                    m->fnew[2], m->fnew[3]);
         }
         fprintf(stderr, "\n");
     }
@@ -1287,6 +1399,9 @@ typedef TY(_guidance_t) ID(_gd_t);
 typedef struct {
     real p0[3], v0[3], a0[3], d[3];
     int d_at_bound;
+    int lost;          /* tracking lost: z_pred . R e3 below cos(7.5 deg) (memory initialized) */
+    int lost_edge;     /* that product within rounding of cos(7.5 deg): either verdict holds */
+    real backoff;      /* the jerk-box share of this step */
 } ID(_plan_t);
 
 static real ID(_pts)[MAX_POINTS][3];
@@ -1331,12 +1446,15 @@ static void ID(_dump)(void)
     fprintf(stderr,
             "    memory in: initialized %d p_pred (%.9g, %.9g, %.9g) v_pred (%.9g, %.9g, %.9g)\n"
             "      a_ref (%.9g, %.9g, %.9g) a_cmd (%.9g, %.9g, %.9g) thrust %.9g\n"
-            "      d_hat (%.9g, %.9g, %.9g) yaw_ref %.9g\n",
+            "      d_hat (%.9g, %.9g, %.9g) yaw_ref %.9g\n"
+            "      z_pred (%.9g, %.9g, %.9g) backoff %.9g\n",
             (int)m->initialized, (double)m->p_pred[0], (double)m->p_pred[1],
             (double)m->p_pred[2], (double)m->v_pred[0], (double)m->v_pred[1],
             (double)m->v_pred[2], (double)m->a_ref[0], (double)m->a_ref[1], (double)m->a_ref[2],
             (double)m->a_cmd[0], (double)m->a_cmd[1], (double)m->a_cmd[2], (double)m->thrust,
-            (double)m->d_hat[0], (double)m->d_hat[1], (double)m->d_hat[2], (double)m->yaw_ref);
+            (double)m->d_hat[0], (double)m->d_hat[1], (double)m->d_hat[2], (double)m->yaw_ref,
+            (double)m->z_pred[0], (double)m->z_pred[1], (double)m->z_pred[2],
+            (double)m->backoff);
     if (!ID(_cur_target_step)) {
         if (ID(_cur_yaw_set)) {
             fprintf(stderr, "    path step, yaw override %.9g\n", (double)ID(_cur_yaw));
@@ -1414,6 +1532,8 @@ static int ID(_same_memory)(const ID(_mem_t) *a, const ID(_mem_t) *b)
            && memcmp(&a->yaw_rate_ref, &b->yaw_rate_ref, sizeof a->yaw_rate_ref) == 0
            && memcmp(&a->yaw_goal, &b->yaw_goal, sizeof a->yaw_goal) == 0
            && memcmp(&a->yaw_rate_cmd, &b->yaw_rate_cmd, sizeof a->yaw_rate_cmd) == 0
+           && memcmp(a->z_pred, b->z_pred, sizeof a->z_pred) == 0
+           && memcmp(&a->backoff, &b->backoff, sizeof a->backoff) == 0
            && a->initialized == b->initialized && ID(_same_warm)(&a->warm[0], &b->warm[0])
            && ID(_same_warm)(&a->warm[1], &b->warm[1])
            && ID(_same_warm)(&a->warm[2], &b->warm[2]);
@@ -1464,6 +1584,12 @@ static real *ID(_mem_field)(ID(_mem_t) *m, int i)
     return &m->yaw_ref;
 }
 
+/* the fields added with the tracking back-off: 0-2 z_pred, 3 backoff */
+static real *ID(_mem_new_field)(ID(_mem_t) *m, int j)
+{
+    return j < 3 ? &m->z_pred[j] : &m->backoff;
+}
+
 static int ID(_yaw_valid)(real y)
 {
     return fabs((double)y) <= (double)(RL(4.0) * RL(PI_D));   /* false for NaN */
@@ -1493,16 +1619,20 @@ static int ID(_mem_finite)(const ID(_mem_t) *m)
     for (i = 0; i < MEM_NREAL; ++i) {
         if (!isfinite(*ID(_mem_field)((ID(_mem_t) *)m, i))) return 0;
     }
+    for (i = 0; i < MEM_NNEW; ++i) {
+        if (!isfinite(*ID(_mem_new_field)((ID(_mem_t) *)m, i))) return 0;
+    }
     return 1;
 }
 
 /* the documented memory contract: initialized 0 (rest ignored), or 1 and every field finite
- * with |yaw_ref|, |yaw_goal| <= 4 pi */
+ * with |yaw_ref|, |yaw_goal| <= 4 pi, z_pred finite and backoff in [0, 1] */
 static int ID(_mem_valid)(const ID(_mem_t) *m)
 {
     if (m->initialized == 0) return 1;
     return m->initialized == 1 && ID(_mem_finite)(m) && ID(_yaw_valid)(m->yaw_ref)
-           && isfinite(m->yaw_rate_ref) && ID(_yaw_valid)(m->yaw_goal) && isfinite(m->yaw_rate_cmd);
+           && isfinite(m->yaw_rate_ref) && ID(_yaw_valid)(m->yaw_goal) && isfinite(m->yaw_rate_cmd)
+           && m->backoff >= RL(0.0) && m->backoff <= RL(1.0);
 }
 
 static int ID(_mem_moderate)(const ID(_mem_t) *m)
@@ -1511,6 +1641,9 @@ static int ID(_mem_moderate)(const ID(_mem_t) *m)
     if (m->initialized == 0) return 1;
     for (i = 0; i < MEM_NREAL; ++i) {
         if (!MODERATE(*ID(_mem_field)((ID(_mem_t) *)m, i), i < 3 ? 1e5 : 1e4)) return 0;
+    }
+    for (i = 0; i < MEM_NNEW; ++i) {
+        if (!MODERATE(*ID(_mem_new_field)((ID(_mem_t) *)m, i), 1e4)) return 0;
     }
     return 1;
 }
@@ -1850,13 +1983,44 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
     ID(_break_field)(cfg, ci->brk, ci->brk_sel);
 }
 
-/* Stages 1-2 as documented: the disturbance estimate and the plan's initial state. */
+/* docs/flight.md "Tracking failure": with an initialized memory, tracking is lost when the angle
+ * between the measured thrust axis R e3 and the memory's predicted one z_pred exceeds 7.5 deg
+ * (z_pred . R e3 < cos 7.5 deg); the back-off b then halves (floor 0.25), else it climbs by
+ * 0.75 per second (cap 1). After a reset b is 1 and nothing is lost. */
+static void ID(_tracking)(const ID(_mem_t) *mem, const ID(_st_t) *st, int force,
+                          ID(_plan_t) *pl)
+{
+    const double c_lim = cos(7.5 * PI_D / 180.0);
+    real c = RL(0.0);
+    int k;
+    pl->lost = 0;
+    pl->lost_edge = 0;
+    pl->backoff = RL(1.0);
+    if (!mem->initialized) return;
+    for (k = 0; k < 3; ++k) c += mem->z_pred[k] * st->R[k][2];
+    pl->lost = (double)c < c_lim;
+    /* the constant in the step's precision (and its decimal spelling) may round the other way:
+     * then the step's verdict (its TRACKING_LOST flag) is taken, force = 0 / 1 */
+    pl->lost_edge = fabs((double)c - c_lim) <= 4.0 * EPS_R;
+    if (pl->lost_edge && force >= 0) pl->lost = force;
+    if (pl->lost) {
+        pl->backoff = RL(0.5) * mem->backoff;
+        if (pl->backoff < RL(0.25)) pl->backoff = RL(0.25);
+    } else {
+        pl->backoff = mem->backoff + RL(0.75) * RL(MC(_DT));
+        if (pl->backoff > RL(1.0)) pl->backoff = RL(1.0);
+    }
+}
+
+/* Stages 1-2 as documented: the disturbance estimate (held while tracking is lost) and the
+ * plan's initial state. */
 static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_st_t) *st,
-                       ID(_plan_t) *pl)
+                       int force, ID(_plan_t) *pl)
 {
     const real gain = cfg->disturbance_gain * RL(MC(_DT));
     real lo[3], hi[3], along = RL(0.0);
     int k;
+    ID(_tracking)(mem, st, force, pl);
     pl->d_at_bound = 0;
     for (k = 0; k < 2; ++k) {
         const real box = -cfg->axis[k].a_min < cfg->axis[k].a_max ? -cfg->axis[k].a_min
@@ -1869,7 +2033,9 @@ static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_s
     for (k = 0; k < 3; ++k) {
         real d = RL(0.0);
         if (gain > RL(0.0)) {
-            if (mem->initialized) {
+            if (mem->initialized && pl->lost) {
+                d = mem->d_hat[k];           /* held: the rotors did not follow */
+            } else if (mem->initialized) {
                 const real model = mem->thrust * st->R[k][2] - (k == 2 ? cfg->g : RL(0.0));
                 d = mem->d_hat[k] + gain * (st->a[k] - model - mem->d_hat[k]);
             }
@@ -1899,13 +2065,14 @@ static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_s
     }
 }
 
-/* The documented shaped MPC target (path mode: aim = the carrot toward the VTP). */
+/* The documented shaped MPC target: aim = the carrot toward the VTP (path mode) or the target
+ * (target mode), at most D = s (ff_lead_v + damping_lead_v) from p0, s = `speed` (the speed
+ * plan's in path mode, cruise_speed in target mode) lowered until no axis' share
+ * s |d_k| / |d| exceeds its v_max / (1 + speed_margin). */
 static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real vtp[3],
-                       const real v_t[3], const real a_t[3], int path_mode, real speed,
-                       real target[3])
+                       const real v_t[3], const real a_t[3], real speed, real target[3])
 {
-    real aim[3], d[3], n2 = RL(0.0), n;
-    const real reach = speed * (cfg->ff_lead_v + cfg->damping_lead_v);   /* the speed plan's */
+    real aim[3], d[3], n2 = RL(0.0), n, s = speed, reach;
     int k;
     for (k = 0; k < 3; ++k) {
         aim[k] = vtp[k];
@@ -1913,7 +2080,13 @@ static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real 
         n2 += d[k] * d[k];
     }
     n = (real)sqrt((double)n2);     /* == sqrtf for float (correctly rounded both) */
-    if (path_mode && reach > RL(0.0) && !(n <= reach)) {
+    for (k = 0; k < 3; ++k) {       /* share s |d_k| / n above cap: s = cap n / |d_k| */
+        const real cap = cfg->axis[k].v_max / (RL(1.0) + cfg->speed_margin);
+        const real dk = (real)fabs((double)d[k]);
+        if (s * dk > cap * n) s = cap * n / dk;
+    }
+    reach = s * (cfg->ff_lead_v + cfg->damping_lead_v);
+    if (reach > RL(0.0) && !(n <= reach)) {
         for (k = 0; k < 3; ++k) {
             aim[k] = pl->p0[k] + d[k] * (reach / n);
         }
@@ -1999,10 +2172,10 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         if (!isfinite(cmd->initial[k][0]) || !isfinite(cmd->initial[k][1])
             || !isfinite(cmd->initial[k][2]) || !isfinite(cmd->axis_target[k]))
             FAIL("[F4] %s: success with a non-finite reported problem on axis %d", who, k);
-        if (!(fabs((double)cmd->jerk[k]) <= (double)cfg->axis[k].j_max))
-            FAIL("[F4] %s: |jerk| > j_max\n"
-                 "    |jerk[%d]| = %.9g, j_max %.9g", who, k, fabs((double)cmd->jerk[k]),
-                 (double)cfg->axis[k].j_max);
+        if (!(fabs((double)cmd->jerk[k]) <= (double)(cfg->axis[k].j_max * pl->backoff)))
+            FAIL("[F4] %s: |jerk| > backoff j_max\n"
+                 "    |jerk[%d]| = %.9g, j_max %.9g, backoff %.9g", who, k,
+                 fabs((double)cmd->jerk[k]), (double)cfg->axis[k].j_max, (double)pl->backoff);
         if (memcmp(&cmd->jerk[k], &ax->jerk[0], sizeof(real)) != 0)
             FAIL("[F4] %s: command jerk[%d] != plan jerk[0]", who, k);
         if (ax->status == QMPC_INVALID_INPUT || ax->status < 0 || ax->status >= QMPC_STATUS_COUNT)
@@ -2108,8 +2281,55 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
         != (path_mode && cmd->vtp.mode == QMPC_GUIDANCE_RECOVERING))
         FAIL("[H1] %s: RECOVERING flag 0x%x with guidance mode %d", who, (unsigned)cmd->health,
              cmd->vtp.mode);
+    /* K1: tracking back-off (docs/flight.md "Tracking failure") */
+    if (((cmd->health & QMPC_HEALTH_TRACKING_LOST) != 0) != pl->lost)
+        FAIL("[K1] %s: TRACKING_LOST flag 0x%x, documented %d\n"
+             "    z_pred (%.9g, %.9g, %.9g), R e3 (%.9g, %.9g, %.9g), initialized %d", who,
+             (unsigned)cmd->health, pl->lost, (double)m_in->z_pred[0], (double)m_in->z_pred[1],
+             (double)m_in->z_pred[2], (double)st->R[0][2], (double)st->R[1][2],
+             (double)st->R[2][2], (int)m_in->initialized);
+    if (memcmp(&m_out->backoff, &pl->backoff, sizeof(real)) != 0)
+        FAIL("[K1] %s: memory.backoff %.9g, documented %.9g (in %.9g, lost %d, initialized %d)",
+             who, (double)m_out->backoff, (double)pl->backoff, (double)m_in->backoff, pl->lost,
+             (int)m_in->initialized);
+    /* K2: the next step's predicted thrust axis, R e3 + z' dt + z'' dt^2 / 2 with the held
+     * rates (z' = R (w x e3), z'' = R (w x (w x e3))), normalised; within rounding, where its
+     * norm is representable in this precision */
+    {
+        const double dt = (double)RL(MC(_DT)), w1 = (double)cmd->body_rates[0],
+                     w2 = (double)cmd->body_rates[1], w3 = (double)cmd->body_rates[2];
+        double z[3], mag[3], nz = 0.0, top = 0.0;
+        for (k = 0; k < 3; ++k) {
+            const double r0 = (double)st->R[k][0], r1 = (double)st->R[k][1],
+                         r2 = (double)st->R[k][2];
+            const double z1 = r0 * w2 - r1 * w1;
+            const double z2 = r0 * w1 * w3 + r1 * w2 * w3 - r2 * (w1 * w1 + w2 * w2);
+            z[k] = r2 + z1 * dt + z2 * dt * dt / 2.0;
+            mag[k] = fabs(r2) + (fabs(r0 * w2) + fabs(r1 * w1)) * dt
+                     + (fabs(r0 * w1 * w3) + fabs(r1 * w2 * w3) + fabs(r2) * (w1 * w1 + w2 * w2))
+                           * dt * dt / 2.0;
+            nz += z[k] * z[k];
+            top = fmax(top, mag[k]);
+        }
+        nz = sqrt(nz);
+        for (k = 0; k < 3; ++k) {
+            if (!isfinite(m_out->z_pred[k]))
+                FAIL("[K2] %s: memory.z_pred[%d] = %g", who, k, (double)m_out->z_pred[k]);
+        }
+        if (nz >= 1e-10 && nz <= 1e10 && top <= 1e10) {
+            for (k = 0; k < 3; ++k) {
+                const double want = z[k] / nz;
+                if (!(fabs((double)m_out->z_pred[k] - want) <= 32.0 * EPS_R * top / nz + 1e-300))
+                    FAIL("[K2] %s: memory.z_pred[%d] %.9g, documented %.9g (norm %.9g)", who, k,
+                         (double)m_out->z_pred[k], want, nz);
+            }
+        }
+    }
     /* the speed plan: in (0, cruise] in path mode and flagged when below cruise; cruise in
      * target mode */
+    if (!path_mode && memcmp(&cmd->speed_limit, &cfg->cruise_speed, sizeof(real)) != 0)
+        FAIL("[H1] %s: target mode speed_limit %g, cruise %g", who, (double)cmd->speed_limit,
+             (double)cfg->cruise_speed);
     if (path_mode && cfg->cruise_speed > 0
         && !(isfinite((double)cmd->speed_limit) && cmd->speed_limit > 0
              && cmd->speed_limit <= cfg->cruise_speed))
@@ -2123,10 +2343,13 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
     for (k = 0; k < 3; ++k) d_zero = d_zero && pl->d[k] == 0;
     for (k = 0; k < 3; ++k) {
         const TY(_axis_limits_t) *l = &cmd->limits[k], *c = &cfg->axis[k];
+        const real jb = c->j_max * pl->backoff;
         if (memcmp(&l->p_min, &c->p_min, sizeof(real)) != 0
-            || memcmp(&l->p_max, &c->p_max, sizeof(real)) != 0
-            || memcmp(&l->j_max, &c->j_max, sizeof(real)) != 0)
-            FAIL("[L1] %s: limits[%d] position box or j_max differ from the config", who, k);
+            || memcmp(&l->p_max, &c->p_max, sizeof(real)) != 0)
+            FAIL("[L1] %s: limits[%d] position box differs from the config", who, k);
+        if (memcmp(&l->j_max, &jb, sizeof(real)) != 0)
+            FAIL("[L1] %s: limits[%d].j_max %.9g, documented backoff %.9g x j_max %.9g", who, k,
+                 (double)l->j_max, (double)pl->backoff, (double)c->j_max);
         if (!(l->v_max >= 0 && l->v_max <= c->v_max))
             FAIL("[L1] %s: limits[%d].v_max %.9g outside [0, %.9g]", who, k, (double)l->v_max,
                  (double)c->v_max);
@@ -2139,8 +2362,46 @@ static void ID(_check_success)(const char *who, const ID(_cfg_t) *cfg, const ID(
                  (double)l->v_max, (double)c->v_max);
     }
     /* F4: the plans are direct solves of the documented problem */
-    ID(_shape)(cfg, pl, cmd->vtp.vtp, v_t, a_t, path_mode,
-               path_mode ? cmd->speed_limit : cfg->cruise_speed, target);
+    ID(_shape)(cfg, pl, cmd->vtp.vtp, v_t, a_t, path_mode ? cmd->speed_limit : cfg->cruise_speed,
+               target);
+    /* L2: the direction-aware speed bounds (docs/flight.md §2 step 6): toward the VTP (path
+     * mode) or the shaped target (target mode), with the speed s of the step (path: the speed
+     * plan's command.speed_limit, target: cruise_speed), v_k = (1 + margin) s |d_k| / |d|, at
+     * least speed_floor v_max and the axis speed |v0_k| the plan starts at, at most v_max; none
+     * when s is 0 or |d| < 1e-6; target mode: each also admits min((1 + margin) |v_t|, v_max) */
+    {
+        const real s = path_mode ? cmd->speed_limit : cfg->cruise_speed;
+        const real *toward = path_mode ? cmd->vtp.vtp : target;
+        real dd[3], nn2 = RL(0.0), nn;
+        for (k = 0; k < 3; ++k) {
+            dd[k] = toward[k] - pl->p0[k];
+            nn2 += dd[k] * dd[k];
+        }
+        nn = (real)sqrt((double)nn2);
+        for (k = 0; k < 3; ++k) {
+            const real vmax = cfg->axis[k].v_max;
+            real want = vmax;
+            if (s > RL(0.0) && !(nn < RL(1e-6))) {
+                const real v0a = (real)fabs((double)pl->v0[k]);
+                want = (RL(1.0) + cfg->speed_margin) * s * ((real)fabs((double)dd[k]) / nn);
+                if (want < cfg->speed_floor * vmax) want = cfg->speed_floor * vmax;
+                if (want < v0a) want = v0a;
+                if (want > vmax) want = vmax;
+            }
+            if (!path_mode) {
+                real vf = (RL(1.0) + cfg->speed_margin) * (real)fabs((double)v_t[k]);
+                if (vf > vmax) vf = vmax;
+                if (vf > want) want = vf;
+            }
+            if (!(fabs((double)cmd->limits[k].v_max - (double)want)
+                  <= 8.0 * EPS_R * fabs((double)want) + 4.0 * TINY_R))
+                FAIL("[L2] %s: limits[%d].v_max %.9g, documented %.9g\n"
+                     "    speed %.9g, |d_k| / |d| = %.9g / %.9g, |v0_k| %.9g, v_max %.9g, "
+                     "floor %.9g", who, k, (double)cmd->limits[k].v_max, (double)want, (double)s,
+                     fabs((double)dd[k]), (double)nn, fabs((double)pl->v0[k]), (double)vmax,
+                     (double)cfg->speed_floor);
+        }
+    }
     for (k = 0; k < 3; ++k) {
         TY(_axis_result_t) direct;
         const TY(_axis_result_t) *ax = &cmd->axis[k];
@@ -2247,6 +2508,12 @@ static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_m
             if (!(x == 0 && !signbit(x)))
                 FAIL("[R1] %s: flight_memory_reset left field %d = %g", WHO, i, (double)x);
         }
+        for (i = 0; i < MEM_NNEW; ++i) {
+            const real x = *ID(_mem_new_field)(m, i);
+            if (!(x == 0 && !signbit(x)))
+                FAIL("[R1] %s: flight_memory_reset left %s = %g", WHO,
+                     i < 3 ? "z_pred[k]" : "backoff", (double)x);
+        }
         if (m->initialized != 0) FAIL("[R1] %s: flight_memory_reset left initialized %d", WHO,
                                       (int)m->initialized);
         for (i = 0; i < 3; ++i) {
@@ -2258,6 +2525,7 @@ static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_m
     case MEM_FUZZ:
         memset(m, 0, sizeof *m);
         for (i = 0; i < MEM_NREAL; ++i) *ID(_mem_field)(m, i) = (real)mi->f[i];
+        for (i = 0; i < MEM_NNEW; ++i) *ID(_mem_new_field)(m, i) = (real)mi->fnew[i];
         m->initialized = mi->initialized;
         for (i = 0; i < 3; ++i) m->warm[i] = chain->warm[i];   /* stale: never a refusal */
         break;
@@ -2286,7 +2554,9 @@ static void ID(_memory_input)(const mem_in_t *mi, const ID(_mem_t) *chain, ID(_m
         break;
     case MEM_CORRUPT:
         *m = *chain;
-        if (mi->field == MEM_NREAL) {
+        if (mi->new_field != 0) {
+            *ID(_mem_new_field)(m, mi->new_field - 1) = (real)mi->new_value;
+        } else if (mi->field == MEM_NREAL) {
             m->initialized = mi->init_value;
         } else {
             *ID(_mem_field)(m, mi->field) = (real)mi->value;
@@ -2335,7 +2605,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
     } else if (!yaw_ok) {
         expect = QMPC_ERR_YAW;
     } else {
-        ID(_begin)(cfg, &m, st, &pl);
+        ID(_begin)(cfg, &m, st, -1, &pl);
         urc0 = TY(_guidance_update)(&gu0, pp, pl.p0, cfg->lookahead, &out0);
         if (!known_code(urc0)) FAIL("[G2] %s: update at p0 returned unknown code %d", who, urc0);
         expect = (qmpc_error_t)urc0;
@@ -2408,6 +2678,8 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
             FAIL("[F4] %s: guidance state differs from a direct update() at p0", who);
         if (!ID(_same_vtp)(&cmd.vtp, &out0))
             FAIL("[F4] %s: VTP differs from a direct update() at p0", who);
+        if (pl.lost_edge)
+            ID(_begin)(cfg, &m, st, (cmd.health & QMPC_HEALTH_TRACKING_LOST) != 0, &pl);
         ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, zero3, zero3, 1, yp);
         for (k = 0; k < 3; ++k) {
             const real dk = pl.p0[k] - g->last_pos[k];
@@ -2467,7 +2739,7 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
     } else if (tgt.use_yaw && !ID(_yaw_valid)(tgt.yaw)) {
         expect = QMPC_ERR_YAW;
     } else {
-        ID(_begin)(cfg, &m, st, &pl);
+        ID(_begin)(cfg, &m, st, -1, &pl);
         if (!ID(_in_range)(pl.p0)) expect = QMPC_ERR_POSITION;
     }
     moderate = cfg_moderate && state_moderate && ID(_mem_moderate)(&m);
@@ -2528,6 +2800,8 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
             FAIL("[T3] %s: target VTP mode / progress / cross-track\n"
                  "    mode %d progress %g cross-track %.9g, distance %.9g", who, cmd.vtp.mode,
                  (double)cmd.vtp.progress, (double)cmd.vtp.cross_track, sqrt(d2));
+        if (pl.lost_edge)
+            ID(_begin)(cfg, &m, st, (cmd.health & QMPC_HEALTH_TRACKING_LOST) != 0, &pl);
         ID(_check_success)(who, cfg, st, &m, &mf, &cmd, fs, &pl, tgt.v, tgt.a, 0,
                            tgt.use_yaw ? &tgt.yaw : NULL);
     }
