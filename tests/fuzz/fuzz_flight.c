@@ -187,6 +187,9 @@
  * Build options (FUZZ_CFLAGS of run_fuzz.sh):
  *   -DQMPC_FUZZ_MAX_ABS=1e6     fold every finite decoded magnitude (edge tables included)
  *                               below 1e6 (the realistic profile)
+ *   -DQMPC_FUZZ_KNOWN_ZPRED_BUG let F7 pass a step refused because its attitude R is (nearly)
+ *                               zero in the instance's precision (the unguarded z_pred
+ *                               normalisation, a known C bug; default off: F7 reports it)
  *   -DQMPC_FUZZ_STATS           print outcome counters (errors, successes, memory modes, health
  *                               bits) at exit, e.g. over a corpus with -runs=0
  */
@@ -1673,6 +1676,28 @@ static int ID(_beyond_range)(const ID(_cmd_t) *cmd)
     return 0;
 }
 
+/* -DQMPC_FUZZ_KNOWN_ZPRED_BUG (opt-in, default off): F7 does not hold a step whose attitude
+ * is (nearly) the zero matrix in this precision to the F7 contract. The step normalises the
+ * predicted thrust axis z_pred (memory.c) without guarding a zero norm, so a finite, moderate
+ * R whose entries underflow (a rotation scaled by 1e-63 is 0 in float) is refused with
+ * QMPC_ERR_OVERFLOW: a C bug this flag only lets a campaign look past. */
+static int ID(_tiny_attitude)(const ID(_st_t) *st)
+{
+#ifdef QMPC_FUZZ_KNOWN_ZPRED_BUG
+    const double lim = sizeof(real) == sizeof(float) ? 1e-15 : 1e-150;
+    int i, j;
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            if (!(fabs((double)st->R[i][j]) < lim)) return 0;
+        }
+    }
+    return 1;
+#else
+    (void)st;
+    return 0;
+#endif
+}
+
 static int ID(_fnn)(real x) { return isfinite(x) && x >= RL(0.0); }
 static int ID(_frac)(real x) { return x >= RL(0.0) && x <= RL(1.0); }
 static real ID(_gain_max)(void) { return RL(1.0 / MC(_DT)); }
@@ -2654,7 +2679,8 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m) && !ID(_beyond_range)(&cmd))
+        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m) && !ID(_beyond_range)(&cmd)
+            && !ID(_tiny_attitude)(st))
             FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
@@ -2778,7 +2804,7 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (moderate && !ID(_beyond_range)(&cmd))   /* F7 */
+        if (moderate && !ID(_beyond_range)(&cmd) && !ID(_tiny_attitude)(st))   /* F7 */
             FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
