@@ -187,8 +187,8 @@
  * Build options (FUZZ_CFLAGS of run_fuzz.sh):
  *   -DQMPC_FUZZ_MAX_ABS=1e6     fold every finite decoded magnitude (edge tables included)
  *                               below 1e6 (the realistic profile)
- *   -DQMPC_FUZZ_KNOWN_ZPRED_BUG let F7 pass a step refused because its attitude R is (nearly)
- *                               zero in the instance's precision (the unguarded z_pred
+ *   -DQMPC_FUZZ_KNOWN_ZPRED_BUG let F7 pass a step refused while its R e3 is (nearly) zero
+ *                               in the instance's precision (the unguarded z_pred
  *                               normalisation, a known C bug; default off: F7 reports it)
  *   -DQMPC_FUZZ_STATS           print outcome counters (errors, successes, memory modes, health
  *                               bits) at exit, e.g. over a corpus with -runs=0
@@ -1274,7 +1274,7 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 #ifdef QMPC_FUZZ_STATS
 static unsigned long g_stat_outcome[2][QMPC_ERROR_COUNT + 1]; /* [target][error or COUNT: ok] */
 static unsigned long g_stat_cfg[2], g_stat_default[2], g_stat_mem_ok[4], g_stat_mem[4];
-static unsigned long g_stat_health[6], g_stat_yaw[2], g_stat_cfg_err[QMPC_ERROR_COUNT];
+static unsigned long g_stat_health[10], g_stat_yaw[2], g_stat_cfg_err[QMPC_ERROR_COUNT];
 #define STAT(x) (++(x))
 static void stats_print(void) __attribute__((destructor));
 static void stats_print(void)
@@ -1301,8 +1301,10 @@ static void stats_print(void)
             g_stat_mem_ok[0], g_stat_mem[0], g_stat_mem_ok[1], g_stat_mem[1], g_stat_mem_ok[2],
             g_stat_mem[2], g_stat_mem_ok[3], g_stat_mem[3], g_stat_yaw[1], g_stat_yaw[0]);
     fprintf(stderr, "  health bits on success: thrust %lu rates %lu infeasible %lu max_iter %lu "
-            "disturbance %lu progress_jump %lu\n", g_stat_health[0], g_stat_health[1],
-            g_stat_health[2], g_stat_health[3], g_stat_health[4], g_stat_health[5]);
+            "disturbance %lu progress_jump %lu yaw_limited %lu recovering %lu speed_limited %lu "
+            "tracking_lost %lu\n", g_stat_health[0], g_stat_health[1], g_stat_health[2],
+            g_stat_health[3], g_stat_health[4], g_stat_health[5], g_stat_health[6],
+            g_stat_health[7], g_stat_health[8], g_stat_health[9]);
 }
 #else
 #define STAT(x) ((void)0)
@@ -1676,20 +1678,19 @@ static int ID(_beyond_range)(const ID(_cmd_t) *cmd)
     return 0;
 }
 
-/* -DQMPC_FUZZ_KNOWN_ZPRED_BUG (opt-in, default off): F7 does not hold a step whose attitude
- * is (nearly) the zero matrix in this precision to the F7 contract. The step normalises the
- * predicted thrust axis z_pred (memory.c) without guarding a zero norm, so a finite, moderate
- * R whose entries underflow (a rotation scaled by 1e-63 is 0 in float) is refused with
- * QMPC_ERR_OVERFLOW: a C bug this flag only lets a campaign look past. */
+/* -DQMPC_FUZZ_KNOWN_ZPRED_BUG (opt-in, default off): F7 does not hold a step whose measured
+ * thrust axis R e3 is (nearly) zero in this precision to the F7 contract. The step normalises
+ * the predicted thrust axis z_pred (memory.c) without guarding a zero norm, so a finite,
+ * moderate R whose third column underflows (a rotation scaled by 1e-63 is 0 in float) is
+ * refused with QMPC_ERR_OVERFLOW when the held rates add nothing: a C bug this flag only lets
+ * a campaign look past. */
 static int ID(_tiny_attitude)(const ID(_st_t) *st)
 {
 #ifdef QMPC_FUZZ_KNOWN_ZPRED_BUG
     const double lim = sizeof(real) == sizeof(float) ? 1e-15 : 1e-150;
-    int i, j;
+    int i;
     for (i = 0; i < 3; ++i) {
-        for (j = 0; j < 3; ++j) {
-            if (!(fabs((double)st->R[i][j]) < lim)) return 0;
-        }
+        if (!(fabs((double)st->R[i][2]) < lim)) return 0;
     }
     return 1;
 #else
@@ -2690,7 +2691,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         int b;
         STAT(g_stat_mem_ok[c->mem[i].mode]);
         STAT(g_stat_yaw[yp != NULL]);
-        for (b = 0; b < 6; ++b) {
+        for (b = 0; b < 10; ++b) {
             if (cmd.health & (1u << b)) STAT(g_stat_health[b]);
         }
     }
