@@ -1273,7 +1273,7 @@ static int known_code(int rc) { return rc >= 0 && rc < QMPC_ERROR_COUNT; }
 /* -DQMPC_FUZZ_STATS: outcome counters printed at exit (is the harness doing real work?) */
 #ifdef QMPC_FUZZ_STATS
 static unsigned long g_stat_outcome[2][QMPC_ERROR_COUNT + 1]; /* [target][error or COUNT: ok] */
-static unsigned long g_stat_cfg[2], g_stat_default[2], g_stat_mem_ok[4], g_stat_mem[4];
+static unsigned long g_stat_cfg[2], g_stat_default[2], g_stat_mem_ok[5], g_stat_mem[5];
 static unsigned long g_stat_health[10], g_stat_yaw[2], g_stat_cfg_err[QMPC_ERROR_COUNT];
 #define STAT(x) (++(x))
 static void stats_print(void) __attribute__((destructor));
