@@ -1099,10 +1099,10 @@ static void dump_path(const char *name, const path_in_t *p)
     fprintf(stderr,
             "  %s: kind %d origin (%.17g, %.17g, %.17g) direction (%.17g, %.17g, %.17g)\n"
             "    length %.17g radius %.17g cw %d amplitude %.17g wavelength %.17g count %d "
-            "closed %d null_points %d\n",
+            "closed %d null_points %d corner_tolerance %.17g\n",
             name, p->kind, p->origin[0], p->origin[1], p->origin[2], p->direction[0],
             p->direction[1], p->direction[2], p->length, p->radius, p->clockwise, p->amplitude,
-            p->wavelength, p->count, p->closed, p->null_points);
+            p->wavelength, p->count, p->closed, p->null_points, p->corner_tolerance);
     for (i = 0; i < p->count && i < MAX_POINTS; ++i) {
         fprintf(stderr, "    pt[%d] = (%.17g, %.17g, %.17g)\n", i, p->points[i][0],
                 p->points[i][1], p->points[i][2]);
