@@ -154,8 +154,8 @@ def test_polyline_corner_passed_within_tolerance(theta):
 
 def test_lookahead_limits_the_speed_and_says_so():
     """A line flown with L below cruise x lead: speed ~ L / lead, SPEED_LIMITED on every step;
-    L above it: cruise (at most 0.9 of the axis v_max: the carrot keeps the speed box slack),
-    flagged only when that share cuts it."""
+    L above it: cruise (0.9 of the axis v_max, the default share, which the carrot's cap
+    leaves alone), no flag."""
     veh = report_vehicle()
     cruise = 0.9 * veh.v_max_xy
     for L, limited in ((1.0, True), (5.0, False)):

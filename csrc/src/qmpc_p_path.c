@@ -143,6 +143,14 @@ static qmpc_error_t check_polyline(const qmpc_p_path_t *path)
     return QMPC_OK;
 }
 
+/* A polyline's corner tolerance: finite, in [0, the coordinate range] (NaN fails both).
+ * The check and prepare both apply it first, so they refuse the same paths with the same code. */
+static qmpc_error_t check_corner_tolerance(const qmpc_p_path_t *path)
+{
+    return path->corner_tolerance >= QMPC_P_G_ZERO && path->corner_tolerance <= QMPC_P_G_MAX
+           ? QMPC_OK : QMPC_ERR_PATH_CORNER_TOLERANCE;
+}
+
 qmpc_error_t qmpc_p_path_prepare(qmpc_p_path_t *path, qmpc_p_real *arc, int arc_count)
 {
     qmpc_error_t rc;
@@ -152,6 +160,9 @@ qmpc_error_t qmpc_p_path_prepare(qmpc_p_path_t *path, qmpc_p_real *arc, int arc_
     }
     if (path->kind != QMPC_PATH_POLYLINE) {
         return QMPC_ERR_PATH_KIND;
+    }
+    if ((rc = check_corner_tolerance(path)) != QMPC_OK) {
+        return rc;
     }
     if (path->count < 2) {
         return QMPC_ERR_PATH_TOO_FEW_POINTS;
@@ -218,8 +229,8 @@ qmpc_error_t qmpc_p_path_check(const qmpc_p_path_t *path)
         }
         return QMPC_OK;
     case QMPC_PATH_POLYLINE:
-        if (!(path->corner_tolerance >= QMPC_P_G_ZERO && path->corner_tolerance <= QMPC_P_G_MAX)) {
-            return QMPC_ERR_PATH_CORNER_TOLERANCE;          /* NaN fails both */
+        if ((rc = check_corner_tolerance(path)) != QMPC_OK) {
+            return rc;
         }
         return check_polyline(path);
     default:

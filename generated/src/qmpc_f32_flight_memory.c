@@ -159,8 +159,9 @@ static void predict_state(const qmpc_f32_flight_state_t *st, const qmpc_f32_flig
                          + f * z2 * dt4;
     }
     zn = QMPC_F32_SQRT(zn);
-    for (k = 0; k < 3; ++k) {
-        mem->z_pred[k] /= zn;
+    for (k = 0; k < 3; ++k) {   /* 0 when the measured axis and the rates give none (a
+                                   vanishing R): no prediction, the next step skips the check */
+        mem->z_pred[k] = zn > QMPC_F32_LIT(0.0) ? mem->z_pred[k] / zn : QMPC_F32_LIT(0.0);
     }
 }
 

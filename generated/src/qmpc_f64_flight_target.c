@@ -102,12 +102,12 @@ static void shape_yaw(const qmpc_f64_flight_config_t *cfg, const qmpc_f64_flight
  * mode: cruise_speed), lowered so that no axis' share s |d_k| / |d| exceeds
  * QMPC_F64_CARROT_AXIS_SHARE of its v_max: the speed boxes stay slack (an active one makes the
  * plan alternate its acceleration every step, which a rate loop short of moment authority
- * cannot follow). *speed gets s (the step reports it as its speed limit). */
+ * cannot follow). command.speed_limit stays the speed plan's (before this cap). */
 #define QMPC_F64_CARROT_AXIS_SHARE QMPC_F64_LIT(0.9)   /* the default cruise share of v_max_xy */
-static void carrot(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real *speed,
+static void carrot(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real speed,
                    const qmpc_f64_real p0[3], const qmpc_f64_real vtp[3], qmpc_f64_real out[3])
 {
-    qmpc_f64_real d[3], n2 = QMPC_F64_LIT(0.0), n, s = *speed, reach;
+    qmpc_f64_real d[3], n2 = QMPC_F64_LIT(0.0), n, s = speed, reach;
     int k;
     for (k = 0; k < 3; ++k) {
         d[k] = vtp[k] - p0[k];
@@ -121,7 +121,6 @@ static void carrot(const qmpc_f64_flight_config_t *cfg, qmpc_f64_real *speed,
             s = cap * n / QMPC_F64_FABS(d[k]);
         }
     }
-    *speed = s;
     reach = s * (cfg->ff_lead_v + cfg->damping_lead_v);
     if (!(reach > QMPC_F64_LIT(0.0)) || n <= reach) {
         return;
@@ -223,7 +222,7 @@ void qmpc_f64_flight_shape(const qmpc_f64_flight_config_t *config,
     int k;
     plan->yaw_goal = yaw_request(config, memory, state, plan->p0, vtp, yaw);
     shape_yaw(config, memory, state, plan);
-    carrot(config, &plan->speed, plan->p0, vtp, aim);
+    carrot(config, plan->speed, plan->p0, vtp, aim);
     /* target' = aim + ff_v v_t + ff_a a_t - lead_v (v0 - v_t) - lead_a (a0 - a_t) */
     for (k = 0; k < 3; ++k) {
         plan->target[k] = aim[k] + config->ff_lead_v * v_t[k] + config->ff_lead_a * a_t[k]

@@ -187,9 +187,6 @@
  * Build options (FUZZ_CFLAGS of run_fuzz.sh):
  *   -DQMPC_FUZZ_MAX_ABS=1e6     fold every finite decoded magnitude (edge tables included)
  *                               below 1e6 (the realistic profile)
- *   -DQMPC_FUZZ_KNOWN_ZPRED_BUG let F7 pass a step refused while its R e3 is (nearly) zero
- *                               in the instance's precision (the unguarded z_pred
- *                               normalisation, a known C bug; default off: F7 reports it)
  *   -DQMPC_FUZZ_STATS           print outcome counters (errors, successes, memory modes, health
  *                               bits) at exit, e.g. over a corpus with -runs=0
  */
@@ -1678,27 +1675,6 @@ static int ID(_beyond_range)(const ID(_cmd_t) *cmd)
     return 0;
 }
 
-/* -DQMPC_FUZZ_KNOWN_ZPRED_BUG (opt-in, default off): F7 does not hold a step whose measured
- * thrust axis R e3 is (nearly) zero in this precision to the F7 contract. The step normalises
- * the predicted thrust axis z_pred (memory.c) without guarding a zero norm, so a finite,
- * moderate R whose third column underflows (a rotation scaled by 1e-63 is 0 in float) is
- * refused with QMPC_ERR_OVERFLOW when the held rates add nothing: a C bug this flag only lets
- * a campaign look past. */
-static int ID(_tiny_attitude)(const ID(_st_t) *st)
-{
-#ifdef QMPC_FUZZ_KNOWN_ZPRED_BUG
-    const double lim = sizeof(real) == sizeof(float) ? 1e-15 : 1e-150;
-    int i;
-    for (i = 0; i < 3; ++i) {
-        if (!(fabs((double)st->R[i][2]) < lim)) return 0;
-    }
-    return 1;
-#else
-    (void)st;
-    return 0;
-#endif
-}
-
 static int ID(_fnn)(real x) { return isfinite(x) && x >= RL(0.0); }
 static int ID(_frac)(real x) { return x >= RL(0.0) && x <= RL(1.0); }
 static real ID(_gain_max)(void) { return RL(1.0 / MC(_DT)); }
@@ -2009,25 +1985,32 @@ static void ID(_build_config)(const case_t *c, ID(_cfg_t) *cfg)
     ID(_break_field)(cfg, ci->brk, ci->brk_sel);
 }
 
-/* docs/flight.md "Tracking failure": with an initialized memory, tracking is lost when the angle
- * between the measured thrust axis R e3 and the memory's predicted one z_pred exceeds 7.5 deg
- * (z_pred . R e3 < cos 7.5 deg); the back-off b then halves (floor 0.25), else it climbs by
+/* docs/flight.md "Tracking failure": with an initialized memory and z_pred != 0, tracking is
+ * lost when the angle between the measured thrust axis R e3 and the memory's predicted one
+ * z_pred exceeds 7.5 deg (z_pred . R e3 < |z_pred| cos 7.5 deg); the back-off b then halves (floor 0.25), else it climbs by
  * 0.75 per second (cap 1). After a reset b is 1 and nothing is lost. */
 static void ID(_tracking)(const ID(_mem_t) *mem, const ID(_st_t) *st, int force,
                           ID(_plan_t) *pl)
 {
     const double c_lim = cos(7.5 * PI_D / 180.0);
-    real c = RL(0.0);
+    real c = RL(0.0), n2 = RL(0.0);
+    double lim;
     int k;
     pl->lost = 0;
     pl->lost_edge = 0;
     pl->backoff = RL(1.0);
     if (!mem->initialized) return;
-    for (k = 0; k < 3; ++k) c += mem->z_pred[k] * st->R[k][2];
-    pl->lost = (double)c < c_lim;
+    for (k = 0; k < 3; ++k) {
+        c += mem->z_pred[k] * st->R[k][2];
+        n2 += mem->z_pred[k] * mem->z_pred[k];
+    }
+    /* z_pred = 0 is no prediction (no check); a non-unit one is compared by its angle */
+    lim = c_lim * sqrt((double)n2);
+    pl->lost = n2 > RL(0.0) && (double)c < lim;
     /* the constant in the step's precision (and its decimal spelling) may round the other way:
      * then the step's verdict (its TRACKING_LOST flag) is taken, force = 0 / 1 */
-    pl->lost_edge = fabs((double)c - c_lim) <= 4.0 * EPS_R;
+    pl->lost_edge = n2 > RL(0.0)
+                    && !(fabs((double)c - lim) > 4.0 * EPS_R * (1.0 + sqrt((double)n2)));
     if (pl->lost_edge && force >= 0) pl->lost = force;
     if (pl->lost) {
         pl->backoff = RL(0.5) * mem->backoff;
@@ -2094,7 +2077,7 @@ static void ID(_begin)(const ID(_cfg_t) *cfg, const ID(_mem_t) *mem, const ID(_s
 /* The documented shaped MPC target: aim = the carrot toward the VTP (path mode) or the target
  * (target mode), at most D = s (ff_lead_v + damping_lead_v) from p0, s = `speed` (the speed
  * plan's in path mode, cruise_speed in target mode) lowered until no axis' share
- * s |d_k| / |d| exceeds its v_max / (1 + speed_margin). */
+ * s |d_k| / |d| exceeds 0.9 of its v_max. */
 static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real vtp[3],
                        const real v_t[3], const real a_t[3], real speed, real target[3])
 {
@@ -2107,7 +2090,7 @@ static void ID(_shape)(const ID(_cfg_t) *cfg, const ID(_plan_t) *pl, const real 
     }
     n = (real)sqrt((double)n2);     /* == sqrtf for float (correctly rounded both) */
     for (k = 0; k < 3; ++k) {       /* share s |d_k| / n above cap: s = cap n / |d_k| */
-        const real cap = cfg->axis[k].v_max / (RL(1.0) + cfg->speed_margin);
+        const real cap = RL(0.9) * cfg->axis[k].v_max;
         const real dk = (real)fabs((double)d[k]);
         if (s * dk > cap * n) s = cap * n / dk;
     }
@@ -2680,8 +2663,7 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m) && !ID(_beyond_range)(&cmd)
-            && !ID(_tiny_attitude)(st))
+        if (cfg_moderate && state_moderate && ID(_mem_moderate)(&m) && !ID(_beyond_range)(&cmd))
             FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
@@ -2805,7 +2787,7 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
         if (cmd.error != QMPC_ERR_OVERFLOW)
             FAIL("[M4] %s: refused a valid step with an error other than OVERFLOW\n"
                  "    error %d (%s)", who, (int)cmd.error, qmpc_error_name((int)cmd.error));
-        if (moderate && !ID(_beyond_range)(&cmd) && !ID(_tiny_attitude)(st))   /* F7 */
+        if (moderate && !ID(_beyond_range)(&cmd))   /* F7 */
             FAIL("[F7] %s: moderate valid step gave INVALID_INPUT (OVERFLOW)", who);
     }
 #ifdef QMPC_FUZZ_STATS
