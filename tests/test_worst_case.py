@@ -29,13 +29,15 @@ BUILT_ONCE = ("harness",)   # the harness and its seeded search
 
 @pytest.fixture(scope="module")
 def harness(tmp_path_factory):
-    exe = tmp_path_factory.mktemp("wc") / "worst_case"
-    subprocess.run(["gcc", "-O2", "-g", "-std=c99", "-ffp-contract=off",
-                    f"-I{DROP / 'include'}", f"-I{DROP / 'src'}",
-                    *sorted(map(str, (DROP / "src").glob("*.c"))),
-                    str(ROOT / "firmware" / "bench" / "worst_case.c"),
-                    "-lm", "-o", str(exe)], check=True, capture_output=True)
-    return exe
+    """gcc -O2 -g -std=c99 -ffp-contract=off generated/src/*.c worst_case.c -lm, through the
+    benchmark's builder: the drop's objects at those flags are the benchmark's own (its object
+    cache, keyed by compiler, flags and every source and header), compiled once."""
+    from quadmpc_tools.bench import harness as bench_harness
+
+    assert bench_harness.build_command("-O2", Path("x.c")).startswith(
+        "gcc -O2 -std=c99 -ffp-contract=off -g ")
+    return bench_harness.build_harness(tmp_path_factory.mktemp("wc"), "-O2",
+                                       ROOT / "firmware" / "bench" / "worst_case.c")
 
 
 @pytest.fixture(scope="module")
