@@ -83,12 +83,17 @@ def guidance_window(tmp_path_factory):
     """firmware/sil/guidance_window.c built for the host (the program the target traces)."""
     if shutil.which("valgrind") is None or shutil.which("gcc") is None:
         pytest.skip("valgrind and gcc are needed for instruction counts")
-    exe = tmp_path_factory.mktemp("poly") / "guidance_window"
-    srcs = sorted(str(p) for p in (ROOT / "generated" / "src").glob("*.c"))
+    # gcc -O2 -g -std=c99 -ffp-contract=off (-g changes no instruction): the drop's objects
+    # are the benchmark's own at those flags (its object cache), compiled once
+    from quadmpc_tools.bench import harness as bench_harness
+
+    work = tmp_path_factory.mktemp("poly")
+    exe = work / "guidance_window"
     sil = ROOT / "firmware" / "sil"
-    subprocess.run(["gcc", "-O2", "-std=c99", "-ffp-contract=off", "-I", str(ROOT / "generated/include"),
-                    "-I", str(ROOT / "generated/src"), "-I", str(sil), *srcs,
-                    str(sil / "guidance_window.c"), str(sil / "platform_host.c"), "-lm", "-o",
+    own = (sil / "guidance_window.c", sil / "platform_host.c")
+    drop_objs, objs = bench_harness.compile_objects(work, "-O2", own,
+                                                    extra_headers=[sil / "replay_platform.h"])
+    subprocess.run(["gcc", "-O2", *drop_objs, *(str(objs[s]) for s in own), "-lm", "-o",
                     str(exe)], check=True)
     return exe
 

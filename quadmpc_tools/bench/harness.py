@@ -69,14 +69,37 @@ def build_harnesses(build_dir: Path, opt: str = OPT_LEVELS[0],
 
     Objects are reused from OBJECT_CACHE when compiler, flags, source, all drop headers and
     bench_common.h are byte-identical to an earlier build."""
+    drop_objs, objs = compile_objects(build_dir, opt, sources)
+    exes = []
+    for src in map(Path, sources):
+        exe = Path(build_dir) / src.stem
+        cmd = ["gcc", opt, *drop_objs, str(objs[src]), "-lm", "-o", str(exe)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"linking the C harness failed:\n{' '.join(cmd)}\n{proc.stderr}")
+        exes.append(exe)
+    return exes
+
+
+def compile_objects(build_dir: Path, opt: str = OPT_LEVELS[0], sources=(),
+                    extra_headers=()) -> tuple[list[str], dict[Path, Path]]:
+    """The objects of generated/src/*.c and of `sources` at `opt` (build_harnesses' flags;
+    cached as there): (the drop's objects, {source: object}). `extra_headers`: headers outside
+    the drop that `sources` include (their directories are added to the include path and
+    their content to the cache key)."""
     build_dir = Path(build_dir)
     build_dir.mkdir(parents=True, exist_ok=True)
+    extra_headers = [Path(h) for h in extra_headers]
     includes = [f"-I{DROP_INCLUDE}", f"-I{DROP_SRC}"]
+    extra_includes = list(dict.fromkeys(f"-I{h.parent}" for h in extra_headers))
     flags = [opt, *BASE_CFLAGS, "-g"]
     base = hashlib.sha256(_gcc_version().encode() + " ".join(flags).encode())
     headers = [*sorted(DROP_INCLUDE.glob("*.h")), *sorted(DROP_SRC.glob("*.h")), COMMON_H]
     for h in headers:
         base.update(h.parent.name.encode() + b"/" + h.name.encode() + h.read_bytes())
+    extra = base.copy()          # the key of `sources` (the drop's objects keep `base`)
+    for h in extra_headers:
+        extra.update(b" ".join(map(str.encode, extra_includes)) + h.name.encode() + h.read_bytes())
     try:
         OBJECT_CACHE.mkdir(parents=True, exist_ok=True)
         cache = OBJECT_CACHE if os.access(OBJECT_CACHE, os.W_OK) else None
@@ -86,13 +109,15 @@ def build_harnesses(build_dir: Path, opt: str = OPT_LEVELS[0],
     srcs = [*drop_srcs, *map(Path, sources)]
 
     def compile_one(src: Path):
-        key = base.copy()
+        own = src not in drop_srcs
+        key = (extra if own else base).copy()
         key.update(src.name.encode() + src.read_bytes())
         obj = (cache / f"{src.stem}-{key.hexdigest()[:20]}.o") if cache else build_dir / f"{src.stem}.o"
         if cache and obj.is_file():
             return src, obj, None
         tmp = obj.with_suffix(f".{os.getpid()}.tmp.o")
-        cmd = ["gcc", *flags, *includes, "-c", str(src), "-o", str(tmp)]
+        cmd = ["gcc", *flags, *includes, *(extra_includes if own else ()), "-c", str(src),
+               "-o", str(tmp)]
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0:
             return src, obj, f"{' '.join(cmd)}\n{proc.stderr}"
@@ -105,16 +130,7 @@ def build_harnesses(build_dir: Path, opt: str = OPT_LEVELS[0],
         if err:
             raise RuntimeError(f"building the C harness failed:\n{err}")
     objs = {src: obj for src, obj, _ in built}
-    drop_objs = [str(objs[src]) for src in drop_srcs]
-    exes = []
-    for src in map(Path, sources):
-        exe = build_dir / src.stem
-        cmd = ["gcc", opt, *drop_objs, str(objs[src]), "-lm", "-o", str(exe)]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"linking the C harness failed:\n{' '.join(cmd)}\n{proc.stderr}")
-        exes.append(exe)
-    return exes
+    return [str(objs[src]) for src in drop_srcs], objs
 
 
 def build_harness(build_dir: Path, opt: str = OPT_LEVELS[0], source: Path = AXIS_SRC) -> Path:
