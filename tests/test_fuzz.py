@@ -17,6 +17,7 @@ import os
 import re
 import shutil
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -65,13 +66,26 @@ def fuzzers(tmp_path_factory) -> dict[str, Path]:
     if r.returncode != 0:
         _skip_or_fail(f"{CC} cannot link -fsanitize=fuzzer (no libFuzzer runtime): "
                       f"{r.stderr.strip()[-500:]}")
-    sources = sorted(str(p) for p in (GEN / "src").glob("*.c"))
+    # the drop's sources are compiled once (one job per CPU) with the flags of both targets
+    # and linked into each: the same objects a one-command build of each target makes
+    sources = [*sorted((GEN / "src").glob("*.c")), *(FUZZ / f"fuzz_{t}.c" for t in TARGETS)]
+
+    def compile_one(src: Path) -> Path:
+        obj = out / f"{src.stem}.o"
+        r = subprocess.run([CC, *CFLAGS, *SAN, "-c", str(src), "-o", str(obj)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, f"compiling {src.name} failed:\n{r.stderr[-4000:]}"
+        return obj
+
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        objs = dict(zip(sources, pool.map(compile_one, sources)))
+    drop = [str(objs[s]) for s in sources[:-len(TARGETS)]]
     bins = {}
     for t in TARGETS:
         exe = out / f"fuzz_{t}"
-        r = subprocess.run([CC, *CFLAGS, *SAN, *sources, str(FUZZ / f"fuzz_{t}.c"), "-lm",
+        r = subprocess.run([CC, *SAN, *drop, str(objs[FUZZ / f"fuzz_{t}.c"]), "-lm",
                             "-o", str(exe)], capture_output=True, text=True)
-        assert r.returncode == 0, f"building fuzz_{t} failed:\n{r.stderr[-4000:]}"
+        assert r.returncode == 0, f"linking fuzz_{t} failed:\n{r.stderr[-4000:]}"
         bins[t] = exe
     return bins
 
