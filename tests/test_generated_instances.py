@@ -138,14 +138,22 @@ def test_drop_compiles_with_werror(horizon, dt, tmp_path):
     """Every drop is warning-free C99 under the firmware's warning set, not only the packaged
     one (`make firmware` gates that one with -Werror): at N >= 10 the structured constraint
     scan once left an unused copy of the iterate ("set but not used")."""
+    import os
     import subprocess
+    from concurrent.futures import ThreadPoolExecutor
 
     from drops import _drop_dir
 
     drop = _drop_dir(horizon, dt)
-    for src in sorted((drop / "src").glob("*.c")):
+
+    def compile_one(src):
         cmd = ["gcc", "-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror",
                f"-I{drop / 'include'}", f"-I{drop / 'src'}", "-c", str(src),
                "-o", str(tmp_path / (src.stem + ".o"))]
-        r = subprocess.run(cmd, capture_output=True, text=True)
+        return src, subprocess.run(cmd, capture_output=True, text=True)
+
+    # one compiler per CPU (the files are independent): the same commands, side by side
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        results = list(pool.map(compile_one, sorted((drop / "src").glob("*.c"))))
+    for src, r in results:
         assert r.returncode == 0, f"{src.name}: {r.stderr[-800:]}"
