@@ -14,9 +14,9 @@
  *
  * FLIGHTS.bin is written by quadmpc_tools/bench/formats.py write_flights (little-endian): the
  * inputs of every flight-step call of recorded closed-loop flights (docs/benchmark.md):
- *   8 bytes magic "QMPCFLT5", uint32 flight count F, uint32 0; then per flight:
+ *   8 bytes magic "QMPCFLT6", uint32 flight count F, uint32 0; then per flight:
  *   int32 kind, clockwise, count, closed, steps, 0
- *   float64 origin[3], direction[3], length, radius, amplitude, wavelength
+ *   float64 origin[3], direction[3], length, radius, amplitude, wavelength, corner_tolerance
  *   float64 points[count][3]                                     (polyline vertices)
  *   float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 23
  *           scalars of the config in CONFIG_SCALARS order (yaw_mode as a float64)
@@ -90,7 +90,7 @@
 
 typedef struct {
     int32_t kind, clockwise, count, closed, steps;
-    double origin[3], direction[3], length, radius, amplitude, wavelength;
+    double origin[3], direction[3], length, radius, amplitude, wavelength, corner_tolerance;
     double *points;        /* count x 3 */
     double limits[18], scalars[NSCALAR];
     double init_pos[3];
@@ -172,7 +172,7 @@ static void load(const char *path)
         perror(path);
         exit(2);
     }
-    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT5", 8) != 0
+    if (fread(magic, 1, 8, f) != 8 || memcmp(magic, "QMPCFLT6", 8) != 0
         || fread(hdr, sizeof(uint32_t), 2, f) != 2) {
         fprintf(stderr, "bench_flight: %s is not a quadmpc flight file\n", path);
         exit(2);
@@ -182,7 +182,7 @@ static void load(const char *path)
     for (i = 0; i < g_nfl; ++i) {
         flight_t *fl = &g_fl[i];
         int32_t h[6];
-        double geo[10], cfg[NCFG];
+        double geo[11], cfg[NCFG];
         read_exact(f, h, sizeof(int32_t), 6, path);
         fl->kind = h[0];
         fl->clockwise = h[1];
@@ -193,13 +193,14 @@ static void load(const char *path)
             fprintf(stderr, "bench_flight: %s: bad flight header\n", path);
             exit(2);
         }
-        read_exact(f, geo, sizeof(double), 10, path);
+        read_exact(f, geo, sizeof(double), 11, path);
         memcpy(fl->origin, geo, sizeof fl->origin);
         memcpy(fl->direction, geo + 3, sizeof fl->direction);
         fl->length = geo[6];
         fl->radius = geo[7];
         fl->amplitude = geo[8];
         fl->wavelength = geo[9];
+        fl->corner_tolerance = geo[10];
         fl->points = (double *)xmalloc(sizeof(double) * 3 * (size_t)fl->count);
         read_exact(f, fl->points, sizeof(double), 3 * (size_t)fl->count, path);
         read_exact(f, cfg, sizeof(double), NCFG, path);
@@ -251,6 +252,7 @@ static void load(const char *path)
             path.clockwise = fl->clockwise;                                                    \
             path.amplitude = (real)fl->amplitude;                                              \
             path.wavelength = (real)fl->wavelength;                                            \
+            path.corner_tolerance = (real)fl->corner_tolerance;                                \
             for (i = 0; i < fl->count; ++i) {                                                  \
                 for (k = 0; k < 3; ++k) {                                                      \
                     pts[i][k] = (real)fl->points[3 * i + k];                                   \

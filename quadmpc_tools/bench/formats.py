@@ -23,9 +23,9 @@ single-shot latencies of the first timed pass [ns], then M float64 per-problem m
 Flights (``write_flights``; read by bench_flight.c): the inputs of every flight-step call of
 recorded closed-loop flights::
 
-    8 bytes magic b"QMPCFLT5", uint32 flight count F, uint32 0; then per flight:
+    8 bytes magic b"QMPCFLT6", uint32 flight count F, uint32 0; then per flight:
     int32   kind, clockwise, count, closed, steps, 0
-    float64 origin[3], direction[3], length, radius, amplitude, wavelength
+    float64 origin[3], direction[3], length, radius, amplitude, wavelength, corner_tolerance
     float64 points[count][3]                                   (polyline vertices)
     float64 axis limits[3][6] (p_min, p_max, v_max, a_min, a_max, j_max), then the 23
             scalars FLIGHT_CONFIG_FIELDS (the SIL record's order; yaw_mode as a float64)
@@ -50,7 +50,7 @@ PROBLEM_FIELDS = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min"
                   "j_max")
 _PROBLEMS_HEADER = struct.Struct("<8sII")
 
-FLIGHTS_MAGIC = b"QMPCFLT5"
+FLIGHTS_MAGIC = b"QMPCFLT6"
 #: scalar fields of qmpc_<p>_flight_config_t in the order bench_flight.c reads them
 FLIGHT_CONFIG_FIELDS = CONFIG_FIELDS
 #: one record of bench_flight.c --outputs: the command of one step (iterations: sum over the
@@ -128,7 +128,8 @@ def write_flights(path: str | Path, records) -> Path:
             fh.write(struct.pack("<6i", int(f["kind"]), int(f["clockwise"]), int(f["count"]),
                                  int(f["closed"]), r.steps, 0))
             fh.write(np.array([*f["origin"], *f["direction"], f["length"], f["radius"],
-                               f["amplitude"], f["wavelength"]], dtype="<f8").tobytes())
+                               f["amplitude"], f["wavelength"], f["corner_tolerance"]],
+                              dtype="<f8").tobytes())
             fh.write(pts.tobytes())
             c = r.config
             fh.write(np.array([*np.ravel(c["axis_limits"]), *(c[k] for k in FLIGHT_CONFIG_FIELDS)],
