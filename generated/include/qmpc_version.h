@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "9d006c28b1bea604f5e480511bb891dc1a419ebc033a037cec1a220b4181d3ac"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "3ce65053b6f7e719802cd70ddfbf33d135dbf8f3f46886ae2a8bda938b8701d4"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

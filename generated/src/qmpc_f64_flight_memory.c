@@ -151,9 +151,9 @@ static void predict_state(const qmpc_f64_flight_state_t *st, const qmpc_f64_flig
     for (k = 0; k < 3; ++k) {
         const qmpc_f64_real z1 = st->R[k][0] * w2 - st->R[k][1] * w1;
         const qmpc_f64_real z2 = st->R[k][0] * b2[0] + st->R[k][1] * b2[1] + st->R[k][2] * b2[2];
-        mem->z_pred[k] = st->R[k][2] + z1 * dt + z2 * dt2;
-        zn += mem->z_pred[k] * mem->z_pred[k];
         const qmpc_f64_real a_start = f * st->R[k][2] + plan->d[k] - (k == 2 ? g : QMPC_F64_LIT(0.0));
+        mem->z_pred[k] = st->R[k][2] + z1 * dt + z2 * dt2;   /* the thrust axis it predicts */
+        zn += mem->z_pred[k] * mem->z_pred[k];
         mem->v_pred[k] = plan->v0[k] + a_start * dt + f * z1 * dt2 + f * z2 * dt3;
         mem->p_pred[k] = plan->p0[k] + plan->v0[k] * dt + a_start * dt2 + f * z1 * dt3
                          + f * z2 * dt4;
