@@ -165,11 +165,15 @@ icount-flight: sil-flight
 # Bounded polylines on the target (docs/guidance.md): instructions per qmpc_f32_guidance_update
 # on a prepared zig-zag, 1 cm spacing (an ordinary window) and 0.5 mm (the window bound reached
 # in every search: the worst case of the default build). PARAMS: COUNT SPACING WIGGLE L UPDATES.
+# GUIDANCE_POINTS: the polyline's length (the target's RAM holds 40,000); the window bound, not
+# the length, decides an update's cost, so any length past the window's reach (~2,500 points
+# on the dense path) measures the same worst case.
+GUIDANCE_POINTS ?= 40000
 icount-guidance: firmware-lib
 	$(MAKE) -f $(HERE)/Makefile TARGET=arm $(ARM_DIR)/guidance_window.elf
 	@mkdir -p $(SIL_DIR)
 	@set -e; for c in ordinary dense; do \
-	    case $$c in ordinary) p="40000 0.01 0.004 0.25 20";; dense) p="40000 0.0005 0.0002 0.25 20";; esac; \
+	    case $$c in ordinary) p="$(GUIDANCE_POINTS) 0.01 0.004 0.25 20";; dense) p="$(GUIDANCE_POINTS) 0.0005 0.0002 0.25 20";; esac; \
 	    echo "$$p" > $(SIL_DIR)/guidance_$$c.txt; \
 	    echo "guidance update, $$c ($$p):"; \
 	    $(FWTOOL) icount --qemu $(QEMU) --elf $(ARM_DIR)/guidance_window.elf --nm $(CROSS)nm \

@@ -28,11 +28,13 @@ meaning of ``k_w`` are read as 3.0.0 ships them. The ``rk4`` path repeats what
 ``Multirotor.step`` does per call (motor command from the control abstraction, clip, integrate
 with the command held, renormalise q) with classical RK4 instead of scipy's adaptive
 ``solve_ivp``. The first-order motors are the stiffest term, so the RK4 step is at most
-tau_m / 8: 4 steps per 2 ms for the Hummingbird's 5 ms motors (one step there is 6e-5 m off
-over a 2 s manoeuvre), 1 for the Crazyflie's 72 ms. That is ~2x (Hummingbird) and ~5x
-(Crazyflie) faster than ``Multirotor.step``; tests/test_rotorpy.py checks it against
-``Multirotor.step`` run at tight tolerances (< 1e-6 m over 2 s; RotorPy's default RK45,
-rtol 1e-3, is itself ~4e-6 m off there). ``integrator="rotorpy"`` uses ``Multirotor.step``
+tau_m / 4: 2 steps per 2 ms for the Hummingbird's 5 ms motors, 1 for the Crazyflie's 72 ms.
+The accuracy asked of it is RotorPy's own default integration's (RK45, rtol 1e-3: 2.1e-6 m
+off the tight solution over a 2 s Hummingbird manoeuvre); tau_m / 4 gives 1.6e-6 m there,
+one step per 2 ms 2.9e-5 m, so tau_m / 4 is the longest step that is as good as RotorPy's
+default. That is ~4x (Hummingbird) and ~5x (Crazyflie) faster than ``Multirotor.step``;
+tests/test_rotorpy.py checks it against ``Multirotor.step`` run at tight tolerances.
+``integrator="rotorpy"`` uses ``Multirotor.step``
 unchanged (``integrator_kwargs`` go to solve_ivp).
 Only ``rotorpy.vehicles.{multirotor,hummingbird_params,crazyflie_params}`` are imported;
 they need numpy and scipy only (torch is an optional try/except import there).
@@ -53,7 +55,7 @@ from quadmpc import Vehicle
 
 G = 9.81                 # RotorPy's gravity (Multirotor.g), also our Vehicle's default
 INNER_DT = 0.002         # s, integration step = rate-loop period (500 Hz)
-RK4_STEP_PER_TAU_M = 1.0 / 8.0   # rk4 step <= tau_m / 8 (the motors are the stiffest term)
+RK4_STEP_PER_TAU_M = 1.0 / 4.0   # rk4 step <= tau_m / 4 (the motors are the stiffest term)
 
 
 def physical_f_max(params: dict) -> float:

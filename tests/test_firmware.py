@@ -379,9 +379,11 @@ M4F_WORST_GUIDANCE_UPDATE = 115_000
 
 
 def test_guidance_update_on_a_prepared_polyline_is_bounded_on_the_target(arm_lib, build):
-    """`make icount-guidance`: 40,000 prepared points, an ordinary window (1 cm spacing) and the
-    dense worst case (0.5 mm, the window bound reached in every search), traced on QEMU."""
-    make(build, "icount-guidance", timeout=400)
+    """`make icount-guidance` on 5,000 prepared points (docs and `make figures` trace 40,000:
+    QEMU single-steps the path's construction and prepare too, so the length is its cost,
+    and past the window's reach the update does not see it): an ordinary window (1 cm
+    spacing) and the dense worst case (0.5 mm, the window bound reached in every search)."""
+    make(build, "icount-guidance", "GUIDANCE_POINTS=5000", timeout=400)
     res = {c: json.loads((build / "sil" / f"icount_guidance_{c}.json").read_text())
            for c in ("ordinary", "dense")}
     for c, r in res.items():

@@ -14,6 +14,9 @@ pytest.importorskip("rotorpy")
 from quadmpc_tools.flight_peers import run as peers
 
 
+BUILT_ONCE = ("quick",)   # the quick comparison run
+
+
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("peers")
