@@ -4,14 +4,17 @@ Every source of the drop goes into one extension, so the float32 and float64 ins
 costs live side by side under their prefixes, exactly as they would in firmware."""
 from __future__ import annotations
 
-import sys
+import importlib.util
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(Path(__file__).resolve().parent))   # _binding, without quadmpc/__init__
-from _binding import make_builder  # noqa: E402
+# _binding.py loaded from its file, without quadmpc/__init__ (which needs the built extension)
+_spec = importlib.util.spec_from_file_location("_quadmpc_binding",
+                                               Path(__file__).resolve().parent / "_binding.py")
+_binding = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_binding)
 
-ffibuilder = make_builder(ROOT / "generated", "quadmpc._native", relative_to=ROOT)
+ffibuilder = _binding.make_builder(ROOT / "generated", "quadmpc._native", relative_to=ROOT)
 
 if __name__ == "__main__":
     ffibuilder.compile(verbose=True)

@@ -8,7 +8,7 @@ name "qmpc" (so the firmware harnesses of firmware/ build it unchanged), then me
 
 * conditioning of the d -> jerk map (model.json) and the stack estimate of the generator;
 * host: active-set changes per float32/float64 axis solve on seeded random problems
-  (tests/reference.py's families), median and max;
+  (quadmpc_tools/reference.py's families), median and max;
 * Cortex-M4F (arm-none-eabi-gcc -O2, firmware/Makefile): flash and static stack of the float32
   axis solve and flight step (fwtool size / stack), and instructions per call under QEMU on the
   first --limit records of the packaged SIL inputs (fwtool icount);
@@ -49,11 +49,10 @@ def generate(out: Path, horizon: int, dt: float) -> dict:
 
 def host_iterations(drop: Path, problems: int) -> dict:
     """Active-set changes per solve on seeded random problems, per instance."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    import reference as ref
-
     import quadmpc
     from quadmpc import AxisLimits, AxisMPC
+
+    from . import reference as ref
 
     rng = np.random.default_rng(2026)
     probs = ref.random_problems(rng, problems)

@@ -1,4 +1,4 @@
-"""The generated solver against independent references (tests/reference.py).
+"""The generated solver against independent references (quadmpc_tools/reference.py).
 
 10,000 seeded instances (5 families: nothing active, far targets, state on a bound, target
 outside the box, generic) are solved by CVXOPT on the state-space form of the packaged report
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import reference as ref
+import quadmpc_tools.reference as ref
 from drops import COSTS, SWEEP, sweep_id, sweep_instance
 from quadmpc import AxisLimits, AxisMPC, Status
 
@@ -44,9 +44,16 @@ def instances(report_ref):
 
 
 def test_zoh_model_is_exact_discretization():
-    """CasADi model (codegen) == scipy expm of the continuous triple integrator."""
+    """CasADi model (codegen) == the reference's closed form == scipy expm of the continuous
+    triple integrator (the augmented matrix exponential expm([[Ac, Bc], [0, 0]] dt))."""
+    import scipy.linalg
     from codegen.model import AxisModel
 
+    M = np.zeros((4, 4))
+    M[0, 1] = M[1, 2] = M[2, 3] = 1.0
+    E = scipy.linalg.expm(M * ref.DT)
+    np.testing.assert_allclose(ref.A_ZOH, E[:3, :3], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ref.B_ZOH, E[:3, 3], rtol=0, atol=1e-15)
     A, B = AxisModel().zoh_numeric()
     np.testing.assert_allclose(A, ref.A_ZOH, rtol=0, atol=1e-15)
     np.testing.assert_allclose(B, ref.B_ZOH, rtol=0, atol=1e-15)

@@ -20,7 +20,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import reference as ref
+import quadmpc_tools.reference as ref
 from drops import SWEEP, sweep_id, sweep_instance
 from test_properties import range_use
 from quadmpc import AxisLimits, AxisMPC, Controller, Status, paths

@@ -87,6 +87,40 @@ def test_imports_point_down_the_layers():
         f"  {a} -> {b}" for a, b in sorted(bad))
 
 
+def path_manipulation(path: Path) -> list[str]:
+    """Lines of path that touch the import path: sys.path (any use), `from sys import path`,
+    site.addsitedir, or PYTHONPATH. An import that needs one is an import the layers above
+    cannot see (a tool reaching into tests/, say)."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    found = []
+    for node in ast.walk(tree):
+        hit = (isinstance(node, ast.Attribute) and node.attr in ("path", "addsitedir")
+               and isinstance(node.value, ast.Name) and node.value.id in ("sys", "site")
+               or isinstance(node, ast.ImportFrom) and node.module in ("sys", "site")
+               and any(a.name in ("path", "addsitedir") for a in node.names)
+               or isinstance(node, ast.Constant) and node.value == "PYTHONPATH")
+        if hit:
+            found.append(node.lineno)
+    return sorted(set(found))
+
+
+def test_no_sys_path_manipulation():
+    """Every package imports its dependencies as installed: none edits the import path."""
+    paths = modules().values()
+    assert len(paths) > 80
+    bad = [f"{p.relative_to(ROOT)}:{line}" for p in paths for line in path_manipulation(p)]
+    assert not bad, "import path manipulated at " + ", ".join(bad)
+
+
+def test_path_manipulation_is_seen(tmp_path):
+    """The check above finds the forms it names (a guard against a check that sees nothing)."""
+    probe = tmp_path / "probe.py"
+    probe.write_text('import sys, site, os\nsys.path.insert(0, "tests")\n'
+                     'from sys import path\nsite.addsitedir("x")\n'
+                     'os.environ["PYTHONPATH"] = "tests"\nprint(sys.argv)\n')
+    assert path_manipulation(probe) == [2, 3, 4, 5]
+
+
 def test_no_import_cycles():
     g = graph()
     index, low, stack, on, cycles = {}, {}, [], set(), []

@@ -4,7 +4,7 @@
   u with |u| <= j_max is drawn, the exact triple integrator is simulated from the drawn
   state, and the drawn boxes are widened just enough (plus a small margin) to contain that
   trajectory. u is then a certificate of feasibility, so the solver must say SOLVED and be
-  no worse than u, and -- where CVXOPT certifies an optimum (tests/reference.py) -- not
+  no worse than u, and -- where CVXOPT certifies an optimum (quadmpc_tools/reference.py) -- not
   worse than CVXOPT by more than 1e-6 relative (floor 1e-2 m^2), with violation < 1e-7
   (float64). float32 is held to the README's tolerances (1e-3 cost, 1e-4 relative violation).
 * Any finite input, including hopelessly infeasible and absurdly scaled ones: every output
@@ -24,7 +24,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import reference as ref
+import quadmpc_tools.reference as ref
 from quadmpc import AxisLimits, AxisMPC, Status
 
 COST_FLOOR = 1e-2

@@ -21,7 +21,7 @@ import math
 import numpy as np
 import pytest
 
-import reference as ref
+import quadmpc_tools.reference as ref
 from quadmpc import AxisLimits, AxisMPC, Controller, Status
 from quadmpc.axis import AxisWarmStart
 

@@ -24,7 +24,6 @@ Modules, in the order a run uses them:
     problems    the seeded problem set
     formats     binary files shared with the C harnesses
     harness     build (object cache) and run the C harnesses
-    references  the independent condensed model, agreement, CVXOPT / OSQP / DAQP
     osqp_codegen  OSQP's generated C as a reference
     timing      Python API, throughput, flight step (C and Controller.step)
     callgrind   instruction counts

@@ -83,7 +83,7 @@ def dt() -> float:
 
 
 def check_reference_cost() -> None:
-    """The reference solvers (references.py) solve sum w_p (target - p)^2 + w_j sum j^2 with
+    """The reference solvers (quadmpc_tools/reference.py) solve sum w_p (target - p)^2 + w_j sum j^2 with
     w_p = 1: refuse instances whose cost has another shape instead of comparing wrongly."""
     for tag in INSTANCES:
         w = instance(tag).weights_of(precision(tag))

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from .osqp_codegen import osqp_codegen
 from .problems import ProblemSet
-from .references import (Condensed, cvxopt_jerk, cvxopt_statespace, daqp_solve,
+from ..reference import (Reference, cvxopt_jerk, cvxopt_statespace, daqp_solve,
                          osqp_statespace)
 
 
-def reference_solvers(cond: Condensed, sub: ProblemSet, work, w_smooth: float,
+def reference_solvers(cond: Reference, sub: ProblemSet, work, w_smooth: float,
                       w_report: float = 0.0) -> list:
     """(key, label, compared instance tag, thunk) of every reference run on the subsample
     `sub`; a thunk returns the solver's (jerk, ok, times_ns, statuses[, info]). The "f64"

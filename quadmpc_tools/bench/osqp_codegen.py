@@ -14,7 +14,7 @@ import numpy as np
 
 from .harness import CFLAGS
 from .problems import ProblemSet
-from .references import Condensed, osqp_bounds, osqp_problem, osqp_settings
+from ..reference import Reference, osqp_bounds, osqp_problem, osqp_settings
 
 _OSQP_DRIVER = r"""
 /* written by quadmpc_tools/bench/osqp_codegen.py: times the OSQP-generated embedded solver on a vector file */
@@ -53,7 +53,7 @@ int main(int argc, char **argv) {
 """
 
 
-def osqp_codegen(cond: Condensed, probs: ProblemSet, work: Path, tight: bool):
+def osqp_codegen(cond: Reference, probs: ProblemSet, work: Path, tight: bool):
     """OSQP 1.x `codegen` (embedded mode 2, 'matrices'), compiled with gcc -O2 and timed in C.
 
     Returns (jerk, ok, times, statuses, info) or raises RuntimeError with the reason."""

@@ -24,7 +24,8 @@ import numpy as np
 from quadmpc import packaged
 
 from . import daqp as dq
-from . import formats, references
+from .. import reference
+from . import formats
 from . import problems as pset
 from .harness import DROP, OBJECT_CACHE, ROOT, rel
 
@@ -52,7 +53,7 @@ def _min_mean(entry: dict, sub: str) -> float:
 
 def agreement(cond, probs, model, res: dict, w_jerk: float) -> dict:
     """DAQP's answers (d form mapped to jerk) and ours warm against ours cold, by exact
-    forward simulation (references.agreement)."""
+    forward simulation (reference.agreement)."""
     ours = res["ours_cold"]
     out = {}
     for v, r in res.items():
@@ -63,7 +64,7 @@ def agreement(cond, probs, model, res: dict, w_jerk: float) -> dict:
             ok = r["status"] == 1
         else:
             jerk, ok = r["x"], r["status"] == ours["status"]
-        a = references.agreement(cond, probs, jerk, ok, ours["x"], ours["status"], w_jerk)
+        a = reference.agreement(cond, probs, jerk, ok, ours["x"], ours["status"], w_jerk)
         if v == "ours_warm":
             a["status_differs_from_cold"] = int((r["status"] != ours["status"]).sum())
             a["max_abs_jerk_diff"] = float(np.max(np.abs(r["x"] - ours["x"])))
@@ -77,7 +78,7 @@ def compare(probs, pbin: Path, work: Path, daqp: dict, drop: Path, horizon: int,
     level ours and the harness are built at (DAQP's library keeps its own flags)."""
     seq = work / f"seq_{label}.bin"
     seq_info = dq.write_sequences(seq, probs)
-    cond = references.Condensed(horizon, dt)
+    cond = reference.Reference(horizon, dt)
     sel = subsets(probs)
     out = {"problems": len(probs), "horizon": horizon, "dt": dt, "passes": passes,
            "sequences": seq_info, "instances": {}, "opt": opt}
@@ -314,8 +315,8 @@ def markdown(peer: dict) -> str:
                              f"{100 * s['iterations']['zero_fraction']:.0f} % |")
     lines += ["", "Agreement with ours cold (exact forward simulation of each answer, on the "
               "problems ours solves; relative cost difference (J - J_ours) / max(J_ours, "
-              f"{references.COST_FLOOR:g}), negative = lower cost than ours; better: feasible "
-              f"(≤ {references.FEAS_TOL:g}) and lower by > {references.BETTER_REL:g} relative):",
+              f"{reference.COST_FLOOR:g}), negative = lower cost than ours; better: feasible "
+              f"(≤ {reference.FEAS_TOL:g}) and lower by > {reference.BETTER_REL:g} relative):",
               "", "| instance | variant | compared | max violation | rel. cost diff min / max | "
               "better than ours | status differs / not ok |", "|---|---|---:|---:|---:|---:|---:|"]
     for tag, e in b["instances"].items():

@@ -12,7 +12,7 @@ import numpy as np
 from .harness import BASE_CFLAGS, CFLAGS, OPT_LEVELS
 from .instances import FLIGHT_INSTANCES, INSTANCES
 from .instances import LABEL as INSTANCE_LABEL
-from .references import BETTER_REL, COST_FLOOR, FEAS_TOL
+from ..reference import BETTER_REL, COST_FLOOR, FEAS_TOL
 from .scaling_plot import plot_scaling
 from .targets import REPORT_MS_PER_ITERATION
 

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .lineup import reference_solvers
-from . import callgrind, formats, harness, peer, references, timing
+from .. import reference
+from . import callgrind, formats, harness, peer, timing
 from . import instances as bi
 from . import problems as pset
 from .flights import flight_step_dataset, flight_vehicle
@@ -127,14 +128,14 @@ def own_agreement(cond, probs, sols: dict, w_smooth: float, w_report: float) -> 
     """Our own instances: feasibility, and float32 vs float64 of the same cost."""
     jerk64, status64, _ = sols["f64"]
     jerk_s64, status_s64, _ = sols["s64"]
-    agree = {"c_f64": references.agreement(cond, probs, jerk64, status64 == 0, jerk64, status64,
+    agree = {"c_f64": reference.agreement(cond, probs, jerk64, status64 == 0, jerk64, status64,
                                            w_report),
-             "c_s64": references.agreement(cond, probs, jerk_s64, status_s64 == 0, jerk_s64,
+             "c_s64": reference.agreement(cond, probs, jerk_s64, status_s64 == 0, jerk_s64,
                                            status_s64, w_smooth)}
     for tag, ref, w in (("f32", "f64", w_report), ("s32", "s64", w_smooth)):
         jr, sr, _ = sols[ref]
         jt, stt, _ = sols[tag]
-        agree[f"c_{tag}"] = references.agreement(cond, probs, jt, stt == 0, jr, sr, w)
+        agree[f"c_{tag}"] = reference.agreement(cond, probs, jt, stt == 0, jr, sr, w)
         agree[f"c_{tag}"]["compared_with"] = ref
         agree[f"c_{tag}"]["status_differs"] = int((stt != sr).sum())
     agree["c_s64"]["status_differs_from_f64"] = int((status_s64 != status64).sum())
@@ -165,7 +166,7 @@ def run_references(cond, sub, ours: dict, work: Path, w_smooth: float, log) -> t
         oj, os_, w = ours[ref]
         entry = {"label": label, "compared_with": ref, "n": len(sub), "time": dist_us(times),
                  "status_counts": {k: int(v) for k, v in zip(*np.unique(statuses, return_counts=True))},
-                 "agreement": references.agreement(cond, sub, jerk, ok, oj, os_, w)}
+                 "agreement": reference.agreement(cond, sub, jerk, ok, oj, os_, w)}
         if len(out) > 4:
             entry["info"] = out[4]
         refs[key] = entry
@@ -213,7 +214,7 @@ def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick:
     gen_s = time.perf_counter() - t0
     m = len(probs)
     pbin = formats.write_problems(work / "problems.bin", probs)
-    cond = references.Condensed(bi.horizon(), bi.dt())
+    cond = reference.Reference(bi.horizon(), bi.dt())
     w_smooth = bi.jerk_weight("s64")
     w_report = bi.jerk_weight("f64")      # the jerk floor
 
