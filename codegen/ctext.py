@@ -103,7 +103,7 @@ def warm_tag(model, real: str) -> int:
 #: acceleration), for which float32 still gets the applied jerk to a fraction of j_max: the
 #: target distance |target - p0|, and how far p0, v0 and a0 lie outside their boxes. Beyond
 #: them the d-space data are so much larger than the jerk box that its rounding decides the
-#: answer (issue 12: a float32 relaxed answer braking away from the box). Calibrated for
+#: answer (a float32 relaxed answer can brake away from the box). Calibrated for
 #: float32 on the packaged costs (tests/test_resolvable_range.py: at the range, float32's
 #: jerk[0] within 0.16 j_max of float64's and the same status; 4x inside the first seen
 #: direction failure); the same relative resolution scales the float64 range by

@@ -1,7 +1,7 @@
-"""Overlay the trajectories of two `quadmpc sim` runs (e.g. before / after a change):
+"""Overlay the trajectories of two `quadmpc sim` runs (e.g. two versions of a change):
 
-    python -m quadmpc_tools.flight_compare BEFORE/trajectory.csv AFTER/trajectory.csv \\
-        --labels before after --title "circle, no noise" --out compare.png
+    python -m quadmpc_tools.flight_compare RUN_A/trajectory.csv RUN_B/trajectory.csv \\
+        --labels a b --title "circle, no noise" --out compare.png
 
 Panels: altitude, thrust, roll/pitch body-rate norm, cross-track, and yaw when both runs
 logged it. Columns are read by name (firmware_sim.closed_loop.COLUMNS), so runs of older

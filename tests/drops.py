@@ -1,4 +1,4 @@
-"""Generated drops the tests run over besides the packaged one (issue: codegen as a tool).
+"""Generated drops the tests run over besides the packaged one (codegen as a tool).
 
 ``sweep_instance(N, dt, cost)`` generates (once, under build/test-drops/) a drop of horizon N
 and step dt with the packaged drop's two costs, binds it through ``quadmpc.load`` (the

@@ -356,8 +356,8 @@ _PARTIAL_VEHICLE_FILES = [
 @pytest.mark.parametrize("text, match", [c[1:] for c in _PARTIAL_VEHICLE_FILES],
                          ids=[c[0] for c in _PARTIAL_VEHICLE_FILES])
 def test_partial_vehicle_file_is_refused_naming_the_missing_fields(tmp_path, text, match):
-    """The dataclass defaults do not fly the packaged horizon (j_max 7.6 m/s^3): a partial
-    file is refused instead of silently filled in (issue 11)."""
+    """A vehicle file describes one airframe: a partial file is refused naming the missing
+    fields instead of being filled in from another airframe's numbers (the defaults')."""
     f = tmp_path / "vehicle.json"
     f.write_text(text)
     with pytest.raises(ValueError, match=match) as err:

@@ -327,12 +327,12 @@ def test_quick_run_peer_structure(quick_run):
     assert peer["bench_set"]["sequences"]["sequences"] >= 3
     assert set(peer["scaling"]["growth_order"]) >= {"f64 ours_cold time", "s64 daqp_d_cold time"}
     md = (out / "bench.md").read_text()
-    for head in ("## Against DAQP", "## Scaling: N = 5, 10", "## Before / after",
-                 "## Targets (issue 13"):
+    for head in ("## Against DAQP", "## Scaling: N = 5, 10",
+                 "## Targets against DAQP and for the flight step"):
         assert head in md, head
-    issue = [t for t in res["targets"] if "before" in t]
-    assert len(issue) >= 10 and all(t["met"] in (True, False, None) for t in issue)
-    assert any("N = 20" in t["target"] and t["met"] is None for t in issue)  # not in this run
+    peer_rows = [t for t in res["targets"] if t.get("group") == "peer"]
+    assert len(peer_rows) >= 10 and all(t["met"] in (True, False, None) for t in peer_rows)
+    assert any("N = 20" in t["target"] and t["met"] is None for t in peer_rows)  # not run
 
 
 @needs_gcc

@@ -209,7 +209,7 @@ def test_every_flight_flies_the_limits_of_its_own_airframe(monkeypatch):
 
 def test_invalid_input_steps_never_track_and_fail_the_campaign(monkeypatch, tmp_path):
     """A refused step (INVALID_INPUT) reports cross-track 0: it must not capture, and any
-    flight with one fails the campaign (issue 12)."""
+    flight with one fails the campaign (the vehicle was not being controlled)."""
     settings = cp.Settings(seed=SEED, duration=6.0)
     rec, flight = cp.fly_record(settings, 1)
     assert rec["captured"] and not rec["invalid_input"]

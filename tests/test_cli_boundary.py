@@ -10,8 +10,8 @@ Rules asserted for every row of the table:
   writing its files, with summary.json marked ``partial`` (fault injection below);
 * the runtime (Python API) raises ValueError naming the argument.
 
-The issue's own cases are in tests/test_bad_inputs.py and at the end of this file; the
-table holds more than 60 others.
+The cases of the classes in docs/reliability.md are in tests/test_bad_inputs.py and at the
+end of this file; the table holds more than 60 others.
 """
 from __future__ import annotations
 
@@ -357,8 +357,8 @@ def test_run_that_cannot_complete_writes_partial_results(tmp_path, monkeypatch, 
 
 
 def test_all_invalid_flight_is_never_tracked(monkeypatch):
-    """The issue's case: every step INVALID_INPUT (cross-track 0, VTP (0, 0, 0)) used to be
-    'captured at 0.00 s' with perfect tracking."""
+    """Every step INVALID_INPUT (cross-track 0, VTP (0, 0, 0)) must not read as 'captured at
+    0.00 s' with perfect tracking."""
     from firmware_sim.closed_loop import fly_path
     from firmware_sim.scenarios import report_path
 
@@ -426,7 +426,8 @@ def test_api_bad_input(make, match):
 
 
 def test_table_size():
-    """Done means at least 60 bad CLI/file/API inputs beyond the issue's own list."""
+    """The table is a sweep, not a sample: at least 60 bad CLI/file/API inputs beyond the 15
+    or so that reproduce the classes of docs/reliability.md."""
     assert len(CLI_CASES) + len(API_CASES) >= 60 + 15
 
 
@@ -520,8 +521,8 @@ def test_sim_help_documents_the_vehicle_schema():
 
 
 def test_vehicle_defaults_fly_the_packaged_drop():
-    """Vehicle() is the report's airframe and flies the packaged N = 5 drop (issue 11: the
-    library's defaults must fly). A vehicle file must still be complete: it describes one
+    """Vehicle() is the report's airframe and flies the packaged N = 5 drop (the library's
+    defaults must fly). A vehicle file must still be complete: it describes one
     airframe, and mixing in another's numbers for a forgotten field hides the mistake."""
     from firmware_sim.closed_loop import fly_path
     from firmware_sim.scenarios import AIRFRAMES, report_path

@@ -40,9 +40,9 @@ def test_report_paths_are_captured_and_followed(kind):
 
 def test_no_chatter_with_or_without_the_rate_lead():
     """With the carrot target the cruise is an equilibrium of the unconstrained law, so no
-    speed bound is active in cruise and the report cost no longer alternates its acceleration
-    at the bound (before: 255 of 375 steps relaxed, 9.4 rad/s without the rate lead). The rate
-    lead is now optional (default 0). The report cost cruises slower (docs/flight.md)."""
+    speed bound is active in cruise and the report cost does not alternate its acceleration
+    at the bound: with and without the rate lead, at most 2 % of steps relaxed and body-rate
+    rms below 1.5 rad/s. The rate lead is optional (default 0). The report cost cruises slower (docs/flight.md)."""
     vehicle = report_vehicle()
     path, start = report_path("circle", 50.0)
     runs = {(cost, lead): fly_path(path, vehicle, start, duration=30.0, cost=cost,

@@ -1,4 +1,4 @@
-"""The closed loop the way it fails in the field (issue: flight grade). Every figure asserted
+"""The closed loop the way it fails in the field (flight grade). Every figure asserted
 here is in docs/flight.md with the command that measures it.
 
 * the real loop linearised at hover (tests/loop_oracle.py: the C step + a rigid body that gets
@@ -122,8 +122,8 @@ def test_report_cost_tolerates_no_extra_damping_lead():
 @pytest.mark.parametrize("cost", COSTS)
 @pytest.mark.parametrize("precision", PRECISIONS)
 def test_hover_at_a_fixed_target_holds_for_20_s(cost, precision):
-    """30 s from 0.5 m below the target; over t >= 10 s (before: a +-0.5 m vertical limit
-    cycle with the smooth cost, thrust swinging 5..15.5 m/s^2)."""
+    """30 s from 0.5 m below the target; over t >= 10 s within 1 cm of it and a steady thrust
+    (std <= 0.05 m/s^2): no vertical limit cycle, no thrust swing, at either cost."""
     flight = hover(packaged(cost), precision)
     z, thrust = after(flight, 10.0, "z"), after(flight, 10.0, "thrust")
     print(f"{cost} {precision}: z p-p {np.ptp(z):.2e} m, thrust std {thrust.std():.2e}")
@@ -157,8 +157,9 @@ G_OVER_FMAX = 9.81 / 20.0
                          ids=lambda s: f"s{s:.3f}")
 def test_constant_thrust_scale_leaves_no_steady_altitude_error(scale):
     """A thrust scale s (battery sag, payload, a wrong hover-thrust estimate) in
-    [1.1 g/f_max, 1.3]: steady altitude error <= 0.1 m over the last 5 s of 25 s (before: the
-    vehicle lost hover below s = 0.79, 927 m down at s = 0.73)."""
+    [1.1 g/f_max, 1.3]: steady altitude error <= 0.1 m over the last 5 s of 25 s (the
+    disturbance estimate is the loop's integral action; without it a deficit is a sag that
+    grows until hover is lost)."""
     flight = hover(start=tuple(TARGET), duration=25.0, mismatch={"thrust_scale": scale})
     z = after(flight, 20.0, "z")
     print(f"s = {scale:.3f}: steady error {np.max(np.abs(z - 2.0)):.2e} m, worst "
@@ -169,7 +170,8 @@ def test_constant_thrust_scale_leaves_no_steady_altitude_error(scale):
 
 
 def test_cli_line_at_70_percent_thrust_holds_altitude(tmp_path):
-    """`quadmpc sim --path line --thrust-scale 0.7 --duration 20` (before: z = -745 m)."""
+    """`quadmpc sim --path line --thrust-scale 0.7 --duration 20` ends within 0.1 m of the
+    path's altitude: a thrust deficit on a path, through the CLI a user runs."""
     import json
 
     from click.testing import CliRunner
@@ -195,8 +197,8 @@ def loss_flight(noise=None, **options):
 
 @pytest.mark.parametrize("noisy", [False, True], ids=["clean", "noise"])
 def test_two_seconds_at_60_percent_thrust_recovers_within_4_s(noisy):
-    """Within 0.2 m inside 4 s after the loss ends (before: 17 m of altitude lost, 11.8 s to
-    recover, and less than hover thrust commanded during the loss)."""
+    """Within 0.2 m inside 4 s after the loss ends, and more than hover thrust commanded
+    during the loss (the loop pushes harder against a loss, never less)."""
     flight = loss_flight(sc.estimate_noise(3) if noisy else None)
     t, err = col(flight, "t"), np.abs(col(flight, "z") - 2.0)
     outside = t[(t >= 6.0) & (err > 0.2)]
@@ -211,7 +213,8 @@ def test_two_seconds_at_60_percent_thrust_recovers_within_4_s(noisy):
 # ------------------------------------------------------------------ noise and smoothness
 def test_noise_on_the_report_circle_is_not_amplified():
     """CLI noise (0.01 m, 0.02 m/s, 0.05 m/s^2) on the report's circle, after capture:
-    body-rate rms <= 0.3 rad/s (before: 0.80) and cross-track rms <= 0.25 m."""
+    body-rate rms <= 0.3 rad/s and cross-track rms <= 0.25 m (noise reaches the rates, not
+    amplified)."""
     path, start = sc.report_path("circle")
     flight = fly_path(path, sc.report_vehicle(), start, duration=60.0,
                       noise=sc.estimate_noise(0))
@@ -257,7 +260,7 @@ def test_the_default_blends_against_the_alternatives():
 @pytest.mark.parametrize("kind", sc.REPORT_PATHS)
 def test_flat_paths_without_noise_fly_smooth(kind):
     """No noise, from capture + 2 s until the end-of-path hover: thrust std <= 0.05 m/s^2 and
-    z peak-to-peak <= 1 cm (before: 0.47 m/s^2 and 0.11 m on every path)."""
+    z peak-to-peak <= 1 cm on every path (a clean flight flies without a limit cycle)."""
     path, start = sc.report_path(kind)
     flight = fly_path(path, sc.report_vehicle(), start, duration=60.0)
     t = col(flight, "t")
@@ -366,7 +369,8 @@ def chase(target_fn, duration=20.0):
 
 def test_moving_target_feed_forward_removes_the_lag():
     """The target circling at 2 m/s: mean distance over t >= 10 s with position only, +
-    velocity, + acceleration (before: 0.70 m with position only)."""
+    velocity, + acceleration: with the target's v and a the lag is below 3 cm and a tenth of
+    the position-only lag."""
     p_only = chase(sc.moving_target)
     p_v = chase(lambda t: (*sc.moving_target_state(t)[:2], np.zeros(3)))
     p_v_a = chase(sc.moving_target_state)

@@ -2,8 +2,8 @@
 jump guard).
 
 On a hairpin polyline (two 40 m legs 15 m apart), one position sample jumps 15 m onto the
-other leg. Before the guard, progress followed it for good and the turn was never flown.
-Now the guidance holds progress for that sample (vtp.jump = REFUSED), and a displacement
+other leg. Without a guard, progress would follow it for good and the turn never be flown:
+the guidance holds progress for that sample (vtp.jump = REFUSED), and a displacement
 that persists is accepted one sample later (ACCEPTED). Checked on the C guidance directly
 (both precisions) and in the closed loop with the Controller and the simulated plant.
 """

@@ -1,5 +1,5 @@
-"""The resolvable range of each precision (issue 12: the float32 relaxed answer braked away
-from the box for huge violations; csrc/src/qmpc_x_axis.c resolvable(), codegen/ctext.py
+"""The resolvable range of each precision (for huge violations a float32 relaxed answer can
+brake away from the box; csrc/src/qmpc_x_axis.c resolvable(), codegen/ctext.py
 resolvable_range).
 
 A solve in d-coordinates carries the offsets (target distance, state outside its box) in
@@ -8,7 +8,7 @@ answer. Each instance accepts offsets up to ``resolvable_range_per_j_max`` (mode
 j_max, per kind, and refuses larger ones with INVALID_INPUT (as it refuses inputs that
 overflow). The test holds both sides of that boundary, for both packaged costs:
 
-* the issue's cases: p0 1e6 m outside the box and v0 = 1e8 m/s. float64 brakes toward the
+* the extreme cases: p0 1e6 m outside the box and v0 = 1e8 m/s. float64 brakes toward the
   box; float32 refuses (zero jerk), never a jerk that points away;
 * just inside the boundary (0.95 x range) float32 agrees with float64 on the status and on
   the applied jerk to 0.25 j_max (the calibration sweep found <= 0.16), and brakes the same
@@ -36,7 +36,7 @@ def per_j_max(mpc: AxisMPC) -> dict:
 
 def problem(kind: str, offset: float, rng: np.random.Generator):
     """A problem whose only large quantity is `offset` of `kind` (sign drawn), with a box
-    drawn like the agreement tests' (tests/reference.py)."""
+    drawn like the agreement tests' (quadmpc_tools/reference.py)."""
     v_max, a_max, a_min = rng.uniform(1, 6), rng.uniform(2, 9), -rng.uniform(2, 9)
     j_max = rng.uniform(5, 80)
     boxed = kind == "position" or rng.random() < 0.5
@@ -60,7 +60,7 @@ def toward(kind: str, sign: float) -> float:
 
 
 @pytest.mark.parametrize("cost", COSTS)
-def test_issue_cases_never_brake_away_from_the_box(cost):
+def test_extreme_cases_never_brake_away_from_the_box(cost):
     lim = AxisLimits(-10, 10, 3, -5, 5, 60)
     for state, away in (((1e6, 0, 0), +1), ((-1e6, 0, 0), -1), ((0, 1e8, 0), +1),
                         ((0, -1e8, 0), -1)):

@@ -144,7 +144,7 @@ def test_hover_after_step(airframe):
 
 def _scales():
     for airframe in AIRFRAME_NAMES:
-        low = 1.1 * G / vehicle_for(airframe).f_max      # the lowest the issue asks for
+        low = 1.1 * G / vehicle_for(airframe).f_max      # 10 % of thrust above hover
         for s in (low, 0.7, 1.3):
             yield pytest.param(airframe, s, id=f"{airframe}-{s:.3f}")
 
@@ -165,8 +165,8 @@ def test_thrust_scale(airframe, scale):
 @pytest.mark.parametrize("airframe", AIRFRAME_NAMES)
 def test_thrust_loss(airframe):
     """2 s at 60 % thrust (t in [4, 6) s): back within 0.2 m of the target within 4 s after
-    the loss ends. The issue asks it of the Hummingbird; the Crazyflie (controller f_max 1.6 g:
-    0.6 x 1.6 g < g) has to sink during the loss, and is held to the same recovery."""
+    the loss ends, on every airframe. The Crazyflie (controller f_max 1.6 g: 0.6 x 1.6 g < g)
+    has to sink during the loss, and is held to the same recovery."""
     log = fly(controller(airframe), RotorPyPlant(airframe), 14.0, target=HOVER,
               thrust_scale_fn=lambda t: 0.6 if 4.0 <= t < 6.0 else 1.0)
     t, err = log["t"], np.abs(log["p"][:, 2] - HOVER[2])
@@ -190,7 +190,7 @@ def _circle(airframe, duration, **plant_kw):
     figures = {"capture_s": float(log["t"][cap]),
                "ct_rms": rms(ct), "ct_max": float(ct.max()),
                "ct_max_late": float(log["cross_track"][log["t"] >= duration - 10.0].max()),
-               "rates_rms": rms(np.hypot(w[:, 0], w[:, 1])),       # (w1, w2), as the issue
+               "rates_rms": rms(np.hypot(w[:, 0], w[:, 1])),       # (w1, w2), roll/pitch
                "yaw_rate_rms": rms(w[:, 2]),
                "yaw_dev_deg": float(np.degrees(np.abs(wrap(log["yaw"] - yaw0)).max())),
                "yaw_dev_after_capture_deg":
@@ -228,8 +228,8 @@ def test_circle_crazyflie_noise():
     captured, cross-track settled (max over the last 10 s <= 0.3 m), no relaxed steps,
     body-rate rms <= 0.3 rad/s, hold yaw within 2 degrees.
 
-    Its cross-track rms after capture is 0.26 m (0.259 without noise), above the issue's
-    0.25, so it is held to 0.3 here. That is the guidance at this airframe's speed, not the
+    Its cross-track rms after capture is 0.26 m (0.259 without noise), above the 0.25 the
+    Hummingbird is held to, so it is held to 0.3 here. That is the guidance at this airframe's speed, not the
     airframe: NLGL's steady offset on a circle is about L^2 / 2R = 0.25 m (L 5, R 50), and the
     slow cruise (0.9 v_max_xy = 1.35 m/s) approaches slowly after capture and leaves less of
     the carrot lead that pulls the Hummingbird (2.7 m/s) off that offset. Without noise, the

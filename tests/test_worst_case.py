@@ -15,8 +15,8 @@ DROP = ROOT / "generated"
 # Worst seen in the 1e6-sample search + local search (docs/worst-case.md), with headroom; the
 # cap itself is the instances' max_iter (100). A regression in the active-set logic shows up
 # here first. Keys: the drop's instance names (qmpc_<name>_axis_solve).
-# report_f64 80 -> 90 with the thin-QR Goldfarb-Idnani solver (579d9cd: 85 found, a different
-# path through the same active sets; still below the cap).
+# report_f64: 85 on the worst problem found (the thin-QR Goldfarb-Idnani solver takes a longer
+# path through the same active sets there), hence 90; still below the cap.
 WORST_BOUND = {"report_f64": 90, "report_f32": 90, "smooth_f64": 70, "smooth_f32": 70}
 INSTRUCTION_BOUND = 250_000      # one worst-case float32 solve, x86-64 -O2 (measured 140k)
 

@@ -22,7 +22,7 @@ ORIGIN_SPREAD = 100.0     # m, path origins uniform in [-spread, spread]^2
 #: rejects 0 < tau < sim_dt; a lag that short is indistinguishable from none at the 80 ms
 #: control period.
 RATE_LAG_MIN = 2.0e-3
-RATE_LAG_MAX = 0.060      # s, rate-loop lag drawn in [0, RATE_LAG_MAX] (issue 10's sweep)
+RATE_LAG_MAX = 0.060      # s, rate-loop lag drawn in [0, RATE_LAG_MAX] (docs/flight.md §6.7)
 DRAG_RANGE = (0.02, 0.5)  # 1/s, plant drag; > 0 so the plant's 0 -> 0.1 wind default never applies
 #: thrust scale in [THRUST_HEADROOM * g / f_max, THRUST_SCALE_MAX] of the flight's airframe:
 #: from a vehicle that keeps only 10 % of thrust above hover to 30 % over-thrust

@@ -1,4 +1,4 @@
-"""The peer comparison of issue 13: our float64 instances against DAQP built from its C source
+"""The peer comparison: our float64 instances against DAQP built from its C source
 (daqp.py, firmware/bench/bench_daqp.c), cold and warm, on the bench set (N = 5) and on a
 scaling set at N = 5, 10, 20, 40 (dt = 0.4 / N, the packaged horizon length), with Cortex-M4F
 instruction counts per N (QEMU trace of the replay program built against each drop; skipped
@@ -217,7 +217,7 @@ def scaling(work: Path, seed: int, quick: bool, daqp: dict, log, horizons=HORIZO
                             if m4f_skip is None else {"available": False, "reason": m4f_skip})
         entry["drop"] = rel(drop)
         out["horizons"][str(n)] = entry
-    # random problems, cold: the workload the issue's before-figures scale on
+    # random problems, cold: the workload the growth orders are fitted on
     fits = {}
     for tag in TAGS:
         hs = [out["horizons"][str(n)]["instances"][tag]["summary"] for n in horizons]
@@ -327,7 +327,6 @@ def markdown(peer: dict) -> str:
                          f"{a.get('status_differs_from_cold', a['solver_not_ok_on_ours_solved'])} |")
     lines += o3_markdown(peer)
     lines += scaling_markdown(peer["scaling"])
-    lines += before_after_markdown(peer)
     return "\n".join(lines) + "\n"
 
 
@@ -420,49 +419,6 @@ def scaling_markdown(sc: dict) -> list[str]:
               ", ".join(f"{k} N^{v:.2f}" for k, v in sc["growth_order"].items()
                         if v is not None), ""]
     return lines
-
-
-#: issue 13's before-figures: main before the solver work (817823c), f64 (report cost), cold,
-#: µs (ours mean, ours median, DAQP mean, DAQP median); quoted, not re-measured here
-ISSUE_BEFORE = {"closed-loop, N = 5": (0.84, 0.83, 0.72, 0.71),
-                "random, N = 5": (2.16, 1.87, 1.93, 1.76),
-                "random, N = 10": (3.86, 3.64, 2.28, 1.98),
-                "random, N = 20": (18.3, 17.0, 7.72, 6.02),
-                "random, N = 40": (103.0, 97.5, 39.8, 28.6)}
-
-
-def now_figures(peer: dict) -> dict:
-    """This run's counterparts of ISSUE_BEFORE (f64, cold): workload -> (ours mean, ours
-    median, DAQP mean, DAQP median, DAQP form)."""
-    out = {}
-    cases = [("closed-loop, N = 5", peer["bench_set"], "flight"),
-             ("random, N = 5", peer["bench_set"], "random")]
-    for n, h in peer["scaling"]["horizons"].items():
-        if n != "5":
-            cases.append((f"random, N = {n}", h, "random"))
-    for name, block, sub in cases:
-        s = block["instances"]["f64"]["summary"]
-        v, dmean = best_daqp(s, "cold", sub)
-        out[name] = (_min_mean(s["ours_cold"], sub), _med(s["ours_cold"], sub), dmean,
-                     _med(s[v], sub), v[5:-5])
-    return out
-
-
-def before_after_markdown(peer: dict) -> list[str]:
-    now = now_figures(peer)
-    lines = ["## Before / after (f64, cold; µs mean / median; × = DAQP / ours)", "",
-             "Before: the figures of issue 13 for main before the solver work (commit 817823c), "
-             "quoted, not re-measured in this run. After: this run (N = 5 on the bench set, "
-             "N ≥ 10 on the scaling set; DAQP built as above in both).", "",
-             "| workload | before: ours | before: DAQP | before × | after: ours | after: DAQP "
-             "| after × |", "|---|---:|---:|---:|---:|---:|---:|"]
-    for name, (bm, bmed, dm, dmed) in ISSUE_BEFORE.items():
-        a = now.get(name)
-        after = (f"{_f(a[0])} / {_f(a[1])} | {_f(a[2])} / {_f(a[3])} ({a[4]}) | "
-                 f"{a[2] / a[0]:.2f}" if a else "not run | | ")
-        lines.append(f"| {name} | {_f(bm)} / {_f(bmed)} | {_f(dm)} / {_f(dmed)} | "
-                     f"{dm / bm:.2f} | {after} |")
-    return lines + [""]
 
 
 def m4f_flight_step(work: Path, quick: bool, log) -> dict:

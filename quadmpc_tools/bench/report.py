@@ -288,13 +288,13 @@ def _met(met) -> str:
 
 
 def targets_markdown(targets: list) -> list[str]:
-    """Issue 13's targets (rows with a "before") first, then the project brief's."""
-    issue = [t for t in targets if "before" in t]
-    brief = [t for t in targets if "before" not in t]
-    lines = ["## Targets (issue 13; reported, never asserted)", "",
-             "| target | before | after (this run) | |", "|---|---|---|---|"]
-    lines += [f"| {t['target']} | {t['before']} | {t['measured']} | {_met(t['met'])} |"
-              for t in issue]
+    """The targets against DAQP and for the flight step (targets.PEER_TARGETS) first, then the
+    project brief's."""
+    peer = [t for t in targets if t.get("group") == "peer"]
+    brief = [t for t in targets if t.get("group") != "peer"]
+    lines = ["## Targets against DAQP and for the flight step (reported, never asserted)", "",
+             "| target | measured (this run) | |", "|---|---|---|"]
+    lines += [f"| {t['target']} | {t['measured']} | {_met(t['met'])} |" for t in peer]
     lines += ["", "## Targets of the project brief", "", "| target | measured | |",
               "|---|---|---|"]
     lines += [f"| {t['target']} | {t['measured']} | {_met(t['met'])} |" for t in brief]

@@ -80,37 +80,20 @@ def ratios_and_targets(res: dict, c_single_ns: dict, c_min_ns: dict, ridx: np.nd
     return ratios, targets
 
 
-#: issue 13 item 5 (reported, never asserted): ratios against DAQP built from its C source
+#: the speed targets against DAQP built from its C source, of the C flight step, of
+#: Controller.step and of the M4F flight step (reported, never asserted)
 PEER_TARGETS = {"speedup": 2.0, "flight_median_us": 0.4, "p999_us": 2.0, "worst_us": 5.0,
                 "flight_step_median_us": 1.2, "python_step_us": 8.0,
                 "m4f_flight_median": 15_000, "m4f_flight_max": 40_000}
-#: the "before" of each target: main before the solver work (817823c). Figures of issue 13
-#: where it gives them, else of docs/benchmark.md / docs/firmware.md at that commit; quoted.
-ISSUE = "issue 13"
-DOCS = "docs/benchmark.md at 817823c"
-BEFORE = {
-    ("f64", "cold"): f"0.86× (0.84 vs DAQP 0.72 µs, {ISSUE})",
-    ("f64", "warm"): "no warm start",
-    ("s64", "warm"): "no warm start",
-    ("f64", "median"): f"0.83 µs ({ISSUE})",
-    ("f64", "tail"): f"p99.9 10.4 µs (first pass), slowest 12.4 µs ({DOCS}, 100,000 problems)",
-    ("s64", "tail"): f"p99.9 6.65 µs (first pass), slowest 10.1 µs ({DOCS})",
-    ("f64", "N20 cold"): f"0.42× (18.3 vs DAQP 7.72 µs, random, {ISSUE})",
-    ("f64", "N20 warm"): "no warm start",
-    ("s64", "N20 warm"): "no warm start",
-    "flight_step": f"2.28 µs ({DOCS})",
-    "python_step": f"19.3 µs ({DOCS})",
-    "m4f": "median 43,765, max 90,659 (docs/firmware.md at 817823c, qmpc_s32_flight_step)",
-}
 
 
-def _row(target: str, measured: str, met, before: str = "–") -> dict:
+def _row(target: str, measured: str, met) -> dict:
     """met: True / False, or None when not measured in this run."""
-    return {"target": target, "measured": measured, "met": met, "before": before}
+    return {"target": target, "measured": measured, "met": met, "group": "peer"}
 
 
 def peer_targets(res: dict) -> list:
-    """Issue 13's targets from the peer stage (peer.py) and the flight-step stage. Ratios are
+    """The PEER_TARGETS rows from the peer stage (peer.py) and the flight-step stage. Ratios are
     DAQP (its faster form) over ours, both in one process; the min-mean ratio (per-problem
     minimum over passes, preemption removed) decides, the raw mean of every call is shown
     beside it."""
@@ -120,7 +103,7 @@ def peer_targets(res: dict) -> list:
     peer = res.get("peer") or {}
     out = []
     if "bench_set" not in peer:
-        out.append(_row("DAQP comparison (issue 13)",
+        out.append(_row("DAQP comparison",
                         f"not measured: {peer.get('skipped', 'not run')}", None))
     else:
         b = peer["bench_set"]["instances"]
@@ -136,15 +119,12 @@ def peer_targets(res: dict) -> list:
                 out.append(_row(
                     f"{tag} ≥ {T['speedup']:g}× faster than DAQP {what} (mean)",
                     f"{r_min:.2f}× min-mean ({ours['per_problem_min']['mean_us']:.3f} vs "
-                    f"{dmin:.3f} µs, {v}); {r_mean:.2f}× raw mean", r_min >= T["speedup"],
-                    BEFORE.get((tag, mode), "–")))
+                    f"{dmin:.3f} µs, {v}); {r_mean:.2f}× raw mean", r_min >= T["speedup"]))
             for mode in ("cold", "warm"):
                 med = s[f"ours_{mode}"]["flight"]["single"]["median_us"]
                 out.append(_row(f"{tag} {mode} median ≤ {T['flight_median_us']:g} µs on "
                                 "closed-loop problems", f"{med:.3f} µs",
-                                med <= T["flight_median_us"],
-                                BEFORE.get((tag, "median"), "–") if mode == "cold" else
-                                "no warm start"))
+                                med <= T["flight_median_us"]))
             o3 = peer.get("bench_set_O3", {}).get("instances", {}).get(tag)
             for mode in ("cold", "warm") if o3 else ():
                 s3 = o3["summary"]
@@ -154,18 +134,16 @@ def peer_targets(res: dict) -> list:
                     f"{tag} ≥ {T['speedup']:g}× faster than DAQP {mode}, closed-loop, with ours "
                     "at the opt-in -O3 (DAQP at its own -O3; not the shipped -O2)",
                     f"{dmin / ours:.2f}× min-mean ({ours:.3f} vs {dmin:.3f} µs, {v})",
-                    dmin / ours >= T["speedup"], "–"))
+                    dmin / ours >= T["speedup"]))
             a = s["ours_cold"]["all"]["per_problem_min"]
             out.append(_row(f"{tag} cold p99.9 ≤ {T['p999_us']:g} µs and worst ≤ "
                             f"{T['worst_us']:g} µs on the bench set (per-problem minimum)",
                             f"p99.9 {a['p999_us']:.2f} µs, worst {a['max_us']:.2f} µs",
-                            a["p999_us"] <= T["p999_us"] and a["max_us"] <= T["worst_us"],
-                            BEFORE.get((tag, "tail"), "–")))
+                            a["p999_us"] <= T["p999_us"] and a["max_us"] <= T["worst_us"]))
         n20 = peer.get("scaling", {}).get("horizons", {}).get("20")
         if n20 is None:
             out.append(_row(f"≥ {T['speedup']:g}× faster than DAQP at N = 20",
-                            "not measured (N = 20 not in this run's scaling set)", None,
-                            BEFORE[("f64", "N20 cold")]))
+                            "not measured (N = 20 not in this run's scaling set)", None))
         for tag in ("f64", "s64") if n20 else ():
             s = n20["instances"][tag]["summary"]
             for mode, sub, what in (("cold", "random", "cold, random problems"),
@@ -175,8 +153,7 @@ def peer_targets(res: dict) -> list:
                 out.append(_row(f"{tag} ≥ {T['speedup']:g}× faster than DAQP at N = 20, "
                                 f"{what} (mean)",
                                 f"{dmin / ours:.2f}× min-mean ({ours:.2f} vs {dmin:.2f} µs, "
-                                f"{v})", dmin / ours >= T["speedup"],
-                                BEFORE.get((tag, f"N20 {mode}"), "–")))
+                                f"{v})", dmin / ours >= T["speedup"]))
     fs = res.get("flight_step") or {}
     if fs.get("c"):
         # decided on the per-step minimum over the passes (preemption removed), as the DAQP
@@ -187,13 +164,12 @@ def peer_targets(res: dict) -> list:
                         f"{med:.2f} µs (median of the per-step minimum over "
                         f"{(fs.get('passes') or {}).get('timed', '?')} passes; first pass "
                         f"{first:.2f} µs)",
-                        med <= T["flight_step_median_us"], BEFORE["flight_step"]))
+                        med <= T["flight_step_median_us"]))
         p = fs["python_controller_step"]["s32"]
         py, first = p["per_step_min"]["median_us"], p["all"]["median_us"]
         out.append(_row(f"Controller.step ≤ {T['python_step_us']:g} µs from Python (s32)",
                         f"{py:.1f} µs (median of the per-step minimum over {p['passes']} "
-                        f"passes; first pass {first:.1f} µs)", py <= T["python_step_us"],
-                        BEFORE["python_step"]))
+                        f"passes; first pass {first:.1f} µs)", py <= T["python_step_us"]))
     m4 = res.get("m4f_flight_step") or {}
     what = (f"M4F flight step median ≤ {T['m4f_flight_median']:,} and max ≤ "
             f"{T['m4f_flight_max']:,} instructions")
@@ -201,8 +177,7 @@ def peer_targets(res: dict) -> list:
         out.append(_row(what, f"median {m4['median']:,.0f}, max {m4['max']:,.0f} "
                               f"({m4['calls']} SIL flight records, QEMU trace)",
                         m4["median"] <= T["m4f_flight_median"]
-                        and m4["max"] <= T["m4f_flight_max"], BEFORE["m4f"]))
+                        and m4["max"] <= T["m4f_flight_max"]))
     else:
-        out.append(_row(what, f"not measured: {m4.get('reason', 'not run')}", None,
-                        BEFORE["m4f"]))
+        out.append(_row(what, f"not measured: {m4.get('reason', 'not run')}", None))
     return out

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 CENTER = np.array([0.0, 0.0, 5.0])       # RotorPy has no ground: the altitude is arbitrary
-#: a diagonal, descending step direction (the hardest of the issue's measurements)
+#: a diagonal, descending step direction (every axis moves, z downward: the hardest case)
 STEP_DIRECTION = np.array([1.0, 1.0, -1.0]) / math.sqrt(3.0)
 HELD_YAW = 0.6                           # rad, held from a start at yaw 0
 
