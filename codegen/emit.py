@@ -140,8 +140,9 @@ def casadi_maps(w: Writer, model: AxisModel, inst: Instance) -> int:
 
 
 #: optimisation of the drop's build files (qmpc.mk's QMPC_CFLAGS default, CMake without a
-#: build type). -O3 is bit-identical to -O2 and 8 % fewer M4F instructions, but +53 % flash
-#: (72 kB for a flight step, over the 64 kB budget): opt-in only (docs/firmware.md, section 2).
+#: build type). -O3 is bit-identical to -O2 with a few % fewer M4F instructions, but takes the
+#: linked flight step over the 64 kB flash budget: opt-in only (the measured figures:
+#: docs/firmware.md §2 "Flags").
 BUILD_OPT = "-O2"
 
 

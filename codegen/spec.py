@@ -31,8 +31,9 @@ MAX_STACK_F32 = 32 * 1024
 
 def stack_estimate(horizon: int, real_bytes: int) -> int:
     """Worst-case stack of one axis solve, bytes: the solver's work arrays (J and R are
-    (N+3)^2 reals, the bounds and scans 6 x 4N reals) and frames. Calibrated on the
-    Cortex-M4F figure of the packaged drop (N = 5: 1,936 B measured, docs/firmware.md)."""
+    (N+3)^2 reals, the bounds and scans 6 x 4N reals) and frames. Calibrated on the measured
+    Cortex-M4F stack of the packaged drop (N = 5): `make -C firmware figures` writes it to
+    build/firmware/figures.md, section "Stack" (method: docs/firmware.md §3 "Stack")."""
     nv, m = horizon + 3, 4 * horizon
     reals = 2 * nv * nv + 6 * nv + 6 * m + 12
     return int(1.4 * (real_bytes * reals + 4 * (nv + 8) + 2 * m + 64))
@@ -47,12 +48,14 @@ MAX_ITER = 100
 def default_max_iter(horizon: int) -> int:
     return max(MAX_ITER, MAX_ITER_PER_STEP * horizon)
 #: The smallest jerk weight any instance solves with (both precisions). float32 cannot resolve
-#: the report's pure position cost (cond 1.6e9 in jerk; README "the smallest jerk weight that
-#: passes"), and with w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose
-#: sampling zero -(2 + sqrt 3) becomes a closed-loop pole: the loop is unstable in any
-#: precision (docs/flight.md, "Linearised loop"). 1e-9 costs <= 2.6e-5 of optimality.
+#: the report's pure position cost (cond 1.6e9 in jerk; README, "Numerics", item 5), and with
+#: w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose sampling zero
+#: -(2 + sqrt 3) becomes a closed-loop pole: the loop is unstable in any precision
+#: (docs/flight.md, "Configuration and defaults", the jerk floor). 1e-9 costs <= 2.6e-5 of
+#: optimality.
 JERK_FLOOR = 1e-9
-#: jerk weight of the packaged "smooth" cost, the flight default (README, "Two costs")
+#: jerk weight of the packaged "smooth" cost, the flight default; the report cost is for
+#: analysis (docs/flight.md, "What it costs and what is not done")
 SMOOTH_JERK_WEIGHT = 1e-4
 
 
