@@ -24,7 +24,8 @@ TEXT_SUFFIXES = {".py", ".c", ".h", ".md", ".txt", ".mk", ".cmake", ".in", ".ld"
 
 
 def tracked_files() -> list[Path]:
-    out = subprocess.run(["git", "ls-files", "-z", "--", *SCANNED], cwd=ROOT,
+    out = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard",
+                          "--", *SCANNED], cwd=ROOT,
                          capture_output=True, text=True)
     if out.returncode != 0:                          # not a git checkout: walk the folders
         files = [p for d in SCANNED for p in ([ROOT / d] if (ROOT / d).is_file()
@@ -97,7 +98,8 @@ def history_markers(path: Path, name: str | None = None) -> list[str]:
 def test_no_history_in_the_product():
     files = tracked_files()
     assert len(files) > 200
-    found = [hit for p in files for hit in history_markers(p)]
+    # this file names the markers it looks for (its patterns and probes)
+    found = [hit for p in files if p != Path(__file__).resolve() for hit in history_markers(p)]
     assert not found, ("history in the product (move it to git history or CHANGELOG.md; a "
                        "test states the contract it protects):\n" + "\n".join(found))
 
@@ -168,6 +170,8 @@ def references() -> list[tuple[str, int, str, str, str]]:
     out = []
     for path in tracked_files():
         name = rel(path)
+        if path == Path(__file__).resolve():         # its docs and probes show the forms
+            continue
         try:
             text = path.read_text(encoding="utf-8")
         except UnicodeDecodeError:
