@@ -4,6 +4,7 @@ The runtime: the solver instances and their binding, ``AxisMPC``, ``AxisLimits``
 ``Vehicle``, paths and ``Controller``. It imports no CLI, plotting, progress-bar or simulator
 code (those live in firmware_sim and quadmpc_tools, above it)."""
 from ._native import ffi as _ffi, lib as _lib
+from .arguments import ArgumentError
 from .axis import AxisMPC, AxisSolution, BatchSolution
 from .controller import Command, Controller
 from .instance import Instance, load, packaged
@@ -24,6 +25,6 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'quadmpc' has no attribute {name!r}")
 
 
-__all__ = ["AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller",
+__all__ = ["ArgumentError", "AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller",
            "Error", "GuidanceMode", "Health", "Instance", "Status", "Vehicle", "__version__",
            "error_name", "load", "packaged", "status_name"]

@@ -15,6 +15,11 @@ from pathlib import Path
 
 from cffi import FFI
 
+try:
+    from ._argbase import DROP_FILE_LIMIT, read_text
+except ImportError:         # at install time: imported without its package (_build_native)
+    from _argbase import DROP_FILE_LIMIT, read_text  # type: ignore[no-redef]
+
 #: -ffp-contract=off: no FMA fusion, so the binding is bit-identical to the firmware build
 COMPILE_ARGS = ["-std=c99", "-O2", "-fno-fast-math", "-ffp-contract=off"]
 #: public headers that declare something, in dependency order (umbrellas only include these)
@@ -33,7 +38,8 @@ def c_string(text: str) -> str:
 
 
 def drop_meta(drop_dir: Path) -> dict:
-    return json.loads((Path(drop_dir) / "model.json").read_text())
+    return json.loads(read_text(Path(drop_dir) / "model.json", DROP_FILE_LIMIT,
+                                "a drop's model.json"))
 
 
 def public_headers(drop_dir: Path) -> list[Path]:
@@ -56,13 +62,14 @@ def public_cdef(drop_dir: Path) -> str:
     headers = public_headers(drop_dir)
     macros: dict[str, str] = {}
     for path in headers:
-        for line in path.read_text().splitlines():
+        for line in read_text(path, DROP_FILE_LIMIT, "a drop's header").splitlines():
             m = _INT_DEFINE.match(line)
             if m:
                 macros[m.group(1)] = m.group(2)
     out: list[str] = [f"#define {k} {v}" for k, v in macros.items()]
     for path in headers:
-        text = re.sub(r"/\*.*?\*/", "", path.read_text(), flags=re.S)
+        text = re.sub(r"/\*.*?\*/", "", read_text(path, DROP_FILE_LIMIT, "a drop's header"),
+                      flags=re.S)
         for line in text.splitlines():
             stripped = line.strip()
             # preprocessor lines and the extern "C" { ... } guard's braces (only lone braces)

@@ -6,6 +6,7 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
+from .arguments import ArgumentError, buffer, choice, real, show, vector
 from .instance import Instance, packaged
 from .limits import AxisLimits
 from .status import Status, status_name
@@ -18,22 +19,20 @@ def resolve_instance(instance: Instance | None, cost: str | None, default_cost: 
     """The instance a runtime object runs: the given one, or the packaged drop's cost."""
     if instance is None:
         cost = default_cost if cost is None else cost
-        if cost not in COSTS:
-            raise ValueError(f"cost must be one of {list(COSTS)}, got {cost!r}")
-        return packaged(cost)
+        return packaged(choice("cost", cost, COSTS))
     if not isinstance(instance, Instance):
-        raise ValueError(f"instance must be a quadmpc Instance (quadmpc.load(DIR)), got "
-                         f"{type(instance).__name__}")
+        raise ArgumentError("instance", "a quadmpc Instance",
+                            f"instance must be a quadmpc Instance (quadmpc.load(DIR)), got "
+                            f"{type(instance).__name__}")
     if cost is not None and cost != instance.cost:
-        raise ValueError(f"cost={cost!r} conflicts with instance {instance.name!r} "
-                         f"(cost {instance.cost!r}); give one of them")
+        raise ArgumentError("cost", "the instance's cost or None",
+                            f"cost={show(cost)} conflicts with instance {instance.name!r} "
+                            f"(cost {instance.cost!r}); give one of them")
     return instance
 
 
 def dtype_of(precision: str):
-    if precision not in PRECISIONS:
-        raise ValueError(f"precision must be one of {sorted(PRECISIONS)}, got {precision!r}")
-    return PRECISIONS[precision]
+    return PRECISIONS[choice("precision", precision, PRECISIONS)]
 
 
 class AxisSolution(NamedTuple):   # immutable; a tuple builds ~5x faster than a frozen dataclass
@@ -55,36 +54,23 @@ class BatchSolution:
 def limits_struct(ffi, types: str, limits: AxisLimits):
     """Fill a <types>axis_limits_t from validated AxisLimits."""
     if not isinstance(limits, AxisLimits):
-        raise ValueError(f"limits must be an AxisLimits, got {type(limits).__name__}")
+        raise ArgumentError("limits", "an AxisLimits",
+                            f"limits must be an AxisLimits, got {type(limits).__name__}")
     c = ffi.new(f"{types}axis_limits_t *")
     c.p_min, c.p_max, c.v_max, c.a_min, c.a_max, c.j_max = limits.as_tuple()
     return c
 
 
 def _scalar(name: str, value) -> float:
-    if isinstance(value, (complex, np.complexfloating)):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    try:
-        return float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a real number (a float), got {value!r:.60}") from None
+    # NaN and Inf are the C solve's to refuse (INVALID_INPUT, zero jerk)
+    return real(name, value, inf_ok=True, nan_ok=True)
 
 
 def real_array(name: str, value, shape: tuple) -> np.ndarray:
-    """float64 array of a given shape (-1 = any length) from real numbers; else ValueError
-    naming the argument (strings, complex, objects, ragged nesting are rejected, not cast)."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
-        return value                              # hot path of Controller.step
-    try:
-        arr = np.asarray(value)
-    except (ValueError, TypeError) as exc:       # ragged nesting
-        raise ValueError(f"{name} must be a real array of shape {shape}: {exc}") from None
-    if arr.dtype.kind not in "biuf":
-        raise ValueError(f"{name} must hold real numbers, got dtype {arr.dtype}")
-    if arr.shape != shape and (len(arr.shape) != len(shape)
-                               or any(s not in (-1, n) for s, n in zip(shape, arr.shape))):
-        raise ValueError(f"{name} must have shape {shape} (-1: any), got {arr.shape}")
-    return arr.astype(float)
+    """float64 array of a given shape (-1 = any length) from real numbers (the argument
+    layer's rule for a vector; NaN and Inf pass, for the C code to refuse); else
+    ArgumentError naming the argument."""
+    return vector(name, value, shape, inf_ok=True, nan_ok=True)
 
 
 class AxisWarmStart:
@@ -104,7 +90,8 @@ class AxisWarmStart:
 
     def __init__(self, mpc: "AxisMPC") -> None:
         if not isinstance(mpc, AxisMPC):
-            raise ValueError(f"AxisWarmStart needs an AxisMPC, got {type(mpc).__name__}")
+            raise ArgumentError("mpc", "an AxisMPC",
+                                f"AxisWarmStart needs an AxisMPC, got {type(mpc).__name__}")
         self._ffi = mpc._ffi
         self._types = mpc._types
         self._c = self._ffi.new(f"{self._types}axis_warm_t *")     # zeroed: empty
@@ -132,12 +119,13 @@ class AxisWarmStart:
         return bytes(self._ffi.buffer(self._c))
 
     def from_bytes(self, data: bytes) -> None:
-        """Overwrite the state with raw bytes of the C struct's size (any content is safe)."""
+        """Overwrite the state with raw bytes of the C struct's size (any content is safe):
+        any buffer (bytes, bytearray, memoryview, a numpy array) of that many bytes; its size
+        is counted in bytes, not items. A refused call leaves the state as it was."""
         buf = self._ffi.buffer(self._c)
-        if not isinstance(data, (bytes, bytearray, memoryview)) or len(data) != len(buf):
-            raise ValueError(f"a warm-start state is {len(buf)} bytes, got "
-                             f"{len(data) if hasattr(data, '__len__') else type(data).__name__}")
-        buf[:] = bytes(data)
+        raw = buffer("data", data, len(buf), label="a warm-start state",
+                     what="a buffer")          # checked and copied out whole first
+        buf[:] = raw
 
     def __repr__(self) -> str:
         return f"AxisWarmStart(phase={self.phase}, active={self.active})"
@@ -221,9 +209,10 @@ class AxisMPC:
         else:
             if not isinstance(warm, AxisWarmStart) or warm._types != self._types \
                     or warm._ffi is not ffi:
-                raise ValueError("warm must be an AxisWarmStart of this instance's drop and "
-                                 f"precision ({self._precision}): mpc.warm_start(), got "
-                                 f"{type(warm).__name__}")
+                raise ArgumentError("warm", "an AxisWarmStart of this instance",
+                                    "warm must be an AxisWarmStart of this instance's drop and "
+                                    f"precision ({self._precision}): mpc.warm_start(), got "
+                                    f"{type(warm).__name__}")
             status = self._solve_warm(c_state, tgt, c_lim, warm._c, out)
         n = self._horizon
         as_array = lambda field: np.frombuffer(ffi.buffer(field), dtype=self._dtype, count=n).astype(float)  # noqa: E731

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping
 
+from .arguments import ArgumentError, integer, mapping, real
 from .instance import Instance, load
 
 INSTALL_HINT = "pip install 'quadmpc[codegen]'"
@@ -29,20 +30,33 @@ def spec_of(name: str, horizon: int, dt: float, weights: Mapping[str, float] | N
             max_iter: int | None = None, jerk_floor: float | None = None):
     """The validated DropSpec (ValueError naming the bad option); needs no CasADi.
     max_iter None: 20 per prediction step (at least 100); jerk_floor None: 1e-9."""
-    from quadmpc_codegen.spec import JERK_FLOOR, DropSpec, Weights
+    from quadmpc_codegen.spec import JERK_FLOOR, MAX_HORIZON, DropSpec, Weights
 
-    w = dict(weights or {})
+    # the argument layer's rules first (numpy scalars accepted; bool, text, complex and
+    # huge ints refused), then the spec's own ranges
+    horizon = integer("horizon", horizon, low=1, high=MAX_HORIZON)
+    dt = real("dt", dt)
+    if max_iter is not None:
+        max_iter = integer("max_iter", max_iter, low=1, high=100_000)
+    if jerk_floor is not None:
+        jerk_floor = real("jerk_floor", jerk_floor)
+    w = dict(mapping("weights", {} if weights is None else weights))
     allowed = set(Weights().as_dict())
-    unknown = sorted(set(w) - allowed)
+    unknown = sorted(str(k) for k in w if k not in allowed)
     if unknown:
-        raise ValueError(f"unknown weight(s) {unknown}; allowed: {sorted(allowed)}")
-    for key, value in w.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"weight {key} must be a number, got {value!r}")
-    return DropSpec(name=name, horizon=horizon, dt=dt,
-                    costs={name: Weights(**{k: float(v) for k, v in w.items()})},
-                    max_iter=max_iter,
-                    jerk_floor=JERK_FLOOR if jerk_floor is None else jerk_floor)
+        raise ArgumentError("weights", f"keys among {sorted(allowed)}",
+                            f"unknown weight(s) {unknown}; allowed: {sorted(allowed)}")
+    w = {key: real("weights", value, label=f"weight {key}") for key, value in w.items()}
+    try:
+        return DropSpec(name=name, horizon=horizon, dt=dt, costs={name: Weights(**w)},
+                        max_iter=max_iter,
+                        jerk_floor=JERK_FLOOR if jerk_floor is None else jerk_floor)
+    except ValueError as exc:
+        text = str(exc)
+        argument = next((a for a in ("name", "horizon", "dt", "max_iter", "jerk_floor")
+                         if text.startswith(a + " ")), "weights")
+        raise ArgumentError(argument, "what a drop spec accepts (docs/codegen.md)",
+                            text) from None
 
 
 def generate(out_dir, name: str, horizon: int, dt: float,

@@ -10,9 +10,11 @@ from __future__ import annotations
 import functools
 import math
 import threading
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .arguments import ArgumentError, boolean, buffer, choice, mapping, real, show, vector
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
@@ -71,14 +73,23 @@ _CONFIG_ARGUMENT = {
                                 "finite, > 0 and <= omega_max"),
     Error.CONFIG_YAW_ACCEL_MAX: ("yaw_accel_max", ("yaw_accel_max",), "finite and > 0"),
 }
-#: errors of a step that are the caller's input, raised as ValueError naming it
+#: errors of a step that are the caller's input, raised as ArgumentError naming it
 _STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
                Error.STATE: "v, a or R", Error.GUIDANCE_STATE: "the guidance state",
                Error.MEMORY: "the flight memory", Error.YAW: "yaw",
                Error.TARGET_MOTION: "target_velocity / target_acceleration"}
+#: the argument each of those errors is about (the first not finite in the real type)
+_STEP_ARGUMENTS = {Error.POSITION: ("p",), Error.TARGET: ("target",),
+                   Error.STATE: ("v", "a", "R"), Error.GUIDANCE_STATE: ("guidance",),
+                   Error.MEMORY: ("memory",), Error.YAW: ("yaw",),
+                   Error.TARGET_MOTION: ("target_velocity", "target_acceleration")}
 _ZERO3 = np.zeros(3)
 #: the flight memory's yaw-limit fields (reference rate, requested yaw, last w3)
 _YAW_MEMORY = ("yaw_rate_ref", "yaw_goal", "yaw_rate_cmd")
+#: the keys of Controller.memory / load_memory: required, and all
+_MEMORY_REQUIRED = ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat", "thrust", "yaw_ref",
+                    "initialized")
+_MEMORY_KEYS = frozenset(_MEMORY_REQUIRED + _YAW_MEMORY + ("z_pred", "backoff", "warm"))
 
 
 class Command:
@@ -184,10 +195,10 @@ def lookahead_range(instance: Instance, precision: str) -> tuple[float, float]:
             float(getattr(lib, f"{p}guidance_max_coord")))
 
 
-def _number(name: str, value) -> float:
-    if isinstance(value, (bool, str, bytes)) or not isinstance(value, (int, float, np.number)):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    return float(value)
+def _option(name: str, value, label: str | None = None) -> float:
+    """A real for the C config: NaN and Inf pass to the C config check, which refuses them
+    with the option's own rule."""
+    return real(name, value, inf_ok=True, nan_ok=True, label=label)
 
 
 class Controller:
@@ -233,18 +244,25 @@ class Controller:
                  yaw_mode: str = "hold", warm_start: bool = True, **options) -> None:
         self._lock = threading.RLock()
         if not isinstance(vehicle, Vehicle):
-            raise ValueError(f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
+            raise ArgumentError("vehicle", "a Vehicle",
+                                f"vehicle must be a Vehicle, got {type(vehicle).__name__}")
         if path is not None and not isinstance(path, Path):
-            raise ValueError(f"path must be a quadmpc.paths Path or None, got {type(path).__name__}")
+            raise ArgumentError("path", "a quadmpc.paths Path or None",
+                                f"path must be a quadmpc.paths Path or None, got "
+                                f"{type(path).__name__}")
         unknown = sorted(set(options) - set(OPTIONS))
         if unknown:
-            raise ValueError(f"unknown Controller option(s) {unknown}; options: {list(OPTIONS)}")
-        if yaw_mode not in YAW_MODES:
-            raise ValueError(f"yaw_mode must be one of {sorted(YAW_MODES)}, got {yaw_mode!r}")
-        given = {name: _number(name, value) for name, value in options.items()
+            raise ArgumentError(unknown[0], "a Controller option",
+                                f"unknown Controller option(s) {unknown}; options: "
+                                f"{list(OPTIONS)}")
+        choice("yaw_mode", yaw_mode, YAW_MODES)
+        given = {name: _option(name, value) for name, value in options.items()
                  if value is not None}
         if L is not None:
-            given["lookahead"] = _number("L (lookahead)", L)
+            given["lookahead"] = _option("L", L, label="L (lookahead)")
+        warm_start = boolean("warm_start", warm_start)
+        if path is not None:
+            start = vector("initial_position", initial_position, (3,), label="initial_position")
         self._dtype = dtype_of(precision)
         self.instance = inst = resolve_instance(instance, cost, "smooth")
         self.precision, self.vehicle, self.path = precision, vehicle, path
@@ -256,15 +274,20 @@ class Controller:
         self._real = f"{t}real"
         # a vehicle valid in double but not in this precision (omega_max 1e300) is refused
         # here, naming the field: the boxes are derived in the instance's real type
-        vehicle.axis_limits_for(precision)
+        try:
+            vehicle.axis_limits_for(precision)
+        except ArgumentError as exc:
+            raise ArgumentError("vehicle", exc.rule, str(exc)) from None
         self._cfg = ffi.new(f"{t}flight_config_t *")
         code = inst.fn(precision, "flight_config_default")(vehicle.c_struct(ffi, t), self._cfg)
         if code != Error.OK:
-            raise ValueError(vehicle.refusal(code, precision))
+            raise ArgumentError("vehicle", f"limits the {precision} flight step accepts",
+                                vehicle.refusal(code, precision))
         for name, value in given.items():
             setattr(self._cfg, name, value)
         self._cfg.yaw_mode = YAW_MODES[yaw_mode]
         self.yaw_mode = yaw_mode
+        self._given = frozenset(given)
         self._check_config(getattr(lib, f"{t}flight_config_check")(self._cfg))
         self.L = float(self._cfg.lookahead)
         self._path = self._c_path(path) if path is not None else None
@@ -272,7 +295,7 @@ class Controller:
         self._memory = ffi.new(f"{t}flight_memory_t *")
         self._memory_reset = getattr(lib, f"{t}flight_memory_reset")
         # False: every step solves cold (the memory's warm starts are emptied before it)
-        self.warm_start = bool(warm_start)
+        self._warm_start = warm_start
         self._warm_bytes = ffi.sizeof(f"{t}axis_warm_t")
         # reused C buffers: step() fills and reads them, allocating nothing in C
         self._c_state = ffi.new(f"{t}flight_state_t *")
@@ -286,7 +309,7 @@ class Controller:
         self._layout = self._command_layout()
         self._bind_views()
         if path is not None:
-            self.reset(initial_position)
+            self._reset(start, "initial_position")
 
     def _bind_views(self) -> None:
         """numpy views of the reused input structs (step() writes the inputs through them)."""
@@ -295,6 +318,16 @@ class Controller:
         self._target_view = np.frombuffer(buf(self._c_target), dtype=self._dtype, count=9)
 
     # ---- configuration ---------------------------------------------------------------------
+    @property
+    def warm_start(self) -> bool:
+        """True: each axis solve starts from the active set the last step's ended with;
+        False: every step solves cold. Set it with a bool (or 0/1): ``"false"`` is refused."""
+        return self._warm_start
+
+    @warm_start.setter
+    def warm_start(self, value) -> None:
+        self._warm_start = boolean("warm_start", value)
+
     @property
     def config(self) -> dict:
         """The tunable C config in use (after rounding to the instance's real type)."""
@@ -315,8 +348,13 @@ class Controller:
         if code == Error.CONFIG_DISTURBANCE_GAIN:
             rule = [f"in [0, {1.0 / self.dt:g}] 1/s (1/dt)"]
         must = f"; must be {rule[0]}" if rule else ""
-        raise ValueError(f"{arg} is not valid for the {self.precision} flight step "
-                         f"({code.name}): {values or 'after rounding to the real type'}{must}")
+        # the argument the caller gave: an option of this call, else the vehicle's field
+        argument = next(("L" if f == "lookahead" else f for f in fields if f in self._given),
+                        "L" if code == Error.LOOKAHEAD else "vehicle")
+        raise ArgumentError(argument, rule[0] if rule else code.name,
+                            f"{arg} is not valid for the {self.precision} flight step "
+                            f"({code.name}): {values or 'after rounding to the real type'}"
+                            f"{must}")
 
     def _c_path(self, path: Path):
         ffi, t = self._ffi, self._types
@@ -331,7 +369,9 @@ class Controller:
             self._arc = ffi.new(f"{self._real}[{n}]")
             code = getattr(self.instance.lib, f"{t}path_prepare")(c_path, self._arc, n)
         if code != Error.OK:
-            raise ValueError(f"invalid path for the {self.precision} guidance: {error_name(code)}")
+            raise ArgumentError("path", f"a path the {self.precision} guidance accepts",
+                                f"invalid path for the {self.precision} guidance: "
+                                f"{error_name(code)}")
         return c_path
 
     # ---- copies and threads ------------------------------------------------------------------
@@ -368,17 +408,20 @@ class Controller:
     @_locked
     def reset(self, position) -> None:
         """Restart guidance progress from the path point nearest to ``position`` and forget
-        the carried state (``reset_memory``)."""
+        the carried state (``reset_memory``). A refused call changes nothing."""
         if self._path is None:
-            raise ValueError("reset() needs a path (this controller flies to given targets)")
-        pos = real_array("position", position, (3,))
-        if not np.all(np.isfinite(pos)):
-            raise ValueError(f"position must be 3 finite numbers, got {position!r}")
-        c_pos = self._ffi.new(f"{self._real}[3]", list(pos))
+            raise ArgumentError("position", "given to a controller with a path",
+                                "reset() needs a path (this controller flies to given targets)")
+        self._reset(vector("position", position, (3,)), "position")
+
+    def _reset(self, pos: np.ndarray, argument: str) -> None:
+        c_pos = self._ffi.new(f"{self._real}[3]", pos.tolist())
         code = getattr(self.instance.lib, f"{self._types}guidance_init")(
             self._guidance, self._path, c_pos)
-        if code != Error.OK:
-            raise ValueError(f"guidance init failed: {error_name(code)}")
+        if code != Error.OK:         # the C init writes nothing then
+            raise ArgumentError(argument, f"a position the {self.precision} guidance accepts",
+                                f"guidance init failed for {argument} {pos.tolist()}: "
+                                f"{error_name(code)}")
         self.reset_memory()
 
     @_locked
@@ -405,36 +448,67 @@ class Controller:
     def load_memory(self, memory: dict) -> None:
         """Set the carried state (replays, linearisation); keys as ``memory`` returns. The
         next step checks it (ValueError naming "the flight memory" if not finite).
+        Required: ``"p_pred"``, ``"v_pred"``, ``"a_ref"``, ``"a_cmd"``, ``"d_hat"`` (3 reals
+        each), ``"thrust"``, ``"yaw_ref"`` (reals), ``"initialized"`` (a bool, or 0/1:
+        ``"false"`` is refused, not read as true).
         ``"yaw_rate_ref"``, ``"yaw_goal"``, ``"yaw_rate_cmd"`` (optional; missing: a settled
         yaw, the request yaw_ref and both rates 0). ``"z_pred"``, ``"backoff"`` (optional;
         missing: no thrust-axis prediction, so the next step does not check tracking, and the
         full jerk box).
         ``"warm"`` (optional; missing: emptied, the next step solves cold): the three axis
-        warm starts as the C structs' bytes (``AxisWarmStart.to_bytes``). Any content of the
-        right size is accepted: the solver verifies it, never trusts it."""
+        warm starts as the C structs' bytes (``AxisWarmStart.to_bytes``; any buffer of that
+        many bytes). Any content of the right size is accepted: the solver verifies it, never
+        trusts it.
+
+        All or nothing: every key is checked first (ArgumentError naming it: a missing or
+        unknown key, a value that is not a real, a vector of the wrong shape, a warm start of
+        the wrong size in bytes), then the whole struct is written at once; a refused call
+        leaves the carried state byte for byte as it was."""
+        memory = mapping("memory", memory, what="a mapping (dict) of the keys memory gives")
+        unknown = sorted(str(k) for k in memory if k not in _MEMORY_KEYS)
+        if unknown:
+            raise ArgumentError(unknown[0], "a key of Controller.memory",
+                                f"memory: unknown key(s) {unknown}; keys: "
+                                f"{sorted(_MEMORY_KEYS)}")
+        missing = [k for k in _MEMORY_REQUIRED if k not in memory]
+        if missing:
+            raise ArgumentError(missing[0], "given (a required key of the memory)",
+                                f"memory: missing key(s) {missing} (required: "
+                                f"{list(_MEMORY_REQUIRED)})")
+        # ---- check and convert everything (NaN and Inf pass: the next step refuses them)
+        vec = {name: real_array(name, memory[name], (3,))
+               for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat")}
+        vec["z_pred"] = real_array("z_pred", memory.get("z_pred", _ZERO3), (3,))
+        num = {name: _option(name, memory[name]) for name in ("thrust", "yaw_ref")}
+        settled = {"yaw_rate_ref": 0.0, "yaw_goal": num["yaw_ref"], "yaw_rate_cmd": 0.0,
+                   "backoff": 1.0}
+        for name in (*_YAW_MEMORY, "backoff"):
+            num[name] = _option(name, memory.get(name, settled[name]))
+        initialized = boolean("initialized", memory["initialized"])
         warm = memory.get("warm")
-        if warm is not None:
-            if isinstance(warm, (bytes, bytearray, str)) or len(warm) != 3 or not all(
-                    isinstance(w, (bytes, bytearray, memoryview))
-                    and len(w) == self._warm_bytes for w in warm):
-                raise ValueError(f"warm must be 3 bytes objects of {self._warm_bytes} bytes "
-                                 "(one axis warm start each, as memory['warm'] gives), got "
-                                 f"{warm!r:.80}")
-        m = self._memory
-        for name in ("p_pred", "v_pred", "a_ref", "a_cmd", "d_hat"):
-            setattr(m, name, [float(x) for x in real_array(name, memory[name], (3,))])
-        m.thrust = _number("thrust", memory["thrust"])
-        m.yaw_ref = _number("yaw_ref", memory["yaw_ref"])
-        settled = {"yaw_rate_ref": 0.0, "yaw_goal": m.yaw_ref, "yaw_rate_cmd": 0.0}
-        for name in _YAW_MEMORY:
-            setattr(m, name, _number(name, memory.get(name, settled[name])))
-        m.z_pred = [float(x) for x in real_array("z_pred", memory.get("z_pred", (0.0, 0.0, 0.0)),
-                                                  (3,))]
-        m.backoff = _number("backoff", memory.get("backoff", 1.0))
-        m.initialized = int(bool(memory["initialized"]))
+        rule = (f"3 buffers of {self._warm_bytes} bytes (one axis warm start each, as "
+                "memory['warm'] gives)")
+        if warm is None:
+            warm_bytes = (bytes(self._warm_bytes),) * 3
+        else:
+            if isinstance(warm, (str, bytes, bytearray, memoryview, Mapping)) \
+                    or not isinstance(warm, Sequence) or len(warm) != 3:
+                raise ArgumentError("warm", rule, f"warm must be {rule}, got "
+                                                  f"{type(warm).__name__} {show(warm)}")
+            warm_bytes = tuple(buffer("warm", w, self._warm_bytes, label=f"warm[{k}]",
+                                      what="a buffer") for k, w in enumerate(warm))
+        # ---- write: a scratch copy of the struct, then the whole of it at once
+        ffi = self._ffi
+        m = ffi.new(ffi.typeof(self._memory))
+        ffi.buffer(m)[:] = ffi.buffer(self._memory)
+        for name, arr in vec.items():
+            setattr(m, name, arr.tolist())
+        for name, value in num.items():
+            setattr(m, name, value)
+        m.initialized = int(initialized)
         for k in range(3):
-            buf = self._ffi.buffer(self._ffi.addressof(m.warm, k))
-            buf[:] = bytes(warm[k]) if warm is not None else bytes(self._warm_bytes)
+            ffi.buffer(ffi.addressof(m.warm, k))[:] = warm_bytes[k]
+        ffi.buffer(self._memory)[:] = ffi.buffer(m)
 
     # ---- the step ------------------------------------------------------------------------------
     @_locked
@@ -448,12 +522,15 @@ class Controller:
         ``target`` (3,) flies to that point instead of following the path (may change every
         call), with optional feed-forward ``target_velocity`` and ``target_acceleration``.
         ``yaw`` (rad, 0 = +x, counter-clockwise positive) overrides the yaw mode for this
-        step. Invalid input (NaN/Inf, wrong shape, out of range) -> ValueError naming it;
+        step. Invalid input (NaN/Inf, wrong shape, out of range) -> ArgumentError naming it;
         guidance progress and carried state unchanged."""
         if target is None and self._path is None:
-            raise ValueError("target is required: this controller has no path")
+            raise ArgumentError("target", "given (this controller has no path)",
+                                "target is required: this controller has no path")
         if target is None and (target_velocity is not None or target_acceleration is not None):
-            raise ValueError("target_velocity / target_acceleration need a target")
+            raise ArgumentError("target_velocity" if target_velocity is not None
+                                else "target_acceleration", "given with a target",
+                                "target_velocity / target_acceleration need a target")
         arrays = (real_array("p", p, (3,)), real_array("v", v, (3,)), real_array("a", a, (3,)),
                   real_array("R", R, (3, 3)))
         if target is not None:
@@ -462,7 +539,7 @@ class Controller:
                                   else target_velocity, (3,)),
                        real_array("target_acceleration", _ZERO3 if target_acceleration is None
                                   else target_acceleration, (3,)))
-        yaw_value = None if yaw is None else _number("yaw", yaw)
+        yaw_value = None if yaw is None else _option("yaw", yaw)
         # p, v, a, R are the 18 reals of the state struct: written through a view of it (NaN and
         # Inf are the C step's to refuse: it checks every input and changes nothing then)
         sv = self._state_view
@@ -491,10 +568,21 @@ class Controller:
             bad = next((name for name, arr in zip(names, arrays)
                         if not np.isfinite(arr).all()), None)
             if bad is not None:
-                raise ValueError(f"{bad} contains NaN or Inf")
-            what = _STEP_INPUT[Error(cmd.error)]
-            raise ValueError(f"{what} refused by the flight step: {error_name(cmd.error)} "
-                             f"(beyond the guidance range or not finite in {self.precision})")
+                raise ArgumentError(bad, "finite", f"{bad} contains NaN or Inf")
+            code = Error(cmd.error)
+            what = _STEP_INPUT[code]
+            # the argument: the first candidate not finite in the instance's real type
+            candidates = _STEP_ARGUMENTS[code]
+            given = dict(zip(names, arrays))
+            if yaw_value is not None:
+                given["yaw"] = np.array([yaw_value])
+            with np.errstate(over="ignore"):
+                argument = next((n for n in candidates if n in given and not np.isfinite(
+                    given[n].astype(self._dtype)).all()), candidates[0])
+            raise ArgumentError(argument, f"within the {self.precision} guidance range",
+                                f"{what} refused by the flight step: {error_name(cmd.error)} "
+                                f"(beyond the guidance range or not finite in "
+                                f"{self.precision})")
         return self._command(cmd, _STATUS[status])
 
     # ---- access to the C structs (SIL recording, debugging) -------------------------------

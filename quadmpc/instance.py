@@ -19,6 +19,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from ._argbase import DROP_FILE_LIMIT, read_text
+
 PRECISION_TAGS = {"float64": "f64", "float32": "f32"}
 _LOCK = threading.Lock()
 _LOADED: dict[str, "Drop"] = {}
@@ -134,7 +136,7 @@ def _read_drop(path: Path) -> dict:
         raise ValueError(f"{path}: not a quadmpc drop (no model.json); write one with "
                          "`quadmpc codegen --out DIR ...`")
     try:
-        meta = json.loads(meta_file.read_text())
+        meta = json.loads(read_text(meta_file, DROP_FILE_LIMIT, "a drop's model.json"))
         meta["options"]["name"], meta["content_hash"], meta["options"]["costs"]
     except (ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{meta_file}: not a quadmpc model file ({exc})") from None
@@ -207,7 +209,7 @@ def _check_hash(path: Path, meta: dict) -> None:
         if p.is_file() and rel.split("/")[0] in ("include", "src", "cmake") or rel in (
                 "qmpc.mk", "CMakeLists.txt"):
             if rel not in skip and p.is_file():
-                files[rel] = p.read_text()
+                files[rel] = read_text(p, DROP_FILE_LIMIT, "a drop's source file")
     h = hashlib.sha256()
     for rel in sorted(files):
         h.update(rel.encode() + b"\0" + files[rel].encode() + b"\0")

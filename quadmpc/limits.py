@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from .arguments import ArgumentError, real
+
 
 @dataclass(frozen=True)
 class AxisLimits:
@@ -23,27 +25,27 @@ class AxisLimits:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"AxisLimits.{f.name} must be a real number, got {value!r}") from None
-            if math.isnan(value):
-                raise ValueError(f"AxisLimits.{f.name} is NaN")
+            # the argument layer's rule for a real (no bool, text, complex, huge int); the
+            # position bounds may be infinite (no box), the others must be finite
+            value = real(f.name, getattr(self, f.name), inf_ok=f.name in ("p_min", "p_max"),
+                         label=f"AxisLimits.{f.name}")
             object.__setattr__(self, f.name, value)
-        for name in ("v_max", "a_min", "a_max", "j_max"):
-            if math.isinf(getattr(self, name)):
-                raise ValueError(f"AxisLimits.{name} must be finite, got {getattr(self, name)}")
         if self.p_min == math.inf or self.p_max == -math.inf:
-            raise ValueError(f"AxisLimits position box [{self.p_min}, {self.p_max}] is empty")
+            raise ArgumentError("p_min" if self.p_min == math.inf else "p_max",
+                                "a non-empty position box",
+                                f"AxisLimits position box [{self.p_min}, {self.p_max}] is empty")
         if self.p_min > self.p_max:
-            raise ValueError(f"AxisLimits.p_min ({self.p_min}) > p_max ({self.p_max})")
+            raise ArgumentError("p_min", "p_min <= p_max",
+                                f"AxisLimits.p_min ({self.p_min}) > p_max ({self.p_max})")
         if self.v_max < 0:
-            raise ValueError(f"AxisLimits.v_max must be >= 0, got {self.v_max}")
+            raise ArgumentError("v_max", ">= 0",
+                                f"AxisLimits.v_max must be >= 0, got {self.v_max}")
         if self.j_max < 0:
-            raise ValueError(f"AxisLimits.j_max must be >= 0, got {self.j_max}")
+            raise ArgumentError("j_max", ">= 0",
+                                f"AxisLimits.j_max must be >= 0, got {self.j_max}")
         if self.a_min > self.a_max:
-            raise ValueError(f"AxisLimits.a_min ({self.a_min}) > a_max ({self.a_max})")
+            raise ArgumentError("a_min", "a_min <= a_max",
+                                f"AxisLimits.a_min ({self.a_min}) > a_max ({self.a_max})")
 
     def as_tuple(self) -> tuple[float, float, float, float, float, float]:
         return (self.p_min, self.p_max, self.v_max, self.a_min, self.a_max, self.j_max)

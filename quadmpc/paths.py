@@ -25,6 +25,7 @@ progress modulo their length; open paths clamp it to ``[0, length]``.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 import re
@@ -34,6 +35,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ._native import lib as _lib
+from .arguments import (ArgumentError, boolean, choice, integer, read_bounded, real, show,
+                        vector)
 from .status import PATH_KINDS
 
 KIND_LINE = PATH_KINDS["line"]
@@ -113,9 +116,8 @@ def guidance_limits(precision: str) -> dict:
     ``max_coord`` (|coordinate|, radius, amplitude, line and sine lengths, L), ``min_size``
     (radius, wavelength, lengths, L) and ``max_length`` (a circle's lap, a polyline's total
     length)."""
-    tag = {"float64": "f64", "float32": "f32"}.get(precision)
-    if tag is None:
-        raise ValueError(f"precision must be float64 or float32, got {precision!r}")
+    tag = {"float64": "f64", "float32": "f32"}[choice("precision", precision,
+                                                       ("float64", "float32"))]
     return {name: float(getattr(_lib, f"qmpc_{tag}_guidance_{name}"))
             for name in ("max_coord", "min_size", "max_length")}
 
@@ -169,49 +171,28 @@ def guidance_problem(path: "Path", precision: str) -> str | None:
 
 # --------------------------------------------------------------------------- validation
 
-def _real(name: str, value) -> float:
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
-    if math.isnan(x):
-        raise ValueError(f"{name} is NaN")
-    return x
-
-
 def _finite(name: str, value) -> float:
-    x = _real(name, value)
-    if math.isinf(x):
-        raise ValueError(f"{name} must be finite, got {x}")
-    return x
+    return real(name, value)
 
 
 def _size(name: str, value, allow_inf: bool = False) -> float:
-    x = _real(name, value)
+    x = real(name, value, inf_ok=allow_inf)
     if x <= 0:
-        raise ValueError(f"{name} must be > 0, got {x}")
+        raise ArgumentError(name, "> 0", f"{name} must be > 0, got {x}")
     if math.isinf(x):
-        if allow_inf:
-            return x
-        raise ValueError(f"{name} must be finite, got {x}")
+        return x
     if not MIN_SIZE <= x <= MAX_COORD:
-        raise ValueError(f"{name} must lie in [{MIN_SIZE}, {MAX_COORD}] m, got {x}")
+        raise ArgumentError(name, f"in [{MIN_SIZE}, {MAX_COORD}] m",
+                            f"{name} must lie in [{MIN_SIZE}, {MAX_COORD}] m, got {x}")
     return x
 
 
 def _vec3(name: str, value) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 3-vector of real numbers, got {value!r}") from None
-    if arr.shape != (3,):
-        raise ValueError(f"{name} must be a 3-vector, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    arr = vector(name, value, (3,))
     if np.any(np.abs(arr) > MAX_COORD):
-        raise ValueError(f"{name} components must satisfy |x| <= {MAX_COORD}, got {arr.tolist()}")
+        raise ArgumentError(name, f"|x| <= {MAX_COORD}",
+                            f"{name} components must satisfy |x| <= {MAX_COORD}, got "
+                            f"{arr.tolist()}")
     return arr.copy()
 
 
@@ -219,11 +200,12 @@ def _unit(name: str, value, horizontal: bool = False) -> np.ndarray:
     d = _vec3(name, value)
     n = float(np.linalg.norm(d))
     if n == 0.0:
-        raise ValueError(f"{name} must be non-zero")
+        raise ArgumentError(name, "non-zero", f"{name} must be non-zero")
     if horizontal:
         nh = math.hypot(d[0], d[1])
         if nh == 0.0 or abs(d[2]) > 1e-9 * n:
-            raise ValueError(f"{name} must be horizontal (z component 0), got {d.tolist()}")
+            raise ArgumentError(name, "horizontal (z component 0)",
+                                f"{name} must be horizontal (z component 0), got {d.tolist()}")
         return np.array([d[0] / nh, d[1] / nh, 0.0])
     return d / n
 
@@ -262,19 +244,22 @@ class Path:
 
     def point_at(self, progress):
         """Path point(s) at arc length ``progress`` (scalar -> (3,), array -> (n, 3))."""
-        s = np.asarray(progress, dtype=np.float64)
-        if not np.all(np.isfinite(s)):
-            raise ValueError("progress must be finite")
+        if isinstance(progress, (np.ndarray, list, tuple)):
+            s = vector("progress", progress, None)
+        else:
+            s = np.asarray(real("progress", progress))
         s = self._wrap(s)
         pts = self._points(np.atleast_1d(s))
         return pts[0] if s.ndim == 0 else pts.reshape(s.shape + (3,))
 
     def sample(self, n: int = 200, span: float | None = None) -> np.ndarray:
         """``n`` points evenly spaced in progress over the path (or over ``[0, span]``)."""
-        total = self.length if span is None else float(span)
-        if not math.isfinite(total):
-            raise ValueError("span must be given for an infinite path")
-        return self.point_at(np.linspace(0.0, total, int(n)))
+        n = integer("n", n, low=0, high=MAX_POINTS)
+        if span is None and not math.isfinite(self.length):
+            raise ArgumentError("span", "given for an infinite path",
+                                "span must be given for an infinite path")
+        total = self.length if span is None else real("span", span)
+        return self.point_at(np.linspace(0.0, total, n))
 
     def _wrap(self, s: np.ndarray) -> np.ndarray:
         if self.closed:
@@ -326,9 +311,7 @@ class Circle(Path):
     def __init__(self, center, radius: float, clockwise: bool = False):
         self.center = _vec3("center", center)
         self.radius = _size("radius", radius)
-        if not isinstance(clockwise, (bool, np.bool_, int)) or clockwise not in (0, 1):
-            raise ValueError(f"clockwise must be a bool, got {clockwise!r}")
-        self.clockwise = bool(clockwise)
+        self.clockwise = boolean("clockwise", clockwise)
 
     @property
     def length(self) -> float:
@@ -361,13 +344,16 @@ class Sine(Path):
         self.direction = _unit("direction", direction, horizontal=True)
         self.amplitude = _finite("amplitude", amplitude)
         if abs(self.amplitude) > MAX_COORD:
-            raise ValueError(f"amplitude must satisfy |A| <= {MAX_COORD}, got {self.amplitude}")
+            raise ArgumentError("amplitude", f"|A| <= {MAX_COORD}",
+                                f"amplitude must satisfy |A| <= {MAX_COORD}, got "
+                                f"{self.amplitude}")
         self.wavelength = _size("wavelength", wavelength)
         self.along_length = _size("length", length)
         self.k = 2.0 * math.pi / self.wavelength
         self.slope = abs(self.amplitude) * self.k
         if self.slope > SINE_MAX_SLOPE:
-            raise ValueError(
+            raise ArgumentError(
+                "amplitude", f"slope |A|*2*pi/wavelength <= {SINE_MAX_SLOPE}",
                 f"amplitude/wavelength: slope |A|*2*pi/wavelength = {self.slope:.6g} exceeds "
                 f"{SINE_MAX_SLOPE}")
         self.lateral = np.array([-self.direction[1], self.direction[0], 0.0])
@@ -439,36 +425,38 @@ class Polyline(Path):
     dropped_duplicates = 0
 
     def __init__(self, points, closed: bool = False, corner_tolerance: float = 0.1):
-        try:
-            tol = float(corner_tolerance)
-        except (TypeError, ValueError):
-            raise ValueError(f"corner_tolerance must be a real number, got {corner_tolerance!r}") from None
+        tol = real("corner_tolerance", corner_tolerance, inf_ok=True, nan_ok=True)
         if not (math.isfinite(tol) and 0.0 <= tol <= MAX_COORD):
-            raise ValueError(f"corner_tolerance must be finite and in [0, {MAX_COORD:g}] m, "
-                             f"got {corner_tolerance!r}")
+            raise ArgumentError("corner_tolerance", f"finite and in [0, {MAX_COORD:g}] m",
+                                f"corner_tolerance must be finite and in [0, {MAX_COORD:g}] m, "
+                                f"got {show(corner_tolerance)}")
         self.corner_tolerance = tol
-        try:
-            pts = np.array(points, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError("points must be an (n, 3) array of real numbers") from None
-        if pts.ndim != 2 or pts.shape[1] != 3:
-            raise ValueError(f"points must have shape (n, 3), got {pts.shape}")
+        closed = boolean("closed", closed)
+        if isinstance(points, np.ndarray) and points.ndim == 2 and points.shape[0] > MAX_POINTS:
+            raise ArgumentError("points", f"at most {MAX_POINTS} points",
+                                f"points must hold at most {MAX_POINTS} points, got "
+                                f"{points.shape[0]}")
+        pts = vector("points", points, (-1, 3), inf_ok=True, nan_ok=True)
         if pts.shape[0] < 2:
-            raise ValueError(f"points must hold at least 2 points, got {pts.shape[0]}")
+            raise ArgumentError("points", "at least 2 points",
+                                f"points must hold at least 2 points, got {pts.shape[0]}")
         if pts.shape[0] > MAX_POINTS:
-            raise ValueError(f"points must hold at most {MAX_POINTS} points, got {pts.shape[0]}")
+            raise ArgumentError("points", f"at most {MAX_POINTS} points",
+                                f"points must hold at most {MAX_POINTS} points, got "
+                                f"{pts.shape[0]}")
         bad = ~np.all(np.isfinite(pts), axis=1)
         if bad.any():
             i = int(np.argmax(bad))
-            raise ValueError(f"points[{i}] is not finite: {pts[i].tolist()}")
+            raise ArgumentError("points", "finite", f"points[{i}] is not finite: "
+                                                    f"{pts[i].tolist()}")
         big = np.any(np.abs(pts) > MAX_COORD, axis=1)
         if big.any():
             i = int(np.argmax(big))
-            raise ValueError(f"points[{i}] exceeds |x| <= {MAX_COORD}: {pts[i].tolist()}")
+            raise ArgumentError("points", f"|x| <= {MAX_COORD}",
+                                f"points[{i}] exceeds |x| <= {MAX_COORD}: {pts[i].tolist()}")
         if np.all(pts == pts[0]):
-            raise ValueError("points must contain at least 2 distinct points")
-        if not isinstance(closed, (bool, np.bool_, int)) or closed not in (0, 1):
-            raise ValueError(f"closed must be a bool, got {closed!r}")
+            raise ArgumentError("points", "at least 2 distinct points",
+                                "points must contain at least 2 distinct points")
         self.points = np.ascontiguousarray(pts)
         self.closed = bool(closed)
         ends = np.roll(self.points, -1, axis=0) if self.closed else self.points[1:]
@@ -478,9 +466,12 @@ class Polyline(Path):
         self._seg = seg
         self._cum = np.concatenate([[0.0], np.cumsum(seg)])
         if self._cum[-1] < MIN_SIZE:
-            raise ValueError(f"points: total length {self._cum[-1]} is below {MIN_SIZE} m")
+            raise ArgumentError("points", f"a total length >= {MIN_SIZE} m",
+                                f"points: total length {self._cum[-1]} is below {MIN_SIZE} m")
         if self._cum[-1] > MAX_LENGTH:
-            raise ValueError(f"points: total length {self._cum[-1]:g} m exceeds {MAX_LENGTH:g} m")
+            raise ArgumentError("points", f"a total length <= {MAX_LENGTH:g} m",
+                                f"points: total length {self._cum[-1]:g} m exceeds "
+                                f"{MAX_LENGTH:g} m")
 
     @property
     def length(self) -> float:
@@ -509,29 +500,37 @@ class Parametric(Polyline):
     def __init__(self, func: Callable[[float], Sequence[float]], t0: float, t1: float,
                  samples: int = 256):
         if not callable(func):
-            raise ValueError(f"func must be callable, got {func!r}")
+            raise ArgumentError("func", "callable", f"func must be callable, got {show(func)}")
         t0 = _finite("t0", t0)
         t1 = _finite("t1", t1)
         if not t1 > t0:
-            raise ValueError(f"t1 must be > t0, got t0={t0}, t1={t1}")
-        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-            raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
-        ts = np.linspace(t0, t1, int(samples))
+            raise ArgumentError("t1", "> t0", f"t1 must be > t0, got t0={t0}, t1={t1}")
+        # the size is checked before anything of it is allocated
+        samples = integer("samples", samples, low=2, high=MAX_POINTS)
+        ts = np.linspace(t0, t1, samples)
         pts = np.empty((len(ts), 3))
         for i, t in enumerate(ts):
             try:
-                p = np.asarray(func(float(t)), dtype=np.float64)
-            except (TypeError, ValueError) as exc:
-                raise ValueError(f"func({t!r}) did not return a real 3-vector: {exc}") from None
-            if p.shape != (3,) or not np.all(np.isfinite(p)):
-                raise ValueError(f"func({t!r}) must return a finite 3-vector, got {p!r}")
+                p = vector("func", func(float(t)), (3,), inf_ok=True, nan_ok=True)
+            except ArgumentError as exc:
+                raise ArgumentError("func", "a finite real 3-vector",
+                                    f"func({t!r}) did not return a real 3-vector: {exc}") \
+                    from None
+            if not np.all(np.isfinite(p)):
+                raise ArgumentError("func", "a finite real 3-vector",
+                                    f"func({t!r}) must return a finite 3-vector, got "
+                                    f"{p.tolist()}")
             pts[i] = p
         extent = float(np.max(np.ptp(pts, axis=0)))
         closed = bool(np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(extent, 1.0))
         if closed:
             pts = pts[:-1]
-        self.func, self.t0, self.t1, self.samples = func, t0, t1, int(samples)
+        self.func, self.t0, self.t1, self.samples = func, t0, t1, samples
         super().__init__(pts, closed=closed)
+
+
+def _bad_file(message: str) -> ArgumentError:
+    return ArgumentError("path", "a waypoint CSV (header x,y,z; finite, in range)", message)
 
 
 def load_waypoints_csv(path, closed: bool = False) -> Polyline:
@@ -547,37 +546,35 @@ def load_waypoints_csv(path, closed: bool = False) -> Polyline:
     name = os.fspath(path)
     rows: list[tuple[int, list[str]]] = []
     line = 1
+    # at most MAX_CSV_BYTES + 1 bytes are read, from any file (a device, a pipe)
+    data = read_bounded(name, MAX_CSV_BYTES, "a waypoint file")
     try:
-        size = os.stat(name).st_size
-        if size > MAX_CSV_BYTES:
-            raise ValueError(f"{name}: {size} bytes, more than a waypoint file may have "
-                             f"({MAX_CSV_BYTES} bytes)")
-        with open(name, newline="", encoding="utf-8-sig") as fh:
-            reader = csv.reader(fh, strict=True)
-            for row in reader:
-                line = reader.line_num
-                rows.append((line, row))
-                if len(rows) > MAX_POINTS + 1 and any(c.strip() for c in row):
-                    raise ValueError(f"{name}: row {line}: more than {MAX_POINTS} waypoints")
-                line += 1
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{name}: not UTF-8 text: {exc}") from None
+        raise _bad_file(f"{name}: not UTF-8 text: {exc}") from None
+    del data
+    try:
+        reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+        for row in reader:
+            line = reader.line_num
+            rows.append((line, row))
+            if len(rows) > MAX_POINTS + 1 and any(c.strip() for c in row):
+                raise _bad_file(f"{name}: row {line}: more than {MAX_POINTS} waypoints")
+            line += 1
     except csv.Error as exc:
-        raise ValueError(f"{name}: row {line}: not CSV: {exc}") from None
-    except OSError as exc:
-        raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+        raise _bad_file(f"{name}: row {line}: not CSV: {exc}") from None
     if not rows or not any(c.strip() for c in rows[0][1]):
-        raise ValueError(f"{name}: row 1: missing header (expected columns x,y,z)")
+        raise _bad_file(f"{name}: row 1: missing header (expected columns x,y,z)")
     first = rows[0][1]
     header = [c.strip().lower() for c in first]
     missing = [c for c in ("x", "y", "z") if c not in header]
     if missing:
-        raise ValueError(f"{name}: row 1: header lacks column(s) {', '.join(missing)} "
-                         f"(got {[_show(c, 20) for c in first[:8]]})")
+        raise _bad_file(f"{name}: row 1: header lacks column(s) {', '.join(missing)} "
+                        f"(got {[_show(c, 20) for c in first[:8]]})")
     twice = [c for c in ("x", "y", "z") if header.count(c) > 1]
     if twice:
-        raise ValueError(f"{name}: row 1: column(s) {', '.join(twice)} appear more than once "
-                         f"in the header")
+        raise _bad_file(f"{name}: row 1: column(s) {', '.join(twice)} appear more than once "
+                        f"in the header")
     cols = [header.index(c) for c in ("x", "y", "z")]
     pts: list[list[float]] = []
     for lineno, row in rows[1:]:
@@ -586,19 +583,19 @@ def load_waypoints_csv(path, closed: bool = False) -> Polyline:
         p = []
         for axis, col in zip("xyz", cols):
             if col >= len(row) or not row[col].strip():
-                raise ValueError(f"{name}: row {lineno}: missing value for column '{axis}'")
-            text = row[col].strip()
+                raise _bad_file(f"{name}: row {lineno}: missing value for column '{axis}'")
+            cell = row[col].strip()
             try:
-                x = parse_number(text)
+                x = parse_number(cell)
             except ValueError:
-                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not a number: "
-                                 f"{_show(text)}") from None
+                raise _bad_file(f"{name}: row {lineno}: column '{axis}' is not a number: "
+                                f"{_show(cell)}") from None
             if not math.isfinite(x):
-                raise ValueError(f"{name}: row {lineno}: column '{axis}' is not finite: "
-                                 f"{_show(text)}")
+                raise _bad_file(f"{name}: row {lineno}: column '{axis}' is not finite: "
+                                f"{_show(cell)}")
             if abs(x) > MAX_COORD:
-                raise ValueError(f"{name}: row {lineno}: column '{axis}' exceeds |x| <= "
-                                 f"{MAX_COORD}: {_show(text)}")
+                raise _bad_file(f"{name}: row {lineno}: column '{axis}' exceeds |x| <= "
+                                f"{MAX_COORD}: {_show(cell)}")
             p.append(x)
         pts.append(p)
     kept: list[list[float]] = []
@@ -609,12 +606,12 @@ def load_waypoints_csv(path, closed: bool = False) -> Polyline:
         else:
             kept.append(p)
     if len(kept) < 2:
-        raise ValueError(f"{name}: fewer than 2 distinct points ({len(pts)} data rows, "
-                         f"{len(kept)} distinct)")
+        raise _bad_file(f"{name}: fewer than 2 distinct points ({len(pts)} data rows, "
+                        f"{len(kept)} distinct)")
     try:
         poly = Polyline(kept, closed=closed)
     except ValueError as exc:
-        raise ValueError(f"{name}: {exc}") from None
+        raise _bad_file(f"{name}: {exc}") from None
     poly.dropped_duplicates = dropped
     poly.source = name
     if dropped:

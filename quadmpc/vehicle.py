@@ -20,13 +20,14 @@ from __future__ import annotations
 
 import json
 import math
-import numbers
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
 from quadmpc.limits import AxisLimits
+
+from .arguments import ArgumentError, choice, mapping, read_text, real, show
 
 __all__ = ["Vehicle", "JERK_RATE_GAIN", "SAFETY_MARGIN", "YAW_RATE_DEFAULT", "YAW_ACCEL_DEFAULT"]
 
@@ -79,30 +80,32 @@ _NO_ROOM = {
                                 "finite number in {p}",
 }
 
+#: the field a refusal of the C derivation is about (the argument of Vehicle to change)
+_REFUSED_FIELD = {Error.VEHICLE_NO_DESCENT: "f_min", Error.VEHICLE_NO_CLIMB: "f_max",
+                  Error.VEHICLE_GRAVITY: "g", Error.VEHICLE_THRUST: "f_min",
+                  Error.VEHICLE_RATE: "omega_max", Error.VEHICLE_SPEED: "v_max_xy",
+                  Error.VEHICLE_SHARE: "horizontal_share", Error.VEHICLE_POSITION_BOX: "p_min",
+                  Error.VEHICLE_NO_ROOM: "f_max", Error.CONFIG_YAW_RATE_MAX: "yaw_rate_max",
+                  Error.CONFIG_YAW_ACCEL_MAX: "yaw_accel_max"}
+
 _INF = math.inf
 
 
-def _real(name: str, value: Any) -> float:
-    # numbers.Real admits int/float/numpy scalars; bools and strings are config mistakes
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"Vehicle.{name} must be a real number, got {value!r}")
-    value = float(value)
-    if math.isnan(value):
-        raise ValueError(f"Vehicle.{name} is NaN")
-    return value
+_refuse = ArgumentError
 
 
 def _finite(name: str, value: Any) -> float:
-    value = _real(name, value)
-    if math.isinf(value):
-        raise ValueError(f"Vehicle.{name} must be finite, got {value}")
-    return value
+    return real(name, value, label=f"Vehicle.{name}")
 
 
 def _triple(name: str, value: Any) -> tuple[float, float, float]:
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
-        raise ValueError(f"Vehicle.{name} must be a sequence of 3 numbers (x, y, z), got {value!r}")
-    return tuple(_real(f"{name}[{i}]", v) for i, v in enumerate(value))  # type: ignore[return-value]
+        raise ArgumentError(name, "a sequence of 3 numbers (x, y, z)",
+                            f"Vehicle.{name} must be a sequence of 3 numbers (x, y, z), got "
+                            f"{show(value)}")
+    # each entry a real (infinite: unbounded on that axis), named by its index
+    return tuple(real(name, v, inf_ok=True, label=f"Vehicle.{name}[{i}]")  # type: ignore[return-value]
+                 for i, v in enumerate(value))
 
 
 @dataclass(frozen=True)
@@ -158,62 +161,67 @@ class Vehicle:
         object.__setattr__(self, "p_max", _triple("p_max", self.p_max))
 
         if self.g <= 0:
-            raise ValueError(f"Vehicle.g must be > 0 (gravity points along -z), got {self.g}")
+            raise _refuse("g", "> 0", f"Vehicle.g must be > 0 (gravity points along -z), got "
+                                      f"{self.g}")
         if self.f_min <= 0:
-            raise ValueError(
+            raise _refuse(
+                "f_min", "> 0",
                 f"Vehicle.f_min must be > 0, got {self.f_min}: fixed-pitch propellers "
                 "cannot produce zero or reverse thrust, and f_min > 0 is what keeps the "
-                "thrust direction (attitude) defined"
-            )
+                "thrust direction (attitude) defined")
         if self.f_max <= self.f_min:
-            raise ValueError(
-                f"Vehicle.f_max ({self.f_max}) must be > f_min ({self.f_min}): the thrust range is empty"
-            )
+            raise _refuse(
+                "f_max", "> f_min",
+                f"Vehicle.f_max ({self.f_max}) must be > f_min ({self.f_min}): the thrust range "
+                "is empty")
         if self.f_min >= self.g:
-            raise ValueError(
+            raise _refuse(
+                "f_min", "< g",
                 f"Vehicle.f_min ({self.f_min}) must be < g ({self.g}): with f_min >= g the "
                 "minimum thrust already cancels gravity, so the vehicle cannot hover or "
-                "accelerate downward (a_min_z = f_min - g >= 0)"
-            )
+                "accelerate downward (a_min_z = f_min - g >= 0)")
         if self.f_max <= self.g:
-            raise ValueError(
+            raise _refuse(
+                "f_max", "> g",
                 f"Vehicle.f_max ({self.f_max}) must be > g ({self.g}): the vehicle cannot "
-                "hover, let alone climb or accelerate sideways"
-            )
+                "hover, let alone climb or accelerate sideways")
         if self.omega_max <= 0:
-            raise ValueError(
+            raise _refuse(
+                "omega_max", "> 0",
                 f"Vehicle.omega_max must be > 0, got {self.omega_max}: with no body rate the "
-                "thrust direction cannot change, so the jerk limit would be 0"
-            )
+                "thrust direction cannot change, so the jerk limit would be 0")
         for name in ("v_max_xy", "v_max_z"):
             if getattr(self, name) <= 0:
-                raise ValueError(
+                raise _refuse(
+                    name, "> 0",
                     f"Vehicle.{name} must be > 0, got {getattr(self, name)}: a zero speed "
-                    "limit pins the vehicle in place"
-                )
+                    "limit pins the vehicle in place")
         if not 0.0 < self.horizontal_share < 1.0:
-            raise ValueError(
+            raise _refuse(
+                "horizontal_share", "strictly between 0 and 1",
                 f"Vehicle.horizontal_share must be strictly between 0 and 1, got "
                 f"{self.horizontal_share}: 0 leaves no horizontal acceleration, 1 leaves "
-                "no climb acceleration"
-            )
+                "no climb acceleration")
         if not 0.0 < self.yaw_rate_max <= self.omega_max:
-            raise ValueError(
+            raise _refuse(
+                "yaw_rate_max", "> 0 and <= omega_max",
                 f"Vehicle.yaw_rate_max must be > 0 and <= omega_max ({self.omega_max}), got "
                 f"{self.yaw_rate_max}: yaw authority is the weaker one, so yaw never gets more "
-                "rate than roll and pitch"
-            )
+                "rate than roll and pitch")
         if self.yaw_accel_max <= 0:
-            raise ValueError(
+            raise _refuse(
+                "yaw_accel_max", "> 0",
                 f"Vehicle.yaw_accel_max must be > 0, got {self.yaw_accel_max}: with no yaw "
-                "acceleration the yaw rate could never change"
-            )
+                "acceleration the yaw rate could never change")
         for i, axis in enumerate("xyz"):
             lo, hi = self.p_min[i], self.p_max[i]
             if lo == _INF or hi == -_INF:
-                raise ValueError(f"Vehicle position box on {axis} [{lo}, {hi}] is empty")
+                raise _refuse("p_min" if lo == _INF else "p_max", "a non-empty position box",
+                              f"Vehicle position box on {axis} [{lo}, {hi}] is empty")
             if lo > hi:
-                raise ValueError(f"Vehicle.p_min[{i}] ({lo}) > p_max[{i}] ({hi}): position box on {axis} is empty")
+                raise _refuse("p_min", "p_min <= p_max",
+                              f"Vehicle.p_min[{i}] ({lo}) > p_max[{i}] ({hi}): position box on "
+                              f"{axis} is empty")
         self._derive()  # rejects parameter sets that leave no room after the margin
 
     # --------------------------------------------------------------- derivation
@@ -244,15 +252,16 @@ class Vehicle:
         out = ffi.new(f"qmpc_{tag}_axis_limits_t[3]")
         code = getattr(lib, f"qmpc_{tag}_vehicle_limits")(self.c_struct(ffi, f"qmpc_{tag}_"), out)
         if code != 0:
-            raise ValueError(self.refusal(code, precision))
+            raise ArgumentError(_REFUSED_FIELD.get(code, "vehicle"),
+                                f"limits the {precision} derivation accepts",
+                                self.refusal(code, precision))
         return [out[k] for k in range(3)]
 
     def axis_limits_for(self, precision: str) -> tuple[AxisLimits, AxisLimits, AxisLimits]:
         """The boxes derived in the instance's real type (float32 derives with a margin of
         its own rounding, so the guarantees hold for the values the float32 solver sees);
         ValueError if this vehicle does not fit that precision (e.g. omega_max 1e300)."""
-        if precision not in ("float64", "float32"):
-            raise ValueError(f"precision must be float64 or float32, got {precision!r}")
+        choice("precision", precision, ("float64", "float32"))
         lim = self._c_limits(precision)
         return tuple(AxisLimits(l.p_min, l.p_max, l.v_max, l.a_min, l.a_max, l.j_max)
                      for l in lim)  # noqa: E741
@@ -304,17 +313,16 @@ class Vehicle:
     def from_dict(cls, d: Mapping[str, Any]) -> "Vehicle":
         """Build from a config mapping.  Missing keys take the defaults; unknown keys
         are rejected.  In p_min / p_max a null (None) entry means unbounded."""
-        if not isinstance(d, Mapping):
-            raise ValueError(f"vehicle config must be a mapping (JSON object), got {type(d).__name__}")
+        mapping("vehicle config", d, what="a mapping (JSON object)")
         known = {f.name for f in fields(cls)}
         # keys shown as typed when they are names, quoted (and cut) when not: one line
         unknown = sorted(str(k) if str(k).isidentifier() and len(str(k)) <= 40
                          else repr(str(k)[:40]) for k in d if k not in known)
         if unknown:
-            raise ValueError(
+            raise ArgumentError(
+                unknown[0], "a known vehicle config key",
                 f"unknown vehicle config key(s): {', '.join(unknown)}; "
-                f"allowed keys: {', '.join(sorted(known))}"
-            )
+                f"allowed keys: {', '.join(sorted(known))}")
         kwargs = dict(d)
         for name, fill in (("p_min", -_INF), ("p_max", _INF)):
             if name in kwargs:
@@ -342,45 +350,43 @@ class Vehicle:
         too deep, a number that is not finite (``NaN``, ``1e999``, 5,000 digits), a missing
         or unknown key, a limit the C derivation refuses."""
         name = os.fspath(path)
-        try:
-            size = os.stat(name).st_size
-            if size > cls.FILE_MAX_BYTES:
-                raise ValueError(f"{name}: {size} bytes, more than a vehicle file may have "
-                                 f"({cls.FILE_MAX_BYTES} bytes)")
-            with open(name, encoding="utf-8-sig") as fh:
-                text = fh.read()
-        except UnicodeDecodeError as exc:
-            raise ValueError(f"{name}: not UTF-8 text: {exc}") from None
-        except OSError as exc:
-            raise ValueError(f"{name}: cannot read: {exc.strerror or exc}") from None
+        # at most FILE_MAX_BYTES + 1 bytes are read, from any file (a device, a pipe)
+        text = read_text(name, cls.FILE_MAX_BYTES, "a vehicle file", encoding="utf-8-sig")
         try:
             # integers as floats: every field is real, and int() refuses > 4300 digits
             data = json.loads(text, parse_int=float, object_pairs_hook=_unique_keys)
         except json.JSONDecodeError as exc:
-            raise ValueError(f"{name}: not valid JSON: {exc}") from None
+            raise ArgumentError("path", "JSON", f"{name}: not valid JSON: {exc}") from None
         except RecursionError:
-            raise ValueError(f"{name}: not valid JSON: nested too deeply") from None
+            raise ArgumentError("path", "JSON",
+                                f"{name}: not valid JSON: nested too deeply") from None
         except _DuplicateKey as exc:
-            raise ValueError(f"{name}: duplicate key {exc.args[0]!r} (each field once)") from None
+            raise ArgumentError("path", "each field once",
+                                f"{name}: duplicate key {exc.args[0]!r} (each field once)") \
+                from None
         try:
             if isinstance(data, Mapping):
                 for key in cls.FILE_METADATA:
                     if key in data and not isinstance(data[key], str):
-                        raise ValueError(f"{key!r} must be a string (metadata), got "
-                                         f"{type(data[key]).__name__}")
+                        raise ArgumentError(key, "a string (metadata)",
+                                            f"{key!r} must be a string (metadata), got "
+                                            f"{type(data[key]).__name__}")
                 data = {k: v for k, v in data.items() if k not in cls.FILE_METADATA}
                 known = {f.name for f in fields(cls)}
                 missing = [k for k in cls.FILE_REQUIRED if k not in data]
                 # an unknown key first: it is often a misspelt required one
                 if missing and all(k in known for k in data):
-                    raise ValueError(
+                    raise ArgumentError(
+                        missing[0], "given in a vehicle file",
                         f"missing field(s) {', '.join(missing)}: a vehicle file gives every "
                         f"limit that decides whether it flies ({', '.join(cls.FILE_REQUIRED)}"
                         f"; optional: g, horizontal_share, p_min, p_max, yaw_rate_max, "
                         f"yaw_accel_max)")
             return cls.from_dict(data)
         except ValueError as exc:
-            raise ValueError(f"{name}: {exc}") from None
+            # the file is the argument of from_json; the rule is the field's
+            raise ArgumentError("path", getattr(exc, "rule", "a valid vehicle"),
+                                f"{name}: {exc}") from None
 
 
 class _DuplicateKey(Exception):

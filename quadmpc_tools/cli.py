@@ -15,7 +15,8 @@ from .sim_cmd import sim
 class _Group(click.Group):
     """The `quadmpc` group: an OSError that escapes a command (a disk that fills up while a
     run writes its staged files, a file that vanished) ends it with a one-line message and
-    exit status 1 instead of a traceback. User errors are click usage errors (status 2);
+    exit status 1 instead of a traceback; so does an ArgumentError of the runtime that no
+    option maps (a file read that fails or exceeds its bound). User errors are click usage errors (status 2);
     a run that could not complete raises validate.RunIncomplete (status 1)."""
 
     def invoke(self, ctx):
@@ -24,6 +25,8 @@ class _Group(click.Group):
         except OSError as exc:
             where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
             raise click.ClickException(f"{exc.strerror or exc}{where}") from None
+        except quadmpc.ArgumentError as exc:     # refused by the runtime, not mapped to an
+            raise click.ClickException(" ".join(str(exc).split())) from None   # option
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})

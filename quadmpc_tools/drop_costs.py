@@ -28,6 +28,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from quadmpc.arguments import read_text
 
 ROOT = Path(__file__).resolve().parent.parent
 FIRMWARE = ROOT / "firmware"
@@ -128,7 +129,7 @@ def firmware(drop: Path, build: Path, inputs: Path, limit: int, horizon: int) ->
                               ("flight", "flight_inputs.txt", "qmpc_smooth_f32_flight_step")):
         work = build / f"icount-{kind}"
         work.mkdir(parents=True, exist_ok=True)
-        lines = [line for line in (inputs / name).read_text().splitlines()
+        lines = [line for line in read_text(inputs / name).splitlines()
                  if line and not line.startswith("#")][:limit]
         if kind == "flight":
             lines = [warm_resized(line, horizon) for line in lines]
@@ -139,9 +140,9 @@ def firmware(drop: Path, build: Path, inputs: Path, limit: int, horizon: int) ->
         run([*fwtool, "icount", "--elf", str(arm / "replay.elf"), "--cwd", str(work),
              "--inputs", name, "--report", str(work / "report.txt"), "--entry", entry,
              "--timeout", "3000", "--json", str(work / "icount.json")], timeout=3600)
-        counts[kind] = json.loads((work / "icount.json").read_text())["instructions"]
-    size = json.loads((build / "size.json").read_text())
-    stack = {e["entry"]: e["bytes"] for e in json.loads((build / "stack.json").read_text())["entries"]}
+        counts[kind] = json.loads(read_text(work / "icount.json"))["instructions"]
+    size = json.loads(read_text(build / "size.json"))
+    stack = {e["entry"]: e["bytes"] for e in json.loads(read_text(build / "stack.json"))["entries"]}
     return {"size": size, "stack": stack, "icount": counts}
 
 

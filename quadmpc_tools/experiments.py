@@ -16,6 +16,7 @@ from . import validate as val
 from .flight_files import save_flight
 from .outputs import RunOutput, write_json
 from .plots import pyplot
+from quadmpc.arguments import read_text
 
 PATH_KINDS = ("line", "sine", "circle")   # the report's order (Figs. 3-7)
 COSTS = ("report", "smooth")
@@ -148,7 +149,7 @@ def experiments(out, duration, seed, instance_dir):
             results = run(staged.staging, duration=duration, seed=seed, progress=bar,
                           instance=instance)
         staged.commit()
-    click.echo((out / "experiments.md").read_text())
+    click.echo(read_text(out / "experiments.md"))
     click.echo(f"wrote {out}/ (per-run trajectory.csv, summary.json, flight.png; compare_*.png)")
     bad = {name: s for name, s in results.items() if s.get("partial") or s.get("invalid_steps")}
     if bad:

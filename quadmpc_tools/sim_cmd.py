@@ -113,9 +113,10 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
         mismatch["drag_coeff"] = drag
     instance = load_instance(instance_dir, cost)
     path, start = flight_path(kind, radius, waypoints)
-    val.path_for(path, precision, {"circle": "--radius", "waypoints": "--waypoints"}.get(
-        kind, "--path"))
-    ctrl = val.controller({"Vehicle": "--vehicle" if vehicle_file else "--airframe"},
+    path_option = {"circle": "--radius", "waypoints": "--waypoints"}.get(kind, "--path")
+    val.path_for(path, precision, path_option)
+    ctrl = val.controller({"vehicle": "--vehicle" if vehicle_file else "--airframe",
+                           "path": path_option, "initial_position": path_option},
                           vehicle=vehicle, path=path, L=lookahead, precision=precision,
                           cost=cost, instance=instance, initial_position=start,
                           yaw_mode=yaw_mode)

@@ -170,22 +170,21 @@ def instance_dir(directory: Path | None, cost: str | None, option: str = "--inst
         raise bad(option, exc) from None
 
 
-#: which option a Controller ValueError is about: the runtime's message starts with the
-#: argument it refused
-_CONTROLLER_ARGUMENT = (("L (lookahead)", "--lookahead"), ("Vehicle", "--vehicle"),
-                        ("vehicle", "--vehicle"), ("invalid path", "--path"),
-                        ("position", "--path"))
+#: which option a Controller argument comes from (``ArgumentError.argument`` -> option)
+_CONTROLLER_ARGUMENT = {"L": "--lookahead", "vehicle": "--vehicle", "path": "--path",
+                        "initial_position": "--path", "yaw_mode": "--yaw-mode",
+                        "precision": "--precision", "cost": "--cost",
+                        "instance": "--instance"}
 
 
 def controller(options: dict[str, str] | None = None, **kwargs):
-    """quadmpc.Controller(**kwargs), its ValueError as a usage error naming the option
-    (``options``: message starts -> option, ahead of the defaults above)."""
-    from quadmpc import Controller
+    """quadmpc.Controller(**kwargs), its ArgumentError as a usage error naming the option
+    the refused argument came from (``options``: argument -> option, ahead of the defaults
+    above)."""
+    from quadmpc import ArgumentError, Controller
 
     try:
         return Controller(**kwargs)
-    except ValueError as exc:
-        text = str(exc)
-        table = [*(options or {}).items(), *_CONTROLLER_ARGUMENT]
-        option = next((opt for word, opt in table if text.startswith(word)), None)
-        raise (bad(option, exc) if option else click.BadParameter(text)) from None
+    except ArgumentError as exc:
+        option = {**_CONTROLLER_ARGUMENT, **(options or {})}.get(exc.argument)
+        raise (bad(option, exc) if option else click.BadParameter(str(exc))) from None

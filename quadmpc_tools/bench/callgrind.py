@@ -24,6 +24,7 @@ from . import formats
 from . import instances as bi
 from . import problems as pset
 from .stats import STATUS_NAMES, status_counts
+from quadmpc.arguments import read_text
 
 CALLGRIND_SUBSET = 256
 CALLGRIND_SOURCE_PROBLEMS = 10_000
@@ -45,7 +46,7 @@ def callgrind_problems() -> pset.ProblemSet:
 
 def summary_count(path: Path) -> int:
     """The total instruction count of one callgrind output file."""
-    for line in Path(path).read_text(errors="replace").splitlines():
+    for line in read_text(path, errors="replace").splitlines():
         if line.startswith("summary:") or line.startswith("totals:"):
             return int(line.split()[1])
     raise RuntimeError(f"{path}: no summary line")

@@ -37,6 +37,7 @@ import numpy as np
 
 from . import formats
 from .harness import BASE_CFLAGS, COMMON_H, HARNESS_DIR, OBJECT_CACHE, rel
+from quadmpc.arguments import read_bounded
 
 DAQP_SRC = HARNESS_DIR / "bench_daqp.c"
 #: the C files DAQP's setup.py compiles into its extension
@@ -100,7 +101,7 @@ def build_daqp(cache_root: Path = OBJECT_CACHE) -> dict:
         cache.mkdir(parents=True, exist_ok=True)
         sdist = _sdist(cache, version)
         gcc = _run(["gcc", "--version"]).stdout.splitlines()[0]
-        key = hashlib.sha256(sdist.read_bytes() + gcc.encode() + " ".join(DAQP_CFLAGS).encode())
+        key = hashlib.sha256(read_bounded(sdist) + gcc.encode() + " ".join(DAQP_CFLAGS).encode())
         out = cache / f"build-{key.hexdigest()[:16]}"
         lib, inc = out / "libdaqp.a", out / "include"
         if not lib.is_file():
@@ -219,7 +220,7 @@ def _drop_objects(drop: Path, flags: list, build_dir: Path) -> list[str]:
     headers = sorted((drop / "include").glob("*.h")) + sorted((drop / "src").glob("*.h"))
     h = hashlib.sha256(" ".join(flags).encode())
     for p in [*srcs, *headers]:
-        h.update(p.name.encode() + p.read_bytes())
+        h.update(p.name.encode() + read_bounded(p))
     out = build_dir / f"objs_{h.hexdigest()[:12]}"
     out.mkdir(parents=True, exist_ok=True)
 
@@ -245,9 +246,9 @@ def build_harness(drop: Path, inst: str, daqp: dict, build_dir: Path, opt: str =
     base = [opt, *BASE_CFLAGS]
     objs = _drop_objects(drop, base, build_dir)
     flags = [*base, f"-DINST={inst}"]
-    h = hashlib.sha256(" ".join(flags).encode() + Path(daqp["lib"]).read_bytes())
+    h = hashlib.sha256(" ".join(flags).encode() + read_bounded(daqp["lib"]))
     for p in [*map(Path, objs), DAQP_SRC, COMMON_H]:
-        h.update(str(p).encode() + p.read_bytes())     # objs_<hash>/: the drop's headers too
+        h.update(str(p).encode() + read_bounded(p))     # objs_<hash>/: the drop's headers too
     exe = build_dir / f"bench_daqp_{inst}_{h.hexdigest()[:12]}"
     if not exe.is_file():
         cmd = ["gcc", *flags, f"-I{drop / 'include'}", f"-I{drop / 'src'}", f"-I{HARNESS_DIR}",
@@ -267,7 +268,7 @@ def build_command(opt: str = "-O2") -> str:
 
 
 def read_results(path: Path) -> dict:
-    raw = Path(path).read_bytes()
+    raw = read_bounded(path)
     if raw[:8] != RESULT_MAGIC:
         raise RuntimeError(f"{path} is not a bench_daqp result file")
     m, n, p, nvar = struct.unpack_from("<4I", raw, 8)

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from quadmpc_tools.firmware.sil_words import CONFIG_FIELDS
+from quadmpc.arguments import read_bounded
 
 PROBLEMS_MAGIC = b"QMPCPRB1"
 PROBLEM_FIELDS = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min", "a_max",
@@ -75,7 +76,7 @@ def write_problems(path: str | Path, problems) -> Path:
 
 def read_problems(path: str | Path) -> np.ndarray:
     """Read a problem file back as an (M, 10) float64 array."""
-    data = Path(path).read_bytes()
+    data = read_bounded(path)
     magic, m, f = _PROBLEMS_HEADER.unpack_from(data, 0)
     if magic != PROBLEMS_MAGIC or f != len(PROBLEM_FIELDS):
         raise ValueError(f"{path}: not a quadmpc problem file (magic {magic!r}, fields {f})")
@@ -88,7 +89,7 @@ def read_problems(path: str | Path) -> np.ndarray:
 # ---------------------------------------------------------------------------- harness outputs
 def read_solutions(path: Path, m: int, n: int, count: int) -> list:
     """bench_axis --solutions: per instance (jerk (m, n), status (m,), iterations (m,))."""
-    raw = Path(path).read_bytes()
+    raw = read_bounded(path)
     expected = count * (8 * m * n + 8 * m)
     if len(raw) != expected:
         raise ValueError(f"{path}: {len(raw)} bytes, expected {expected} ({count} instances, "
@@ -107,12 +108,12 @@ def read_solutions(path: Path, m: int, n: int, count: int) -> list:
 
 def read_timings(path: Path, count: int, m: int) -> np.ndarray:
     """--timings of either harness: (count, 2, m) ns, [:, 0] first timed pass, [:, 1] minima."""
-    return np.frombuffer(Path(path).read_bytes(), dtype="<f8").reshape(count, 2, m)
+    return np.frombuffer(read_bounded(path), dtype="<f8").reshape(count, 2, m)
 
 
 def read_flight_outputs(path: Path, count: int, steps: int | None = None) -> np.ndarray:
     """bench_flight --outputs: (count, steps, len(FLIGHT_OUT_FIELDS)) float64."""
-    y = np.frombuffer(Path(path).read_bytes(), dtype="<f8")
+    y = np.frombuffer(read_bounded(path), dtype="<f8")
     return y.reshape(count, -1 if steps is None else steps, len(FLIGHT_OUT_FIELDS)).copy()
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from . import formats
 from . import instances as bi
+from quadmpc.arguments import read_bounded
 
 ROOT = Path(__file__).resolve().parents[2]
 DROP = ROOT / "generated"
@@ -96,10 +97,10 @@ def compile_objects(build_dir: Path, opt: str = OPT_LEVELS[0], sources=(),
     base = hashlib.sha256(_gcc_version().encode() + " ".join(flags).encode())
     headers = [*sorted(DROP_INCLUDE.glob("*.h")), *sorted(DROP_SRC.glob("*.h")), COMMON_H]
     for h in headers:
-        base.update(h.parent.name.encode() + b"/" + h.name.encode() + h.read_bytes())
+        base.update(h.parent.name.encode() + b"/" + h.name.encode() + read_bounded(h))
     extra = base.copy()          # the key of `sources` (the drop's objects keep `base`)
     for h in extra_headers:
-        extra.update(b" ".join(map(str.encode, extra_includes)) + h.name.encode() + h.read_bytes())
+        extra.update(b" ".join(map(str.encode, extra_includes)) + h.name.encode() + read_bounded(h))
     try:
         OBJECT_CACHE.mkdir(parents=True, exist_ok=True)
         cache = OBJECT_CACHE if os.access(OBJECT_CACHE, os.W_OK) else None
@@ -111,7 +112,7 @@ def compile_objects(build_dir: Path, opt: str = OPT_LEVELS[0], sources=(),
     def compile_one(src: Path):
         own = src not in drop_srcs
         key = (extra if own else base).copy()
-        key.update(src.name.encode() + src.read_bytes())
+        key.update(src.name.encode() + read_bounded(src))
         obj = (cache / f"{src.stem}-{key.hexdigest()[:20]}.o") if cache else build_dir / f"{src.stem}.o"
         if cache and obj.is_file():
             return src, obj, None

@@ -15,6 +15,7 @@ import numpy as np
 from .harness import CFLAGS
 from .problems import ProblemSet
 from .references import Condensed, osqp_bounds, osqp_problem, osqp_settings
+from quadmpc.arguments import read_bounded
 
 _OSQP_DRIVER = r"""
 /* written by quadmpc_tools/bench/osqp_codegen.py: times the OSQP-generated embedded solver on a vector file */
@@ -90,7 +91,7 @@ def osqp_codegen(cond: Condensed, probs: ProblemSet, work: Path, tight: bool):
             fh.write(hi.astype("<f8").tobytes())
     outp = work / f"osqp_codegen_{name}_out.bin"
     subprocess.run([str(exe), str(vec), str(outp)], check=True, capture_output=True)
-    raw = outp.read_bytes()
+    raw = read_bounded(outp)
     x = np.frombuffer(raw, "<f8", m * n, 0).reshape(m, n).copy()
     off = 8 * m * n
     st = np.frombuffer(raw, "<i4", m, off).astype(int)

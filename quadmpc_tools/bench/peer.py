@@ -27,6 +27,7 @@ from . import daqp as dq
 from . import formats, references
 from . import problems as pset
 from .harness import DROP, OBJECT_CACHE, ROOT, rel
+from quadmpc.arguments import read_text
 
 #: the float64 instances compared (DAQP is double): the flight cost and the report's
 TAGS = {"s64": "smooth", "f64": "report"}
@@ -159,7 +160,7 @@ def m4f_icount(drop: Path, probs, work: Path, records: int, log) -> dict:
     if proc.returncode != 0:
         return {"available": False, "reason": f"fwtool icount failed: {proc.stdout[-400:]}"
                                                f"{proc.stderr[-400:]}"}
-    ic = json.loads((work / "icount.json").read_text())
+    ic = json.loads(read_text(work / "icount.json"))
     per = np.array(ic["per_call"], float)
     nfl = half
     return {"available": True, "entry": ic["entry"], "calls": ic["calls"],
@@ -483,7 +484,7 @@ def m4f_flight_step(work: Path, quick: bool, log) -> dict:
     path = build / "sil" / "icount_flight.json"
     if proc.returncode != 0 or not path.is_file():
         return {"available": False, "reason": f"make icount-flight failed: {proc.stderr[-500:]}"}
-    ic = json.loads(path.read_text())
+    ic = json.loads(read_text(path))
     return {"available": True, "calls": ic["calls"], "median": ic["instructions"]["median"],
             "mean": ic["instructions"]["mean"], "max": ic["instructions"]["max"],
             "cmd": "make -C firmware icount-flight", "functions": ic.get("functions")}

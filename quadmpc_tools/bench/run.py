@@ -22,6 +22,7 @@ from .flights import flight_step_dataset, flight_vehicle
 from .report import write_outputs
 from .stats import STATUS_NAMES, dist_us, status_counts
 from .targets import peer_targets, ratios_and_targets
+from quadmpc.arguments import read_text
 
 OPT_LEVELS = harness.OPT_LEVELS
 #: problem counts: full run, --quick; reference subsample (full, quick)
@@ -32,12 +33,12 @@ REFERENCE_SAMPLE, QUICK_REFERENCE_SAMPLE = 2_000, 100
 def machine_info() -> dict:
     cpu, mhz = "unknown", None
     try:
-        text = Path("/proc/cpuinfo").read_text()
+        text = read_text("/proc/cpuinfo", 1 << 20)
         m = re.search(r"^model name\s*:\s*(.+)$", text, flags=re.M)
         cpu = m.group(1).strip() if m else cpu
         m = re.search(r"^cpu MHz\s*:\s*([\d.]+)$", text, flags=re.M)
         mhz = float(m.group(1)) if m else None
-    except OSError:
+    except ValueError:              # unreadable (ArgumentError) or not a number
         pass
     gcc = "unknown"
     try:

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from .peer import best_daqp
+from quadmpc.arguments import read_text
 
 
 def _series(scaling: dict, tag: str):
@@ -113,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         print("usage: python -m quadmpc_tools.bench.scaling_plot BENCH_JSON OUT_PNG",
               file=sys.stderr)
         return 2
-    res = json.loads(Path(args[0]).read_text())
+    res = json.loads(read_text(args[0]))
     note = plot_scaling(Path(args[1]), (res.get("peer") or {}).get("scaling"))
     if note:
         print(note, file=sys.stderr)

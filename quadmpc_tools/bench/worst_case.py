@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from .harness import DROP, HARNESS_DIR, ROOT
+from quadmpc.arguments import read_text
 
 WORST_CASE_SRC = HARNESS_DIR / "worst_case.c"
 #: default samples per seed: the solve time grows ~N^2, so fewer samples at long horizons
@@ -56,7 +57,7 @@ def search(horizons, seeds, samples: dict, out: Path, log=print) -> dict:
                            "the worst", "horizons": {}}
     for n in horizons:
         drop = drop_for(n, out)
-        meta = json.loads((drop / "model.json").read_text())
+        meta = json.loads(read_text(drop / "model.json"))
         exe = build(drop, out / "bin" / f"worst_case_N{n}")
         runs = []
         for seed in seeds:

@@ -46,6 +46,7 @@ from firmware_sim.quadrotor import Quadrotor, Wind
 
 from .sil_words import (FORMAT_VERSION, WARM_WORDS, bits, flight_input_words, guidance_words,
                         memory_words, output_words, read_flight_inputs, word_float)
+from quadmpc.arguments import read_text
 
 #: the flight step replay.c replays: the flight default (float32, smooth cost)
 FLIGHT_COST, FLIGHT_PRECISION = "smooth", "float32"
@@ -350,7 +351,7 @@ class FlightEvaluator:
 def evaluate(inputs: Path, output: Path) -> int:
     """Replay every record of an input file through the binding (both kinds)."""
     mpc, flight, lines = None, FlightEvaluator(), []
-    for raw in inputs.read_text().splitlines():
+    for raw in read_text(inputs).splitlines():
         tok = raw.split()
         if not tok or tok[0].startswith("#"):
             continue

@@ -7,6 +7,7 @@ import platform
 import re
 import subprocess
 from pathlib import Path
+from quadmpc.arguments import read_text
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -29,8 +30,8 @@ def commit() -> str:
 
 def cpu_model() -> str:
     try:
-        m = re.search(r"^model name\s*:\s*(.+)$", Path("/proc/cpuinfo").read_text(), re.M)
-    except OSError:
+        m = re.search(r"^model name\s*:\s*(.+)$", read_text("/proc/cpuinfo", 1 << 20), re.M)
+    except ValueError:        # unreadable (ArgumentError)
         m = None
     return m.group(1).strip() if m else (platform.processor() or "unknown")
 

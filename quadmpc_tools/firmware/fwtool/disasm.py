@@ -6,9 +6,9 @@ from __future__ import annotations
 import re
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from .common import CheckFailed, emit_json, run
+from quadmpc.arguments import read_text
 
 COND_SUFFIXES = ("eq", "ne", "cs", "hs", "cc", "lo", "mi", "pl", "vs", "vc", "hi", "ls", "ge",
                  "lt", "gt", "le", "al")
@@ -178,7 +178,7 @@ def parse_ci(paths: list[str]) -> tuple[dict[str, tuple[int, str] | None], dict[
     names: dict[str, str] = {}
     edges: dict[str, set[str]] = {}
     for path in paths:
-        for line in Path(path).read_text().splitlines():
+        for line in read_text(path).splitlines():
             m = re.match(r'^node: \{ title: "([^"]+)" label: "([^"]*)"', line)
             if m:
                 title, label = m.groups()

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .size import member_group
+from quadmpc.arguments import read_text
 
 
 FWTOOL = "python -m quadmpc_tools.firmware.fwtool"
@@ -113,23 +114,23 @@ def us(instructions: float, ctx: Ctx) -> str:
 
 
 def lines(path: Path) -> list[str]:
-    return path.read_text().splitlines()
+    return read_text(path).splitlines()
 
 
 def error_names(ctx: Ctx) -> dict[int, str]:
     """qmpc_error_t values -> names, from the drop's qmpc_status.h."""
-    text = (ctx.generated / "include" / "qmpc_status.h").read_text()
+    text = read_text(ctx.generated / "include" / "qmpc_status.h")
     return {int(v): name for name, v in re.findall(r"\b(QMPC_(?:OK|ERR_[A-Z0-9_]+))\s*=\s*(\d+)",
                                                    text)}
 
 
 def max_iter(ctx: Ctx) -> int:
     """The solver's active-set change cap (the drop's model.json)."""
-    return int(json.loads((ctx.generated / "model.json").read_text())["options"]["max_iter"])
+    return int(json.loads(read_text(ctx.generated / "model.json"))["options"]["max_iter"])
 
 
 def control_period(ctx: Ctx) -> float:
-    text = (ctx.generated / "include" / "qmpc_f32_config.h").read_text()
+    text = read_text(ctx.generated / "include" / "qmpc_f32_config.h")
     return float(re.search(r"#define QMPC_F32_DT\s+([0-9.eE+-]+)", text).group(1))
 
 
@@ -144,7 +145,7 @@ def provenance(ctx: Ctx) -> list[str]:
                                   timeout=30).stdout.splitlines()[0].strip()
         except (OSError, IndexError, subprocess.SubprocessError):
             return "unknown"
-    model = json.loads((ctx.generated / "model.json").read_text())
+    model = json.loads(read_text(ctx.generated / "model.json"))
     commit = first_line(["git", "-C", str(ctx.generated), "describe", "--always", "--dirty"])
     out = [f"- generated/: quadmpc {model.get('quadmpc_version', '?')}, content hash "
            f"`{model.get('content_hash', '?')[:16]}`, git `{commit}`",

@@ -15,6 +15,7 @@ from .figures_ctx import (
     AXIS_ENTRY, Ctx, FLIGHT_ENTRY, FLIGHT_SOLVE, FWTOOL, GROUP_TITLES, GUIDANCE_ENTRY, Missing,
     group_totals, n, quiet, rel, table
 )
+from quadmpc.arguments import read_text
 
 
 def sec_members(ctx: Ctx) -> list[str]:
@@ -57,7 +58,7 @@ def sec_f64(ctx: Ctx) -> list[str]:
     groups = group_totals(rows)
     json_path = ctx.work / "symbols_f64.json"
     quiet(cmd_symbols, Namespace(lib=str(lib), nm=ctx.bin("nm"), json=str(json_path)))
-    forbidden = sorted({sym for _, sym, _ in json.loads(json_path.read_text())["forbidden"]})
+    forbidden = sorted({sym for _, sym, _ in json.loads(read_text(json_path))["forbidden"]})
     one_cost = sum(groups.get(g, [0])[0] for g in (None, "f64", "smooth_f64"))
     f32 = ctx.data.get("archive", {})
     out = [f"`make -C firmware firmware-f64` (`{FWTOOL} size {rel(lib)}`, `{FWTOOL} symbols "
@@ -125,7 +126,7 @@ def sec_symbols(ctx: Ctx) -> list[str]:
     lib = ctx.need(ctx.arm / "qmpc" / "libqmpc.a", "firmware")
     json_path = ctx.work / "symbols.json"
     rc = quiet(cmd_symbols, Namespace(lib=str(lib), nm=ctx.bin("nm"), json=str(json_path)))
-    rep = json.loads(json_path.read_text())
+    rep = json.loads(read_text(json_path))
     by_refs: dict[str, list[str]] = {}
     for member, ext in sorted(rep["externals"].items()):
         by_refs.setdefault(" ".join(ext) or "–", []).append(member)
@@ -161,7 +162,7 @@ def sec_stack(ctx: Ctx) -> list[str]:
     entries = [AXIS_ENTRY, GUIDANCE_ENTRY, FLIGHT_SOLVE, FLIGHT_ENTRY]
     quiet(cmd_stack, Namespace(ci=ci, entry=[AXIS_ENTRY], also=entries[1:], elf=str(elf),
                                objdump=ctx.bin("objdump"), max_bytes=None, json=str(json_path)))
-    found = {e["entry"]: e for e in json.loads(json_path.read_text())["entries"]}
+    found = {e["entry"]: e for e in json.loads(read_text(json_path))["entries"]}
     measured = {}
     for entry, report in ((AXIS_ENTRY, ctx.sil / "report_qemu.txt"),
                           (FLIGHT_ENTRY, ctx.sil / "flight_report_qemu.txt")):

@@ -15,6 +15,7 @@ from .figures_ctx import (
     control_period, lines, max_iter, n, pct, rel, table, us
 )
 from .figures_size import functions
+from quadmpc.arguments import read_text
 
 
 def flight_scenarios(inputs: Path) -> list[tuple[str, int]]:
@@ -66,7 +67,7 @@ def where_time_goes(ctx: Ctx, funcs_count: dict, flight: bool) -> list[list]:
 def sec_icount(ctx: Ctx, flight: bool) -> list[str]:
     name = "icount_flight.json" if flight else "icount.json"
     js = ctx.need(ctx.sil / name, "icount")
-    r = json.loads(js.read_text())
+    r = json.loads(read_text(js))
     report_path = ctx.sil / ("flight_report_qemu.txt" if flight else "report_qemu.txt")
     inputs = "flight_inputs.txt" if flight else "inputs.txt"
     counts = r["per_call"]

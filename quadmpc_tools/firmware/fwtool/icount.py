@@ -14,6 +14,7 @@ from pathlib import Path
 from .common import CheckFailed, emit_json, tool
 from .disasm import Insn, base_mnemonic, closure, disassemble, reg_count
 from .sil import read_report
+from quadmpc.arguments import read_text
 
 # Cortex-M4 cycle model (ARM DDI 0439, Cortex-M4 TRM, "Processor instruction timings" and the
 # FPU chapter), with 0-wait-state memory and P = 2 cycles of pipeline refill on a taken
@@ -132,7 +133,7 @@ def cmd_icount(args) -> int:
     inputs = args.inputs
     if args.limit:
         kept, out = 0, []
-        for line in (cwd / args.inputs).read_text().splitlines(keepends=True):
+        for line in read_text(cwd / args.inputs).splitlines(keepends=True):
             if line.strip() and not line.startswith("#"):
                 if kept == args.limit:
                     break

@@ -6,10 +6,10 @@ import statistics
 import struct
 import sys
 from collections import Counter
-from pathlib import Path
 
 from .common import CheckFailed, emit_json
 from .. import sil_words
+from quadmpc.arguments import read_text
 
 def ulp_distance(a: int, b: int) -> int:
     """Distance in float32 units in the last place between two bit patterns."""
@@ -97,8 +97,8 @@ def field_differences(a: list[str], b: list[str]) -> dict:
 
 
 def cmd_compare(args) -> int:
-    a = Path(args.a).read_text().splitlines()
-    b = Path(args.b).read_text().splitlines()
+    a = read_text(args.a).splitlines()
+    b = read_text(args.b).splitlines()
     la, lb = args.label_a or args.a, args.label_b or args.b
     if a == b:
         words = len(a[0].split()) - 1 if a else 0
@@ -135,7 +135,7 @@ def cmd_compare(args) -> int:
 
 def read_report(path: str) -> list[dict]:
     rows = []
-    for line in Path(path).read_text().splitlines():
+    for line in read_text(path).splitlines():
         kind, index, status, iterations, stack = line.split()
         rows.append({"kind": kind, "index": int(index), "status": int(status),
                      "iterations": int(iterations), "stack": int(stack)})
