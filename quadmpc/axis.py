@@ -70,6 +70,8 @@ def real_array(name: str, value, shape: tuple) -> np.ndarray:
     """float64 array of a given shape (-1 = any length) from real numbers (the argument
     layer's rule for a vector; NaN and Inf pass, for the C code to refuse); else
     ArgumentError naming the argument."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+        return value                              # hot path of Controller.step
     return vector(name, value, shape, inf_ok=True, nan_ok=True)
 
 

@@ -546,7 +546,7 @@ class Controller:
         sv[0:3], sv[3:6], sv[6:9], sv[9:18] = arrays[0], arrays[1], arrays[2], arrays[3].ravel()
         ffi = self._ffi
         cmd = self._c_cmd
-        if not self.warm_start:
+        if not self._warm_start:
             for w in self._memory.warm:
                 w.tag = 0                  # empty (qmpc_<x>_axis_warm_reset): a cold solve
         if target is not None:
