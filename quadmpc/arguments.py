@@ -201,6 +201,9 @@ def buffer(argument: str, value, nbytes: int, *, label: str | None = None,
         raise ArgumentError(argument, rule, f"{label} must be {rule}, got "
                                             f"{type(value).__name__}") from None
     with view:
+        if "O" in view.format:               # a numpy object array: pointers, not data
+            raise ArgumentError(argument, rule, f"{label} must be {rule}, got a buffer of "
+                                                f"Python objects")
         if view.nbytes != nbytes:
             raise ArgumentError(argument, rule, f"{label} must be {rule}, got "
                                                 f"{view.nbytes} bytes")
@@ -234,7 +237,8 @@ def vector(argument: str, value, shape: tuple | None = (3,), *, inf_ok: bool = F
     """``value`` as a float64 array of ``shape`` (-1: any length on that axis; None: any
     shape), or ArgumentError. The result may be ``value`` itself when it already is a float64 array of
     that shape: copy it before keeping it."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+    if type(value) is np.ndarray and value.dtype == np.float64 and (
+            shape is None or value.shape == shape):
         arr = value                                     # the hot path of Controller.step
     else:
         arr = _as_array(argument, value, shape, label or argument)
@@ -283,14 +287,15 @@ def _as_array(argument: str, value, shape: tuple | None, label: str) -> np.ndarr
     if not _shape_ok(arr.shape, shape):
         raise ArgumentError(argument, rule, f"{label} must have shape {_shape_text(shape)}, "
                                             f"got {arr.shape}")
-    out = arr.astype(np.float64)
-    if kind == "f" and arr.dtype.itemsize > 8:
-        with np.errstate(invalid="ignore"):
+    if kind == "f" and arr.dtype.itemsize > 8:               # long double: may not fit
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = arr.astype(np.float64)
             if (np.isinf(out) & np.isfinite(arr)).any():
                 raise ArgumentError(argument, "within the float range",
                                     f"{label} must hold real numbers within the float range "
                                     f"(|x| <= 1.8e308)")
-    return out
+        return out
+    return arr.astype(np.float64)
 
 
 def _shape_ok(got: tuple, want: tuple | None) -> bool:

@@ -14,7 +14,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .arguments import ArgumentError, boolean, buffer, choice, mapping, real, show, vector
+from .arguments import (ArgumentError, boolean, buffer, choice, integer, mapping, real, show,
+                        vector)
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
@@ -165,7 +166,7 @@ class Command:
 
     def axis_limits(self, k: int) -> AxisLimits:
         """The box axis k (0 x, 1 y, 2 z) solved with, as AxisLimits."""
-        return AxisLimits(*self.limits[k])
+        return AxisLimits(*self.limits[integer("k", k, low=0, high=2)])
 
     @property
     def thrust_clamped(self) -> bool:
@@ -642,7 +643,7 @@ class Controller:
 
 def yaw_of(R) -> float:
     """ZYX yaw of an attitude (rad, world z up, 0 = +x, counter-clockwise positive)."""
-    R = np.asarray(R, float)
+    R = vector("R", R, (3, 3), inf_ok=True, nan_ok=True)
     return math.atan2(R[1, 0], R[0, 0])
 
 

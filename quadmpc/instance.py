@@ -19,7 +19,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
-from ._argbase import DROP_FILE_LIMIT, read_text
+from ._argbase import DROP_FILE_LIMIT, ArgumentError, read_text
 
 PRECISION_TAGS = {"float64": "f64", "float32": "f32"}
 _LOCK = threading.Lock()
@@ -37,12 +37,14 @@ class Drop:
     def instance(self, cost: str | None = None) -> "Instance":
         if cost is None:
             if not self.single_cost:
-                raise ValueError(f"drop {self.name!r} holds the costs {list(self.costs)}: "
-                                 "choose one with cost=")
+                raise ArgumentError("cost", f"one of {list(self.costs)}",
+                                    f"drop {self.name!r} holds the costs {list(self.costs)}: "
+                                    "choose one with cost=")
             cost = self.costs[0]
-        if cost not in self.costs:
-            raise ValueError(f"cost must be one of {list(self.costs)} for drop {self.name!r}, "
-                             f"got {cost!r}")
+        if not isinstance(cost, str) or cost not in self.costs:
+            raise ArgumentError("cost", f"one of {list(self.costs)}",
+                                f"cost must be one of {list(self.costs)} for drop "
+                                f"{self.name!r}, got {cost!r:.60}")
         return Instance(self, cost)
 
 
@@ -95,9 +97,10 @@ class Instance:
 def tag(precision: str) -> str:
     try:
         return PRECISION_TAGS[precision]
-    except KeyError:
-        raise ValueError(f"precision must be one of {sorted(PRECISION_TAGS)}, got "
-                         f"{precision!r}") from None
+    except (KeyError, TypeError):          # TypeError: an unhashable value
+        raise ArgumentError("precision", f"one of {sorted(PRECISION_TAGS)}",
+                            f"precision must be one of {sorted(PRECISION_TAGS)}, got "
+                            f"{precision!r:.60}") from None
 
 
 def _packaged_drop() -> Drop:

@@ -82,6 +82,8 @@ def parse_number(text: str) -> float:
     parse (the caller refuses them by name). Python's ``float()`` also takes ``1_000`` and
     non-ASCII digits; files and options do not. Surrounding whitespace is ignored.
     ValueError: ``not a number: '...'``."""
+    if not isinstance(text, str):
+        raise ArgumentError("text", "a str", f"not a number: {show(text)} (text is parsed here)")
     t = text.strip()
     if _NUMBER.fullmatch(t) or _NON_FINITE.fullmatch(t):
         return float(t)
@@ -374,7 +376,8 @@ class Sine(Path):
 
     def arc_length(self, u):
         """Arc length from the start to along-track distance ``u`` (vectorised)."""
-        u = np.asarray(u, dtype=np.float64)
+        u = np.asarray(real("u", u)) if not isinstance(u, (np.ndarray, list, tuple)) \
+            else vector("u", u, None)
         uu = np.atleast_1d(u)
         ph = np.mod(uu, self.wavelength)[:, None] * self._wn[None, :]
         s = self._c0 * uu + (np.sin(ph) * (self._cn / self._wn)[None, :]).sum(axis=1)
@@ -382,7 +385,9 @@ class Sine(Path):
 
     def along_at(self, progress):
         """Inverse of ``arc_length`` (safeguarded Newton, ds/du >= 1)."""
-        s = np.atleast_1d(np.asarray(progress, dtype=np.float64))
+        s = np.atleast_1d(np.asarray(real("progress", progress))
+                          if not isinstance(progress, (np.ndarray, list, tuple))
+                          else vector("progress", progress, None))
         lo = np.zeros_like(s)
         hi = np.full_like(s, self.along_length)
         u = np.clip(s / self._c0, lo, hi)
@@ -521,12 +526,17 @@ class Parametric(Polyline):
                                     f"func({t!r}) must return a finite 3-vector, got "
                                     f"{p.tolist()}")
             pts[i] = p
-        extent = float(np.max(np.ptp(pts, axis=0)))
-        closed = bool(np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(extent, 1.0))
+        with np.errstate(over="ignore", invalid="ignore"):     # samples beyond the range
+            extent = float(np.max(np.ptp(pts, axis=0)))
+            closed = bool(np.linalg.norm(pts[-1] - pts[0]) <= 1e-9 * max(extent, 1.0))
         if closed:
             pts = pts[:-1]
         self.func, self.t0, self.t1, self.samples = func, t0, t1, samples
-        super().__init__(pts, closed=closed)
+        try:
+            super().__init__(pts, closed=closed)
+        except ArgumentError as exc:     # the points are func's samples: func is the argument
+            raise ArgumentError("func", exc.rule, f"func's samples on [t0, t1]: {exc}") \
+                from None
 
 
 def _bad_file(message: str) -> ArgumentError:
