@@ -21,6 +21,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from quadmpc.arguments import ArgumentError, integer, real, vector
+
 __all__ = [
     "DEFAULT_WIND_DRAG_COEFF",
     "MAX_SIM_DT",
@@ -46,34 +48,22 @@ _NORMAL_BLOCK = 3 * 4096
 
 
 def _real(owner: str, name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{owner}.{name} must be a real number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
-    return x
+    """A finite real by the runtime's argument rules (no bool, text, complex, huge int)."""
+    return real(name, value, label=f"{owner}.{name}")
 
 
 def _seed(owner: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise ValueError(f"{owner}.seed must be a non-negative int, got {value!r}")
-    return int(value)
+    return integer("seed", value, low=0, label=f"{owner}.seed", what="a non-negative int")
 
 
 def _vec3(name: str, value) -> tuple[float, float, float]:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 3-vector of real numbers, got {value!r}") from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a finite 3-vector, got {value!r}")
+    arr = vector(name.split(".")[-1], value, (3,), label=name)
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
 @dataclass(frozen=True)
 class QuadrotorParams:
-    """Plant parameters.  All fields must be finite; violations raise ValueError
+    """Plant parameters.  All fields must be finite; violations raise ArgumentError
     naming the field.
 
     Body-rate saturation: the roll/pitch pair is limited as a vector,
@@ -92,28 +82,28 @@ class QuadrotorParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            object.__setattr__(self, f.name, _real("QuadrotorParams", f.name, getattr(self, f.name)))
-        if self.f_min <= 0:
-            raise ValueError(f"QuadrotorParams.f_min must be > 0, got {self.f_min}")
-        if self.f_max <= self.f_min:
-            raise ValueError(f"QuadrotorParams.f_max ({self.f_max}) must be > f_min ({self.f_min})")
-        if self.omega_max <= 0:
-            raise ValueError(f"QuadrotorParams.omega_max must be > 0, got {self.omega_max}")
-        if self.g <= 0:
-            raise ValueError(f"QuadrotorParams.g must be > 0, got {self.g}")
-        if self.rate_lag_tau < 0:
-            raise ValueError(f"QuadrotorParams.rate_lag_tau must be >= 0, got {self.rate_lag_tau}")
-        if self.thrust_scale <= 0:
-            raise ValueError(f"QuadrotorParams.thrust_scale must be > 0, got {self.thrust_scale}")
-        if self.drag_coeff < 0:
-            raise ValueError(f"QuadrotorParams.drag_coeff must be >= 0, got {self.drag_coeff}")
-        if not 0 < self.sim_dt <= MAX_SIM_DT:
-            raise ValueError(f"QuadrotorParams.sim_dt must be in (0, {MAX_SIM_DT}], got {self.sim_dt}")
-        if 0 < self.rate_lag_tau < self.sim_dt:
+            object.__setattr__(self, f.name, _real("QuadrotorParams", f.name,
+                                                   getattr(self, f.name)))
+        checks = (
+            ("f_min", self.f_min > 0, "> 0", f"must be > 0, got {self.f_min}"),
+            ("f_max", self.f_max > self.f_min, "> f_min",
+             f"({self.f_max}) must be > f_min ({self.f_min})"),
+            ("omega_max", self.omega_max > 0, "> 0", f"must be > 0, got {self.omega_max}"),
+            ("g", self.g > 0, "> 0", f"must be > 0, got {self.g}"),
+            ("rate_lag_tau", self.rate_lag_tau >= 0, ">= 0",
+             f"must be >= 0, got {self.rate_lag_tau}"),
+            ("thrust_scale", self.thrust_scale > 0, "> 0",
+             f"must be > 0, got {self.thrust_scale}"),
+            ("drag_coeff", self.drag_coeff >= 0, ">= 0", f"must be >= 0, got {self.drag_coeff}"),
+            ("sim_dt", 0 < self.sim_dt <= MAX_SIM_DT, f"in (0, {MAX_SIM_DT}]",
+             f"must be in (0, {MAX_SIM_DT}], got {self.sim_dt}"),
             # RK4 on omega' = (wc - omega)/tau is unstable for sim_dt/tau > 2.78 (seen: NaN
             # within one control step at tau < 0.72 ms); a lag that short is no lag at all.
-            raise ValueError(f"QuadrotorParams.rate_lag_tau must be 0 or >= sim_dt "
-                             f"({self.sim_dt} s), got {self.rate_lag_tau}")
+            ("rate_lag_tau", not 0 < self.rate_lag_tau < self.sim_dt, "0 or >= sim_dt",
+             f"must be 0 or >= sim_dt ({self.sim_dt} s), got {self.rate_lag_tau}"))
+        for name, ok, rule, text in checks:
+            if not ok:
+                raise ArgumentError(name, rule, f"QuadrotorParams.{name} {text}")
 
 
 @dataclass(frozen=True)
@@ -135,9 +125,9 @@ class Wind:
         for name in ("gust_std", "gust_tau"):
             object.__setattr__(self, name, _real("Wind", name, getattr(self, name)))
         if self.gust_std < 0:
-            raise ValueError(f"Wind.gust_std must be >= 0, got {self.gust_std}")
+            raise ArgumentError("gust_std", ">= 0", f"Wind.gust_std must be >= 0, got {self.gust_std}")
         if self.gust_tau <= 0:
-            raise ValueError(f"Wind.gust_tau must be > 0, got {self.gust_tau}")
+            raise ArgumentError("gust_tau", "> 0", f"Wind.gust_tau must be > 0, got {self.gust_tau}")
         object.__setattr__(self, "seed", _seed("Wind", self.seed))
 
     def process(self) -> "WindProcess":
@@ -217,7 +207,7 @@ class SensorNoise:
         for name in ("pos_std", "vel_std", "acc_std"):
             value = _real("SensorNoise", name, getattr(self, name))
             if value < 0:
-                raise ValueError(f"SensorNoise.{name} must be >= 0, got {value}")
+                raise ArgumentError(name, ">= 0", f"SensorNoise.{name} must be >= 0, got {value}")
             object.__setattr__(self, name, value)
         object.__setattr__(self, "seed", _seed("SensorNoise", self.seed))
 
@@ -276,9 +266,9 @@ class Quadrotor:
         f0 = float(np.linalg.norm(spec))
         lo, hi = params.thrust_scale * params.f_min, params.thrust_scale * params.f_max
         if not lo <= f0 <= hi:
-            raise ValueError(
-                f"a0 needs thrust {f0:.6g} m/s^2, outside the achievable [{lo:.6g}, {hi:.6g}]"
-            )
+            raise ArgumentError(
+                "a0", "a thrust the plant can produce",
+                f"a0 needs thrust {f0:.6g} m/s^2, outside the achievable [{lo:.6g}, {hi:.6g}]")
         self.R = _attitude_from_thrust_dir(spec / f0)
         self.thrust = f0
         self.omega = np.zeros(3)
@@ -344,7 +334,7 @@ class Quadrotor:
         par = self.params
         duration = _real("step", "duration", duration)
         if duration <= 0:
-            raise ValueError(f"step duration must be > 0, got {duration}")
+            raise ArgumentError("duration", "> 0", f"step duration must be > 0, got {duration}")
         f_sat, wc, t_clip, r_clip = self.saturate(thrust_cmd, rates_cmd)
         if t_clip:
             self.saturation_counts["thrust"] += 1

@@ -11,6 +11,11 @@ from . import validate as val
 PATHS = ("line", "circle", "sine", "waypoints")
 AIRFRAME_NAMES = ("report", "agile", "crazyflie", "slow")   # firmware_sim.scenarios.AIRFRAMES
 OUTPUT_FILES = ("trajectory.csv", "summary.json", "flight.png")
+#: which option a refused plant argument comes from (ArgumentError.argument -> option); a
+#: start the plant cannot hold (a0 beyond its thrust) comes from the thrust scale
+PLANT_OPTIONS = {"thrust_scale": "--thrust-scale", "a0": "--thrust-scale",
+                 "rate_lag_tau": "--rate-lag", "drag_coeff": "--drag", "mean": "--wind-mean",
+                 "gust_std": "--wind", "seed": "--seed"}
 
 VEHICLE_HELP = """\b
 Vehicle JSON (--vehicle FILE): one object of quadmpc.Vehicle fields, numbers in SI units.
@@ -100,6 +105,7 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     from firmware_sim import scenarios
     from firmware_sim.closed_loop import fly
     from firmware_sim.quadrotor import Quadrotor, Wind
+    from quadmpc import ArgumentError
 
     from .flight_files import save_flight
     from .outputs import RunOutput
@@ -132,10 +138,8 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
         params = scenarios.plant_params(vehicle, thrust_scale=thrust_scale, **mismatch)
         quad = Quadrotor(params, p0=start, wind=gusts,
                          noise=scenarios.estimate_noise(seed) if noise else None)
-    except ValueError as exc:
-        hint = "--thrust-scale" if "thrust" in str(exc) else \
-            ("--rate-lag" if "rate_lag" in str(exc) else "--wind")
-        raise val.bad(hint, exc) from None
+    except ArgumentError as exc:
+        raise val.bad(PLANT_OPTIONS.get(exc.argument, "--wind"), exc) from None
 
     # ---- fly, then write all files or none
     with RunOutput(out, expected=OUTPUT_FILES) as run:
