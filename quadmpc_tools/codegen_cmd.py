@@ -12,6 +12,11 @@ import click
 from . import validate as val
 from .outputs import RunOutput
 
+#: which option a refused argument of quadmpc.codegen.spec_of comes from (the weights are
+#: checked by their --w-* options before; what is left is their combination)
+SPEC_OPTIONS = {"name": "--name", "horizon": "--horizon", "dt": "--dt", "max_iter": "--max-iter",
+                "jerk_floor": "--jerk-floor"}
+
 
 @click.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
@@ -43,6 +48,7 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
             jerk_floor, max_iter, bind, packaged):
     """Generate a solver drop. Use it from Python with quadmpc.load(OUT), from C with
     include OUT/qmpc.mk or add_subdirectory(OUT)."""
+    from quadmpc import ArgumentError
     from quadmpc import codegen as cg
 
     if packaged:
@@ -57,8 +63,9 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
                "jerk": w_jerk}
     try:
         spec = cg.spec_of(name, horizon, dt, weights, max_iter, jerk_floor)
-    except ValueError as exc:
-        raise click.UsageError(str(exc)) from None
+    except ArgumentError as exc:     # the option of the refused argument, when there is one
+        option = SPEC_OPTIONS.get(exc.argument)
+        raise (val.bad(option, exc) if option else click.UsageError(str(exc))) from None
     with RunOutput(out) as run:          # --out checked before generating; drop replaced whole
         try:
             meta = cg.generate(run.staging, name=name, horizon=horizon, dt=dt, weights=weights,
