@@ -81,13 +81,13 @@ def parse_number(text: str) -> float:
     """A real number in plain decimal syntax (``-1.5``, ``2e-3``, ``.5``); ``nan``/``inf``
     parse (the caller refuses them by name). Python's ``float()`` also takes ``1_000`` and
     non-ASCII digits; files and options do not. Surrounding whitespace is ignored.
-    ValueError: ``not a number: '...'``."""
+    ArgumentError (a ValueError): ``not a number: '...'``."""
     if not isinstance(text, str):
         raise ArgumentError("text", "a str", f"not a number: {show(text)} (text is parsed here)")
     t = text.strip()
     if _NUMBER.fullmatch(t) or _NON_FINITE.fullmatch(t):
         return float(t)
-    raise ValueError(f"not a number: {_show(t)}")
+    raise ArgumentError("text", "a number in plain decimal syntax", f"not a number: {_show(t)}")
 
 
 # --------------------------------------------------------------------------- precisions
