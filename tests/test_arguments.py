@@ -681,7 +681,7 @@ def test_spec_of_reals(argument, value):
         assert same_float(got, honest(value))
 
 
-# ------------------------------------------------------------------ the issue's own cases
+# ------------------------------------------------------------------ one of each measured kind
 
 def test_the_measured_variants():
     """One of each measured kind, by name: huge ints, numpy complex, a bool limit, text."""
