@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
+from itertools import chain
 
 import numpy as np
 
@@ -43,8 +44,6 @@ __all__ = ["DEFAULT_FILE_LIMIT", "ArgumentError", "boolean", "buffer", "choice",
            "mapping", "read_bounded", "read_text", "real", "show", "vector"]
 
 _INF = math.inf
-#: float64 has 53 bits of mantissa, the largest finite double is below 2**1024
-_MAX_FLOAT_BITS = 1024
 
 
 def show(value, limit: int = 60) -> str:
@@ -215,14 +214,23 @@ def buffer(argument: str, value, nbytes: int, *, label: str | None = None,
 
 
 def _has_bool(seq, depth: int = 0) -> bool:
-    for x in seq:
-        if isinstance(x, (bool, np.bool_)):
-            return True
-        if isinstance(x, np.ndarray) and x.dtype.kind == "b":
-            return True
-        if isinstance(x, (list, tuple)) and depth < 32 and _has_bool(x, depth + 1):
-            return True
-    return False
+    """Whether a (nested) list or tuple holds a bool anywhere: numpy would read it as 1.0.
+    One pass per nesting level at C speed (type sets), so a 10^6-point list costs little."""
+    items = seq if isinstance(seq, list) else list(seq)
+    types = set(map(type, items))
+    if bool in types or np.bool_ in types:
+        return True
+    if any(issubclass(t, np.ndarray) for t in types) and any(
+            isinstance(x, np.ndarray) and x.dtype.kind == "b" for x in items):
+        return True
+    nested = [t for t in types if issubclass(t, (list, tuple))]
+    if not nested or depth >= 32:
+        return False
+    if len(nested) == len(types):
+        inner = list(chain.from_iterable(items))
+    else:
+        inner = list(chain.from_iterable(x for x in items if isinstance(x, (list, tuple))))
+    return _has_bool(inner, depth + 1)
 
 
 def _shape_text(shape: tuple | None) -> str:
@@ -235,8 +243,8 @@ def _shape_text(shape: tuple | None) -> str:
 def vector(argument: str, value, shape: tuple | None = (3,), *, inf_ok: bool = False,
            nan_ok: bool = False, label: str | None = None) -> np.ndarray:
     """``value`` as a float64 array of ``shape`` (-1: any length on that axis; None: any
-    shape), or ArgumentError. The result may be ``value`` itself when it already is a float64 array of
-    that shape: copy it before keeping it."""
+    shape), or ArgumentError. The result may be ``value`` itself when it already is a
+    float64 array of that shape: copy it before keeping it."""
     if type(value) is np.ndarray and value.dtype == np.float64 and (
             shape is None or value.shape == shape):
         arr = value                                     # the hot path of Controller.step
@@ -245,10 +253,9 @@ def vector(argument: str, value, shape: tuple | None = (3,), *, inf_ok: bool = F
     if not (nan_ok and inf_ok):
         ok = ~np.isinf(arr) if nan_ok else (~np.isnan(arr) if inf_ok else np.isfinite(arr))
         if not ok.all():
-            rule = "finite" if not inf_ok else "not NaN"
-            raise ArgumentError(argument, rule, f"{label or argument} must be "
-                                f"{'finite' if not inf_ok else 'free of NaN'}, got "
-                                f"{show(arr.tolist())}")
+            rule = "free of NaN" if inf_ok else ("free of inf" if nan_ok else "finite")
+            raise ArgumentError(argument, rule, f"{label or argument} must be {rule}, got "
+                                                f"{show(arr)}")
     return arr
 
 
