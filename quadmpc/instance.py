@@ -19,6 +19,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from ._argbase import DROP_FILE_LIMIT, ArgumentError, read_text
+
 PRECISION_TAGS = {"float64": "f64", "float32": "f32"}
 _LOCK = threading.Lock()
 _LOADED: dict[str, "Drop"] = {}
@@ -35,12 +37,14 @@ class Drop:
     def instance(self, cost: str | None = None) -> "Instance":
         if cost is None:
             if not self.single_cost:
-                raise ValueError(f"drop {self.name!r} holds the costs {list(self.costs)}: "
-                                 "choose one with cost=")
+                raise ArgumentError("cost", f"one of {list(self.costs)}",
+                                    f"drop {self.name!r} holds the costs {list(self.costs)}: "
+                                    "choose one with cost=")
             cost = self.costs[0]
-        if cost not in self.costs:
-            raise ValueError(f"cost must be one of {list(self.costs)} for drop {self.name!r}, "
-                             f"got {cost!r}")
+        if not isinstance(cost, str) or cost not in self.costs:
+            raise ArgumentError("cost", f"one of {list(self.costs)}",
+                                f"cost must be one of {list(self.costs)} for drop "
+                                f"{self.name!r}, got {cost!r:.60}")
         return Instance(self, cost)
 
 
@@ -93,9 +97,10 @@ class Instance:
 def tag(precision: str) -> str:
     try:
         return PRECISION_TAGS[precision]
-    except KeyError:
-        raise ValueError(f"precision must be one of {sorted(PRECISION_TAGS)}, got "
-                         f"{precision!r}") from None
+    except (KeyError, TypeError):          # TypeError: an unhashable value
+        raise ArgumentError("precision", f"one of {sorted(PRECISION_TAGS)}",
+                            f"precision must be one of {sorted(PRECISION_TAGS)}, got "
+                            f"{precision!r:.60}") from None
 
 
 def _packaged_drop() -> Drop:
@@ -134,7 +139,7 @@ def _read_drop(path: Path) -> dict:
         raise ValueError(f"{path}: not a quadmpc drop (no model.json); write one with "
                          "`quadmpc codegen --out DIR ...`")
     try:
-        meta = json.loads(meta_file.read_text())
+        meta = json.loads(read_text(meta_file, DROP_FILE_LIMIT, "a drop's model.json"))
         meta["options"]["name"], meta["content_hash"], meta["options"]["costs"]
     except (ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{meta_file}: not a quadmpc model file ({exc})") from None
@@ -207,7 +212,7 @@ def _check_hash(path: Path, meta: dict) -> None:
         if p.is_file() and rel.split("/")[0] in ("include", "src", "cmake") or rel in (
                 "qmpc.mk", "CMakeLists.txt"):
             if rel not in skip and p.is_file():
-                files[rel] = p.read_text()
+                files[rel] = read_text(p, DROP_FILE_LIMIT, "a drop's source file")
     h = hashlib.sha256()
     for rel in sorted(files):
         h.update(rel.encode() + b"\0" + files[rel].encode() + b"\0")
