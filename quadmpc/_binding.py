@@ -17,8 +17,14 @@ from cffi import FFI
 
 try:
     from ._argbase import DROP_FILE_LIMIT, read_text
-except ImportError:         # at install time: imported without its package (_build_native)
-    from _argbase import DROP_FILE_LIMIT, read_text  # type: ignore[no-redef]
+except ImportError:         # at install time: loaded from its file without its package
+    import importlib.util   # (_build_native), so _argbase is loaded from its file too
+
+    _spec = importlib.util.spec_from_file_location(
+        "_quadmpc_argbase", Path(__file__).resolve().with_name("_argbase.py"))
+    _argbase = importlib.util.module_from_spec(_spec)
+    _spec.loader.exec_module(_argbase)
+    DROP_FILE_LIMIT, read_text = _argbase.DROP_FILE_LIMIT, _argbase.read_text
 
 #: -ffp-contract=off: no FMA fusion, so the binding is bit-identical to the firmware build
 COMPILE_ARGS = ["-std=c99", "-O2", "-fno-fast-math", "-ffp-contract=off"]

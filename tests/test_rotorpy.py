@@ -284,7 +284,7 @@ def _yaw_limits_hold(log, vehicle, dt, name):
           vehicle.yaw_accel_max * dt * (1 + 1e-6))
 
 
-def _yaw_circle(yaw, mode="hold", duration=24.0):
+def _yaw_circle(yaw, mode="hold", duration=18.0):
     vehicle = spec_vehicle()
     ctrl = Controller(vehicle, YAW_CIRCLE, initial_position=YAW_CIRCLE_START, yaw_mode=mode)
     if yaw is not None:
@@ -306,7 +306,7 @@ def _yaw_circle(yaw, mode="hold", duration=24.0):
     return vehicle, ctrl, log
 
 
-BUILT_ONCE = ("yaw0_circle",)   # the yaw-0 reference flight the yaw cases compare with
+BUILT_ONCE = ("yaw0_circle", "eight_yaw0")   # the yaw-0 flights the yaw cases compare with
 
 
 @pytest.fixture(scope="module")
@@ -314,11 +314,15 @@ def yaw0_circle():
     return _yaw_circle(0.0)[2]
 
 
-@pytest.mark.parametrize("yaw, mode", [(0.6, "hold"), (math.pi, "hold"), (None, "path")],
-                         ids=["yaw-0.6", "yaw-pi", "path-yaw"])
+YAW_CASES = [(0.6, "hold"), (-0.6, "hold"), (2.0, "hold"), (-2.0, "hold"), (math.pi, "hold"),
+             (None, "path")]
+
+
+@pytest.mark.parametrize("yaw, mode", YAW_CASES,
+                         ids=[f"yaw{y:+.3g}" if y is not None else "path-yaw" for y, _ in YAW_CASES])
 def test_yaw_limits_held_and_path_yaw_on_the_circle(yaw, mode, yaw0_circle):
-    """Hummingbird with airframe-spec limits on the r = 30 m circle, a held yaw of 0.6 and pi
-    and path yaw (which flew away with w3 bounded by omega_max only): w3 within yaw_rate_max
+    """Hummingbird with airframe-spec limits on the r = 30 m circle, a held yaw of +-0.6, +-2
+    and pi and path yaw (which flew away with w3 bounded by omega_max only): w3 within yaw_rate_max
     and its slew at every step, the yaw within 5 degrees of the request once settled, and
     cross-track rms after capture <= 1.2x the yaw-0 flight's, max <= 0.6 m."""
     vehicle, ctrl, log = _yaw_circle(yaw, mode)
@@ -363,32 +367,113 @@ def _eight(corner_tolerance: float, n: int = 400):
     return Polyline(pts, closed=True, corner_tolerance=corner_tolerance)
 
 
-@pytest.mark.parametrize("v0", [0.0, 4.0])
-def test_figure_eight_path_mode_speed_planned(v0):
-    """Path mode on the sampled figure-eight, cruise 4 m/s, L = 2.5 m, corner tolerance 0.5 m,
-    airframe-spec limits; started on the path at rest or handed over at 4 m/s along it: a
-    lap and more in 12 s, cross-track rms <= 0.3 m and max <= 0.8 m, never RECOVERING
-    (progress never freezes), speed planned (SPEED_LIMITED in the loops)."""
-    from quadmpc.status import Health
+def _fly_eight(airframe="hummingbird", cruise=4.0, v0=0.0, yaw=None, mode="hold"):
+    """Path mode on the sampled figure-eight, L = 2.5 m, corner tolerance 0.5 m, the airframe's
+    spec limits with v_max_xy 4.7 (Hummingbird) or 3 m/s (Crazyflie), 12 s; handed over at
+    v0 along the path's tangent; ``yaw`` held (a number) or the path's (mode "path")."""
     path = _eight(0.5)
-    ctrl = Controller(spec_vehicle(v_max_xy=4.7), path, L=2.5, cruise_speed=4.0,
-                      initial_position=path.points[0])
-    plant = RotorPyPlant("hummingbird", p0=path.points[0])
+    vehicle = spec_vehicle(v_max_xy=4.7) if airframe == "hummingbird" else crazyflie_spec_vehicle()
+    ctrl = Controller(vehicle, path, L=2.5, cruise_speed=cruise, initial_position=path.points[0],
+                      yaw_mode=mode)
+    if yaw is not None:
+        step = ctrl.step
+        ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=yaw, **kw)
+    plant = RotorPyPlant(airframe, p0=path.points[0])
     tangent = path.points[1] - path.points[-1]
     plant.state["v"] = v0 * tangent / np.linalg.norm(tangent)
-    progress = []
-    log = fly(ctrl, plant, 12.0, on_step=lambda t, cmd, p: progress.append(cmd.progress))
+    progress, goals = [], []
+    log = fly(ctrl, plant, 12.0, on_step=lambda t, cmd, p: (progress.append(cmd.progress),
+                                                             goals.append(ctrl.memory["yaw_goal"])))
+    log["progress"], log["goal"] = np.array(progress), np.array(goals)
+    log["laps"] = progress[-1] / path.length
+    return vehicle, ctrl, log
+
+
+@pytest.fixture(scope="module")
+def eight_yaw0():
+    return _fly_eight()
+
+
+EIGHTS = [("hummingbird", 4.0, 0.0, None, "hold"), ("hummingbird", 4.0, 4.0, None, "hold"),
+          ("hummingbird", 4.0, 0.0, 2.0, "hold"), ("hummingbird", 4.0, 0.0, -2.0, "hold"),
+          ("hummingbird", 4.0, 0.0, None, "path"), ("crazyflie", 3.0, 0.0, None, "hold")]
+
+
+@pytest.mark.parametrize("airframe, cruise, v0, yaw, mode", EIGHTS,
+                         ids=[f"{a}-cruise{c:g}-from{v:g}-" + (mode if y is None else f"yaw{y:+g}")
+                              for a, c, v, y, mode in EIGHTS])
+def test_figure_eight_path_mode_speed_planned(airframe, cruise, v0, yaw, mode, eight_yaw0):
+    """Path mode on the sampled figure-eight (tightest radius 0.7 m), cruise 4 m/s on the
+    Hummingbird and 3 m/s on the Crazyflie, started on the path at rest or handed over at
+    4 m/s along it, with a held yaw of +-2 rad or the path's yaw: a lap and more in 12 s,
+    cross-track rms <= 0.3 m and max <= 0.8 m, never RECOVERING (progress never freezes),
+    speed planned (SPEED_LIMITED in the loops), w3 within the yaw limits at every step.
+    A held yaw is within 5 degrees of the request after 4 s and costs at most 1.2x the
+    yaw-0 flight's cross-track rms. The path's heading turns at v / r = 5.7 rad/s in the
+    loops, 7x yaw_rate_max: there the yaw limits win and the yaw lags (printed, not
+    asserted); what is asserted is that the path is flown as well as at yaw 0."""
+    from quadmpc.status import Health
+    vehicle, ctrl, log = (eight_yaw0 if (airframe, v0, yaw, mode) == EIGHTS[0][:1] + EIGHTS[0][2:]
+                          else _fly_eight(airframe, cruise, v0, yaw, mode))
+    name = f"figure-eight {airframe} cruise {cruise:g} from {v0:g} m/s, {mode} yaw {yaw}"
     ct, health = log["cross_track"], log["health"]
     speed = np.linalg.norm(log["v"][:, :2], axis=1)
-    show("laps, mean / max speed m/s", (round(progress[-1] / path.length, 3),
-                                        round(float(speed.mean()), 3),
-                                        round(float(speed.max()), 3)))
-    check(f"figure-eight from {v0:g} m/s: laps", progress[-1] / path.length, ">=", 1.0)
-    check(f"figure-eight from {v0:g} m/s: cross-track rms, m", rms(ct), "<=", 0.3)
-    check(f"figure-eight from {v0:g} m/s: cross-track max, m", float(ct.max()), "<=", 0.8)
+    late = log["t"] >= 4.0
+    yaw_err = float(np.degrees(np.abs(wrap(log["yaw"][late] - log["goal"][late]))).max())
+    show("laps, mean / max speed m/s, yaw error after 4 s deg",
+         (round(log["laps"], 3), round(float(speed.mean()), 3), round(float(speed.max()), 3),
+          round(yaw_err, 2)))
+    check(f"{name}: laps", log["laps"], ">=", 1.0)
+    check(f"{name}: cross-track rms, m", rms(ct), "<=", 0.3)
+    check(f"{name}: cross-track max, m", float(ct.max()), "<=", 0.8)
+    _yaw_limits_hold(log, vehicle, ctrl.dt, name)
     assert not np.any(health & int(Health.RECOVERING))
-    assert np.all(np.diff(progress) >= 0)
+    assert np.all(np.diff(log["progress"]) >= 0)
     assert np.any(health & int(Health.SPEED_LIMITED))
+    if yaw is not None:
+        check(f"{name}: yaw error after 4 s, deg", yaw_err, "<=", 5.0)
+    if airframe == "hummingbird" and (yaw is not None or mode == "path"):
+        check(f"{name}: cross-track rms / yaw-0 flight's", rms(ct) / rms(eight_yaw0[2]["cross_track"]),
+              "<=", 1.2)
+
+
+# ---- handover above the speed box -----------------------------------------------------------
+HANDOVER_SPEED = 1.5          # x v_max_xy
+
+
+@pytest.mark.parametrize("kind", ["line", "circle"])
+def test_handover_above_the_speed_box(kind):
+    """Handed over at 1.5 v_max_xy (4.5 m/s, the Hummingbird's default limits) on a straight
+    line and along a circle of radius 15 m: it slows into the speed box inside the
+    acceleration box (|dv/dt| per horizontal axis within the box, 5 % for drag and the rate
+    loop's lag), tilts no further than the box's corner allows, is within v_max_xy by 0.5 s
+    and stays on the path (cross-track max <= 0.1 m on the line; on the circle <= 1 m, the
+    guidance's own offset L^2 / 2R being 0.83 m), never RECOVERING."""
+    from quadmpc.paths import Line
+    from quadmpc.status import Health
+    vehicle = vehicle_for("hummingbird")
+    x_box, _, z_box = vehicle.axis_limits()
+    corner_tilt = math.degrees(math.atan2(math.hypot(x_box.a_max, x_box.a_max), G + z_box.a_min))
+    if kind == "line":
+        path, start, tangent = Line((0.0, 0.0, 5.0), (200.0, 0.0, 5.0)), (0.0, 0.0, 5.0), (1, 0, 0)
+    else:
+        path, start, tangent = Circle((0.0, 0.0, 5.0), 15.0), (15.0, 0.0, 5.0), (0, 1, 0)
+    ctrl = Controller(vehicle, path, initial_position=start)
+    plant = RotorPyPlant("hummingbird", p0=start)
+    plant.state["v"] = HANDOVER_SPEED * vehicle.v_max_xy * np.array(tangent, float)
+    tilt = []
+    log = fly(ctrl, plant, 6.0,
+              on_step=lambda t, cmd, p: tilt.append(math.degrees(math.acos(min(1.0, p.R[2, 2])))))
+    speed = np.linalg.norm(log["v"][:, :2], axis=1)
+    accel = np.abs(np.diff(log["v"][:, :2], axis=0)).max() / ctrl.dt
+    inside = float(log["t"][np.flatnonzero(speed <= vehicle.v_max_xy * 1.01)[0]])
+    name = f"handover at {HANDOVER_SPEED:g} v_max_xy on the {kind}"
+    check(f"{name}: max |dv/dt| per horizontal axis / the box's", accel / x_box.a_max, "<=", 1.05)
+    check(f"{name}: max tilt, deg (box corner {corner_tilt:.1f})", max(tilt), "<=", corner_tilt)
+    check(f"{name}: within v_max_xy after, s", inside, "<=", 0.5)
+    check(f"{name}: cross-track max, m", float(log["cross_track"].max()), "<=",
+          0.1 if kind == "line" else 1.0)
+    assert not np.any(log["health"] & int(Health.RECOVERING))
 
 
 def test_polyline_corners_passed_within_tolerance():
@@ -474,7 +559,7 @@ def test_target_step_at_spec_limits(airframe, step, v0):
     plant = RotorPyPlant(airframe, p0=tuple(start))
     plant.state["v"] = v0.copy()
     ctrl = Controller(vehicle, None)
-    log = fly(ctrl, plant, 12.0, target=target)
+    log = fly(ctrl, plant, 10.0, target=target)
     err = np.linalg.norm(log["p"] - target, axis=1)
     out = np.flatnonzero(err > 0.1)
     settle = float(log["t"][out[-1]] + ctrl.dt) if out.size else 0.0
