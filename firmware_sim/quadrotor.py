@@ -8,6 +8,15 @@ Inputs: mass-normalised collective thrust f (m/s^2) and body rates (rad/s).
     v' = R e3 f + g_vec + a_dist,   g_vec = (0, 0, -g),  a_dist = k_drag (w(t) - v)
     R' = R [omega]x
     omega' = (omega_cmd - omega) / tau          (omega = omega_cmd when tau == 0)
+    |omega_i'| <= alpha_i h(f)                   (rotor-speed-like saturation, optional)
+
+The last line is what a real rate loop meets at the edge: the rotors' speed range bounds the
+differential thrust (roll/pitch moment) and the drag torque (yaw), and the collective uses up
+that range as it nears either thrust limit. alpha = (rate_accel_max, rate_accel_max,
+yaw_accel_max) is the angular acceleration available at mid-range collective and
+h(f) = min(f - f_min, f_max - f) / ((f_max - f_min) / 2) in [0, 1] the headroom the
+collective leaves: a controller that asks for full thrust gets no attitude authority, as on
+rotors that are all at their maximum speed (RotorPy's clipped rotor commands).
 
 Commands are held for the duration of a `Quadrotor.step` call and integrated with
 classical RK4 on fixed substeps no longer than `QuadrotorParams.sim_dt`.  The
@@ -79,11 +88,17 @@ class QuadrotorParams:
     thrust_scale: float = 1.0  # achieved thrust = thrust_scale * saturated command
     drag_coeff: float = 0.0  # 1/s, a_dist = drag_coeff * (wind - v)
     sim_dt: float = 0.002  # s, fixed integration step, 0 < sim_dt <= MAX_SIM_DT
+    # rad/s^2 at mid-range collective (module docstring); inf = unbounded. Finite values
+    # need rate_lag_tau > 0: the bound acts on the rate loop's response.
+    rate_accel_max: float = math.inf
+    yaw_accel_max: float = math.inf
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            object.__setattr__(self, f.name, _real("QuadrotorParams", f.name,
-                                                   getattr(self, f.name)))
+            value = getattr(self, f.name)
+            if f.name in ("rate_accel_max", "yaw_accel_max") and value == math.inf:
+                continue
+            object.__setattr__(self, f.name, _real("QuadrotorParams", f.name, value))
         checks = (
             ("f_min", self.f_min > 0, "> 0", f"must be > 0, got {self.f_min}"),
             ("f_max", self.f_max > self.f_min, "> f_min",
@@ -100,7 +115,16 @@ class QuadrotorParams:
             # RK4 on omega' = (wc - omega)/tau is unstable for sim_dt/tau > 2.78 (seen: NaN
             # within one control step at tau < 0.72 ms); a lag that short is no lag at all.
             ("rate_lag_tau", not 0 < self.rate_lag_tau < self.sim_dt, "0 or >= sim_dt",
-             f"must be 0 or >= sim_dt ({self.sim_dt} s), got {self.rate_lag_tau}"))
+             f"must be 0 or >= sim_dt ({self.sim_dt} s), got {self.rate_lag_tau}"),
+            ("rate_accel_max", self.rate_accel_max > 0, "> 0 (inf: unbounded)",
+             f"must be > 0, got {self.rate_accel_max}"),
+            ("yaw_accel_max", self.yaw_accel_max > 0, "> 0 (inf: unbounded)",
+             f"must be > 0, got {self.yaw_accel_max}"),
+            ("rate_lag_tau", self.rate_lag_tau > 0 or (self.rate_accel_max == math.inf
+                                                       and self.yaw_accel_max == math.inf),
+             "> 0 with a finite rate_accel_max / yaw_accel_max",
+             "must be > 0 when rate_accel_max or yaw_accel_max is finite (the bound acts on "
+             "the rate loop's response)"))
         for name, ok, rule, text in checks:
             if not ok:
                 raise ArgumentError(name, rule, f"QuadrotorParams.{name} {text}")
@@ -364,7 +388,10 @@ class Quadrotor:
             winds = None
             wind_end = (0.0, 0.0, 0.0)
 
-        state = _integrate(state, n, h, fs, par.g, self.drag_coeff, winds, wc, ktau)
+        head = min(f_sat - par.f_min, par.f_max - f_sat) / (0.5 * (par.f_max - par.f_min))
+        alpha = (par.rate_accel_max * head, par.rate_accel_max * head, par.yaw_accel_max * head)
+        state = _integrate(state, n, h, fs, par.g, self.drag_coeff, winds, wc, ktau,
+                           None if alpha[0] == math.inf and alpha[2] == math.inf else alpha)
 
         self.p = np.array(state[0:3])
         self.v = np.array(state[3:6])
@@ -375,11 +402,16 @@ class Quadrotor:
         self.t += duration
 
 
-def _integrate(state, n, h, fs, g, kd, winds, wc, ktau):
+def _clip(x, m):
+    return m if x > m else (-m if x < -m else x)
+
+
+def _integrate(state, n, h, fs, g, kd, winds, wc, ktau, alpha=None):
     """n RK4 substeps of length h on the 18 floats (p, v, R row-major, omega).
 
     Derivatives: p' = v; v' = fs R[:, 2] + (0, 0, -g) + kd (wind - v);
-    R' = R [omega]x, i.e. row_i' = row_i x omega; omega' = ktau (wc - omega).
+    R' = R [omega]x, i.e. row_i' = row_i x omega; omega' = ktau (wc - omega), each component
+    clipped to +-alpha_i when alpha is given.
     After each substep R is pulled back onto SO(3) with one Newton step of the
     polar decomposition, R <- (3 I - R R^T) R / 2.
     """
@@ -400,6 +432,14 @@ def _integrate(state, n, h, fs, g, kd, winds, wc, ktau):
             r21 * o2 - r22 * o1, r22 * o0 - r20 * o2, r20 * o1 - r21 * o0,
             (c0 - o0) * ktau, (c1 - o1) * ktau, (c2 - o2) * ktau,
         )
+
+    if alpha is not None:
+        a0, a1, a2 = alpha
+        unbounded = der
+
+        def der(*x):
+            d = unbounded(*x)
+            return d[:12] + (_clip(d[12], a0), _clip(d[13], a1), _clip(d[14], a2))
 
     for k in range(n):
         if winds is not None:
