@@ -1,10 +1,13 @@
-"""The README's C example is real code: it compiles against the packaged drop with
--Wall -Wextra -Werror (C99) and flies a few steps."""
+"""The README's first solves and docs/api.md's flight example are real code: the C compiles
+against the packaged drop with -Wall -Wextra -Werror (C99) and runs (the flight example flies
+a few steps), the Python runs as written; docs/codegen.md's firmware example compiles against
+a drop generated as that page says."""
 from __future__ import annotations
 
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -33,23 +36,54 @@ int main(void)
 """
 
 
-def readme_c_blocks() -> list[str]:
-    text = (ROOT / "README.md").read_text()
-    return re.findall(r"```c\n(.*?)```", text, flags=re.S)
+def code_blocks(doc: str, lang: str) -> list[str]:
+    text = (ROOT / doc).read_text()
+    return re.findall(r"```" + lang + r"\n(.*?)```", text, flags=re.S)
 
 
-def test_readme_flight_example_compiles_strict_and_runs(tmp_path):
-    if shutil.which("gcc") is None:
-        pytest.skip("gcc not available")
-    example = next(b for b in readme_c_blocks() if "fly_step" in b)
-    src = tmp_path / "example.c"
-    src.write_text(example + MAIN)
-    exe = tmp_path / "example"
+def compile_strict(src: Path, exe: Path, private_headers: bool = True) -> None:
+    includes = [f"-I{GEN / 'include'}"] + ([f"-I{GEN / 'src'}"] if private_headers else [])
     cmd = ["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wmissing-field-initializers",
-           f"-I{GEN / 'include'}", f"-I{GEN / 'src'}", str(src),
+           *includes, str(src),
            *sorted(str(p) for p in (GEN / "src").glob("*.c")), "-lm", "-o", str(exe)]
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_readme_first_c_solve_compiles_strict_and_runs(tmp_path):
+    """The README's C first solve is a whole program: it builds with only the include
+    directory it names and reports a solved axis."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not available")
+    example = next(b for b in code_blocks("README.md", "c") if "int main" in b)
+    assert len(example.strip().splitlines()) <= 14, "the first solve stays short"
+    src = tmp_path / "first.c"
+    src.write_text(example)
+    exe = tmp_path / "first"
+    compile_strict(src, exe, private_headers=False)
+    out = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.startswith("solved"), out.stdout
+
+
+def test_readme_first_python_solve_runs():
+    """The README's Python first solve runs as written, in a fresh interpreter."""
+    example = next(b for b in code_blocks("README.md", "python") if "AxisMPC" in b)
+    assert len(example.strip().splitlines()) <= 3, "the first solve stays three lines"
+    out = subprocess.run([sys.executable, "-c", example], capture_output=True, text=True,
+                         timeout=120, cwd=ROOT)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.startswith("SOLVED"), out.stdout
+
+
+def test_api_doc_flight_example_compiles_strict_and_runs(tmp_path):
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not available")
+    example = next(b for b in code_blocks("docs/api.md", "c") if "fly_step" in b)
+    src = tmp_path / "example.c"
+    src.write_text(example + MAIN)
+    exe = tmp_path / "example"
+    compile_strict(src, exe)
     out = subprocess.run([str(exe)], capture_output=True, text=True, timeout=30)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "status solved" in out.stdout
