@@ -48,9 +48,9 @@ MAX_ITER = 100
 def default_max_iter(horizon: int) -> int:
     return max(MAX_ITER, MAX_ITER_PER_STEP * horizon)
 #: The smallest jerk weight any instance solves with (both precisions). float32 cannot resolve
-#: the report's pure position cost (cond 1.6e9 in jerk; README, "Numerics", item 5), and with
-#: w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose sampling zero
-#: -(2 + sqrt 3) becomes a closed-loop pole: the loop is unstable in any precision
+#: the report's pure position cost (cond 1.6e9 in jerk; docs/numerics.md, "Numerics", item
+#: 5), and with w_j = 0 the unconstrained law inverts the ZOH triple integrator, whose sampling
+#: zero -(2 + sqrt 3) becomes a closed-loop pole: the loop is unstable in any precision
 #: (docs/flight.md, "Configuration and defaults", the jerk floor). 1e-9 costs <= 2.6e-5 of
 #: optimality.
 JERK_FLOOR = 1e-9

@@ -183,7 +183,7 @@ icount-guidance: firmware-lib
 	    cat $(SIL_DIR)/icount_outputs.txt; \
 	done
 
-# Every measured figure docs/firmware.md and the README quote, in $(BUILD)/figures.md (and
+# Every measured figure docs/firmware.md quotes, in $(BUILD)/figures.md (and
 # figures.json): fwtool figures over what firmware, sil, icount and firmware-f64 leave in
 # $(BUILD), plus two flag variants of the replay run on the same SIL inputs (the library with
 # -ffp-contract=fast, as GNU C modes default to; and with -fno-math-errno) and fwtool's own

@@ -22,7 +22,8 @@ NOISE_STD = (0.01, 0.02, 0.05)
 
 def report_vehicle() -> Vehicle:
     """The simulation's default airframe: agile enough that the 0.4 s horizon can brake
-    (j_max = 63.6 m/s^3 from omega_max = 20 rad/s at f_min = 5 m/s^2); see README."""
+    (j_max = 63.6 m/s^3 from omega_max = 20 rad/s at f_min = 5 m/s^2); see docs/numerics.md,
+    "Finding: short horizon, slow jerk"."""
     return airframe("report")[0]
 
 

@@ -2,7 +2,8 @@
 
 Bounds are the measured values (60 s, default sim vehicle, L = 5 m, float32, smooth cost,
 noise-free: line max 0.48 m, circle 0.50 m, sine 0.95 m cross-track after capture at 0.5 m;
-infeasible steps <= 1 per flight) with margin; see README "Closed loop"."""
+infeasible steps <= 1 per flight) with margin; see
+docs/closed-loop.md "The report's experiments"."""
 import json
 
 import numpy as np

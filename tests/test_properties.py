@@ -6,7 +6,8 @@
   trajectory. u is then a certificate of feasibility, so the solver must say SOLVED and be
   no worse than u, and -- where CVXOPT certifies an optimum (quadmpc_tools/reference.py) -- not
   worse than CVXOPT by more than 1e-6 relative (floor 1e-2 m^2), with violation < 1e-7
-  (float64). float32 is held to the README's tolerances (1e-3 cost, 1e-4 relative violation).
+  (float64). float32 is held to the tolerances of docs/numerics.md, "Numerics" (1e-3 cost,
+  1e-4 relative violation).
 * Any finite input, including hopelessly infeasible and absurdly scaled ones: every output
   finite, |jerk| <= j_max, statuses valid; NaN/Inf in the state or target -> INVALID_INPUT;
   moderate data (|x| <= 1e6) never INVALID_INPUT inside the precision's resolvable range

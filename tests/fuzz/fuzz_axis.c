@@ -173,7 +173,7 @@ static int verbose(void)
     return v;
 }
 
-/* Independent statement of the documented input contract (README, qmpc_<x>_axis.h). */
+/* Independent statement of the documented input contract (docs/api.md, qmpc_<x>_axis.h). */
 #define DEFINE_CONTRACT(tag, real)                                                          \
     static int tag##_limits_valid(const real l[6])                                          \
     {                                                                                       \

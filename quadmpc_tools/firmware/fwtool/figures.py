@@ -1,4 +1,4 @@
-"""fwtool figures: every measured firmware figure that docs/firmware.md and the README quote,
+"""fwtool figures: every measured firmware figure that docs/firmware.md quotes,
 written to one markdown file. Each table is headed by the command that produced its numbers.
 
 It reads what `make -C firmware firmware sil icount firmware-f64` leave in the build

@@ -229,6 +229,6 @@ def sec_probes(ctx: Ctx, sizes: dict | None, libm: dict | None) -> list[str]:
 
 
 # ------------------------------------------------------------------------------------------
-# summary (the README table) and main
+# summary (the first table of figures.md) and main
 # ------------------------------------------------------------------------------------------
 
