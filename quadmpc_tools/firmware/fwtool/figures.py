@@ -70,7 +70,7 @@ def summary(ctx: Ctx) -> list[str]:
          get(lambda: f"{d['sil']['flight_records']} of {d['sil']['flight_records']} with one libm; "
                      f"{d['sil']['newlib_vs_glibc']['differ']} differ newlib vs glibc")],
     ]
-    return (["Collected from the sections below (the README's firmware table).", ""]
+    return (["Collected from the sections below (docs/firmware.md quotes them).", ""]
             + table(["", "axis solve (`qmpc_report_f32`)",
                      "flight step (`qmpc_smooth_f32`: guidance + 3 solves + map)"], rows, "lll"))
 
