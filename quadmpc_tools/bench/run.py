@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import subprocess
 import sys
 import time
@@ -23,7 +22,7 @@ from .flights import flight_step_dataset, flight_vehicle
 from .report import write_outputs
 from .stats import STATUS_NAMES, dist_us, status_counts
 from .targets import peer_targets, ratios_and_targets
-from quadmpc.arguments import read_text
+from ..machine import cpu_mhz, cpu_model
 
 OPT_LEVELS = harness.OPT_LEVELS
 #: problem counts: full run, --quick; reference subsample (full, quick)
@@ -32,15 +31,7 @@ REFERENCE_SAMPLE, QUICK_REFERENCE_SAMPLE = 2_000, 100
 
 
 def machine_info() -> dict:
-    cpu, mhz = "unknown", None
-    try:
-        text = read_text("/proc/cpuinfo", 1 << 20)
-        m = re.search(r"^model name\s*:\s*(.+)$", text, flags=re.M)
-        cpu = m.group(1).strip() if m else cpu
-        m = re.search(r"^cpu MHz\s*:\s*([\d.]+)$", text, flags=re.M)
-        mhz = float(m.group(1)) if m else None
-    except ValueError:              # unreadable (ArgumentError) or not a number
-        pass
+    cpu, mhz = cpu_model(), cpu_mhz()
     gcc = "unknown"
     try:
         gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True,

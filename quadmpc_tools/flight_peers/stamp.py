@@ -4,10 +4,9 @@ from __future__ import annotations
 import datetime
 import os
 import platform
-import re
 import subprocess
 from pathlib import Path
-from quadmpc.arguments import read_text
+from ..machine import cpu_model
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -26,14 +25,6 @@ def commit() -> str:
     head = _git("rev-parse", "HEAD") or "unknown"
     dirty = _git("status", "--porcelain", "--untracked-files=no")
     return head + ("+dirty" if dirty else "")
-
-
-def cpu_model() -> str:
-    try:
-        m = re.search(r"^model name\s*:\s*(.+)$", read_text("/proc/cpuinfo", 1 << 20), re.M)
-    except ValueError:        # unreadable (ArgumentError)
-        m = None
-    return m.group(1).strip() if m else (platform.processor() or "unknown")
 
 
 def stamp(command: str) -> dict:
