@@ -13,7 +13,7 @@ import click
 from firmware_sim.campaign.specs import AIRFRAMES
 
 from . import validate as val
-from .outputs import RunOutput
+from .outputs import OutDir, RunOutput
 
 #: the files a finished campaign writes beside records.jsonl (staged, moved in together)
 OUTPUTS = ("flights.csv", "campaign.json", "campaign.md", "crosstrack_hist.png",
@@ -74,7 +74,7 @@ def _one_flight(index: int, spec, rec: dict) -> str:
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
               path_type=Path), help="vehicle JSON (quadmpc.Vehicle fields) that every flight "
               "flies instead of its airframe's limits (airframe 'custom')")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", type=OutDir(),
               default=Path("out/campaign"), show_default=True, help="output directory")
 @click.option("--fail-on-divergence", is_flag=True,
               help="also exit non-zero if any flight diverged")

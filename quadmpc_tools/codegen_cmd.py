@@ -10,7 +10,7 @@ from pathlib import Path
 import click
 
 from . import validate as val
-from .outputs import RunOutput
+from .outputs import OutDir, RunOutput
 
 #: which option a refused argument of quadmpc.codegen.spec_of comes from (the weights are
 #: checked by their --w-* options before; what is left is their combination)
@@ -19,7 +19,7 @@ SPEC_OPTIONS = {"name": "--name", "horizon": "--horizon", "dt": "--dt", "max_ite
 
 
 @click.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True,
+@click.option("--out", type=OutDir(), required=True,
               help="directory of the drop (created; its include/, src/, cmake/ are replaced)")
 @click.option("--name", help="C prefix of every symbol, e.g. mympc -> mympc_f32_axis_solve")
 @click.option("--horizon", type=int, help="prediction steps N (report: 5)")

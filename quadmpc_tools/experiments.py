@@ -14,7 +14,7 @@ from firmware_sim.closed_loop import COLUMNS, fly_path
 
 from . import validate as val
 from .flight_files import save_flight
-from .outputs import RunOutput, write_json
+from .outputs import OutDir, RunOutput, write_json
 from .plots import pyplot
 from quadmpc.arguments import read_text
 
@@ -119,7 +119,7 @@ def compare_costs(report, smooth, path, vehicle, png: Path, kind: str) -> None:
 
 
 @click.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+@click.option("--out", type=OutDir(),
               default=Path("out/experiments"), show_default=True,
               help="output directory (written whole or not at all)")
 @click.option("--duration", type=val.Real(1.0, val.MAX_DURATION_S, unit="s"), default=60.0,

@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from . import validate as val
+from .outputs import OutDir
 
 PATHS = ("line", "circle", "sine", "waypoints")
 AIRFRAME_NAMES = ("report", "agile", "crazyflie", "slow")   # firmware_sim.scenarios.AIRFRAMES
@@ -95,7 +96,7 @@ def load_instance(instance_dir: Path | None, cost: str | None):
               "(its horizon, weights and control period) instead of the packaged one")
 @click.option("--vehicle", "vehicle_file", type=click.Path(exists=True, dir_okay=False,
               path_type=Path), help="vehicle JSON (schema below)")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
+@click.option("--out", type=OutDir(), default=Path("out"),
               show_default=True, help="output directory (written whole or not at all)")
 def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_scale, rate_lag,
         drag, airframe, yaw_mode, noise, seed, precision, cost, instance_dir, vehicle_file, out):
