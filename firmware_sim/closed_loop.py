@@ -35,6 +35,10 @@ COLUMNS = ("t,x,y,z,vx,vy,vz,ax,ay,az,jx,jy,jz,thrust,wx,wy,wz,vtp_x,vtp_y,vtp_z
            "cross_track,yaw,yaw_ref,dx,dy,dz,health,solve_us").split(",")
 CAPTURE_M = 0.5          # cross-track below this counts as captured (m)
 HOVER_POS_M, HOVER_SPEED = 0.3, 0.2
+#: completed: at least this share of the path's arc (from where the vehicle joined it; a lap
+#: of a closed path) covered by the track after capture, checked at up to COVER_SAMPLES points
+COVERED_FRACTION = 0.9
+COVER_SAMPLES = 2000
 STATUSES = ("SOLVED", "INFEASIBLE", "MAX_ITER", "INVALID_INPUT")
 
 
@@ -158,7 +162,8 @@ def fly(controller, plant: Quadrotor, duration: float, *, target_fn=None, on_ste
     flight = Flight(np.asarray(rows, dtype=float).reshape(-1, len(COLUMNS)), dt, statuses, modes,
                     progress_m, errors=errors, end_reason=end_reason)
     lap = path.length if path is not None and path.closed else None
-    flight.summary = summarize(flight, thrust_viol, rate_viol, wall, end, plant, lap, capture_m)
+    flight.summary = summarize(flight, thrust_viol, rate_viol, wall, end, plant, lap, capture_m,
+                               path=path)
     flight.summary["model_mismatch"] = mismatch_summary(np.asarray(mismatch), dt)
     # how often each health flag was raised (clamps, relaxed axes, estimator at its bound,
     # guidance jumps): the faults a flight log should show
@@ -193,6 +198,52 @@ def fly_path(path: Path | None, vehicle: Vehicle, start, L: float = 5.0,
                capture_m=capture_m)
 
 
+def completion(flight: Flight, cap: int | None, end, quad, path,
+               capture_m: float) -> tuple[bool, float | None, float | None]:
+    """(completed, arc flown after capture in m, covered share of the arc): the one rule of
+    ``path_completed``.
+
+    Completed needs all of: the flight ran to its end (not ``partial``); capture (cross-track
+    below the capture threshold at some step); the path's end reached after capture (a closed
+    path: guidance progress at least a lap at the last step; an open one: guidance in END mode
+    and the vehicle within HOVER_POS_M of the end point); and the arc actually flown: the path,
+    sampled every ``length / COVER_SAMPLES`` (at most 0.5 m), is covered where the vehicle's
+    track after capture passed within ``cover_m`` (twice the capture threshold plus half the
+    longest step of the track) of the sample; at least COVERED_FRACTION of the samples must be
+    covered from the first covered one to the end (over the whole lap for a closed path).
+    Guidance progress alone is not trusted: a lookahead that puts the VTP ahead of a vehicle
+    that never tracks, or guidance that starts on the last leg of a hairpin beside the start,
+    moves progress without the arc being flown."""
+    if cap is None or not len(flight.rows) or path is None:
+        return False, None, None
+    track = flight.rows[cap:, 1:4]
+    if not np.all(np.isfinite(track)):
+        return False, None, None
+    steps = np.linalg.norm(np.diff(track, axis=0), axis=1) if len(track) > 1 else np.zeros(1)
+    flown = float(np.sum(steps))
+    length = float(path.length)
+    if flight.end_reason is not None or not np.isfinite(length) or length <= 0:
+        return False, flown, None
+    if path.closed:
+        reached = bool(flight.progress and flight.progress[-1] >= length)
+    else:
+        reached = bool(end is not None and flight.modes and flight.modes[-1] == GuidanceMode.END
+                       and np.linalg.norm(quad.p - end) < HOVER_POS_M)
+    n = int(min(COVER_SAMPLES, max(2, np.ceil(length / 0.5) + 1)))
+    samples = np.asarray(path.sample(n), dtype=float)
+    cover_m = 2.0 * capture_m + 0.5 * float(np.max(steps))
+    covered = np.zeros(n, dtype=bool)
+    for i in range(0, n, 64):                    # chunks: memory 64 x track points
+        d = np.linalg.norm(samples[i:i + 64, None, :] - track[None, :, :], axis=2)
+        covered[i:i + 64] = d.min(axis=1) <= cover_m
+    if path.closed:
+        share = float(covered.mean())
+    else:
+        first = np.flatnonzero(covered)
+        share = float(covered[first[0]:].mean()) if first.size else 0.0
+    return bool(reached and share >= COVERED_FRACTION), flown, share
+
+
 # One-step-ahead prediction errors beyond these mean the vehicle left the state the MPC
 # assumed (its triple integrator): e.g. thrust/rate saturation, a gust, attitude lag.
 MISMATCH_LIMITS = {"position_m": 0.05, "velocity_mps": 0.25, "acceleration_mps2": 1.5}
@@ -218,8 +269,9 @@ def _finite_or_none(x) -> float | None:
 
 
 def summarize(flight: Flight, thrust_viol: int, rate_viol: int, wall: float, end, quad,
-              lap_length: float | None = None, capture_m: float = CAPTURE_M) -> dict:
-    """Open paths are completed when the vehicle hovers at the end; closed ones after a lap.
+              lap_length: float | None = None, capture_m: float = CAPTURE_M,
+              path=None) -> dict:
+    """The flight's figures (``path_completed`` by ``completion``).
 
     Capture and the cross-track statistics count only the steps that were flown (not
     INVALID_INPUT, whose cross-track 0 and VTP (0, 0, 0) are no measurement); every value
@@ -232,12 +284,7 @@ def summarize(flight: Flight, thrust_viol: int, rate_viol: int, wall: float, end
     captured = np.flatnonzero((ct < capture_m) & valid)
     cap = int(captured[0]) if captured.size else None
     after = ct[cap:][valid[cap:]] if cap is not None else np.zeros(0)
-    if lap_length is not None:
-        completed = bool(flight.progress and flight.progress[-1] >= lap_length)
-    else:
-        completed = bool(end is not None and flight.modes and flight.modes[-1] == GuidanceMode.END
-                         and np.linalg.norm(quad.p - end) < HOVER_POS_M)
-    completed = completed and flight.end_reason is None
+    completed, flown, share = completion(flight, cap, end, quad, path, capture_m)
     counts = {name: flight.statuses.count(name) for name in STATUSES}
     invalid_errors: dict[str, int] = {}
     for status, error in zip(flight.statuses, flight.errors or ["?"] * len(flight.statuses)):
@@ -252,6 +299,8 @@ def summarize(flight: Flight, thrust_viol: int, rate_viol: int, wall: float, end
         "cross_track_max_m": _finite_or_none(np.max(after)) if after.size else None,
         "capture_time_s": float(t[cap]) if cap is not None else None,
         "path_completed": completed,
+        "arc_flown_after_capture_m": flown,
+        "arc_covered_fraction": share,
         "partial": flight.end_reason is not None,
         "end_reason": flight.end_reason,
         "invalid_steps": int(counts["INVALID_INPUT"]),

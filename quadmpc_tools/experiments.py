@@ -68,8 +68,9 @@ def run(out: Path, duration: float = 60.0, seed: int = 0, progress=None,
 
 
 def table(results: dict) -> str:
-    lines = ["| run | capture s | cross-track rms / max m | completed | solved / infeasible | "
-             "thrust, rate violations | a mismatch max m/s² | rates rms rad/s |",
+    lines = ["| run | capture s | cross-track rms / max m | completed | solved / infeasible / "
+             "max-iter / invalid input | thrust, rate violations | a mismatch max m/s² | "
+             "rates rms rad/s |",
              "|---|---|---|---|---|---|---|---|"]
     for name, s in results.items():
         c = s["solver_status_counts"]
@@ -80,7 +81,7 @@ def table(results: dict) -> str:
         lines.append(
             f"| {name}{note} | {_num(s['capture_time_s'])} | {_num(s['cross_track_rms_m'])} / "
             f"{_num(s['cross_track_max_m'])} | {s['path_completed']} | {c['SOLVED']} / "
-            f"{c['INFEASIBLE']} | {s['thrust_limit_violations']}, {s['rate_limit_violations']} | "
+            f"{c['INFEASIBLE']} / {c['MAX_ITER']} / {c['INVALID_INPUT']} | {s['thrust_limit_violations']}, {s['rate_limit_violations']} | "
             f"{_num(mm.get('acceleration_mps2_max'), 'n/a')} | "
             f"{_num(s['body_rate_rms'], 'n/a')} |")
     return "\n".join(lines) + "\n"
