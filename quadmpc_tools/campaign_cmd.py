@@ -22,6 +22,65 @@ OUTPUTS = ("flights.csv", "campaign.json", "campaign.md", "crosstrack_hist.png",
 #: a campaign's flights are indices into one seeded sequence; beyond a million the records
 #: file and the aggregation (kept in memory) stop being a sensible unit of work
 MAX_FLIGHTS = 1_000_000
+#: local worker processes per core: more only adds memory and start-up (a flight is
+#: CPU-bound); --workers beyond min(flights to fly, cores x this) is clamped, with a note
+WORKERS_PER_CORE = 4
+#: the address schemes of a Dask scheduler
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+
+
+def scheduler_address(text: str | None) -> str | None:
+    """``--scheduler``: None, "local", or a Dask address [SCHEME://]HOST:PORT (SCHEME one of
+    SCHEDULER_SCHEMES, PORT 1..65535); anything else a usage error before any work."""
+    import re
+
+    if text is None or text == "local":
+        return text
+    m = re.fullmatch(r"(?:([a-z]+)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})",
+                     text)
+    hint = "'--scheduler'"
+    if m is None:
+        raise click.BadParameter(f"{text!r} is not a scheduler address: give 'local' or "
+                                 "[SCHEME://]HOST:PORT, e.g. tcp://host:8786", param_hint=hint)
+    scheme, _, port = m.groups()
+    if scheme is not None and scheme not in SCHEDULER_SCHEMES:
+        raise click.BadParameter(f"{text!r}: unknown scheme {scheme!r} (one of "
+                                 f"{', '.join(SCHEDULER_SCHEMES)})", param_hint=hint)
+    if not 1 <= int(port) <= 65535:
+        raise click.BadParameter(f"{text!r}: port {int(port)} is outside 1..65535",
+                                 param_hint=hint)
+    return text
+
+
+def worker_count(requested: int | None, flights: int) -> int:
+    """The local pool's size: ``requested`` (default: the cores), at most
+    min(flights to fly, cores x WORKERS_PER_CORE), at least 1; a clamp is said on stderr."""
+    cores = os.cpu_count() or 1
+    cap = max(1, min(flights, cores * WORKERS_PER_CORE))
+    n = requested if requested is not None else cores
+    if n > cap:
+        if requested is not None:
+            click.echo(f"note: --workers {requested} clamped to {cap} (at most the {flights} "
+                       f"flight(s) to fly and {WORKERS_PER_CORE} per core of {cores})",
+                       err=True)
+        n = cap
+    return max(1, n)
+
+
+def check_flight_options(vehicle, airframes, lookahead, precision, cost, inst) -> None:
+    """Every flight's controller options through the checks `sim` makes: a Controller of
+    each vehicle the campaign flies (--vehicle, else each airframe's limits) with
+    --lookahead, --precision, --cost and --instance, on the report's circle. A vehicle the
+    precision cannot represent (omega_max 1e300 or v_max_xy 5e38 in float32) or a lookahead
+    outside the guidance's range is a usage error naming the option, before any flight."""
+    from firmware_sim import scenarios
+
+    path, start = scenarios.report_path("circle")
+    vehicles = ([("--vehicle", vehicle)] if vehicle is not None else
+                [("--airframe", scenarios.airframe(a)[0]) for a in airframes])
+    for option, veh in vehicles:
+        val.controller({"vehicle": option}, vehicle=veh, path=path, L=lookahead,
+                       precision=precision, cost=cost, instance=inst, initial_position=start)
 
 
 def _one_flight(index: int, spec, rec: dict) -> str:
@@ -108,6 +167,8 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
     if vehicle is not None and airframes:
         raise click.UsageError("--vehicle and --airframe are exclusive: --vehicle flies every "
                                "flight with its own limits")
+    check_flight_options(veh, tuple(airframes) or AIRFRAMES, lookahead, precision, cost, inst)
+    scheduler = scheduler_address(scheduler)
     remote = scheduler is not None and scheduler != "local"
     if remote and workers is not None:
         raise click.UsageError("--workers sizes the local pool or --scheduler local; a "
@@ -118,7 +179,12 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
                            airframes=tuple(airframes) or AIRFRAMES)
     # --out is checked before any flight; records.jsonl is appended in place (it is what
     # --resume reads), the summary files are staged and moved in together at the end
-    with RunOutput(out, expected=() if only is not None else OUTPUTS) as staged:
+    from firmware_sim.campaign import checkpoint
+
+    names = ((f"flight_{only}.json", f"trajectory_{only}.csv") if only is not None
+             else OUTPUTS)
+    with RunOutput(out, expected=names, in_place=() if only is not None
+                   else (checkpoint.NAME,)) as staged:
         if only is not None:
             spec = cp.spec_of(settings, only)
             rec, flight = cp.fly_record(settings, only)
@@ -141,8 +207,6 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
                    or (fail_on_divergence and rec["diverged"]))
             sys.exit(1 if bad else 0)
 
-        from firmware_sim.campaign import checkpoint
-
         source = cp.controller_source()
         ckpt = out / checkpoint.NAME
         try:
@@ -156,8 +220,10 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
         if resume:
             click.echo(f"resuming: {len(done)} of {flights} flights already in {ckpt}, "
                        f"{len(todo)} to fly", err=True)
+        if not remote:
+            workers = worker_count(workers, len(todo))
         if scheduler is None:
-            backend, workers = "process pool", workers or os.cpu_count() or 1
+            backend = "process pool"
             cluster = contextlib.nullcontext(None)
         else:
             from firmware_sim.campaign import dask_backend
@@ -165,8 +231,9 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
             backend = f"dask {'LocalCluster' if scheduler == 'local' else scheduler}"
             cluster = dask_backend.connect(scheduler, workers)
         try:
-            with checkpoint.Checkpoint(ckpt, settings, source, resume=resume) as ck, \
-                    cluster as client, \
+            # the cluster first: a scheduler that cannot be reached leaves no records.jsonl
+            with cluster as client, \
+                    checkpoint.Checkpoint(ckpt, settings, source, resume=resume) as ck, \
                     tqdm(total=flights, initial=len(done), desc="campaign", unit="flight",
                          disable=quiet, smoothing=0.05) as bar:
                 if client is not None:
@@ -177,11 +244,13 @@ def campaign(flights, seed, duration, lookahead, workers, scheduler, resume, air
             click.echo(f"\ninterrupted: the flights flown so far are in {ckpt}; run the same "
                        "command with --resume to fly the rest", err=True)
             sys.exit(130)
-        except (RuntimeError, OSError) as exc:
-            if scheduler is None:
+        except Exception as exc:      # noqa: BLE001 - a cluster fails in many ways
+            if scheduler is None or isinstance(exc, click.ClickException):
                 raise
-            raise click.ClickException(f"--scheduler {scheduler}: {exc} (the flights flown so "
-                                       f"far are in {ckpt}: --resume continues)") from None
+            kept = (f"the flights flown so far are in {ckpt}: --resume continues"
+                    if ckpt.exists() else "nothing was flown")
+            raise click.ClickException(f"--scheduler {scheduler}: {type(exc).__name__}: "
+                                       f"{' '.join(str(exc).split())} ({kept})") from None
         records = sorted([*done.values(), *new], key=lambda r: r["index"])
         command = (f"quadmpc campaign --flights {flights} --seed {seed} --duration {duration:g} "
                    f"--lookahead {lookahead:g}"

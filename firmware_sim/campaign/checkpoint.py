@@ -25,7 +25,7 @@ def _encode(v):
 
 
 def _decode(d: dict):
-    if set(d) == {"float"}:
+    if set(d) == {"float"} and d["float"] in ("inf", "-inf", "nan"):
         return float(d["float"])
     return d
 
@@ -43,20 +43,72 @@ def _comparable(controller: dict) -> dict:
     return {k: controller.get(k) for k in ("quadmpc_version", "drop_content_hash")}
 
 
-def load(path: Path, settings, controller: dict, warn=None) -> dict:
+#: a record line is a few kB; beyond this a line is not one of ours (and is not read whole)
+MAX_LINE_BYTES = 1 << 20
+
+
+def _lines(path: Path, max_records: int):
+    """(line number, text) of ``path``, each line read to MAX_LINE_BYTES at most, at most
+    ``max_records`` + 1 lines (the header and the records); ValueError naming the file and
+    line otherwise. The last line may lack its newline (a run killed while writing it)."""
+    with open(path, "rb") as fh:
+        for k in range(1, max_records + 3):
+            raw = fh.readline(MAX_LINE_BYTES + 1)
+            if not raw:
+                return
+            if len(raw) > MAX_LINE_BYTES:
+                raise ValueError(f"{path}, line {k}: longer than {MAX_LINE_BYTES} bytes, not a "
+                                 "campaign record")
+            if k > max_records + 1:
+                raise ValueError(f"{path}: more than {max_records} records")
+            try:
+                text = raw.decode("utf-8")
+            except UnicodeDecodeError:
+                raise ValueError(f"{path}, line {k}: not UTF-8 text") from None
+            yield k, text, raw.endswith(b"\n")
+
+
+def check_record(rec, path: Path, line: int, max_index: int) -> int:
+    """The flight index of one record line, after checking that it is one: a JSON object
+    with every column of a record (records.COLUMNS) and an integer index in
+    0..max_index - 1; ValueError naming the file and line otherwise."""
+    from .records import COLUMNS
+
+    where = f"{path}, line {line}"
+    if not isinstance(rec, dict):
+        raise ValueError(f"{where}: a record must be a JSON object, got "
+                         f"{type(rec).__name__}")
+    index = rec.get("index")
+    if isinstance(index, bool) or not isinstance(index, int):
+        raise ValueError(f"{where}: a record needs an integer 'index', got {index!r}")
+    if not 0 <= index < max_index:
+        raise ValueError(f"{where}: flight index {index} is outside 0..{max_index - 1}")
+    missing = [c for c in COLUMNS if c not in rec]
+    if missing:
+        raise ValueError(f"{where}: not a flight record, it lacks "
+                         f"{', '.join(missing[:5])}{' ...' if len(missing) > 5 else ''}")
+    return index
+
+
+def load(path: Path, settings, controller: dict, warn=None,
+         max_records: int = 1_000_000) -> dict:
     """{index: record} of the flights already flown into ``path`` (empty if there is none).
-    Raises ValueError if they were flown under other settings or by another controller;
-    ``warn(message)`` is told if they were flown at another git commit."""
+    Raises ValueError naming the file and line if it is not a record file of this campaign:
+    flown under other settings or by another controller, or a line that is not a record
+    (``check_record``), or an index given twice. ``warn(message)`` is told if they were
+    flown at another git commit."""
     if not path.exists():
         return {}
-    lines = path.read_text().splitlines()
-    if not lines:
+    lines = _lines(path, max_records)
+    first = next(lines, None)
+    if first is None:
         return {}
     try:
-        head = json.loads(lines[0])
+        head = json.loads(first[1])
     except json.JSONDecodeError:
         raise ValueError(f"{path}: not a campaign record file (bad first line)") from None
-    if not isinstance(head, dict) or head.get("format") != FORMAT:
+    if not isinstance(head, dict) or head.get("format") != FORMAT \
+            or not isinstance(head.get("settings"), dict):
         raise ValueError(f"{path}: not a campaign record file ({FORMAT})")
     want = header(settings, controller)
     if head["settings"] != want["settings"]:
@@ -64,23 +116,29 @@ def load(path: Path, settings, controller: dict, warn=None) -> dict:
                 if head["settings"].get(k) != v}
         raise ValueError(f"{path}: flown with other settings (recorded, now): {diff}; use "
                          "another --out, or the same options")
-    if _comparable(head.get("controller", {})) != _comparable(controller):
+    recorded = head.get("controller") if isinstance(head.get("controller"), dict) else {}
+    if _comparable(recorded) != _comparable(controller):
         raise ValueError(f"{path}: flown by another controller (recorded "
-                         f"{_comparable(head.get('controller', {}))}, now "
+                         f"{_comparable(recorded)}, now "
                          f"{_comparable(controller)}); use another --out")
-    was, now = head.get("controller", {}).get("git_commit"), controller.get("git_commit")
+    was, now = recorded.get("git_commit"), controller.get("git_commit")
     if warn is not None and was != now:
         warn(f"{path}: its flights were flown at git commit {was}, this is {now}; the "
              "controller (drop and version) is the same")
-    done = {}
-    for k, line in enumerate(lines[1:], start=2):
+    done, seen = {}, {}
+    for k, line, whole in lines:
         try:
             rec = json.loads(line, object_hook=_decode)
-        except json.JSONDecodeError:
-            if k == len(lines):          # the last line, cut short when the run was killed
+        except (json.JSONDecodeError, RecursionError):
+            if not whole:              # the last line, cut short when the run was killed
                 break
             raise ValueError(f"{path}, line {k}: not a JSON record") from None
-        done[int(rec["index"])] = rec
+        index = check_record(rec, path, k, max_records)
+        if index in seen:
+            raise ValueError(f"{path}, line {k}: flight {index} was recorded already "
+                             f"(line {seen[index]})")
+        seen[index] = k
+        done[index] = rec
     return done
 
 
