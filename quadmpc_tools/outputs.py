@@ -370,9 +370,10 @@ class RunOutput:
     @staticmethod
     def _make_staging(out: Path) -> Path:
         """A staging directory in ``out``'s parent (same file system), else in ``out``."""
-        parent = Path(os.path.abspath(out)).parent
+        out = Path(os.path.abspath(out))     # absolute: tools run make in other directories
+        parent = out.parent
         try:
-            if os.stat(parent).st_dev == os.stat(out).st_dev:
+            if os.stat(parent).st_dev == os.stat(out).st_dev and os.access(parent, os.W_OK):
                 return Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=parent))
         except OSError:
             pass

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import click
 import numpy as np
 
 from .lineup import reference_solvers
@@ -23,7 +24,10 @@ from .flights import flight_step_dataset, flight_vehicle
 from .report import write_outputs
 from .stats import STATUS_NAMES, dist_us, status_counts
 from .targets import peer_targets, ratios_and_targets
+from quadmpc import ArgumentError
 from quadmpc.arguments import read_text
+
+from ..outputs import out_dir as out_dir_arg
 
 OPT_LEVELS = harness.OPT_LEVELS
 #: problem counts: full run, --quick; reference subsample (full, quick)
@@ -188,20 +192,44 @@ def run_callgrind(exe: Path, fexe: Path, work: Path, seed: int, records) -> dict
 
 
 # ============================================================================ run
+#: the files of a run (staged and moved into --out together, with the harness builds in
+#: build/); docs/benchmark.md
+OUTPUTS = ("bench.json", "bench.md", "latency.png", "scaling.png")
+#: seeds, as the other commands take them (numpy takes any non-negative int)
+MAX_SEED = 2**32 - 1
+
+
 def run(out_dir: Path, n_problems: int = DEFAULT_PROBLEMS, seed: int = 0, quick: bool = False,
         peer_horizons=peer.HORIZONS, m4f: bool = True,
         peer_scaling_problems: int | None = None) -> dict:
-    """Run the whole benchmark once; write bench.json, bench.md and latency.png into out_dir.
+    """Run the whole benchmark once; write bench.json, bench.md and latency.png (and the
+    harness builds, build/) into out_dir, all together or nothing (quadmpc_tools/outputs.py:
+    the destinations checked first, a lock on out_dir, staged beside it).
     peer_horizons / peer_scaling_problems: the DAQP scaling set's horizons and size (default:
-    peer.py's); m4f=False skips the QEMU instruction counts."""
+    peer.py's); m4f=False skips the QEMU instruction counts. A bad argument raises
+    quadmpc.ArgumentError before anything is written."""
+    from quadmpc.arguments import integer
+
+    from ..outputs import RunOutput
+
+    seed = integer("seed", seed, low=0, high=MAX_SEED)
+    n_problems = integer("problems", n_problems, low=1, high=10**8)
     missing = harness.missing_sources()
     if missing:
         raise SystemExit("quadmpc bench compiles the drop in generated/ and the C harnesses in "
                          "firmware/bench/ with gcc, so it runs from a source checkout; not "
                          f"found: {', '.join(map(str, missing))}")
     bi.check_reference_cost()
-    out_dir = Path(out_dir).resolve()     # the firmware make runs in firmware/
-    out_dir.mkdir(parents=True, exist_ok=True)
+    with RunOutput(Path(out_dir), expected=OUTPUTS) as staged:
+        clean = _measure(staged.staging, n_problems, seed, quick, peer_horizons, m4f,
+                         peer_scaling_problems)
+        staged.commit()
+    return clean
+
+
+def _measure(out_dir: Path, n_problems: int, seed: int, quick: bool, peer_horizons, m4f: bool,
+             peer_scaling_problems: int | None) -> dict:
+    """The benchmark, written into ``out_dir`` (the staging directory of ``run``)."""
     work = out_dir / "build"
     work.mkdir(exist_ok=True)
     t_start = time.perf_counter()
@@ -305,13 +333,14 @@ def parser(prog: str | None = None) -> argparse.ArgumentParser:
                     "built from its C source (same process, cold and warm, N = 5..40), the "
                     "report's solver (CVXOPT) and other QP solvers; write bench.json, bench.md "
                     "and latency.png into --out (docs/benchmark.md).")
-    ap.add_argument("--out", type=Path, required=True, metavar="DIR",
+    ap.add_argument("--out", type=out_dir_arg, required=True, metavar="DIR",
                     help="output directory (created; the harness builds go to DIR/build)")
     ap.add_argument("--problems", type=int, default=None, metavar="N",
                     help=f"problem count (default {DEFAULT_PROBLEMS:,}; with --quick "
                          f"{QUICK_PROBLEMS:,})")
     ap.add_argument("--seed", type=int, default=0,
-                    help="seed of the problem set and the recorded flights (default 0)")
+                    help=f"seed of the problem set and the recorded flights, 0..{MAX_SEED} "
+                         "(default 0)")
     ap.add_argument("--peer-horizons", type=int, nargs="+", default=list(peer.HORIZONS),
                     metavar="N", help="horizons of the DAQP scaling set (default "
                                       f"{' '.join(map(str, peer.HORIZONS))})")
@@ -330,8 +359,19 @@ def main(argv=None, prog: str | None = None) -> int:
     n = args.problems if args.problems is not None else (QUICK_PROBLEMS if args.quick else DEFAULT_PROBLEMS)
     if any(h < 1 for h in args.peer_horizons):
         parser(prog).error(f"--peer-horizons must be >= 1, got {args.peer_horizons}")
-    run(args.out, n_problems=n, seed=args.seed, quick=args.quick,
-        peer_horizons=tuple(args.peer_horizons), m4f=not args.no_m4f)
+    if not 0 <= args.seed <= MAX_SEED:
+        parser(prog).error(f"--seed must be in 0..{MAX_SEED}, got {args.seed}")
+    try:
+        run(args.out, n_problems=n, seed=args.seed, quick=args.quick,
+            peer_horizons=tuple(args.peer_horizons), m4f=not args.no_m4f)
+    except ArgumentError as exc:          # e.g. --problems beyond its bound
+        parser(prog).error(" ".join(str(exc).split()))
+    except click.UsageError as exc:       # --out refused (taken names, the lock, unwritable)
+        parser(prog).error(exc.format_message() if not isinstance(exc, click.BadParameter)
+                           else f"--out: {exc.message}")
+    except click.ClickException as exc:   # the outputs could not be moved in
+        print(f"{parser(prog).prog}: error: {exc.format_message()}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..outputs import RunOutput
+from ..outputs import out_dir as out_dir_arg
 from . import metrics, report, tasks
 from .airframes import AIRFRAMES_SPEC
 from .flights import PILOTS, fly
@@ -110,7 +111,7 @@ def main(argv: list[str] | None = None, prog: str = "python -m quadmpc_tools.fli
     ap = argparse.ArgumentParser(prog=prog, description=(
         "Fly quadmpc and RotorPy's SE3Control on the same RotorPy tasks and airframes; "
         f"write {', '.join(OUTPUTS)} into --out."))
-    ap.add_argument("--out", type=Path, default=DEFAULT_OUT,
+    ap.add_argument("--out", type=out_dir_arg, default=DEFAULT_OUT,
                     help="output directory (default: docs/measured)")
     ap.add_argument("--quick", action="store_true",
                     help=f"{len(tasks.QUICK)} short cases on the Hummingbird (the test's)")
@@ -118,7 +119,15 @@ def main(argv: list[str] | None = None, prog: str = "python -m quadmpc_tools.fli
     ap.add_argument("--only", nargs="+", metavar="CASE",
                     help="these cases only: " + " ".join(tasks.TASK_NAMES).replace("%", "%%"))
     args = ap.parse_args(argv)
-    doc = run(args.out, args.quick, args.jobs, args.only, command=" ".join([prog, *argv]))
+    import click
+
+    try:
+        doc = run(args.out, args.quick, args.jobs, args.only, command=" ".join([prog, *argv]))
+    except click.BadParameter as exc:     # --out refused (taken names, the lock, unwritable)
+        ap.error(f"--out: {exc.message}")
+    except click.ClickException as exc:   # the outputs could not be moved in
+        print(f"{prog}: error: {exc.format_message()}", file=sys.stderr)
+        return 1
     for r in doc["results"]:
         print(f"{r['airframe']:12s} {r['task']:24s} better: {r['better']}"
               + ("  [quadmpc diverged]" if r["quadmpc"]["diverged"] else "")
