@@ -1,5 +1,5 @@
 """A run's output files: written whole or not at all, one run per directory, JSON strictly
-(docs/reliability.md, "Output transactions").
+(docs/reliability.md, "Outputs, completion, campaign and bench options").
 
 Every command that writes into ``--out`` (``sim``, ``experiments``, ``campaign``, ``bench``,
 ``peers``, ``codegen``) does it through ``RunOutput``:

@@ -1,5 +1,5 @@
 """Output transactions, honest completion, campaign and bench options (docs/reliability.md,
-"Output transactions" and the class table).
+"Outputs, completion, campaign and bench options").
 
 * every command that writes into ``--out`` checks every destination first (a name taken by a
   directory or by anything that is not a regular file is a usage error naming it), stages
