@@ -1,5 +1,7 @@
-"""The closed loop the way it fails in the field (flight grade). Every figure asserted
-here is in docs/flight.md with the command that measures it.
+"""The closed loop the way it fails in the field (flight grade). Every bound asserted here is
+in docs/flight.md with the command that measures it; the flights are set up in
+firmware_sim/setups.py, and `python -m quadmpc_tools.flight_figures` writes their figures
+(docs/measured/flight_figures.md).
 
 * the real loop linearised at hover (tests/loop_oracle.py: the C step + a rigid body that gets
   the actuation the step commands) has spectral radius <= 0.98 for every instance, packaged
@@ -22,32 +24,12 @@ from drops import COSTS, SWEEP, sweep_id, sweep_instance
 from firmware_sim import scenarios as sc
 from firmware_sim.closed_loop import COLUMNS, fly, fly_path
 from firmware_sim.quadrotor import Quadrotor, Wind
+from firmware_sim.setups import (G_OVER_FMAX, TARGET, after, chase, col, hover, loss_flight,
+                                 rates_rms, yaw_error)
 from quadmpc import Controller, packaged, paths
 from quadmpc.status import GuidanceMode, Health
 
-TARGET = np.array([0.0, 0.0, 2.0])
 PRECISIONS = ("float32", "float64")
-
-
-def col(flight, name):
-    return flight.rows[:, COLUMNS.index(name)]
-
-
-def hover(instance=None, precision="float32", start=(0.0, 0.0, 1.5), duration=30.0,
-          vehicle=None, mismatch=None, on_step=None, noise=None, **options):
-    vehicle = vehicle or sc.report_vehicle()
-    ctrl = Controller(vehicle, None, precision=precision, instance=instance, **options)
-    plant = Quadrotor(sc.plant_params(vehicle, **(mismatch or {})), p0=start, noise=noise)
-    return fly(ctrl, plant, duration, target_fn=lambda t: TARGET, on_step=on_step)
-
-
-def after(flight, t0, name):
-    return col(flight, name)[col(flight, "t") >= t0]
-
-
-def rates_rms(flight, t0):
-    m = col(flight, "t") >= t0
-    return float(np.sqrt(np.mean(col(flight, "wx")[m] ** 2 + col(flight, "wy")[m] ** 2)))
 
 
 # ------------------------------------------------------------------ linearised loop
@@ -150,8 +132,6 @@ def test_hover_at_the_end_of_an_open_path_holds_for_20_s(precision):
 
 
 # ------------------------------------------------------------------ thrust deficit and loss
-G_OVER_FMAX = 9.81 / 20.0
-
 
 @pytest.mark.parametrize("scale", [1.1 * G_OVER_FMAX, 0.7, 0.85, 1.0, 1.15, 1.3],
                          ids=lambda s: f"s{s:.3f}")
@@ -185,14 +165,6 @@ def test_cli_line_at_70_percent_thrust_holds_altitude(tmp_path):
     assert abs(rows["z"][-1] - 2.0) < 0.1
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["plant"]["thrust_scale"] == 0.7
-
-
-def loss_flight(noise=None, **options):
-    """2 s at 60 % thrust from t = 4 s, hovering at the target."""
-    def on_step(info):
-        scale = 0.6 if 4.0 <= info.t + info.plant.params.sim_dt < 6.0 else 1.0
-        info.plant.params = dataclasses.replace(info.plant.params, thrust_scale=scale)
-    return hover(start=tuple(TARGET), duration=14.0, on_step=on_step, noise=noise, **options)
 
 
 @pytest.mark.parametrize("noisy", [False, True], ids=["clean", "noise"])
@@ -273,10 +245,6 @@ def test_flat_paths_without_noise_fly_smooth(kind):
 
 
 # ------------------------------------------------------------------ yaw
-def yaw_error(flight, reference):
-    return np.degrees(np.abs((col(flight, "yaw") - reference + np.pi) % (2 * np.pi) - np.pi))
-
-
 def test_yaw_hold_keeps_the_first_heading_on_the_circle():
     """'hold': the yaw at the first step after reset. During the aggressive capture the
     kinematic part of w3 is slewed at yaw_accel_max, so the heading gives way a little (5
@@ -359,21 +327,13 @@ def test_yaw_path_faces_the_target_in_target_mode():
 
 
 # ------------------------------------------------------------------ moving target
-def chase(target_fn, duration=20.0):
-    vehicle = sc.report_vehicle()
-    ctrl = Controller(vehicle, None)
-    flight = fly(ctrl, Quadrotor(sc.plant_params(vehicle), p0=(0.0, 0.0, 2.0),
-                                 noise=sc.estimate_noise(2)), duration, target_fn=target_fn)
-    return after(flight, 10.0, "cross_track")
-
-
 def test_moving_target_feed_forward_removes_the_lag():
     """The target circling at 2 m/s: mean distance over t >= 10 s with position only, +
     velocity, + acceleration: with the target's v and a the lag is below 3 cm and a tenth of
     the position-only lag."""
-    p_only = chase(sc.moving_target)
-    p_v = chase(lambda t: (*sc.moving_target_state(t)[:2], np.zeros(3)))
-    p_v_a = chase(sc.moving_target_state)
+    p_only, p_v, p_v_a = (after(chase(fn), 10.0, "cross_track") for fn in (
+        sc.moving_target, lambda t: (*sc.moving_target_state(t)[:2], np.zeros(3)),
+        sc.moving_target_state))
     print(f"moving target lag: position {p_only.mean():.3f} m, +v {p_v.mean():.3f}, "
           f"+v+a {p_v_a.mean():.3f}")
     assert p_v_a.mean() < 0.03 and p_v.mean() < 0.1 and p_v_a.mean() < p_only.mean() / 10
@@ -442,8 +402,10 @@ def test_a_guidance_jump_to_another_branch_raises_progress_jump():
                                                         seed=5)),
 ], ids=["lag20ms", "lag40ms", "lag60ms", "drag0.3", "wind", "lag40ms-wind-sag"])
 def test_rate_lag_drag_and_wind_on_the_noisy_circle(mismatch, wind):
-    """Before: a 60 ms rate loop gave 5.1 rad/s and 242 of 500 relaxed steps; wind gave z
-    peak-to-peak 0.70 m."""
+    """Rate-loop lag up to 60 ms, drag, wind with gusts and a thrust sag on the noisy circle:
+    cross-track rms <= 0.25 m, body-rate rms <= 0.3 rad/s, z peak-to-peak <= 0.1 m after
+    capture, and at most 1 % of the steps relaxed (the plan absorbs the mismatch instead of
+    chattering against it)."""
     path, start = sc.report_path("circle")
     vehicle = sc.report_vehicle()
     flight = fly_path(path, vehicle, start, duration=40.0, wind=wind,

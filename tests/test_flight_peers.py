@@ -11,6 +11,7 @@ import pytest
 
 pytest.importorskip("rotorpy")
 
+from quadmpc_tools import measured
 from quadmpc_tools.flight_peers import run as peers
 
 
@@ -32,8 +33,11 @@ def test_outputs_and_stamp(quick):
     assert st["cores"] >= 1 and st["cpu_model"]
     assert st["command"].startswith("python -m quadmpc_tools.flight_peers --quick")
     assert re.fullmatch(r"\d{4}-\d\d-\d\d \d\d:\d\d UTC", st["date"])
+    # the sources hash tests/test_measured.py recomputes to find a table older than its code
+    assert st["sources"]["sha256"] == measured.sources_hash(st["sources"]["patterns"])
     md = (out / "flight_peers.md").read_text()
-    for value in (st["commit"], st["command"], st["date"], st["cpu_model"]):
+    for value in (st["commit"], st["command"], st["date"], st["cpu_model"],
+                  st["sources"]["sha256"]):
         assert value in md
     assert (out / "flight_peers.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -34,7 +34,9 @@ def markdown(doc: dict) -> str:
              f"Written by `{st['command']}` on {st['date']}, commit `{st['commit']}`, "
              f"{st['cpu_model']} ({st['cores']} cores), Python {st['python']}, "
              f"RotorPy {st['rotorpy']}; {doc['run']['wall_s']:.0f} s wall, "
-             f"{doc['run']['cpu_s']:.0f} s CPU over {doc['run']['jobs']} processes.", "",
+             f"{doc['run']['cpu_s']:.0f} s CPU over {doc['run']['jobs']} processes."
+             + (f" Sources sha256 `{st['sources']['sha256']}` (of "
+                f"{', '.join(st['sources']['patterns'])})." if "sources" in st else ""), "",
              "Each cell is quadmpc / SE3. Both fly the same RotorPy plant (rigid body, "
              "first-order motors, rotor-speed limits, aerodynamics) from the same start: "
              "quadmpc through RotorPy's collective-thrust + body-rate interface at its "
