@@ -53,6 +53,16 @@ def peers(args):
     raise SystemExit(peers_main(list(args), prog="quadmpc peers"))
 
 
+@main.command("flight-figures",
+              context_settings={"ignore_unknown_options": True, "help_option_names": []})
+@click.argument("args", nargs=-1, type=click.UNPROCESSED)
+def flight_figures(args):
+    """The simulator's flight figures of docs/flight.md §6 (`quadmpc flight-figures --help`)."""
+    from .flight_figures.run import main as figures_main
+
+    raise SystemExit(figures_main(list(args), prog="quadmpc flight-figures"))
+
+
 main.add_command(sim)
 main.add_command(experiments)
 main.add_command(campaign)

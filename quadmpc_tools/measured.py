@@ -68,6 +68,11 @@ def sources_hash(patterns, root: Path = REPO) -> str:
     return h.hexdigest()
 
 
+def unmatched(patterns, root: Path = REPO) -> list[str]:
+    """The patterns that name nothing (a renamed source would leave the hash blind to it)."""
+    return [p for p in patterns if _entries(p, root)[0][1] == b"<missing>"]
+
+
 def sources(patterns, root: Path = REPO) -> dict:
     """The stamp's ``sources``: the patterns, how many files they name, and their hash."""
     patterns = list(patterns)
