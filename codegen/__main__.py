@@ -27,7 +27,12 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print(f"{args.out}/ matches the generator")
         return 0
-    meta = generate(args.out, PACKAGED)
+    try:
+        meta = generate(args.out, PACKAGED)
+    except (OSError, ValueError) as exc:     # one line, no traceback
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+        print(f"error: cannot write the drop to {args.out}: {reason}", file=sys.stderr)
+        return 2
     print(f"wrote the drop {PACKAGED.name!r} ({', '.join(meta['instances'])}) to {args.out}/")
     return 0
 

@@ -19,9 +19,14 @@ TOLERANCES = {"double": (1e-9, 1e-12), "float": (2e-5, 1e-6)}
 def c_literal(value: float, real: str) -> str:
     """Full-precision literal: %.17g for double, %.9g + f for float (round-trip exact)."""
     if not np.isfinite(value):
-        raise ValueError(f"non-finite constant {value} in generated data")
+        raise ValueError(f"a constant of the generated data is not finite ({value})")
     if real == "float":
-        text = f"{np.float32(value):.9g}"
+        with np.errstate(over="ignore"):
+            single = np.float32(value)
+        if not np.isfinite(single):
+            raise ValueError(f"a constant of the generated data ({float(value):g}) is beyond "
+                             "the float range")
+        text = f"{single:.9g}"
         if "e" not in text and "." not in text:
             text += ".0"
         return text + "f"

@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from . import ctext
 from .sources import csrc_root
@@ -199,30 +200,49 @@ def render(spec: DropSpec) -> tuple[dict[str, str], dict]:
             w.template(rel, precision=tag)
     meta_instances = {}
     for inst in instances:
-        model = AxisModel(horizon=spec.horizon, dt=spec.dt, weights=inst.weights)
-        sz_w = casadi_maps(w, model, inst)
-        w.add(f"src/{inst.prefix}axis_data.h",
-              banner("codegen/model.py + codegen/ctext.py data_header") +
-              rename(ctext.data_header(model, inst.real, spec.max_iter, sz_w, N_PARAM), d,
-                     inst.precision, inst))
-        w.add(f"src/{inst.prefix}maps.h", banner("codegen/ctext.py maps_header") +
-              rename(ctext.maps_header(), d, inst.precision, inst))
-        flight = FlightDefaults().for_dt(spec.dt)
-        leads = designed_leads(model.unconstrained_gain(), spec.dt, flight)
-        w.add(f"src/{inst.prefix}flight_defaults.h",
-              banner("codegen/loop_model.py + codegen/ctext.py flight_defaults_header") +
-              rename(ctext.flight_defaults_header(flight, leads), d, inst.precision, inst))
-        for rel in _sources("instance"):
-            w.template(rel, precision=inst.precision, inst=inst)
-        w.add(f"include/{inst.name}.h", banner("codegen/ctext.py instance_umbrella") +
-              ctext.instance_umbrella(inst))
-        meta_instances[inst.name] = dict(
-            model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
-            prefix=inst.prefix, flight_defaults=dict(flight.__dict__, **leads),
-            stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8),
-            solver=ctext.solver_choices(model, inst.real),
-            resolvable_range_per_j_max=ctext.resolvable_range(model, inst.real))
+        try:
+            meta_instances[inst.name] = _render_instance(w, spec, inst)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            raise ValueError(f"instance {inst.name} ({inst.real}, weights "
+                             f"{inst.weights.as_dict()}, dt {spec.dt:g} s): {exc}; its "
+                             "solver data are beyond the precision's range: bring the "
+                             "weights closer to 1 or change dt") from None
         check_usable(inst, meta_instances[inst.name])
+    return _finish(w, spec, instances, meta_instances)
+
+
+def _render_instance(w: Writer, spec: DropSpec, inst: Instance) -> dict:
+    """Add one instance's files to ``w``; its model.json entry."""
+    d = spec.name
+    model = AxisModel(horizon=spec.horizon, dt=spec.dt, weights=inst.weights)
+    sz_w = casadi_maps(w, model, inst)
+    w.add(f"src/{inst.prefix}axis_data.h",
+          banner("codegen/model.py + codegen/ctext.py data_header") +
+          rename(ctext.data_header(model, inst.real, spec.max_iter, sz_w, N_PARAM), d,
+                 inst.precision, inst))
+    w.add(f"src/{inst.prefix}maps.h", banner("codegen/ctext.py maps_header") +
+          rename(ctext.maps_header(), d, inst.precision, inst))
+    flight = FlightDefaults().for_dt(spec.dt)
+    leads = designed_leads(model.unconstrained_gain(), spec.dt, flight)
+    w.add(f"src/{inst.prefix}flight_defaults.h",
+          banner("codegen/loop_model.py + codegen/ctext.py flight_defaults_header") +
+          rename(ctext.flight_defaults_header(flight, leads), d, inst.precision, inst))
+    for rel in _sources("instance"):
+        w.template(rel, precision=inst.precision, inst=inst)
+    w.add(f"include/{inst.name}.h", banner("codegen/ctext.py instance_umbrella") +
+          ctext.instance_umbrella(inst))
+    meta = dict(
+        model.metadata(), real=inst.real, precision=inst.precision, cost=inst.cost,
+        prefix=inst.prefix, flight_defaults=dict(flight.__dict__, **leads),
+        stack_bytes_estimate=stack_estimate(spec.horizon, 4 if inst.real == "float" else 8),
+        solver=ctext.solver_choices(model, inst.real),
+        resolvable_range_per_j_max=ctext.resolvable_range(model, inst.real))
+    return meta
+
+
+def _finish(w: Writer, spec: DropSpec, instances: list[Instance],
+            meta_instances: dict) -> tuple[dict[str, str], dict]:
+    d = spec.name
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +
           ctext.drop_umbrella(spec, instances))
     w.add(f"src/{d}_version.c", banner("codegen/ctext.py version_source") +

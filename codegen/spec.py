@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import keyword
 import math
+import numbers
 import re
 from dataclasses import dataclass, field, replace
 
@@ -85,6 +86,54 @@ class FlightDefaults:
         return replace(self, disturbance_gain=min(self.disturbance_gain, 1.0 / dt))
 
 
+#: The range of a nonzero weight and of a nonzero jerk floor, in both precisions. The plan
+#: depends only on the ratios of the weights (the cost times a constant has the same
+#: minimiser), so the window loses nothing: scale every weight by one factor to enter it. Its
+#: reason is float32: the solver's constant tables grow as the square root of the weights
+#: times powers of 1/dt, and --w-velocity 1e80 puts them beyond FLT_MAX (3.4e38), where they
+#: would be written as inf; inside the window, the data of every horizon and dt (1e-4..10 s)
+#: stay finite in float32, or the drop is refused naming its instance (emit.render).
+WEIGHT_RANGE = (1e-12, 1e12)
+
+
+def finite_real(name: str, value, label: str | None = None) -> float:
+    """``value`` as the float it is: an int, a float or a numpy real (not a bool, not text);
+    ValueError naming ``label`` (default ``name``) when it is not a finite real. Never
+    OverflowError: an int beyond the float range is refused. (The codegen layer's own check:
+    it may not import the runtime's argument layer.)"""
+    label = label or name
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{label} must be a finite real number, got {value!r:.60}")
+    try:
+        x = float(value)
+    except (OverflowError, ValueError, TypeError):
+        raise ValueError(f"{label} must be a finite real number, got an integer beyond the "
+                         "float range") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{label} must be a finite real number, got {value!r:.60}")
+    return x
+
+
+def in_weight_range(label: str, x: float) -> float:
+    lo, hi = WEIGHT_RANGE
+    if x < 0 or (x != 0 and not lo <= x <= hi):
+        raise ValueError(f"{label} must be 0 or in [{lo:g}, {hi:g}] (both precisions' range; "
+                         f"the plan depends only on the weights' ratios, so scale them all "
+                         f"into it), got {x:g}")
+    return x
+
+
+def check_weight(name: str, value) -> float:
+    """One weight of the cost as the float it is, or ValueError naming it ("weight NAME"):
+    finite, 0 or in WEIGHT_RANGE, and the position weight > 0."""
+    x = in_weight_range(f"weight {name}", finite_real(name, value, f"weight {name}"))
+    if name == "position" and x == 0:
+        raise ValueError("weight position must be > 0: with a zero position weight the cost "
+                         "does not depend on the target, so the plan never moves toward it "
+                         "(the closed loop has no position feedback)")
+    return x
+
+
 @dataclass(frozen=True)
 class Weights:
     """Cost sum_{i=1..N} [w_p (target - p_i)^2 + w_v v_i^2 + w_a a_i^2 + w_j j_{i-1}^2]."""
@@ -96,12 +145,7 @@ class Weights:
 
     def __post_init__(self) -> None:
         for name, value in self.as_dict().items():
-            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
-                    and math.isfinite(value) and value >= 0):
-                raise ValueError(f"weight {name} must be a finite number >= 0, got {value!r}")
-        if self.position <= 0 and self.jerk <= 0:
-            raise ValueError("weights leave the cost singular in jerk: need position > 0 "
-                             "or jerk > 0")
+            object.__setattr__(self, name, check_weight(name, value))
 
     def as_dict(self) -> dict[str, float]:
         return {"position": self.position, "velocity": self.velocity,
@@ -173,7 +217,12 @@ class DropSpec:
                              f"{stack_estimate(self.horizon, 4)} B of stack per float32 axis "
                              f"solve, more than the {MAX_STACK_F32} B a flight-controller task "
                              "can spare (docs/codegen.md); use a shorter horizon")
-        if not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
+        try:
+            dt = finite_real("dt", self.dt)
+        except ValueError:
+            raise ValueError(f"dt must be a finite number of seconds > 0, got {self.dt!r:.60}") \
+                from None
+        if not dt > 0:
             raise ValueError(f"dt must be a finite number of seconds > 0, got {self.dt!r}")
         if not (1e-4 <= self.dt <= 10.0):
             raise ValueError(f"dt must lie in [1e-4, 10] s, got {self.dt!r}")
@@ -189,9 +238,8 @@ class DropSpec:
                 check_name(label)
             if not isinstance(w, Weights):
                 raise ValueError(f"cost {label!r}: weights must be a Weights, got {w!r}")
-        if not (isinstance(self.jerk_floor, (int, float)) and math.isfinite(self.jerk_floor)
-                and self.jerk_floor >= 0):
-            raise ValueError(f"jerk_floor must be a finite number >= 0, got {self.jerk_floor!r}")
+        object.__setattr__(self, "jerk_floor", in_weight_range(
+            "jerk_floor", finite_real("jerk_floor", self.jerk_floor)))
 
     @property
     def single_cost(self) -> bool:

@@ -7,7 +7,7 @@ from ._native import ffi as _ffi, lib as _lib
 from .arguments import ArgumentError
 from .axis import AxisMPC, AxisSolution, BatchSolution
 from .controller import Command, Controller
-from .instance import Instance, load, packaged
+from .instance import DropError, Instance, load, packaged
 from .limits import AxisLimits
 from .status import Error, GuidanceMode, Health, Status, error_name, status_name
 from .vehicle import Vehicle
@@ -25,6 +25,6 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'quadmpc' has no attribute {name!r}")
 
 
-__all__ = ["ArgumentError", "AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller",
+__all__ = ["ArgumentError", "AxisLimits", "AxisMPC", "AxisSolution", "BatchSolution", "Command", "Controller", "DropError",
            "Error", "GuidanceMode", "Health", "Instance", "Status", "Vehicle", "__version__",
            "error_name", "load", "packaged", "status_name"]

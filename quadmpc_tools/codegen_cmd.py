@@ -16,6 +16,8 @@ from .outputs import RunOutput
 #: checked by their --w-* options before; what is left is their combination)
 SPEC_OPTIONS = {"name": "--name", "horizon": "--horizon", "dt": "--dt", "max_iter": "--max-iter",
                 "jerk_floor": "--jerk-floor"}
+WEIGHT_OPTIONS = {"position": "--w-position", "velocity": "--w-velocity",
+                  "acceleration": "--w-acceleration", "jerk": "--w-jerk"}
 
 
 @click.command()
@@ -61,6 +63,13 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
 
     weights = {"position": w_position, "velocity": w_velocity, "acceleration": w_acceleration,
                "jerk": w_jerk}
+    from quadmpc_codegen.spec import check_weight
+
+    for key, value in weights.items():    # each weight's range (both precisions), by option
+        try:
+            check_weight(key, value)
+        except ValueError as exc:
+            raise val.bad(WEIGHT_OPTIONS[key], exc) from None
     try:
         spec = cg.spec_of(name, horizon, dt, weights, max_iter, jerk_floor)
     except ArgumentError as exc:     # the option of the refused argument, when there is one
@@ -74,6 +83,14 @@ def codegen(out, name, horizon, dt, w_position, w_velocity, w_acceleration, w_je
             raise click.ClickException(str(exc)) from None
         except ValueError as exc:            # e.g. a cost the precision cannot resolve
             raise click.UsageError(str(exc)) from None
+        if bind:                             # bound from the staged drop: a failure leaves
+            import quadmpc                   # --out as it was (the binding is cached by
+                                             # content hash, so the moved drop finds it)
+            try:
+                quadmpc.load(run.staging)
+            except (ValueError, RuntimeError, OSError) as exc:
+                text = " ".join(str(exc).split()).replace(str(run.staging), str(out))
+                raise click.ClickException(f"--bind: {text} (nothing written)") from None
         replace_drop(run, out)
     click.echo(f"wrote drop {name!r} to {out}/ (N = {horizon}, dt = {dt:g} s, max_iter "
                f"{spec.max_iter}, content {meta['content_hash'][:12]})")

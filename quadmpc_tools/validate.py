@@ -156,17 +156,21 @@ def path_for(path, precision: str, option: str):
 
 
 def instance_dir(directory: Path | None, cost: str | None, option: str = "--instance"):
-    """The drop of ``--instance`` (None: the packaged drop)."""
+    """The drop of ``--instance`` (None: the packaged drop), ``cost`` choosing among its
+    costs (a ``--packaged`` copy holds two)."""
     if directory is None:
         return None
     import quadmpc
 
-    if cost is not None:
-        raise click.BadParameter("--cost chooses a cost of the packaged drop; a drop from "
-                                 "--instance has its own", param_hint="'--cost'")
     try:
-        return quadmpc.load(directory)
-    except (ValueError, RuntimeError, OSError) as exc:
+        return quadmpc.load(directory, cost)       # --cost picks one of a drop's costs
+    except quadmpc.ArgumentError as exc:
+        if exc.argument == "cost":
+            raise bad("--cost", exc) from None
+        raise bad(option, exc) from None
+    except RuntimeError as exc:                    # no compiler, an unwritable cache: exit 1
+        raise click.ClickException(" ".join(str(exc).split())) from None
+    except (ValueError, OSError) as exc:
         raise bad(option, exc) from None
 
 
