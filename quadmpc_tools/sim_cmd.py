@@ -88,8 +88,9 @@ def load_instance(instance_dir: Path | None, cost: str | None):
 @click.option("--precision", type=click.Choice(["float32", "float64"]), default="float32",
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
-              help="cost: of the packaged drop, report (the report's cost exactly) or smooth (plus a "
-              "small jerk weight, no acceleration chatter at velocity bounds), or of an --instance drop that holds several  [default: smooth]")
+              help="packaged drop's cost: report (the report's cost exactly) or smooth (plus a "
+              "small jerk weight, no acceleration chatter at velocity bounds); with --instance, "
+              "one of that drop's costs (a --packaged copy holds both)  [default: smooth]")
 @click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
               "(its horizon, weights and control period) instead of the packaged one")

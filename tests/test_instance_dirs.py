@@ -1,4 +1,4 @@
-"""Codegen options and instance dirs (docs/reliability.md, "Codegen and instance dirs").
+"""Codegen options and instance dirs (docs/reliability.md, "The argument layer and bounded file reads").
 
 The generator's options are checked against both precisions' ranges before anything is
 written; every codegen failure is one line and leaves no drop behind. ``quadmpc.load`` checks
