@@ -90,7 +90,8 @@ def load_instance(instance_dir: Path | None, cost: str | None):
               show_default=True, help="solver instance (float32 is what flies)")
 @click.option("--cost", type=click.Choice(["smooth", "report"]), default=None,
               help="packaged drop's cost: report (the report's cost exactly) or smooth (plus a "
-              "small jerk weight, no acceleration chatter at velocity bounds)  [default: smooth]")
+              "small jerk weight, no acceleration chatter at velocity bounds); with --instance, "
+              "one of that drop's costs (a --packaged copy holds both)  [default: smooth]")
 @click.option("--instance", "instance_dir", type=click.Path(exists=True, file_okay=False,
               path_type=Path), help="fly a drop written by `quadmpc codegen --out DIR` "
               "(its horizon, weights and control period) instead of the packaged one")
