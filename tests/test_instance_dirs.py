@@ -234,6 +234,11 @@ def test_a_packaged_copy_flies_with_its_cost(tmp_path):
     result = CliRunner().invoke(main, ["sim", "--instance", str(drop), "--duration", "0.4",
                                        "--out", str(tmp_path / "out-none")])
     assert result.exit_code == 2 and "--cost" in _one_error_line(result)
+    # the campaign's workers bind the same drop with the same cost
+    result = CliRunner().invoke(main, ["campaign", "--instance", str(drop), "--cost", "report",
+                                       "--flights", "2", "--duration", "0.4", "--workers", "1",
+                                       "--out", str(tmp_path / "campaign")])
+    assert result.exit_code == 0, result.output
 
 
 def test_a_source_edited_after_its_first_build_is_refused(genuine, tmp_path):

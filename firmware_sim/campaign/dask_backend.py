@@ -54,25 +54,25 @@ def connect(scheduler: str, workers: int | None = None):
             yield client
 
 
-def worker_identity(instance: str | None = None) -> dict:
+def worker_identity(instance: str | None = None, cost: str | None = None) -> dict:
     """What decides the records a process flies: the controller (quadmpc version, drop
     content hash) and the numerics underneath (numpy)."""
     import numpy
 
     import quadmpc
 
-    drop = quadmpc.load(instance).drop if instance else quadmpc.packaged().drop
+    drop = quadmpc.load(instance, cost).drop if instance else quadmpc.packaged().drop
     return {"quadmpc_version": quadmpc.__version__,
             "drop_content_hash": drop.meta["content_hash"],
             "numpy_version": numpy.__version__}
 
 
-def check_workers(client, instance: str | None = None) -> dict:
+def check_workers(client, instance: str | None = None, cost: str | None = None) -> dict:
     """Refuse a cluster whose workers would fly other code; returns {worker: identity}."""
     if not client.scheduler_info().get("workers"):
         client.wait_for_workers(1, timeout=60)
-    here = worker_identity(instance)
-    there = client.run(worker_identity, instance)
+    here = worker_identity(instance, cost)
+    there = client.run(worker_identity, instance, cost)
     bad = {w: ident for w, ident in there.items() if ident != here}
     if bad:
         w, ident = next(iter(bad.items()))
@@ -95,7 +95,7 @@ def dask_records(client, tasks, fly, window: int | None = None):
     tasks = list(tasks)
     if not tasks:
         return
-    check_workers(client, tasks[0][0].instance)
+    check_workers(client, tasks[0][0].instance, tasks[0][0].cost)
     window = window or max(16, 4 * threads(client))
     token = uuid.uuid4().hex[:12]
     it = iter(tasks)

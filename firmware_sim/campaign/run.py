@@ -39,7 +39,7 @@ def instance_of(settings: Settings):
         return None
     import quadmpc
 
-    return quadmpc.load(settings.instance)
+    return quadmpc.load(settings.instance, settings.cost)   # the cost picks one of its costs
 
 
 def spec_of(settings: Settings, index: int) -> FlightSpec:
