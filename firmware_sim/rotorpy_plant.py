@@ -36,8 +36,8 @@ default. That is ~4x (Hummingbird) and ~5x (Crazyflie) faster than ``Multirotor.
 tests/test_rotorpy.py checks it against ``Multirotor.step`` run at tight tolerances.
 ``integrator="rotorpy"`` uses ``Multirotor.step``
 unchanged (``integrator_kwargs`` go to solve_ivp).
-Only ``rotorpy.vehicles.{multirotor,hummingbird_params,crazyflie_params}`` are imported;
-they need numpy and scipy only (torch is an optional try/except import there).
+Only ``rotorpy.vehicles.{multirotor,hummingbird_params,crazyflie_params}`` are imported (and
+``rotorpy.sensors.imu`` when ``imu_noise`` asks for RotorPy's IMU); they need numpy and scipy only (torch is an optional try/except import there).
 """
 from __future__ import annotations
 
@@ -114,6 +114,12 @@ class RotorPyPlant:
     wind          constant wind, world frame, m/s (RotorPy's drag acts on v - wind)
     noise         None, or (pos m, vel m/s, acc m/s^2) white-noise standard deviations of
                   the measurement; R is given exact. ``seed`` seeds it.
+    imu_noise     None, or a multiple of RotorPy's accelerometer noise density: the
+                  accelerometer is then RotorPy's own IMU model (rotorpy.sensors.imu.Imu,
+                  500 Hz, no bias) sampled at every physics step, and ``measure`` gives the
+                  mean of the samples since the last control step, as an autopilot's IMU
+                  pipeline integrates them (docs/flight.md, "Interface"). It replaces the
+                  ``noise`` acceleration term.
     aero          RotorPy's aerodynamics (rotor drag, inflow, translational lift, frame drag)
     abstraction   RotorPy's control abstraction: "cmd_ctbr" (collective thrust + body rates,
                   what ``step`` sends) or "cmd_motor_speeds" (what RotorPy's own SE3Control
@@ -126,7 +132,8 @@ class RotorPyPlant:
                  rate_tau: float | None = None, thrust_scale: float = 1.0,
                  mass_scale: float = 1.0, wind=(0.0, 0.0, 0.0), noise=None,
                  seed: int = 0, aero: bool = True, integrator: str = "rk4",
-                 integrator_kwargs: dict | None = None, abstraction: str = "cmd_ctbr"):
+                 integrator_kwargs: dict | None = None, abstraction: str = "cmd_ctbr",
+                 imu_noise: float | None = None):
         if integrator not in ("rk4", "rotorpy"):
             raise ValueError(f"integrator must be 'rk4' or 'rotorpy', got {integrator!r}")
         spec = AIRFRAMES[airframe]
@@ -160,6 +167,9 @@ class RotorPyPlant:
                                              - 1e-9))
         self.noise = None if noise is None else tuple(float(s) for s in noise)
         self.rng = np.random.default_rng(seed)
+        self.imu, self.imu_samples = None, []
+        if imu_noise is not None:
+            self.imu = rotorpy_imu(float(imu_noise), seed)
         self.t = 0.0
         # integration steps taken, and those whose rotor-speed command RotorPy clipped
         self.physics_steps = self.clipped_steps = 0
@@ -187,6 +197,12 @@ class RotorPyPlant:
         """World-frame acceleration as an accelerometer gives it, R f_spec + g_vec."""
         return self.multirotor.statedot(self.state, self.control, 0.0)["vdot"]
 
+    def imu_acceleration(self) -> np.ndarray:
+        """One sample of RotorPy's IMU, as a world-frame acceleration (R f_spec + g_vec)."""
+        meas = self.imu.measurement(self.state, {"vdot": self.acceleration(),
+                                                 "wdot": np.zeros(3)})
+        return self.R @ meas["accel"] + self.imu.gravity_vector
+
     def measure(self):
         """(p, v, a, R) for Controller.step, with the measurement noise if any."""
         p, v, a = self.p.copy(), self.v.copy(), self.acceleration().copy()
@@ -195,6 +211,10 @@ class RotorPyPlant:
             p += self.noise[0] * n[0:3]
             v += self.noise[1] * n[3:6]
             a += self.noise[2] * n[6:9]
+        if self.imu is not None:
+            a = (np.mean(self.imu_samples, axis=0) if self.imu_samples
+                 else self.imu_acceleration())
+            self.imu_samples = []
         return p, v, a, self.R
 
     # ---- dynamics ----------------------------------------------------------------------------
@@ -222,6 +242,8 @@ class RotorPyPlant:
                 self._rk4(h, clipped)
             else:
                 self.state = self.multirotor.step(self.state, self.control, h)
+            if self.imu is not None:
+                self.imu_samples.append(self.imu_acceleration())
         self.t += duration
 
     def _rk4(self, h: float, cmd: np.ndarray) -> None:
@@ -238,6 +260,17 @@ class RotorPyPlant:
         state = Multirotor._unpack_state(s)
         state["q"] = state["q"] / np.linalg.norm(state["q"])
         self.state = state
+
+
+def rotorpy_imu(density_multiple: float, seed: int):
+    """RotorPy's IMU with its default accelerometer noise density times ``density_multiple``,
+    no bias or bias walk. It draws from numpy's global generator, which this seeds."""
+    from rotorpy.sensors.imu import Imu
+
+    np.random.seed(seed)
+    return Imu(accelerometer_params={
+        "initial_bias": np.zeros(3), "random_walk": np.zeros(3),
+        "noise_density": density_multiple * (0.038 ** 2) * np.ones(3)})
 
 
 def fly(controller, plant: RotorPyPlant, duration: float, target=None, thrust_scale_fn=None,

@@ -518,7 +518,8 @@ class Controller:
         """One control period from the estimated state (world frame, z up; R body->world).
 
         ``a`` is the acceleration as an accelerometer gives it: R times the specific force
-        plus g_vec = (0, 0, -g), so 0 at hover (docs/flight.md, "Interface"). Not a finite
+        plus g_vec = (0, 0, -g), so 0 at hover, averaged over the last control period (the
+        IMU's samples since the previous step; docs/flight.md, "Interface"). Not a finite
         difference of v: that is noisy and a step late.
         ``target`` (3,) flies to that point instead of following the path (may change every
         call), with optional feed-forward ``target_velocity`` and ``target_acceleration``.

@@ -151,6 +151,21 @@ def _scales():
             yield pytest.param(airframe, s, id=f"{airframe}-{s:.3f}")
 
 
+@pytest.mark.parametrize("multiple", [1.0, 10.0])
+def test_hover_with_rotorpys_accelerometer_noise(multiple):
+    """RotorPy's own IMU model (its accelerometer noise density, x1 and x10), sampled at
+    500 Hz and averaged over the control period as the interface asks (docs/flight.md,
+    "Interface"): hover error rms after 2 s <= 1 and 5 mm. (One raw 500 Hz sample per control
+    step instead aliases the whole 250 Hz noise band into d-hat: ~20 mm at x10.)"""
+    hover = (0.0, 0.0, 5.0)
+    ctrl = controller("hummingbird")
+    plant = RotorPyPlant("hummingbird", p0=hover, imu_noise=multiple, seed=4)
+    log = fly(ctrl, plant, 8.0, target=np.array(hover))
+    err = np.linalg.norm(log["p"] - np.array(hover), axis=1)[log["t"] >= 2.0]
+    check(f"hummingbird hover, accelerometer noise x{multiple:g} RotorPy's: error rms, m",
+          rms(err), "<=", {1.0: 1e-3, 10.0: 5e-3}[multiple])
+
+
 @pytest.mark.parametrize("airframe, scale", list(_scales()))
 def test_thrust_scale(airframe, scale):
     """Constant thrust scale s (battery sag, payload) the controller is not told about:

@@ -33,7 +33,8 @@ def fly(pilot_name: str, airframe: str, task, seed: int = 0) -> dict:
         pilot = SE3Pilot(AIRFRAMES[airframe].params, task, seed)
     plant = RotorPyPlant(airframe, p0=tuple(p0), rate_tau=spec.rate_tau,
                          mass_scale=task.mass_scale, wind=task.wind,
-                         abstraction=pilot.abstraction)
+                         abstraction=pilot.abstraction,
+                         imu_noise=getattr(pilot, "imu_noise", None), seed=seed)
     plant.state["v"] = v0.copy()
     hold = max(1, round(pilot.period / INNER_DT))
     bound = DIVERGED_M + 2.0 * float(np.linalg.norm(p0 - traj.update(0.0)["x"]))

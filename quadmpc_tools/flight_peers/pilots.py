@@ -16,7 +16,9 @@ from quadmpc import Controller
 class QuadmpcPilot:
     """quadmpc in target mode: the reference point with its velocity and acceleration as
     feed-forward, at the drop's control period. It reads an accelerometer: exact, or
-    RotorPy's IMU model with its noise density scaled by ``accel_noise``."""
+    RotorPy's IMU model with its noise density scaled by ``accel_noise``, sampled at the
+    IMU's 500 Hz and averaged over the control period as an autopilot's IMU pipeline does
+    (the plant's ``imu_noise``; docs/flight.md, "Interface")."""
 
     name = "quadmpc"
     abstraction = "cmd_ctbr"
@@ -25,22 +27,10 @@ class QuadmpcPilot:
         self.controller = Controller(vehicle, None)
         self.period = float(self.controller.dt)
         self.yaw = task.yaw
-        self.imu = None
-        if task.accel_noise > 0.0:
-            from rotorpy.sensors.imu import Imu
-
-            self.imu = Imu(accelerometer_params={
-                "initial_bias": np.zeros(3), "random_walk": np.zeros(3),
-                # RotorPy's default noise density, times the case's multiple
-                "noise_density": task.accel_noise * (0.038 ** 2) * np.ones(3)})
-            np.random.seed(seed)              # RotorPy's IMU draws from numpy's global state
+        self.imu_noise = task.accel_noise if task.accel_noise > 0.0 else None
 
     def accelerometer(self, plant) -> np.ndarray:
-        a = plant.acceleration()
-        if self.imu is None:
-            return a
-        meas = self.imu.measurement(plant.state, {"vdot": a, "wdot": np.zeros(3)})
-        return plant.R @ meas["accel"] + self.imu.gravity_vector   # specific force -> a
+        return plant.acceleration() if plant.imu is None else plant.measure()[2]
 
     def control(self, t, plant, flat) -> dict:
         cmd = self.controller.step(plant.p, plant.v, self.accelerometer(plant), plant.R,
