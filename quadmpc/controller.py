@@ -19,7 +19,7 @@ from .arguments import (ArgumentError, boolean, buffer, choice, integer, mapping
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
-from .paths import KIND_POLYLINE, Path, c_path_struct
+from .paths import KIND_POLYLINE, Path, c_path_struct, guidance_problem
 from .status import Error, GuidanceMode, Health, Status, error_name
 from .vehicle import Vehicle
 
@@ -75,13 +75,14 @@ _CONFIG_ARGUMENT = {
     Error.CONFIG_YAW_ACCEL_MAX: ("yaw_accel_max", ("yaw_accel_max",), "finite and > 0"),
 }
 #: errors of a step that are the caller's input, raised as ArgumentError naming it
-_STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target",
+_STEP_INPUT = {Error.POSITION: "p (position)", Error.TARGET: "target", Error.ATTITUDE: "R",
                Error.STATE: "v, a or R", Error.GUIDANCE_STATE: "the guidance state",
                Error.MEMORY: "the flight memory", Error.YAW: "yaw",
                Error.TARGET_MOTION: "target_velocity / target_acceleration"}
 #: the argument each of those errors is about (the first not finite in the real type)
 _STEP_ARGUMENTS = {Error.POSITION: ("p",), Error.TARGET: ("target",),
-                   Error.STATE: ("v", "a", "R"), Error.GUIDANCE_STATE: ("guidance",),
+                   Error.STATE: ("v", "a", "R"), Error.ATTITUDE: ("R",),
+                   Error.GUIDANCE_STATE: ("guidance",),
                    Error.MEMORY: ("memory",), Error.YAW: ("yaw",),
                    Error.TARGET_MOTION: ("target_velocity", "target_acceleration")}
 _ZERO3 = np.zeros(3)
@@ -194,6 +195,12 @@ def lookahead_range(instance: Instance, precision: str) -> tuple[float, float]:
     lib = instance.lib
     return (float(getattr(lib, f"{p}guidance_min_size")),
             float(getattr(lib, f"{p}guidance_max_coord")))
+
+
+def attitude_tolerance(instance: Instance, precision: str) -> float:
+    """The flight step's attitude check: R is refused unless max |R^T R - I| is at most this
+    and det(R) > 0 (QMPC_ERR_ATTITUDE), read from the binding."""
+    return float(getattr(instance.lib, f"{instance.types(precision)}attitude_tolerance"))
 
 
 def _option(name: str, value, label: str | None = None) -> float:
@@ -362,7 +369,9 @@ class Controller:
         fields = path.c_fields()
         # the C struct points into self._points: it lives as long as the controller
         c_path, self._points = c_path_struct(ffi, t, fields)
-        code = getattr(self.instance.lib, f"{t}path_check")(c_path)
+        # the whole check, with the lookahead: every point within L of the path in range
+        # (QMPC_ERR_PATH_EXTENT), here once, before the polyline is prepared
+        code = getattr(self.instance.lib, f"{t}path_check_lookahead")(c_path, self._cfg.lookahead)
         if code == Error.OK and fields["kind"] == KIND_POLYLINE:
             # bounded polylines: a step then costs the same on 10 or 10^6 points (the table
             # lives as long as the controller, like the points)
@@ -370,9 +379,10 @@ class Controller:
             self._arc = ffi.new(f"{self._real}[{n}]")
             code = getattr(self.instance.lib, f"{t}path_prepare")(c_path, self._arc, n)
         if code != Error.OK:
+            words = guidance_problem(path, self.precision, self.L)
             raise ArgumentError("path", f"a path the {self.precision} guidance accepts",
-                                f"invalid path for the {self.precision} guidance: "
-                                f"{error_name(code)}")
+                                f"invalid path for the {self.precision} guidance "
+                                f"({error_name(code)})" + (f": {words}" if words else ""))
         return c_path
 
     # ---- copies and threads ------------------------------------------------------------------
@@ -571,6 +581,8 @@ class Controller:
             if bad is not None:
                 raise ArgumentError(bad, "finite", f"{bad} contains NaN or Inf")
             code = Error(cmd.error)
+            if code == Error.ATTITUDE:
+                raise self._attitude_error(arrays[3])
             what = _STEP_INPUT[code]
             # the argument: the first candidate not finite in the instance's real type
             candidates = _STEP_ARGUMENTS[code]
@@ -585,6 +597,20 @@ class Controller:
                                 f"(beyond the guidance range or not finite in "
                                 f"{self.precision})")
         return self._command(cmd, _STATUS[status])
+
+    def _attitude_error(self, R: np.ndarray) -> ArgumentError:
+        """The refusal of an R that is not a rotation (QMPC_ERR_ATTITUDE), with its figures
+        (in the instance's real type, as the C check sees R)."""
+        tol = attitude_tolerance(self.instance, self.precision)
+        Rr = R.astype(self._dtype).astype(np.float64)
+        with np.errstate(over="ignore", invalid="ignore"):
+            err = float(np.max(np.abs(Rr.T @ Rr - np.eye(3))))
+            det = float(np.linalg.det(Rr)) if np.isfinite(Rr).all() else math.nan
+        must = f"max |R^T R - I| <= {tol:g} and det(R) > 0"
+        return ArgumentError("R", f"a rotation matrix: {must}",
+                             f"R is not a rotation matrix (max |R^T R - I| = {err:.3g}, "
+                             f"det(R) = {det:.3g}) in {self.precision}; it must have {must} "
+                             f"(docs/flight.md, 'Interface')")
 
     # ---- access to the C structs (SIL recording, debugging) -------------------------------
     def c_structs(self) -> dict:

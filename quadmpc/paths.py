@@ -62,7 +62,7 @@ __all__ = [
     "KIND_LINE", "KIND_CIRCLE", "KIND_SINE", "KIND_POLYLINE",
     "MAX_COORD", "MIN_SIZE", "MAX_LENGTH", "SINE_MAX_SLOPE", "MAX_POINTS",
     "Path", "Line", "Circle", "Sine", "Polyline", "Parametric", "load_waypoints_csv",
-    "guidance_limits", "guidance_problem", "parse_number",
+    "guidance_limits", "guidance_problem", "parse_number", "path_extent",
 ]
 
 
@@ -124,9 +124,35 @@ def guidance_limits(precision: str) -> dict:
             for name in ("max_coord", "min_size", "max_length")}
 
 
-def guidance_problem(path: "Path", precision: str) -> str | None:
+def path_extent(path: "Path") -> tuple[np.ndarray, np.ndarray, str]:
+    """(lo, hi, what): a box (m, per axis) that holds every point of ``path``, as the C path
+    check forms it (a line's two ends, a ray's start; a circle's centre +- radius; a sine's
+    centre line from start to end +- |amplitude| along its lateral; every polyline point), and
+    what bounds it, in words."""
+    if isinstance(path, Line):
+        a = path.start
+        if not math.isfinite(path.length):
+            return a.copy(), a.copy(), "the start of the ray"
+        b = path.start + path.length * path.direction
+        return np.minimum(a, b), np.maximum(a, b), "the line from its start to its end"
+    if isinstance(path, Circle):
+        r = np.array([path.radius, path.radius, 0.0])
+        return path.center - r, path.center + r, "the circle's centre +- its radius"
+    if isinstance(path, Sine):
+        a, b = path.start, path.start + path.along_length * path.direction
+        w = abs(path.amplitude) * np.abs(path.lateral)
+        return (np.minimum(a, b) - w, np.maximum(a, b) + w,
+                "the sine from its start to its end +- its amplitude")
+    pts = np.asarray(path.points, dtype=np.float64)
+    return pts.min(axis=0), pts.max(axis=0), "the points"
+
+
+def guidance_problem(path: "Path", precision: str, L: float | None = None) -> str | None:
     """Why the C guidance of ``precision`` would refuse ``path`` (its sizes; a message naming
-    the field, the value and both precisions' ranges), or None."""
+    the field, the value and both precisions' ranges), or None. With the lookahead ``L``
+    also the path's whole extent padded by L (every point within L of the path inside the
+    coordinate range: what the flight step checks, QMPC_ERR_PATH_EXTENT); without it the
+    extent alone."""
     lim = guidance_limits(precision)
     wide = guidance_limits("float64")
     lo, hi, top = lim["min_size"], lim["max_coord"], lim["max_length"]
@@ -168,7 +194,26 @@ def guidance_problem(path: "Path", precision: str) -> str | None:
                           f"{wide['max_coord']:g} m)")
         checks.append(outside("total length of the points", path.length, lo, top,
                               wide["min_size"], wide["max_length"]))
+    checks.append(_extent_problem(path, precision, hi, wide["max_coord"], L or 0.0))
     return next((c for c in checks if c), None)
+
+
+def _extent_problem(path: "Path", precision: str, hi: float, wide_hi: float,
+                    pad: float) -> str | None:
+    lo_box, hi_box, what = path_extent(path)
+    reach = np.maximum(np.abs(lo_box), np.abs(hi_box)) + pad
+    k = int(np.argmax(reach))
+    if reach[k] <= hi:
+        return None
+    axis = "xyz"[k]
+    if isinstance(path, Polyline):
+        i = int(np.argmax(np.abs(path.points[:, k])))
+        what = f"points[{i}] {path.points[i].tolist()}"
+    plus = f" plus the lookahead L = {pad:g} m" if pad > 0 else ""
+    return (f"the path reaches |{axis}| = {reach[k] - pad:g} m ({what}){plus}: "
+            f"{reach[k]:g} m is beyond the {precision} range |coordinate| <= {hi:g} m "
+            f"(float64: {wide_hi:g} m); every point within L of the path must lie inside it "
+            f"(docs/guidance.md, 'Accepted sizes')")
 
 
 # --------------------------------------------------------------------------- validation

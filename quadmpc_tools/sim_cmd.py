@@ -120,7 +120,7 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     instance = load_instance(instance_dir, cost)
     path, start = flight_path(kind, radius, waypoints)
     path_option = {"circle": "--radius", "waypoints": "--waypoints"}.get(kind, "--path")
-    val.path_for(path, precision, path_option)
+    val.path_for(path, precision, path_option, L=lookahead, source=waypoints)
     ctrl = val.controller({"vehicle": "--vehicle" if vehicle_file else "--airframe",
                            "path": path_option, "initial_position": path_option},
                           vehicle=vehicle, path=path, L=lookahead, precision=precision,

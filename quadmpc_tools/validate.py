@@ -16,6 +16,7 @@ complete raises ``RunIncomplete`` (exit status 1) after its outputs are written.
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 
 import click
@@ -143,15 +144,18 @@ def waypoints_file(path: Path, option: str = "--waypoints"):
     return poly
 
 
-def path_for(path, precision: str, option: str):
-    """``path`` if the C guidance of ``precision`` accepts its sizes (float32 accepts less
-    than float64: docs/guidance.md, "Accepted sizes"), else a usage error naming
-    ``option``."""
+def path_for(path, precision: str, option: str, L: float | None = None,
+             source: str | os.PathLike | None = None):
+    """``path`` if the C guidance of ``precision`` accepts its sizes and, with the lookahead
+    ``L``, its whole extent padded by L (float32 accepts less than float64: docs/guidance.md,
+    "Accepted sizes"), else a usage error naming ``option`` (and ``source``, the file the
+    path was read from)."""
     from quadmpc import paths
 
-    problem = paths.guidance_problem(path, precision)
+    problem = paths.guidance_problem(path, precision, L)
     if problem:
-        raise click.BadParameter(problem, param_hint=f"'{option}'")
+        where = f"{os.fspath(source)}: " if source is not None else ""
+        raise click.BadParameter(where + problem, param_hint=f"'{option}'")
     return path
 
 

@@ -32,6 +32,18 @@ extern "C" {
 #define QMPC_P_SPEED_BRAKE_SHARE 0.5
 #endif
 
+/* The attitude check of both flight steps (docs/flight.md, "Interface"): R must be a
+ * rotation, max_ij |(R^T R - I)_ij| <= QMPC_P_ATTITUDE_TOLERANCE and det(R) > 0, else
+ * QMPC_ERR_ATTITUDE. One tolerance for both precisions: honest float32 rotations (from a
+ * quaternion normalised in float32, Euler angles, an hour of gyro integration) are within
+ * 2e-5, a quaternion logged to 4 decimals within 6e-4; the rates of an R within it are off
+ * by at most the tolerance's share (0.1 %). */
+#ifndef QMPC_P_ATTITUDE_TOLERANCE
+#define QMPC_P_ATTITUDE_TOLERANCE 1.0e-3
+#endif
+/* The tolerance as the library was built (bindings read it, never a copy). */
+extern const double qmpc_p_attitude_tolerance;
+
 /* config->yaw_mode */
 typedef enum {
     QMPC_P_YAW_HOLD = 0,   /* hold the yaw measured at the first step after a memory reset */

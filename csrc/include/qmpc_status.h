@@ -96,10 +96,16 @@ typedef enum {
     /* speed planning (docs/guidance.md, "Speed planning") */
     QMPC_ERR_PATH_CORNER_TOLERANCE = 54, /* POLYLINE corner_tolerance NaN/Inf, < 0 or above
                                            the coordinate range */
-    QMPC_ERR_SPEED_PLAN = 55            /* speed-plan limits NaN/Inf or not > 0 */
+    QMPC_ERR_SPEED_PLAN = 55,           /* speed-plan limits NaN/Inf or not > 0 */
+    /* flight-step inputs (continued) */
+    QMPC_ERR_ATTITUDE = 56,             /* R finite but not a rotation: max |R^T R - I| above
+                                           QMPC_<P>_ATTITUDE_TOLERANCE, or det(R) <= 0 */
+    /* paths (qmpc_<p>_path_check, qmpc_<p>_path_check_lookahead) */
+    QMPC_ERR_PATH_EXTENT = 57           /* a point of the path, or one within the lookahead L
+                                           of it, beyond the coordinate range */
 } qmpc_error_t;
 
-#define QMPC_ERROR_COUNT 56
+#define QMPC_ERROR_COUNT 58
 
 /* What the guidance used as the virtual target point (VTP) of a step. */
 typedef enum {

@@ -46,6 +46,9 @@ int qmpc_p_flight_all_finite(const qmpc_p_real *v, int n);
 /* The state estimate is finite (position range is the guidance's business). */
 int qmpc_p_flight_state_valid(const qmpc_p_flight_state_t *state);
 
+/* A finite R is a rotation: max |R^T R - I| <= QMPC_P_ATTITUDE_TOLERANCE and det(R) > 0. */
+int qmpc_p_flight_attitude_valid(const qmpc_p_real R[3][3]);
+
 /* initialized is 0 or 1 and, when 1, every field is finite. */
 int qmpc_p_flight_memory_valid(const qmpc_p_flight_memory_t *memory);
 

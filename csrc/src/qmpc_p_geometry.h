@@ -54,6 +54,8 @@ typedef struct {
                              is reported (the first qmpc_error_t sticks; 0 = none); points at
                              fault_code, so searches handed a const view can still report */
     int fault_code;
+    qmpc_p_real room;     /* POLYLINE prepared: the largest |coordinate| a segment read may
+                             have, MAX_COORD less the lookahead (QMPC_ERR_PATH_EXTENT) */
     qmpc_p_real arc_prefix[QMPC_P_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
                                                         over a quarter wave, once per view */
 } qmpc_p_gview_t;
@@ -109,6 +111,12 @@ static inline int v_in_range(const qmpc_p_real a[3])
 {
     return QMPC_P_FABS(a[0]) <= QMPC_P_G_MAX && QMPC_P_FABS(a[1]) <= QMPC_P_G_MAX &&
            QMPC_P_FABS(a[2]) <= QMPC_P_G_MAX;
+}
+
+/* every |a_k| <= room (false for NaN) */
+static inline int v_within(const qmpc_p_real a[3], qmpc_p_real room)
+{
+    return QMPC_P_FABS(a[0]) <= room && QMPC_P_FABS(a[1]) <= room && QMPC_P_FABS(a[2]) <= room;
 }
 
 /* |a| without underflow/overflow of the squares */
@@ -167,6 +175,10 @@ int qmpc_p_poly_start(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real *cum);
 /* ---- view and dispatch (qmpc_p_path.c) ---------------------------------------------- */
 
 void qmpc_p_make_view(const qmpc_p_path_t *p, qmpc_p_gview_t *v);
+/* The extent rule of qmpc_p_path_check_lookahead alone, for a checked path and a valid L
+ * (O(1) on a prepared polyline: set view.room = MAX_COORD - L, its segments are checked as
+ * they are read). QMPC_OK or QMPC_ERR_PATH_EXTENT. */
+qmpc_error_t qmpc_p_path_reach(const qmpc_p_path_t *path, qmpc_p_real L);
 void qmpc_p_path_point(const qmpc_p_gview_t *v, qmpc_p_real u, qmpc_p_real out[3], int *seg);
 void qmpc_p_path_end_point(const qmpc_p_gview_t *v, qmpc_p_real out[3]);
 qmpc_p_real qmpc_p_path_nearest(const qmpc_p_gview_t *v, const qmpc_p_real p[3], qmpc_p_real a, qmpc_p_real b);

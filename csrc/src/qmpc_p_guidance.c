@@ -268,7 +268,11 @@ qmpc_error_t qmpc_p_guidance_update(qmpc_p_guidance_t *g, const qmpc_p_path_t *p
     if (!QMPC_P_ISFINITE(L) || !(L >= QMPC_P_G_MIN) || L > QMPC_P_G_MAX) {
         return QMPC_ERR_LOOKAHEAD;
     }
+    if ((rc = qmpc_p_path_reach(path, L)) != QMPC_OK) {      /* the path within L of range */
+        return rc;
+    }
     qmpc_p_make_view(path, &v);
+    v.room = QMPC_P_G_MAX - L;
     if (!state_ok(g, &v)) {
         return QMPC_ERR_GUIDANCE_STATE;
     }
@@ -396,12 +400,16 @@ qmpc_error_t qmpc_p_guidance_speed(const qmpc_p_guidance_t *g, const qmpc_p_path
     if (!QMPC_P_ISFINITE(L) || !(L >= QMPC_P_G_MIN) || L > QMPC_P_G_MAX) {
         return QMPC_ERR_LOOKAHEAD;
     }
+    if ((rc = qmpc_p_path_reach(path, L)) != QMPC_OK) {
+        return rc;
+    }
     if (!(positive_finite(plan->cruise) && positive_finite(plan->lead)
           && positive_finite(plan->a_lat) && positive_finite(plan->a_brake)
           && positive_finite(plan->j_max))) {
         return QMPC_ERR_SPEED_PLAN;
     }
     qmpc_p_make_view(path, &v);
+    v.room = QMPC_P_G_MAX - L;
     if (!state_ok(g, &v)) {
         return QMPC_ERR_GUIDANCE_STATE;
     }

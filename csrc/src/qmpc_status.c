@@ -71,6 +71,8 @@ const char *qmpc_error_name(int error)
     case QMPC_ERR_CONFIG_YAW_ACCEL_MAX: return "CONFIG_YAW_ACCEL_MAX";
     case QMPC_ERR_PATH_CORNER_TOLERANCE: return "PATH_CORNER_TOLERANCE";
     case QMPC_ERR_SPEED_PLAN: return "SPEED_PLAN";
+    case QMPC_ERR_ATTITUDE: return "ATTITUDE";
+    case QMPC_ERR_PATH_EXTENT: return "PATH_EXTENT";
     default: return "unknown";
     }
 }

@@ -68,6 +68,9 @@ static qmpc_error_t check_inputs(const qmpc_p_flight_memory_t *memory,
     if (!qmpc_p_flight_state_valid(state)) {
         return QMPC_ERR_STATE;
     }
+    if (!qmpc_p_flight_attitude_valid(state->R)) {
+        return QMPC_ERR_ATTITUDE;
+    }
     if (!qmpc_p_flight_memory_valid(memory)) {
         return QMPC_ERR_MEMORY;
     }

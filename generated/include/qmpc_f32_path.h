@@ -104,6 +104,14 @@ typedef struct {
  * table's ends); the guidance checks each segment it reads against the table. */
 qmpc_error_t qmpc_f32_path_check(const qmpc_f32_path_t *path);
 
+/* The check the guidance applies with its lookahead L (docs/guidance.md, "Accepted sizes"):
+ * qmpc_f32_path_check()'s code, else QMPC_ERR_LOOKAHEAD (L not finite or outside
+ * [min size, max coord]), else QMPC_ERR_PATH_EXTENT when a point within L of the path lies
+ * beyond the coordinate range (a line's ends, a circle's centre +- radius, a sine's box, every
+ * polyline point, each padded by L). Reads every polyline point, prepared or not: call it
+ * once before flying (a step on a prepared polyline checks only the segments it reads). */
+qmpc_error_t qmpc_f32_path_check_lookahead(const qmpc_f32_path_t *path, qmpc_f32_real L);
+
 /* Bounded polylines: checks a POLYLINE point by point (as qmpc_f32_path_check() without a
  * table), fills arc[0 .. nseg] with the arc length at the start of each segment (nseg = count,
  * or count - 1 when open) and sets path->arc = arc. From then on a guidance step costs the

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "3ce65053b6f7e719802cd70ddfbf33d135dbf8f3f46886ae2a8bda938b8701d4"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "a3da397c757f320ebd5d54651ab064eafe9ea9fe8f402481636c6a59b06041a4"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

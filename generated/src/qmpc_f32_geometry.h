@@ -55,6 +55,8 @@ typedef struct {
                              is reported (the first qmpc_error_t sticks; 0 = none); points at
                              fault_code, so searches handed a const view can still report */
     int fault_code;
+    qmpc_f32_real room;     /* POLYLINE prepared: the largest |coordinate| a segment read may
+                             have, MAX_COORD less the lookahead (QMPC_ERR_PATH_EXTENT) */
     qmpc_f32_real arc_prefix[QMPC_F32_G_ARC_PANELS + 1]; /* SINE: arc-length panel prefix sums
                                                         over a quarter wave, once per view */
 } qmpc_f32_gview_t;
@@ -110,6 +112,12 @@ static inline int v_in_range(const qmpc_f32_real a[3])
 {
     return QMPC_F32_FABS(a[0]) <= QMPC_F32_G_MAX && QMPC_F32_FABS(a[1]) <= QMPC_F32_G_MAX &&
            QMPC_F32_FABS(a[2]) <= QMPC_F32_G_MAX;
+}
+
+/* every |a_k| <= room (false for NaN) */
+static inline int v_within(const qmpc_f32_real a[3], qmpc_f32_real room)
+{
+    return QMPC_F32_FABS(a[0]) <= room && QMPC_F32_FABS(a[1]) <= room && QMPC_F32_FABS(a[2]) <= room;
 }
 
 /* |a| without underflow/overflow of the squares */
@@ -168,6 +176,10 @@ int qmpc_f32_poly_start(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_rea
 /* ---- view and dispatch (qmpc_f32_path.c) ---------------------------------------------- */
 
 void qmpc_f32_make_view(const qmpc_f32_path_t *p, qmpc_f32_gview_t *v);
+/* The extent rule of qmpc_f32_path_check_lookahead alone, for a checked path and a valid L
+ * (O(1) on a prepared polyline: set view.room = MAX_COORD - L, its segments are checked as
+ * they are read). QMPC_OK or QMPC_ERR_PATH_EXTENT. */
+qmpc_error_t qmpc_f32_path_reach(const qmpc_f32_path_t *path, qmpc_f32_real L);
 void qmpc_f32_path_point(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_real out[3], int *seg);
 void qmpc_f32_path_end_point(const qmpc_f32_gview_t *v, qmpc_f32_real out[3]);
 qmpc_f32_real qmpc_f32_path_nearest(const qmpc_f32_gview_t *v, const qmpc_f32_real p[3], qmpc_f32_real a, qmpc_f32_real b);

@@ -269,7 +269,11 @@ qmpc_error_t qmpc_f32_guidance_update(qmpc_f32_guidance_t *g, const qmpc_f32_pat
     if (!QMPC_F32_ISFINITE(L) || !(L >= QMPC_F32_G_MIN) || L > QMPC_F32_G_MAX) {
         return QMPC_ERR_LOOKAHEAD;
     }
+    if ((rc = qmpc_f32_path_reach(path, L)) != QMPC_OK) {      /* the path within L of range */
+        return rc;
+    }
     qmpc_f32_make_view(path, &v);
+    v.room = QMPC_F32_G_MAX - L;
     if (!state_ok(g, &v)) {
         return QMPC_ERR_GUIDANCE_STATE;
     }
@@ -397,12 +401,16 @@ qmpc_error_t qmpc_f32_guidance_speed(const qmpc_f32_guidance_t *g, const qmpc_f3
     if (!QMPC_F32_ISFINITE(L) || !(L >= QMPC_F32_G_MIN) || L > QMPC_F32_G_MAX) {
         return QMPC_ERR_LOOKAHEAD;
     }
+    if ((rc = qmpc_f32_path_reach(path, L)) != QMPC_OK) {
+        return rc;
+    }
     if (!(positive_finite(plan->cruise) && positive_finite(plan->lead)
           && positive_finite(plan->a_lat) && positive_finite(plan->a_brake)
           && positive_finite(plan->j_max))) {
         return QMPC_ERR_SPEED_PLAN;
     }
     qmpc_f32_make_view(path, &v);
+    v.room = QMPC_F32_G_MAX - L;
     if (!state_ok(g, &v)) {
         return QMPC_ERR_GUIDANCE_STATE;
     }

@@ -238,12 +238,13 @@ qmpc_f32_real qmpc_f32_poly_seg(const qmpc_f32_gview_t *v, int i, const qmpc_f32
     qmpc_f32_real d[3], len, end;
     *a = v->path->points[i];
     *b = poly_seg_end(v->path, i);
-    if (v->arc != NULL && (!v_finite(*a) || !v_finite(*b) || !v_in_range(*a) ||
-                           !v_in_range(*b))) {
-        /* prepared: only the segments a step reads are checked, here */
+    if (v->arc != NULL && !(v_within(*a, v->room) && v_within(*b, v->room))) {
+        /* prepared: only the segments a step reads are checked, here (with the lookahead:
+         * the reach of the sphere around them) */
         if (*v->fault == 0) {
             *v->fault = (!v_finite(*a) || !v_finite(*b)) ? QMPC_ERR_PATH_NONFINITE
-                                                         : QMPC_ERR_PATH_RANGE;
+                        : (!v_in_range(*a) || !v_in_range(*b)) ? QMPC_ERR_PATH_RANGE
+                        : QMPC_ERR_PATH_EXTENT;
         }
         return QMPC_F32_G_ZERO;
     }

@@ -131,6 +131,36 @@ int qmpc_f64_flight_state_valid(const qmpc_f64_flight_state_t *st)
         && qmpc_f64_flight_all_finite(st->a, 3) && qmpc_f64_flight_all_finite(&st->R[0][0], 9);
 }
 
+const double qmpc_f64_attitude_tolerance = QMPC_F64_ATTITUDE_TOLERANCE;
+
+int qmpc_f64_flight_attitude_valid(const qmpc_f64_real R[3][3])
+{
+    const qmpc_f64_real tol = QMPC_F64_LIT(QMPC_F64_ATTITUDE_TOLERANCE);
+    qmpc_f64_real det;
+    int i, j, k;
+    /* R^T R = I within tol, entry by entry (an overflowing product is +-Inf or NaN: refused) */
+    for (i = 0; i < 3; ++i) {
+        for (j = i; j < 3; ++j) {
+            qmpc_f64_real m = QMPC_F64_LIT(0.0);
+            for (k = 0; k < 3; ++k) {
+                m += R[k][i] * R[k][j];
+            }
+            if (i == j) {
+                m -= QMPC_F64_LIT(1.0);
+            }
+            if (!(QMPC_F64_FABS(m) <= tol)) {
+                return 0;
+            }
+        }
+    }
+    /* orthonormal within tol: |det| is 1 within 2 tol, so its sign tells a rotation from a
+     * reflection */
+    det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1])
+        - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0])
+        + R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+    return det > QMPC_F64_LIT(0.0);
+}
+
 int qmpc_f64_flight_memory_valid(const qmpc_f64_flight_memory_t *m)
 {
     if (m->initialized == 0) {

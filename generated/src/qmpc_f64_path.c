@@ -180,12 +180,9 @@ qmpc_error_t qmpc_f64_path_prepare(qmpc_f64_path_t *path, qmpc_f64_real *arc, in
     return rc;
 }
 
-qmpc_error_t qmpc_f64_path_check(const qmpc_f64_path_t *path)
+static qmpc_error_t check_fields(const qmpc_f64_path_t *path)
 {
     qmpc_error_t rc;
-    if (path == NULL) {
-        return QMPC_ERR_NULL;
-    }
     switch (path->kind) {
     case QMPC_PATH_LINE:
         if ((rc = check_point(path->origin)) != QMPC_OK) {
@@ -239,6 +236,116 @@ qmpc_error_t qmpc_f64_path_check(const qmpc_f64_path_t *path)
     }
 }
 
+/* ---- extent ---------------------------------------------------------------------------- */
+
+/* [lo, hi] (lo <= hi) padded by pad within +-MAX_COORD (false for NaN) */
+static int span_within(qmpc_f64_real lo, qmpc_f64_real hi, qmpc_f64_real pad)
+{
+    const qmpc_f64_real room = QMPC_F64_G_MAX - pad;
+    return -lo <= room && hi <= room;
+}
+
+/* The whole path, and every point within pad of it, inside the coordinate range, per axis
+ * (a box that holds the path: a line's two ends; a circle's centre +- radius; a sine's
+ * centre line from start to end, +- |A| along its lateral; every point of a polyline). A ray
+ * has no end: its start only (it leaves every range; the flight ends there). A prepared
+ * polyline is O(1) here: a step checks each segment it reads against the same room
+ * (qmpc_f64_poly_seg). A field-checked path only (check_fields), pad >= 0. */
+static qmpc_error_t check_extent(const qmpc_f64_path_t *path, qmpc_f64_real pad, int prepared_too)
+{
+    int k, i;
+    switch (path->kind) {
+    case QMPC_PATH_LINE: {
+        const qmpc_f64_real n = v_norm_scaled(path->direction);
+        for (k = 0; k < 3; ++k) {
+            const qmpc_f64_real o = path->origin[k];
+            const qmpc_f64_real e = QMPC_F64_ISFINITE(path->length)
+                                  ? o + path->length * (path->direction[k] / n) : o;
+            if (!span_within(r_min(o, e), r_max(o, e), pad)) {
+                return QMPC_ERR_PATH_EXTENT;
+            }
+        }
+        return QMPC_OK;
+    }
+    case QMPC_PATH_CIRCLE:
+        for (k = 0; k < 3; ++k) {
+            const qmpc_f64_real r = k < 2 ? path->radius : QMPC_F64_G_ZERO;
+            if (!span_within(path->origin[k] - r, path->origin[k] + r, pad)) {
+                return QMPC_ERR_PATH_EXTENT;
+            }
+        }
+        return QMPC_OK;
+    case QMPC_PATH_SINE: {
+        qmpc_f64_real h[3], along[3], lat[3];
+        qmpc_f64_real n;
+        const qmpc_f64_real amp = QMPC_F64_FABS(path->amplitude);
+        h[0] = path->direction[0];
+        h[1] = path->direction[1];
+        h[2] = QMPC_F64_G_ZERO;
+        n = v_norm_scaled(h);
+        along[0] = h[0] / n;
+        along[1] = h[1] / n;
+        along[2] = QMPC_F64_G_ZERO;
+        lat[0] = -along[1];
+        lat[1] = along[0];
+        lat[2] = QMPC_F64_G_ZERO;
+        for (k = 0; k < 3; ++k) {
+            const qmpc_f64_real o = path->origin[k];
+            const qmpc_f64_real e = o + path->length * along[k];
+            const qmpc_f64_real w = amp * QMPC_F64_FABS(lat[k]);
+            if (!span_within(r_min(o, e) - w, r_max(o, e) + w, pad)) {
+                return QMPC_ERR_PATH_EXTENT;
+            }
+        }
+        return QMPC_OK;
+    }
+    default: /* POLYLINE: each point is in range (check_fields); with a pad, within it */
+        if (!(pad > QMPC_F64_G_ZERO) || (path->arc != NULL && !prepared_too)) {
+            return QMPC_OK;
+        }
+        for (i = 0; i < path->count; ++i) {
+            if (!v_within(path->points[i], QMPC_F64_G_MAX - pad)) {
+                return QMPC_ERR_PATH_EXTENT;
+            }
+        }
+        return QMPC_OK;
+    }
+}
+
+static int lookahead_valid(qmpc_f64_real L)
+{
+    return QMPC_F64_ISFINITE(L) && L >= QMPC_F64_G_MIN && L <= QMPC_F64_G_MAX;
+}
+
+qmpc_error_t qmpc_f64_path_check(const qmpc_f64_path_t *path)
+{
+    qmpc_error_t rc;
+    if (path == NULL) {
+        return QMPC_ERR_NULL;
+    }
+    if ((rc = check_fields(path)) != QMPC_OK) {
+        return rc;
+    }
+    return check_extent(path, QMPC_F64_G_ZERO, 0);
+}
+
+qmpc_error_t qmpc_f64_path_check_lookahead(const qmpc_f64_path_t *path, qmpc_f64_real L)
+{
+    qmpc_error_t rc;
+    if ((rc = qmpc_f64_path_check(path)) != QMPC_OK) {
+        return rc;
+    }
+    if (!lookahead_valid(L)) {
+        return QMPC_ERR_LOOKAHEAD;
+    }
+    return check_extent(path, L, 1);
+}
+
+qmpc_error_t qmpc_f64_path_reach(const qmpc_f64_path_t *path, qmpc_f64_real L)
+{
+    return check_extent(path, L, 0);
+}
+
 /* ---- view ----------------------------------------------------------------------------- */
 
 void qmpc_f64_make_view(const qmpc_f64_path_t *p, qmpc_f64_gview_t *v)
@@ -265,6 +372,7 @@ void qmpc_f64_make_view(const qmpc_f64_path_t *p, qmpc_f64_gview_t *v)
     v->cap = INT_MAX;
     v->fault_code = 0;
     v->fault = &v->fault_code;
+    v->room = QMPC_F64_G_MAX;
     switch (p->kind) {
     case QMPC_PATH_LINE: {
         qmpc_f64_real n = v_norm_scaled(p->direction);

@@ -69,6 +69,9 @@ static qmpc_error_t check_inputs(const qmpc_f64_flight_memory_t *memory,
     if (!qmpc_f64_flight_state_valid(state)) {
         return QMPC_ERR_STATE;
     }
+    if (!qmpc_f64_flight_attitude_valid(state->R)) {
+        return QMPC_ERR_ATTITUDE;
+    }
     if (!qmpc_f64_flight_memory_valid(memory)) {
         return QMPC_ERR_MEMORY;
     }
