@@ -3,7 +3,8 @@
 For each path kind and precision, sizes are swept up to the accepted maximum (radius, line
 length, sine amplitude and length, polyline waypoint spread and total length), placed where
 the coordinates are largest, and flown by a kinematic vehicle that moves toward the VTP (0.3 L
-per update) for many updates with the C guidance of that precision (through the binding).
+per update) for many updates with the C guidance of that precision (through the binding);
+every point within L of the path lies inside the coordinate range (the extent rule).
 Every update must succeed, the VTP must lie L from the vehicle to within L/16 whenever the
 mode is INTERSECT, and progress must advance by at least half the distance flown. Sizes just
 beyond the maximum are refused by the path check (PATH_RANGE). Regressions: the float32
@@ -89,8 +90,10 @@ def test_circle_sizes_up_to_the_maximum(precision):
     r_max = min(lim["max_coord"], lim["max_length"] / (2 * math.pi))
     for L in lookaheads(precision):
         for r in sizes(max(L, 1.0), r_max):
-            # centre pushed out so that the circle's far side is at the largest coordinate
-            cx = lim["max_coord"] - r if r < lim["max_coord"] / 2 else 0.0
+            # centre pushed out so that the circle's far side is L inside the largest
+            # coordinate (the guidance refuses a path with a point within L beyond it)
+            cx = lim["max_coord"] - r - L if r < lim["max_coord"] / 2 else 0.0
+            r = min(r, lim["max_coord"] - L)
             path = qp.Circle((cx, 0.0, 2.0), r)
             phi = 1.9 * math.pi                              # late in the lap: the largest u
             rs = r - 0.1 * L                                 # just inside, within L
@@ -215,9 +218,10 @@ def test_guidance_problem_messages_name_the_size_and_the_precision():
 # ----------------------------------------------------------------------------- regressions
 
 def test_float32_circle_exit_regression_large_radius():
-    """Radius 1e4 (the float32 maximum), L = 5: the old c0 = (rho^2 + r^2 - L^2)/(2 r rho)
-    lost L^2 to rounding and put the VTP about 1 m short (at 2e4 m, on the vehicle)."""
-    r = limits("float32")["max_coord"] * (1 - 1e-6)
+    """Radius 1e4 - L (the largest the float32 guidance accepts at L = 5: the circle's far
+    side L inside the coordinate range): the old c0 = (rho^2 + r^2 - L^2)/(2 r rho) lost L^2
+    to rounding and put the VTP about 1 m short (at 2e4 m, on the vehicle)."""
+    r = limits("float32")["max_coord"] - 5.0
     path = qp.Circle((0.0, 0.0, 2.0), r)
     for phi in (0.1, 2.0, 4.0, 6.2):
         start = (r * math.cos(phi), r * math.sin(phi), 2.0)

@@ -181,8 +181,21 @@
  *     target with v_t, a_t as feed-forward), M3, D1, H1, L1, Y1, F7; T2 the target order of
  *     M4; T3 success -> vtp.vtp and vtp.nearest == target p, cross_track = |target p - p|
  *     (rounding), progress 0, mode TARGET
- * Attitudes are rotations from a quaternion, rotations times an arbitrary finite scale, or
- * arbitrary (possibly non-finite) matrices.
+ *  A1 (both steps) a finite R that is not a rotation -> ATTITUDE, after STATE and before
+ *     MEMORY: max |R^T R - I| above QMPC_<P>_ATTITUDE_TOLERANCE or det(R) <= 0, modelled in
+ *     double (within the real type's rounding of the tolerance either verdict); F7 counts
+ *     only rotations as moderate
+ *  E1 path_check_lookahead(path, L): path_check's code when it refuses, else LOOKAHEAD for an
+ *     L outside [min size, max coord], else PATH_EXTENT exactly when the box that holds the
+ *     path (a line's ends, a circle's centre +- radius, a sine's centre line +- |A| along its
+ *     lateral, every polyline point), padded by L, leaves the coordinate range (modelled in
+ *     double, within rounding); path_check: a line, circle or sine whose box leaves it is
+ *     refused
+ *  E2 B2's exception: a prepared polyline checks the extent only on the segments a step reads,
+ *     so where the unprepared update refuses PATH_EXTENT the prepared one may succeed
+ * Attitudes are rotations from a quaternion, rotations off by up to 2.5 attitude tolerances
+ * per entry, rotations times an arbitrary finite scale, or arbitrary (possibly non-finite)
+ * matrices.
  *
  * Build options (FUZZ_CFLAGS of run_fuzz.sh):
  *   -DQMPC_FUZZ_MAX_ABS=1e6     fold every finite decoded magnitude (edge tables included)
@@ -566,6 +579,14 @@ static void rotation(rd_t *r, double R[3][3])
         R[2][0] = 2 * (q[1] * q[3] - q[0] * q[2]);
         R[2][1] = 2 * (q[2] * q[3] + q[0] * q[1]);
         R[2][2] = 1 - 2 * (q[1] * q[1] + q[2] * q[2]);
+    }
+    if (how % 8 == 5) {                      /* a rotation off by up to 2.5 attitude tolerances
+                                                per entry: both sides of the attitude check */
+        for (i = 0; i < 3; ++i) {
+            for (j = 0; j < 3; ++j) {
+                R[i][j] += 2.5e-3 * ((double)(int8_t)rd_u8(r) / 128.0);
+            }
+        }
     }
     if (how % 8 == 6) {                      /* a rotation times a finite (maybe absurd) scale */
         const double scale = rd_real(r, 2.0);
@@ -1420,6 +1441,9 @@ static real ID(_cur_yaw);
 static TY(_flight_target_t) ID(_cur_tgt);
 static int ID(_cur_cfg_ok);
 static int ID(_cur_target_step);
+/* the attitude model of the step's state (A1): 1 a rotation, 0 not, -1 within rounding of the
+ * tolerance (either verdict) */
+static int ID(_cur_att);
 
 static void ID(_dump)(void)
 {
@@ -1613,6 +1637,94 @@ static int ID(_in_range)(const real v[3])
         if (!(fabs((double)v[k]) <= (double)RL(MC(_GUIDANCE_MAX_COORD)))) return 0;
     }
     return 1;
+}
+
+/* A1's model of the attitude check, in double on the real-type values: max |R^T R - I| against
+ * QMPC_<P>_ATTITUDE_TOLERANCE with a band of the real type's rounding of the sums; det's sign
+ * (certain once orthonormal within the tolerance). 1 rotation, 0 refused, -1 either. */
+static int ID(_attitude_model)(const ID(_st_t) *st)
+{
+    const double tol = (double)RL(MC(_ATTITUDE_TOLERANCE));
+    const double eps = sizeof(real) == sizeof(float) ? (double)FLT_EPSILON : DBL_EPSILON;
+    double e = 0.0, band = 0.0, det;
+    int i, j, k;
+    for (i = 0; i < 3; ++i) {
+        for (j = i; j < 3; ++j) {
+            double m = 0.0, mag = 0.0;
+            for (k = 0; k < 3; ++k) {
+                m += (double)st->R[k][i] * (double)st->R[k][j];
+                mag += fabs((double)st->R[k][i] * (double)st->R[k][j]);
+            }
+            if (i == j) m -= 1.0;
+            if (!(fabs(m) <= e)) e = fabs(m);       /* NaN / overflow: huge */
+            if (8.0 * eps * (1.0 + mag) > band) band = 8.0 * eps * (1.0 + mag);
+        }
+    }
+    if (!(e <= tol + band)) return 0;
+    det = (double)st->R[0][0] * ((double)st->R[1][1] * st->R[2][2] - (double)st->R[1][2] * st->R[2][1])
+        - (double)st->R[0][1] * ((double)st->R[1][0] * st->R[2][2] - (double)st->R[1][2] * st->R[2][0])
+        + (double)st->R[0][2] * ((double)st->R[1][0] * st->R[2][1] - (double)st->R[1][1] * st->R[2][0]);
+    if (!(det > 0.0)) return 0;
+    return e < tol - band ? 1 : -1;
+}
+
+/* E1's model of the extent rule (docs/guidance.md, "Accepted sizes"), in double on the path's
+ * real-type fields: the largest |coordinate| of the box that holds the path (line: both ends,
+ * a ray its start; circle: centre +- radius in x, y; sine: centre line start to end +- |A| along
+ * its lateral; polyline: every point). A path check_fields accepted. */
+static double ID(_extent_model)(const TY(_path_t) *p)
+{
+    double hi = 0.0, lo[3], up[3];
+    int i, k;
+    switch (p->kind) {
+    case QMPC_PATH_LINE: {
+        double n = 0.0;
+        for (k = 0; k < 3; ++k) n += (double)p->direction[k] * (double)p->direction[k];
+        n = sqrt(n);
+        for (k = 0; k < 3; ++k) {
+            const double o = (double)p->origin[k];
+            const double e = isfinite((double)p->length)
+                             ? o + (double)p->length * ((double)p->direction[k] / n) : o;
+            lo[k] = o < e ? o : e;
+            up[k] = o < e ? e : o;
+        }
+        break;
+    }
+    case QMPC_PATH_CIRCLE:
+        for (k = 0; k < 3; ++k) {
+            const double r = k < 2 ? (double)p->radius : 0.0;
+            lo[k] = (double)p->origin[k] - r;
+            up[k] = (double)p->origin[k] + r;
+        }
+        break;
+    case QMPC_PATH_SINE: {
+        const double n = hypot((double)p->direction[0], (double)p->direction[1]);
+        const double al[3] = {(double)p->direction[0] / n, (double)p->direction[1] / n, 0.0};
+        const double lat[3] = {-al[1], al[0], 0.0};
+        for (k = 0; k < 3; ++k) {
+            const double o = (double)p->origin[k], e = o + (double)p->length * al[k];
+            const double w = fabs((double)p->amplitude) * fabs(lat[k]);
+            lo[k] = (o < e ? o : e) - w;
+            up[k] = (o < e ? e : o) + w;
+        }
+        break;
+    }
+    default:
+        for (k = 0; k < 3; ++k) lo[k] = up[k] = 0.0;
+        for (i = 0; i < p->count; ++i) {
+            for (k = 0; k < 3; ++k) {
+                const double x = (double)p->points[i][k];
+                if (x < lo[k] || i == 0) lo[k] = x;
+                if (x > up[k] || i == 0) up[k] = x;
+            }
+        }
+        break;
+    }
+    for (k = 0; k < 3; ++k) {
+        if (fabs(lo[k]) > hi) hi = fabs(lo[k]);
+        if (fabs(up[k]) > hi) hi = fabs(up[k]);
+    }
+    return hi;
 }
 
 static int ID(_mem_finite)(const ID(_mem_t) *m)
@@ -2609,6 +2721,8 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
     gu0 = *g;
     if (!state_ok) {
         expect = QMPC_ERR_STATE;
+    } else if (ID(_cur_att) == 0) {
+        expect = QMPC_ERR_ATTITUDE;
     } else if (!mem_ok) {
         expect = QMPC_ERR_MEMORY;
     } else if (!yaw_ok) {
@@ -2649,6 +2763,10 @@ static void ID(_path_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int cf
                  who, (int)mf.initialized);
         *g = gf;
         *chain = mf;
+        return;
+    }
+    if (state_ok && ID(_cur_att) < 0 && fs == QMPC_INVALID_INPUT
+        && cmd.error == QMPC_ERR_ATTITUDE) {  /* A1: at the tolerance, within rounding */
         return;
     }
     /* M4 */
@@ -2737,6 +2855,8 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
     memset(&pl, 0, sizeof pl);
     if (!state_ok) {
         expect = QMPC_ERR_STATE;
+    } else if (ID(_cur_att) == 0) {
+        expect = QMPC_ERR_ATTITUDE;
     } else if (!mem_ok) {
         expect = QMPC_ERR_MEMORY;
     } else if (!ID(_in_range)(st->p)) {
@@ -2775,6 +2895,10 @@ static void ID(_target_step)(const case_t *c, int i, const ID(_cfg_t) *cfg, int 
             FAIL("[F0] %s: unchecked config: success with a non-finite memory (initialized %d)",
                  who, (int)mf.initialized);
         *chain = mf;
+        return;
+    }
+    if (state_ok && ID(_cur_att) < 0 && fs == QMPC_INVALID_INPUT
+        && cmd.error == QMPC_ERR_ATTITUDE) {  /* A1: at the tolerance, within rounding */
         return;
     }
     if (expect != QMPC_OK) {
@@ -2932,6 +3056,34 @@ static void ID(_run)(const case_t *c)
     ID(_cur_cfg) = cfg;
     cfg_err = TY(_flight_config_check)(&cfg);
     cfg_ok = cfg_err == QMPC_OK;
+    {   /* E1: path_check_lookahead: the check's code, else LOOKAHEAD, else the extent rule */
+        const int pchk = TY(_path_check)(&plain);
+        const int lrc = TY(_path_check_lookahead)(&plain, cfg.lookahead);
+        const double L = (double)cfg.lookahead, top = (double)RL(MC(_GUIDANCE_MAX_COORD));
+        const double eps = sizeof(real) == sizeof(float) ? (double)FLT_EPSILON : DBL_EPSILON;
+        if (!known_code(lrc)) FAIL("[E1] %s: path_check_lookahead returned unknown code %d", WHO, lrc);
+        if (pchk != 0 && lrc != pchk)
+            FAIL("[E1] %s: path_check_lookahead %d on a path the check refuses with %d", WHO, lrc,
+                 pchk);
+        if (pchk == 0 && !(isfinite(L) && L >= (double)RL(MC(_GUIDANCE_MIN_SIZE)) && L <= top)
+            && lrc != QMPC_ERR_LOOKAHEAD)
+            FAIL("[E1] %s: path_check_lookahead %d with L = %g", WHO, lrc, L);
+        if (pchk == 0 && (lrc == QMPC_OK || lrc == QMPC_ERR_PATH_EXTENT)) {
+            const double ext = ID(_extent_model)(&plain);
+            const double band = 16.0 * eps * (ext + L + top);
+            if (lrc == QMPC_OK && ext + L > top + band)
+                FAIL("[E1] %s: path reaching %.9g m (+ L %.9g) accepted (range %g)", WHO, ext, L,
+                     top);
+            if (lrc == QMPC_ERR_PATH_EXTENT && ext + L < top - band)
+                FAIL("[E1] %s: path reaching %.9g m (+ L %.9g) refused (range %g)", WHO, ext, L,
+                     top);
+        }
+        if (pchk == 0 && path.kind != QMPC_PATH_POLYLINE) {   /* pad 0: the check itself */
+            const double ext = ID(_extent_model)(&plain);
+            if (ext > top + 16.0 * eps * (ext + top))
+                FAIL("[E1] %s: path_check accepted a path reaching %.9g m", WHO, ext);
+        }
+    }
     ID(_cur_cfg_ok) = cfg_ok;
     STAT(g_stat_cfg[cfg_ok]);
     STAT(g_stat_cfg_err[cfg_err]);
@@ -2994,6 +3146,8 @@ static void ID(_run)(const case_t *c)
                 state_moderate = state_moderate && MODERATE(st.R[k][j], 2.0);
             }
         }
+        ID(_cur_att) = state_ok ? ID(_attitude_model)(&st) : 1;
+        state_moderate = state_moderate && ID(_cur_att) == 1;
         /* --- guidance alone, at the measured position (G2-G4) */
         memset(&out, 0xC3, sizeof out);
         out_before = out;
@@ -3007,7 +3161,11 @@ static void ID(_run)(const case_t *c)
             int prc;
             memset(&op, 0xC3, sizeof op);
             prc = TY(_guidance_update)(&gp, &plain, st.p, cfg.lookahead, &op);
-            if (prc != urc || memcmp(&gp, &gu, sizeof gp) != 0 || memcmp(&op, &out, sizeof op) != 0)
+            /* E2: the unprepared check refuses a point within L of the range's edge at once,
+             * the prepared path when a step reads its segment */
+            if (!(prc == QMPC_ERR_PATH_EXTENT && (urc == QMPC_OK || urc == QMPC_ERR_PATH_EXTENT))
+                && (prc != urc || memcmp(&gp, &gu, sizeof gp) != 0
+                    || memcmp(&op, &out, sizeof op) != 0))
                 FAIL("[B2] %s: prepared update (%d) differs from the unprepared one (%d)", WHO,
                      urc, prc);
         }
