@@ -53,7 +53,7 @@ ERR = {label: int(Error[name]) for label, name in {
     "LENGTH": "PATH_LENGTH", "RADIUS": "PATH_RADIUS", "WAVELENGTH": "PATH_WAVELENGTH",
     "SLOPE": "PATH_SLOPE", "POINTS_NULL": "PATH_POINTS_NULL",
     "TOO_FEW_POINTS": "PATH_TOO_FEW_POINTS", "POSITION": "POSITION", "LOOKAHEAD": "LOOKAHEAD",
-    "STATE": "GUIDANCE_STATE", "NUMERIC": "NUMERIC"}.items()}
+    "STATE": "GUIDANCE_STATE", "NUMERIC": "NUMERIC", "EXTENT": "PATH_EXTENT"}.items()}
 
 
 # =========================================================================== C driver
