@@ -60,7 +60,8 @@ def load_instance(instance_dir: Path | None, cost: str | None):
 @click.option("--waypoints", type=click.Path(exists=True, dir_okay=False, path_type=Path),
               help="CSV with header x,y,z (one waypoint per row, m) for --path waypoints")
 @click.option("--radius", type=val.positive("m"), default=50.0, show_default=True,
-              help="circle radius, m (float32: up to 1e4, float64: up to 1e6)")
+              help="circle radius, m (float32: up to 1e4 less the lookahead, float64: up to 1e6 "
+              "less it)")
 @click.option("--lookahead", type=val.positive("m"), default=5.0, show_default=True,
               help="NLGL L, m")
 @click.option("--duration", type=val.positive("s", max=val.MAX_DURATION_S), default=60.0,

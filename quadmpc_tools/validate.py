@@ -152,6 +152,9 @@ def path_for(path, precision: str, option: str, L: float | None = None,
     path was read from)."""
     from quadmpc import paths
 
+    lim = paths.guidance_limits(precision)
+    if L is not None and not lim["min_size"] <= L <= lim["max_coord"]:
+        L = None                  # an L the precision refuses: the Controller names --lookahead
     problem = paths.guidance_problem(path, precision, L)
     if problem:
         where = f"{os.fspath(source)}: " if source is not None else ""

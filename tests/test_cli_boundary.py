@@ -273,7 +273,8 @@ def test_cli_bad_input(tmp_path, files, argv, status, match):
 @pytest.mark.parametrize("argv", [
     ["sim", "--vehicle", "{v_bom}"],                              # a BOM is fine
     ["sim", "--path", "waypoints", "--waypoints", "{w_bom}"],
-    ["sim", "--radius", "1e4", "--precision", "float32"],         # the float32 maximum flies
+    ["sim", "--radius", "9995", "--precision", "float32"],        # the float32 maximum flies
+                                                                  # (1e4 less L: the extent)
     ["sim", "--radius", "2e4", "--precision", "float64"],         # float64 takes more
 ], ids=["vehicle-bom", "csv-bom", "radius-f32-max", "radius-f64-2e4"])
 def test_cli_unusual_but_valid(tmp_path, files, argv):
