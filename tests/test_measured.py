@@ -110,3 +110,28 @@ def test_quick_run_tables(quick):
 def test_the_committed_table_has_every_section():
     doc = json.loads((MEASURED / "flight_figures.json").read_text(encoding="utf-8"))
     assert not doc["run"]["quick"] and list(doc["sections"]) == list(sections.SECTIONS)
+
+
+def test_the_suite_time_tool_reads_pytest_and_writes_its_table(monkeypatch, tmp_path):
+    """quadmpc_tools.suite_time on a stand-in for `make test`: the summary line and the
+    slowest items parsed from pytest's output, both files written, stamped."""
+    import json
+    import subprocess
+
+    from quadmpc_tools import suite_time
+
+    out = ("======== slowest 20 durations ========\n"
+           "12.50s call     tests/test_a.py::test_x\n"
+           " 3.25s setup    tests/test_b.py::test_y[1]\n"
+           "======== 7 passed, 1 skipped in 15.75s (0:00:15) ========\n")
+    import types
+    fake = types.SimpleNamespace(run=lambda *a, **k: subprocess.CompletedProcess(
+        a[0], 0, stdout=out, stderr=""))
+    monkeypatch.setattr(suite_time, "subprocess", fake)    # the stamp's git calls stay real
+    assert suite_time.main(["--out", str(tmp_path)]) == 0
+    res = json.loads((tmp_path / "suite.json").read_text())
+    assert res["pytest_summary"] == "7 passed, 1 skipped" and res["exit_status"] == 0
+    assert [s["test"] for s in res["slowest"]] == ["tests/test_a.py::test_x",
+                                                   "tests/test_b.py::test_y[1]"]
+    assert {"commit", "cpu_model", "cores", "command", "date"} <= set(res["stamp"])
+    assert "7 passed, 1 skipped" in (tmp_path / "suite.md").read_text()
