@@ -1,6 +1,7 @@
 """quadmpc code generator (build time): the CasADi model of the per-axis jerk MPC and the
-C drops written from it. Importing this package needs no CasADi; generating does."""
-from .spec import PACKAGED, DropSpec, Instance, Weights
+C drops written from it. Importing this package needs no CasADi; writing new maps does
+(codegen/maps.py: a drop whose maps hash is unchanged is regenerated without it)."""
+from .spec import PACKAGED, DropSpec, InstanceSpec, Weights
 from .version import __version__
 
-__all__ = ["PACKAGED", "DropSpec", "Instance", "Weights", "__version__"]
+__all__ = ["PACKAGED", "DropSpec", "InstanceSpec", "Weights", "__version__"]

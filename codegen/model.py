@@ -28,11 +28,7 @@ import casadi as ca
 import numpy as np
 
 from . import exact
-from .spec import MAX_HORIZON, Weights
-
-# Parameter vector layout shared by every generated map (documented in the C header).
-PARAM_NAMES = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
-N_PARAM = len(PARAM_NAMES)
+from .spec import MAX_HORIZON, N_PARAM, PARAM_NAMES, Weights
 ROW_KINDS = ("position", "velocity", "acceleration", "jerk")
 
 

@@ -28,6 +28,9 @@ MAX_NAME = 24
 MAX_HORIZON = 60
 #: Stack a float32 axis solve may need (bytes): what a flight-controller task can spare.
 MAX_STACK_F32 = 32 * 1024
+#: Parameter vector layout shared by every generated map (documented in the C header).
+PARAM_NAMES = ("p0", "v0", "a0", "target", "p_min", "p_max", "v_max", "a_min", "a_max", "j_max")
+N_PARAM = len(PARAM_NAMES)
 
 
 def stack_estimate(horizon: int, real_bytes: int) -> int:
@@ -169,7 +172,7 @@ def check_name(name: str) -> str:
 
 
 @dataclass(frozen=True)
-class Instance:
+class InstanceSpec:
     """One (cost, precision) of a drop."""
 
     drop: str
@@ -245,11 +248,11 @@ class DropSpec:
     def single_cost(self) -> bool:
         return len(self.costs) == 1
 
-    def instances(self) -> list[Instance]:
+    def instances(self) -> list[InstanceSpec]:
         out = []
         for label, w in self.costs.items():
             for tag in PRECISIONS:
-                out.append(Instance(self.name, None if self.single_cost else label, tag,
+                out.append(InstanceSpec(self.name, None if self.single_cost else label, tag,
                                     w.floored(self.jerk_floor)))
         return out
 
