@@ -26,6 +26,9 @@ the caller spells it (``"f_min"``, ``"L"``, ``"samples"``), and ``.rule``, the r
 * **bytes**: an object of the buffer protocol (``bytes``, ``bytearray``, ``memoryview``, a
   numpy array) whose size in bytes (``memoryview(x).nbytes``) is the expected one; copied
   out whole before anything is written. ``str`` is refused.
+* **alias**: an argument with a second name (``Controller``'s ``lookahead``, alias ``L``)
+  takes at most one of the two (``aliased``); given both, the call is refused naming both.
+  ``.argument`` is then the name the caller used, so its errors speak the caller's word.
 * **files**: ``read_bounded`` reads at most ``limit + 1`` bytes from any file (regular,
   device, pipe; ``st_size`` is never trusted) and refuses a larger one naming the file.
 """
@@ -40,8 +43,8 @@ import numpy as np
 
 from ._argbase import DEFAULT_FILE_LIMIT, ArgumentError, read_bounded, read_text
 
-__all__ = ["DEFAULT_FILE_LIMIT", "ArgumentError", "boolean", "buffer", "choice", "integer",
-           "mapping", "read_bounded", "read_text", "real", "show", "vector"]
+__all__ = ["DEFAULT_FILE_LIMIT", "ArgumentError", "aliased", "boolean", "buffer", "choice",
+           "integer", "mapping", "read_bounded", "read_text", "real", "show", "vector"]
 
 _INF = math.inf
 
@@ -163,6 +166,17 @@ def boolean(argument: str, value, *, label: str | None = None) -> bool:
     rule = "a bool (True/False, or 0/1)"
     raise ArgumentError(argument, rule, f"{label or argument} must be {rule}, got "
                                         f"{show(value)}{_kind(value)}")
+
+
+def aliased(argument: str, value, alias: str, alias_value) -> tuple[str, object]:
+    """The one of ``argument`` and its ``alias`` the caller gave (not None), as (the name as
+    given, its value); (argument, None) when neither is. Both given: ArgumentError naming
+    both (``.argument`` is ``argument``)."""
+    if value is not None and alias_value is not None:
+        rule = f"{argument} or its alias {alias}, not both"
+        raise ArgumentError(argument, rule, f"give {rule}: got {argument}={show(value)} and "
+                                            f"{alias}={show(alias_value)}")
+    return (alias, alias_value) if alias_value is not None else (argument, value)
 
 
 def choice(argument: str, value, options, *, label: str | None = None) -> str:

@@ -14,8 +14,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .arguments import (ArgumentError, boolean, buffer, choice, integer, mapping, real, show,
-                        vector)
+from .arguments import (ArgumentError, aliased, boolean, buffer, choice, integer, mapping, real,
+                        show, vector)
 from .axis import AxisSolution, dtype_of, real_array, resolve_instance
 from .instance import Instance
 from .limits import AxisLimits
@@ -51,7 +51,7 @@ OPTIONS = ("attitude_gain", "cruise_speed", "speed_floor", "speed_margin", "rate
 _CONFIG_ARGUMENT = {
     Error.CONFIG_AXIS_LIMITS: ("vehicle (its axis limits)", ()),
     Error.CONFIG_GRAVITY: ("vehicle.g", ("g",)),
-    Error.LOOKAHEAD: ("L (lookahead)", ("lookahead",)),
+    Error.LOOKAHEAD: ("lookahead", ("lookahead",)),
     Error.CONFIG_ATTITUDE_GAIN: ("attitude_gain", ("attitude_gain",), "finite and >= 0"),
     Error.CONFIG_CRUISE_SPEED: ("cruise_speed", ("cruise_speed",), "finite and >= 0"),
     Error.CONFIG_SPEED_FLOOR: ("speed_floor", ("speed_floor",), "in [0, 1]"),
@@ -189,7 +189,8 @@ def _locked(method):
 
 
 def lookahead_range(instance: Instance, precision: str) -> tuple[float, float]:
-    """Accepted L (m): the C guidance's min size .. max coordinate, read from the binding."""
+    """Accepted lookahead (m): the C guidance's min size .. max coordinate, read from the
+    binding."""
     p = instance.types(precision)
     lib = instance.lib
     return (float(getattr(lib, f"{p}guidance_min_size")),
@@ -214,7 +215,7 @@ class Controller:
     ``flight_config_default``; ``config`` shows the values in use). The options, their units
     and ranges (docs/flight.md):
 
-    L                  m, NLGL lookahead (default 5)
+    lookahead          m, NLGL sphere radius (default 5); alias ``L`` (give one of the two)
     attitude_gain      1/s, thrust-axis error correction
     cruise_speed       m/s along paths (default 0.9 vehicle.v_max_xy); speed_floor,
                        speed_margin: the direction-aware speed bounds
@@ -239,7 +240,7 @@ class Controller:
     independent controller in the same state.
     """
 
-    def __init__(self, vehicle: Vehicle, path: Path | None, L: float | None = None,
+    def __init__(self, vehicle: Vehicle, path: Path | None, lookahead: float | None = None,
                  precision: str = "float32", cost: str | None = None,
                  initial_position=(0.0, 0.0, 0.0), instance: Instance | None = None,
                  yaw_mode: str = "hold", warm_start: bool = True, **options) -> None:
@@ -251,6 +252,8 @@ class Controller:
             raise ArgumentError("path", "a quadmpc.paths Path or None",
                                 f"path must be a quadmpc.paths Path or None, got "
                                 f"{type(path).__name__}")
+        # L: the alias of lookahead (the report's symbol); at most one of the two
+        lookahead_name, lookahead = aliased("lookahead", lookahead, "L", options.pop("L", None))
         unknown = sorted(set(options) - set(OPTIONS))
         if unknown:
             raise ArgumentError(unknown[0], "a Controller option",
@@ -259,8 +262,10 @@ class Controller:
         choice("yaw_mode", yaw_mode, YAW_MODES)
         given = {name: _option(name, value) for name, value in options.items()
                  if value is not None}
-        if L is not None:
-            given["lookahead"] = _option("L", L, label="L (lookahead)")
+        if lookahead is not None:
+            given["lookahead"] = _option(lookahead_name, lookahead, label=self._lookahead_label(
+                lookahead_name))
+        self._lookahead_name = lookahead_name
         warm_start = boolean("warm_start", warm_start)
         if path is not None:
             start = vector("initial_position", initial_position, (3,), label="initial_position")
@@ -290,7 +295,7 @@ class Controller:
         self.yaw_mode = yaw_mode
         self._given = frozenset(given)
         self._check_config(getattr(lib, f"{t}flight_config_check")(self._cfg))
-        self.L = float(self._cfg.lookahead)
+        self.lookahead = float(self._cfg.lookahead)
         self._path = self._c_path(path) if path is not None else None
         self._guidance = ffi.new(f"{t}guidance_t *")
         self._memory = ffi.new(f"{t}flight_memory_t *")
@@ -330,10 +335,21 @@ class Controller:
         self._warm_start = boolean("warm_start", value)
 
     @property
+    def L(self) -> float:
+        """The lookahead in use, m (``L`` is its alias)."""
+        return self.lookahead
+
+    @staticmethod
+    def _lookahead_label(name: str) -> str:
+        return "L (lookahead)" if name == "L" else name
+
+    @property
     def config(self) -> dict:
-        """The tunable C config in use (after rounding to the instance's real type)."""
+        """The tunable C config in use (after rounding to the instance's real type);
+        ``lookahead`` also as ``L``, its alias."""
         c = self._cfg
-        out = {"L": float(c.lookahead), "yaw_mode": self.yaw_mode}
+        out = {"lookahead": float(c.lookahead), "L": float(c.lookahead),
+               "yaw_mode": self.yaw_mode}
         out.update({name: float(getattr(c, name)) for name in OPTIONS})
         return out
 
@@ -342,6 +358,8 @@ class Controller:
             return
         code = Error(code)
         arg, fields, *rule = _CONFIG_ARGUMENT.get(code, (code.name, ()))
+        if code == Error.LOOKAHEAD:
+            arg = self._lookahead_label(self._lookahead_name)
         values = ", ".join(f"{f} = {getattr(self._cfg, f)!r}" for f in fields)
         if code == Error.LOOKAHEAD:
             lo, hi = lookahead_range(self.instance, self.precision)
@@ -350,8 +368,9 @@ class Controller:
             rule = [f"in [0, {1.0 / self.dt:g}] 1/s (1/dt)"]
         must = f"; must be {rule[0]}" if rule else ""
         # the argument the caller gave: an option of this call, else the vehicle's field
-        argument = next(("L" if f == "lookahead" else f for f in fields if f in self._given),
-                        "L" if code == Error.LOOKAHEAD else "vehicle")
+        name = self._lookahead_name
+        argument = next((name if f == "lookahead" else f for f in fields if f in self._given),
+                        name if code == Error.LOOKAHEAD else "vehicle")
         raise ArgumentError(argument, rule[0] if rule else code.name,
                             f"{arg} is not valid for the {self.precision} flight step "
                             f"({code.name}): {values or 'after rounding to the real type'}"

@@ -79,7 +79,7 @@ def check_flight_options(vehicle, airframes, lookahead, precision, cost, inst) -
     vehicles = ([("--vehicle", vehicle)] if vehicle is not None else
                 [("--airframe", scenarios.airframe(a)[0]) for a in airframes])
     for option, veh in vehicles:
-        val.controller({"vehicle": option}, vehicle=veh, path=path, L=lookahead,
+        val.controller({"vehicle": option}, vehicle=veh, path=path, lookahead=lookahead,
                        precision=precision, cost=cost, instance=inst, initial_position=start)
 
 

@@ -125,7 +125,7 @@ def sim(kind, waypoints, radius, lookahead, duration, wind, wind_mean, thrust_sc
     val.path_for(path, precision, path_option)
     ctrl = val.controller({"vehicle": "--vehicle" if vehicle_file else "--airframe",
                            "path": path_option, "initial_position": path_option},
-                          vehicle=vehicle, path=path, L=lookahead, precision=precision,
+                          vehicle=vehicle, path=path, lookahead=lookahead, precision=precision,
                           cost=cost, instance=instance, initial_position=start,
                           yaw_mode=yaw_mode)
     cost = ctrl.cost

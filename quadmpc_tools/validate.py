@@ -175,8 +175,8 @@ def instance_dir(directory: Path | None, cost: str | None, option: str = "--inst
 
 
 #: which option a Controller argument comes from (``ArgumentError.argument`` -> option)
-_CONTROLLER_ARGUMENT = {"L": "--lookahead", "vehicle": "--vehicle", "path": "--path",
-                        "initial_position": "--path", "yaw_mode": "--yaw-mode",
+_CONTROLLER_ARGUMENT = {"lookahead": "--lookahead", "L": "--lookahead", "vehicle": "--vehicle",
+                        "path": "--path", "initial_position": "--path", "yaw_mode": "--yaw-mode",
                         "precision": "--precision", "cost": "--cost",
                         "instance": "--instance"}
 

@@ -386,7 +386,7 @@ HOVER = (np.array(START), np.zeros(3), np.zeros(3), np.eye(3))
 
 
 @SETTINGS
-@given(name=st.sampled_from(["L", *OPTIONS]), value=st.one_of(NOT_REAL, NON_FINITE, GOOD_REAL),
+@given(name=st.sampled_from(["lookahead", "L", *OPTIONS]), value=st.one_of(NOT_REAL, NON_FINITE, GOOD_REAL),
        precision=st.sampled_from(["float32", "float64"]))
 def test_controller_options(name, value, precision):
     kw = {name: value}
@@ -402,6 +402,30 @@ def test_controller_options(name, value, precision):
         real_type = np.float32 if precision == "float32" else np.float64
         with np.errstate(over="ignore"):
             assert same_float(ctrl.config[name], float(real_type(honest(value))))
+
+
+def test_lookahead_and_its_alias_L():
+    """lookahead is the option's name (the C field's), L its alias: either sets the same
+    field, by keyword or third in place; both at once is refused naming both; a refusal
+    names the word the caller used."""
+    by_name = Controller(_vehicle(), CIRCLE, lookahead=3.0, initial_position=START)
+    by_alias = Controller(_vehicle(), CIRCLE, L=3.0, initial_position=START)
+    in_place = Controller(_vehicle(), CIRCLE, 3.0, initial_position=START)
+    for ctrl in (by_name, by_alias, in_place):
+        assert ctrl.lookahead == ctrl.L == ctrl.config["lookahead"] == ctrl.config["L"] == 3.0
+    assert Controller(_vehicle(), CIRCLE, initial_position=START).lookahead == 5.0
+    exc = refuses(lambda: Controller(_vehicle(), CIRCLE, lookahead=3.0, L=3.0,
+                                     initial_position=START), "lookahead")
+    assert "lookahead" in str(exc) and "alias L" in str(exc) and "not both" in str(exc)
+    refuses(lambda: Controller(_vehicle(), CIRCLE, 3.0, L=4.0, initial_position=START),
+            "lookahead")
+    assert "lookahead" in str(refuses(lambda: Controller(_vehicle(), CIRCLE, lookahead=0.1,
+                                                         initial_position=START), "lookahead"))
+    assert "L (lookahead)" in str(refuses(lambda: Controller(_vehicle(), CIRCLE, L=0.1,
+                                                             initial_position=START), "L"))
+    refuses(lambda: Controller(_vehicle(), CIRCLE, lookahead="5", initial_position=START),
+            "lookahead")
+    assert qa.aliased("lookahead", None, "L", None) == ("lookahead", None)
 
 
 @FEW
@@ -741,6 +765,9 @@ def test_the_cli_maps_the_argument_to_its_option():
     with pytest.raises(click.BadParameter) as info:
         val.controller(vehicle=_vehicle(), path=CIRCLE, L=np.complex128(5),
                        initial_position=START)
+    assert "--lookahead" in info.value.format_message()
+    with pytest.raises(click.BadParameter) as info:
+        val.controller(vehicle=_vehicle(), path=CIRCLE, lookahead=0.1, initial_position=START)
     assert "--lookahead" in info.value.format_message()
     with pytest.raises(click.BadParameter) as info:
         val.controller({"initial_position": "--waypoints"}, vehicle=_vehicle(), path=CIRCLE,
