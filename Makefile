@@ -7,7 +7,7 @@ PATH_KIND ?= circle
 
 help:
 	@echo "make install        pip install -e '.[test]' (builds the cffi extension from generated/)"
-	@echo "make codegen        regenerate generated/ (the packaged drop) from codegen/ and csrc/ (CasADi only for new maps)"
+	@echo "make codegen        regenerate generated/ (the packaged drop) from codegen/, csrc/ (CasADi: new maps only)"
 	@echo "make check-codegen  fail if generated/ differs from what the generator writes"
 	@echo "make sim            fly the simulated quadrotor on the report's circle ($(OUT)/)"
 	@echo "make experiments    the report's experiments, both costs + moving target ($(OUT)/experiments)"

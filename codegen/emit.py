@@ -189,7 +189,7 @@ def render(spec: DropSpec, reuse: CommittedMaps | None = None,
               banner("codegen/ctext.py math_header") + rename(ctext.math_header(real), d, tag))
         for rel in _sources("precision"):
             w.template(rel, precision=tag)
-    engine = None
+    engine, digest = None, maps.maps_hash(spec)
     if reuse is None:
         try:
             engine = maps.Engine()
@@ -203,8 +203,8 @@ def render(spec: DropSpec, reuse: CommittedMaps | None = None,
             meta_instances[inst.name] = reuse.instances[inst.name]
         else:
             try:
-                model_files, meta_instances[inst.name] = maps.instance_files(engine, spec,
-                                                                             inst)
+                model_files, meta_instances[inst.name] = maps.instance_files(
+                    engine, spec, inst, digest)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
                 raise ValueError(f"instance {inst.name} ({inst.real}, weights "
                                  f"{inst.weights.as_dict()}, dt {spec.dt:g} s): {exc}; its "
@@ -215,7 +215,7 @@ def render(spec: DropSpec, reuse: CommittedMaps | None = None,
             w.add(rel, text)
         _instance_templates(w, spec, inst)
     casadi_version = reuse.casadi_version if reuse is not None else engine.casadi_version
-    return _finish(w, spec, instances, meta_instances, casadi_version)
+    return _finish(w, spec, instances, meta_instances, casadi_version, digest)
 
 
 def _instance_templates(w: Writer, spec: DropSpec, inst: InstanceSpec) -> None:
@@ -230,7 +230,7 @@ def _instance_templates(w: Writer, spec: DropSpec, inst: InstanceSpec) -> None:
 
 
 def _finish(w: Writer, spec: DropSpec, instances: list[InstanceSpec], meta_instances: dict,
-            casadi_version: str) -> tuple[dict[str, str], dict]:
+            casadi_version: str, digest_of_maps: str) -> tuple[dict[str, str], dict]:
     d = spec.name
     w.add(f"include/{d}.h", banner("codegen/ctext.py drop_umbrella") +
           ctext.drop_umbrella(spec, instances))
@@ -242,7 +242,7 @@ def _finish(w: Writer, spec: DropSpec, instances: list[InstanceSpec], meta_insta
     w.add(version_rel, banner("codegen/ctext.py version_header") +
           rename(ctext.version_header(__version__, digest), d))
     meta = {"quadmpc_version": __version__, "casadi_version": casadi_version,
-            "content_hash": digest, "maps_hash": maps.maps_hash(spec), "options": spec.options(),
+            "content_hash": digest, "maps_hash": digest_of_maps, "options": spec.options(),
             "param_names": list(PARAM_NAMES), "instances": meta_instances}
     w.add("model.json", json.dumps(meta, indent=2, sort_keys=True) + "\n")
     return w.files, meta

@@ -386,7 +386,8 @@ HOVER = (np.array(START), np.zeros(3), np.zeros(3), np.eye(3))
 
 
 @SETTINGS
-@given(name=st.sampled_from(["lookahead", "L", *OPTIONS]), value=st.one_of(NOT_REAL, NON_FINITE, GOOD_REAL),
+@given(name=st.sampled_from(["lookahead", "L", *OPTIONS]),
+       value=st.one_of(NOT_REAL, NON_FINITE, GOOD_REAL),
        precision=st.sampled_from(["float32", "float64"]))
 def test_controller_options(name, value, precision):
     kw = {name: value}

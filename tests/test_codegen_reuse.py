@@ -82,6 +82,10 @@ def test_committed_drop_records_its_maps_hash():
 
     meta = json.loads((ROOT / "generated" / "model.json").read_text())
     assert meta["maps_hash"] == maps_hash(PACKAGED)
+    # and every maps file's first line, so the hash is part of the drop's content hash
+    for inst in PACKAGED.instances():
+        first = (ROOT / "generated" / "src" / f"{inst.prefix}maps.c").read_text().split("\n")[0]
+        assert f"maps hash {meta['maps_hash']}" in first, first
 
 
 def test_csrc_edit_regenerates_without_casadi(tree: Path):

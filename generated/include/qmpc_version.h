@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "3ce65053b6f7e719802cd70ddfbf33d135dbf8f3f46886ae2a8bda938b8701d4"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "452b9542f716e3a94827438c2ba65b22ae00383c5631ecf12162fa04abd6bca6"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
