@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "f6091d51f787e8dd211e19dcc6d0f23d603e687453bdbcce5fb93905005de933"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "bdc0a6358afac288c68198e09a410f8b44e852505aa6691a42d0824da3e1c567"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];
