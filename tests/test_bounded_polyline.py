@@ -239,8 +239,8 @@ def test_prepare_refuses_by_name_and_writes_nothing(precision):
 
 
 def test_controller_prepares_its_polylines_and_deepcopy_keeps_its_own_table():
-    n = 1_000_000
-    pts = np.stack([np.arange(n) * 1.0, (np.arange(n) % 2) * 0.2, np.full(n, 2.0)], axis=1)
+    n = 1_000_000          # 0.99 m apart: the far end plus L stays inside float64's 1e6 m
+    pts = np.stack([np.arange(n) * 0.99, (np.arange(n) % 2) * 0.2, np.full(n, 2.0)], axis=1)
     ctrl = Controller(Vehicle(), qp.Polyline(pts), precision="float64")
     structs = ctrl.c_structs()
     assert structs["path"].arc != ffi.NULL

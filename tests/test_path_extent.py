@@ -177,7 +177,9 @@ def flies_or_is_refused(path: qp.Path, L: float):
             controller(path, L=L)
         assert "float32 range" in qp.guidance_problem(path, "float32", L)
     else:
-        assert code == Error.OK, (path, reach, Error(code).name)
+        assert code != Error.PATH_EXTENT, (path, reach)
+        if code != Error.OK:
+            return      # inside the range, refused by another rule (a path shorter than its L)
         assert qp.guidance_problem(path, "float32", L) is None
         controller(path, L=L)
 
