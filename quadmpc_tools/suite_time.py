@@ -21,7 +21,8 @@ from pathlib import Path
 
 from .measured import REPO, stamp
 
-_SUMMARY = re.compile(r"^=+ (.*\b(?:passed|failed)\b.*) in ([\d.]+)s", re.M)
+# pytest's last line, with its "=====" frame or without it (-q)
+_SUMMARY = re.compile(r"^(?:=+ )?(\d+ (?:passed|failed)\b.*?) in ([\d.]+)s", re.M)
 _SLOW = re.compile(r"^\s*([\d.]+)s (call|setup|teardown)\s+(\S+)$", re.M)
 
 
@@ -66,10 +67,18 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "measured")
     ap.add_argument("--python", default=sys.executable,
                     help="the interpreter make test runs (default: this one)")
+    ap.add_argument("--render", action="store_true",
+                    help="no run: write suite.md again from --out's suite.json (its output "
+                         "tail re-read for the pytest summary)")
     args = ap.parse_args(argv)
-    res = measure(args.python)
-    res["stamp"] = stamp("python -m quadmpc_tools.suite_time", [])
-    del res["stamp"]["sources"]           # not hashed: the module docstring says why
+    if args.render:
+        res = json.loads((args.out / "suite.json").read_text())
+        found = _SUMMARY.findall("\n".join(res["tail"]))
+        res["pytest_summary"] = found[-1][0] if found else None
+    else:
+        res = measure(args.python)
+        res["stamp"] = stamp("python -m quadmpc_tools.suite_time", [])
+        del res["stamp"]["sources"]       # not hashed: the module docstring says why
     args.out.mkdir(parents=True, exist_ok=True)
     tmp_json, tmp_md = args.out / ".suite.json.tmp", args.out / ".suite.md.tmp"
     tmp_json.write_text(json.dumps(res, indent=2) + "\n")

@@ -123,7 +123,7 @@ def test_the_suite_time_tool_reads_pytest_and_writes_its_table(monkeypatch, tmp_
     out = ("======== slowest 20 durations ========\n"
            "12.50s call     tests/test_a.py::test_x\n"
            " 3.25s setup    tests/test_b.py::test_y[1]\n"
-           "======== 7 passed, 1 skipped in 15.75s (0:00:15) ========\n")
+           "7 passed, 1 skipped in 15.75s (0:00:15)\n")
     import types
     fake = types.SimpleNamespace(run=lambda *a, **k: subprocess.CompletedProcess(
         a[0], 0, stdout=out, stderr=""))
