@@ -491,16 +491,18 @@ def test_handover_above_the_speed_box(kind):
     assert not np.any(log["health"] & int(Health.RECOVERING))
 
 
-def test_polyline_corners_passed_within_tolerance():
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_polyline_corners_passed_within_tolerance(precision):
     """A 90-degree and then a 150-degree corner (4 m legs), L = 2 m, default corner
-    tolerance 0.1 m, float64 (float32 cannot shrink the sphere below 0.25 m: about 0.18 /
-    0.24 m there, docs/guidance.md): each waypoint passed within 0.1 m."""
+    tolerance 0.1 m, in both precisions (float32's corner sphere may shrink below its 0.25 m
+    minimum size near the origin, docs/guidance.md): each waypoint passed within 0.1 m."""
     from quadmpc.paths import Polyline
     th = math.radians(150.0)
     a, b, c = np.array([0.0, 0, 2]), np.array([4.0, 0, 2]), np.array([4.0, 4, 2])
     d = c + 4.0 * np.array([math.cos(math.pi / 2 + th), math.sin(math.pi / 2 + th), 0.0])
     path = Polyline([a, b, c, d])
-    ctrl = Controller(spec_vehicle(v_max_xy=4.7), path, L=2.0, precision="float64", initial_position=a)
+    ctrl = Controller(spec_vehicle(v_max_xy=4.7), path, L=2.0, precision=precision,
+                      initial_position=a)
     plant = RotorPyPlant("hummingbird", p0=a)
     log = fly(ctrl, plant, 14.0)
     for name, corner in (("90", b), ("150", c)):

@@ -4,7 +4,7 @@
 #define QMPC_VERSION_H
 
 #define QMPC_VERSION_STRING "0.2.0"
-#define QMPC_CONTENT_HASH "bdc0a6358afac288c68198e09a410f8b44e852505aa6691a42d0824da3e1c567"   /* sha256 of every other file of the drop */
+#define QMPC_CONTENT_HASH "e8268113df762052f5fbd8713d3a1241febf829813248f4ecf468dfd00b81e76"   /* sha256 of every other file of the drop */
 
 extern const char qmpc_version_string[];   /* the macros as data, for bindings */
 extern const char qmpc_content_hash[];

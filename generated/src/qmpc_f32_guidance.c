@@ -69,14 +69,24 @@ static qmpc_f32_real brake_to(const qmpc_f32_speed_plan_t *sp, qmpc_f32_real v_a
  *   the cut of a sphere of radius l past the corner (the chord of its two crossings) is
  *   l sin(theta/2) (long legs) and l^2 / 2r on a sampled curve of radius
  *   r = min(l1, l2) / (2 tan(theta/2)), so the sphere allowed is
- *   ell = min(tol / sin(theta/2), sqrt(2 tol r)), clamped to [MIN_SIZE, L];
+ *   ell = min(tol / sin(theta/2), sqrt(2 tol r)), clamped to [corner_floor(), L];
  *   approaching, the sphere is max(ell, |x| - ell/2): it never reaches past the corner
  *   before the vehicle is within 1.5 ell of it, and it grows back after;
  *   the speed at the corner: ell / lead (what that sphere pulls) and v^2 / r_turn <= a_lat,
  *   r_turn = max(min(l1/2, l2/2, ell) / tan(theta/2), tol): the arc the sphere flies. */
+/* The smallest corner sphere at a vertex of magnitude mag (the largest of its coordinates'
+ * and its arc position): 64 representable spacings there, so the VTP lies ell ahead to within
+ * ell / 64 (the rule the guidance's minimum size keeps for the largest path, docs/guidance.md
+ * "Accepted sizes"), never below 1 mm and never above that minimum size. A float32 corner
+ * near the origin can then honour a tolerance the 0.25 m minimum would cut. */
+static qmpc_f32_real corner_floor(qmpc_f32_real mag)
+{
+    return r_min(QMPC_F32_G_MIN, r_max(QMPC_F32_LIT(1.0e-3), QMPC_F32_LIT(64.0) * QMPC_F32_G_EPS * mag));
+}
+
 static void corner(const qmpc_f32_real e1[3], const qmpc_f32_real e2[3], qmpc_f32_real l1,
                    qmpc_f32_real l2, qmpc_f32_real x, qmpc_f32_real L, qmpc_f32_real tol,
-                   const qmpc_f32_speed_plan_t *sp, corner_scan_t *out)
+                   qmpc_f32_real floor_, const qmpc_f32_speed_plan_t *sp, corner_scan_t *out)
 {
     const qmpc_f32_real c = r_clamp(v_dot(e1, e2), -QMPC_F32_G_ONE, QMPC_F32_G_ONE);
     const qmpc_f32_real half_sin = QMPC_F32_SQRT(QMPC_F32_G_HALF * (QMPC_F32_G_ONE - c));
@@ -89,12 +99,12 @@ static void corner(const qmpc_f32_real e1[3], const qmpc_f32_real e2[3], qmpc_f3
     ell = L;                                      /* tolerance 0: plain NLGL corners */
     if (tol > QMPC_F32_G_ZERO) {
         ell = r_min(tol / half_sin, QMPC_F32_SQRT(QMPC_F32_LIT(2.0) * tol * t * cot));
-        ell = r_clamp(ell, QMPC_F32_G_MIN, L);
+        ell = r_clamp(ell, floor_, L);
         reach = r_max(ell, r_min(L, QMPC_F32_FABS(x) - QMPC_F32_G_HALF * ell));
         out->lookahead = r_min(out->lookahead, reach);
     }
     if (sp != NULL) {
-        const qmpc_f32_real r_turn = r_max(cot * r_min(t, ell), r_max(tol, QMPC_F32_G_MIN));
+        const qmpc_f32_real r_turn = r_max(cot * r_min(t, ell), r_max(tol, floor_));
         const qmpc_f32_real v_c = r_min(ell / sp->lead, QMPC_F32_SQRT(sp->a_lat * r_turn));
         if (x >= QMPC_F32_G_ZERO) {
             out->speed = r_min(out->speed, brake_to(sp, v_c, x));
@@ -161,7 +171,9 @@ static void poly_corners(const qmpc_f32_gview_t *v, qmpc_f32_real u, qmpc_f32_re
         dir[1] = (b[1] - a[1]) / len;
         dir[2] = (b[2] - a[2]) / len;
         if (have_prev) {
-            corner(prev_dir, dir, prev_len, len, rel - back, L, tol, sp, out);
+            const qmpc_f32_real mag = r_max(r_max(QMPC_F32_FABS(a[0]), QMPC_F32_FABS(a[1])),
+                                          r_max(QMPC_F32_FABS(a[2]), v->total));
+            corner(prev_dir, dir, prev_len, len, rel - back, L, tol, corner_floor(mag), sp, out);
         }
         v_copy(dir, prev_dir);
         prev_len = len;
