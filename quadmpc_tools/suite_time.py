@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from .measured import REPO, stamp
+from .outputs import RunOutput, dumps
 
 # pytest's last line, with its "=====" frame or without it (-q)
 _SUMMARY = re.compile(r"^(?:=+ )?(\d+ (?:passed|failed)\b.*?) in ([\d.]+)s", re.M)
@@ -61,8 +62,21 @@ def markdown(res: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+OUTPUTS = ("suite.json", "suite.md")
+
+
+def write(res: dict, staged) -> None:
+    text = dumps(res)                     # strict JSON, as every measured table
+    staged.path("suite.json").write_text(text, encoding="utf-8")
+    staged.path("suite.md").write_text(markdown(json.loads(text)), encoding="utf-8")
+    staged.commit()
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m quadmpc_tools.suite_time", description=__doc__,
+    import click
+
+    prog = "python -m quadmpc_tools.suite_time"
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "measured")
     ap.add_argument("--python", default=sys.executable,
@@ -71,20 +85,23 @@ def main(argv=None) -> int:
                     help="no run: write suite.md again from --out's suite.json (its output "
                          "tail re-read for the pytest summary)")
     args = ap.parse_args(argv)
-    if args.render:
-        res = json.loads((args.out / "suite.json").read_text())
-        found = _SUMMARY.findall("\n".join(res["tail"]))
-        res["pytest_summary"] = found[-1][0] if found else None
-    else:
-        res = measure(args.python)
-        res["stamp"] = stamp("python -m quadmpc_tools.suite_time", [])
-        del res["stamp"]["sources"]       # not hashed: the module docstring says why
-    args.out.mkdir(parents=True, exist_ok=True)
-    tmp_json, tmp_md = args.out / ".suite.json.tmp", args.out / ".suite.md.tmp"
-    tmp_json.write_text(json.dumps(res, indent=2) + "\n")
-    tmp_md.write_text(markdown(res))
-    os.replace(tmp_json, args.out / "suite.json")
-    os.replace(tmp_md, args.out / "suite.md")
+    try:
+        # --out checked and locked before the suite's minutes, not after them
+        with RunOutput(args.out, expected=OUTPUTS) as staged:
+            if args.render:
+                res = json.loads((args.out / "suite.json").read_text())
+                found = _SUMMARY.findall("\n".join(res["tail"]))
+                res["pytest_summary"] = found[-1][0] if found else None
+            else:
+                res = measure(args.python)
+                res["stamp"] = stamp(prog, [])
+                del res["stamp"]["sources"]   # not hashed: the module docstring says why
+            write(res, staged)
+    except click.BadParameter as exc:     # --out refused (taken names, the lock, unwritable)
+        ap.error(f"--out: {exc.message}")
+    except click.ClickException as exc:   # the outputs could not be moved in
+        print(f"{prog}: error: {exc.format_message()}", file=sys.stderr)
+        return 1
     print(markdown(res))
     return 0 if res["exit_status"] == 0 else 1
 
