@@ -51,6 +51,19 @@ def controller(airframe: str, path=None, start=None, **options) -> Controller:
     return Controller(vehicle_for(airframe), path, **kw, **options)
 
 
+def held_yaw(ctrl: Controller, yaw: float) -> Controller:
+    """Every step of ``ctrl`` with the yaw override ``yaw`` (what fly() calls is ctrl.step)."""
+    step = ctrl.step
+    ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=yaw, **kw)
+    return ctrl
+
+
+def settled_by(t, err, dt: float, within: float = 0.1) -> float:
+    """The time from which ``err`` stays within ``within`` to the end of the flight."""
+    out = np.flatnonzero(err > within)
+    return float(t[out[-1]] + dt) if out.size else 0.0
+
+
 def after_capture(log):
     """Index of the first step with cross-track below CAPTURE_M."""
     captured = np.flatnonzero(log["cross_track"] < CAPTURE_M)
@@ -303,8 +316,7 @@ def _yaw_circle(yaw, mode="hold", duration=18.0):
     vehicle = spec_vehicle()
     ctrl = Controller(vehicle, YAW_CIRCLE, initial_position=YAW_CIRCLE_START, yaw_mode=mode)
     if yaw is not None:
-        step = ctrl.step
-        ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=yaw, **kw)
+        held_yaw(ctrl, yaw)
     goals = []
     log = fly(ctrl, RotorPyPlant("hummingbird", p0=YAW_CIRCLE_START), duration,
               on_step=lambda t, cmd, plant: goals.append(ctrl.memory["yaw_goal"]))
@@ -359,13 +371,11 @@ def test_yaw_limits_5m_target_step():
     start = np.array([0.0, 0.0, 7.0])
     target = start + 5.0 * np.array([1.0, 1.0, -0.5]) / 1.5
     ctrl = Controller(vehicle, None)
-    step = ctrl.step
-    ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=math.pi, **kw)
+    held_yaw(ctrl, math.pi)
     log = fly(ctrl, RotorPyPlant("hummingbird", p0=tuple(start)), 8.0, target=target)
     _yaw_limits_hold(log, vehicle, ctrl.dt, "hummingbird 5 m step, yaw pi")
     err = np.linalg.norm(log["p"] - target, axis=1)
-    out = np.flatnonzero(err > 0.1)
-    settle = float(log["t"][out[-1]] + ctrl.dt) if out.size else 0.0
+    settle = settled_by(log["t"], err, ctrl.dt)
     show("max distance from the target beyond the step, m", float(err.max() - 5.0))
     check("hummingbird 5 m step, yaw pi: within 0.1 m of the target by, s", settle, "<=", 6.0)
     check("hummingbird 5 m step, yaw pi: final yaw error, deg",
@@ -391,8 +401,7 @@ def _fly_eight(airframe="hummingbird", cruise=4.0, v0=0.0, yaw=None, mode="hold"
     ctrl = Controller(vehicle, path, L=2.5, cruise_speed=cruise, initial_position=path.points[0],
                       yaw_mode=mode)
     if yaw is not None:
-        step = ctrl.step
-        ctrl.step = lambda p, v, a, R, **kw: step(p, v, a, R, yaw=yaw, **kw)
+        held_yaw(ctrl, yaw)
     plant = RotorPyPlant(airframe, p0=path.points[0])
     tangent = path.points[1] - path.points[-1]
     plant.state["v"] = v0 * tangent / np.linalg.norm(tangent)
@@ -578,8 +587,7 @@ def test_target_step_at_spec_limits(airframe, step, v0):
     ctrl = Controller(vehicle, None)
     log = fly(ctrl, plant, 10.0, target=target)
     err = np.linalg.norm(log["p"] - target, axis=1)
-    out = np.flatnonzero(err > 0.1)
-    settle = float(log["t"][out[-1]] + ctrl.dt) if out.size else 0.0
+    settle = settled_by(log["t"], err, ctrl.dt)
     along = (log["p"] - start) @ (step / size)
     name = f"{airframe} {size:g} m step from {np.linalg.norm(v0):g} m/s"
     show(f"{name}: max |w|, rad/s", float(np.abs(log["rates"]).max()))
